@@ -1,65 +1,50 @@
 """GS4-2 coefficients (generalized single step single solve, second-order systems).
 
-For M a + C v + K u = F, da = a_{n+1} - a_n (DESIGN section 3; thesis eqs. (38), (40);
-Zhou & Tamma 2004, Int. J. Numer. Meth. Engng 59:597-668):
+For M a + C v + K u = F, da = a_{n+1} - a_n (thesis eqs. (34)-(37), with eq. (36)'s
+lam5 dt^2 read as lam5 dt, erratum E13; Zhou & Tamma 2004):
 
     M (a_n + L6W1 da) + C (v_n + L4W1 dt a_n + L5W2 dt da)
       + K (u_n + L1W1 dt v_n + L2W2 dt^2 a_n + L3W3 dt^2 da) = (1 - W1) F_n + W1 F_{n+1}
     u_{n+1} = u_n + lam1 dt v_n + lam2 dt^2 a_n + lam3 dt^2 da
     v_{n+1} = v_n + lam4 dt a_n + lam5 dt da,    a_{n+1} = a_n + da
 
-With lam1 = lam4 = 1, lam2 = 1/2, second order (undamped, damped, forced) needs
-L1W1 = L4W1 = W1 and L6W1 = W1 + lam5 - 1/2 (derived symbolically; moving W1, L1W1 or L4W1
-by 0.1 drops the measured order to 1.0-1.2).
-With (rho_M, rho_m, rho_s) = (rho_inf^max, rho_inf^min, rho_inf^s) the amplification
-eigenvalues at Omega = omega dt -> oo (undamped) are {-rho_M, -rho_m, -rho_s} for both
-families below (measured |lambda + rho| < 1e-5 at Omega = 1e8; unconditionally stable on
-the grid rho in {0, .25, .5, .8, 1}^3, damping ratio 0 to 10):
+With a = 1+rho_min, b = 1+rho_max, c = 1+rho_s, p = 3+rho_min+rho_max-rho_min rho_max,
+r = 2+rho_min+rho_max+rho_s-rho_min rho_max rho_s (0 <= rho_s <= rho_min <= rho_max <= 1):
 
-U0-V0 (zero-order overshoot in displacement AND velocity), `GS4SecondOrder.u0v0`:
+    U0 family, eq. (38), `GS4SecondOrder.u0`: L1W1 = L4W1 = W1 = 1/c, L2W2 = 1/(2c),
+        L3W3 = 1/(abc), L5W2 = p/(2abc), L6W1 = r/(abc), lam3 = 1/(ab), lam5 = p/(2ab)
+    V0 family, eq. (40), `GS4SecondOrder.v0`: L1W1 = L4W1 = W1 = p/(2ab), L2W2 = 1/(ab),
+        L3W3 = 1/(abc), L5W2 = 2/(abc), L6W1 = r/(abc), lam3 = 1/(2c), lam5 = 1/c
+    derived U0-V0, `GS4SecondOrder.u0v0_derived`: eq. (40) with L5W2 = W1 lam5 = p/(2abc)
 
-    W1 = L1W1 = L4W1 = (3 + rho_M + rho_m - rho_M rho_m) / (2 (1+rho_M)(1+rho_m))
-    L2W2 = 1/((1+rho_M)(1+rho_m)),  L3W3 = L2W2/(1+rho_s),  L5W2 = W1/(1+rho_s)
-    L6W1 = (2 + rho_M + rho_m + rho_s - rho_M rho_m rho_s) / ((1+rho_M)(1+rho_m)(1+rho_s))
-    lam3 = 1/(2(1+rho_s)),  lam5 = 1/(1+rho_s)
+(lam1 = lam4 = 1, lam2 = 1/2 throughout). Both families have the amplification
+eigenvalues {-rho_max, -rho_min, -rho_s} at Omega = omega dt -> oo; at rho_max = 1 the
+derived set equals eq. (40) coefficient by coefficient. Measured (tests/cfcore/
+test_gs4_second.py, `overshoot` with damping ratio xi = 0.5, Omega = 1e6):
+- eq. (40) with rho_max < 1 has first-order DISPLACEMENT overshoot under damping
+  (|u_1/u_0| = 2.5e4 at (0.8, 0.5, 0.2)), as the thesis says of the V0 family; its
+  characteristic polynomial differs from eq. (38)'s under damping (by 1.7e-2 at Omega = 10);
+- eq. (38) with rho_max < 1 has first-order velocity overshoot (undamped and damped) and,
+  damped, first-order displacement overshoot too (2.5e4);
+- the derived set keeps zero-order overshoot in u AND v, damped or not (|u_1/u_0| = 0.71,
+  |v_1/(omega u_0)| = 3.4e-6), with eq. (38)'s characteristic polynomial (to 3e-15) and
+  spectral radius rho_max < 1 at infinity: the one set here with all three properties, so
+  it stays, under its own name. Every set with rho_max = 1 keeps an eigenvalue -1.
 
-U0-V1 (zero-order displacement, first-order velocity overshoot; the generalized-alpha
-structure L2W2 = W1/2, L3W3 = W1 lam3, L5W2 = W1 lam5), `GS4SecondOrder.u0v1`:
+Continuous acceleration (L6W1 = 1, Table 2's CA rows): rho_s = (1 - rho_min rho_max) /
+(rho_min + rho_max + 2 rho_min rho_max) (`ca_spurious_root`; the table prints 1 rho_min
+rho_max in the denominator, erratum E12); U0 at (r, r, (1-r)/(2r)) is HHT-alpha(r).
 
-    W1 = L1W1 = L4W1 = 1/(1+rho_s),  lam3 = 1/((1+rho_M)(1+rho_m)),
-    lam5 = (3 + rho_M + rho_m - rho_M rho_m) / (2 (1+rho_M)(1+rho_m)),  L6W1 as above;
-    rho_M = rho_m = rho_s = r is Chung-Hulbert generalized-alpha.
+Explicit variant (eq. (42), `explicit`): L3W3 -> eta1 L3W3, L5W2 -> eta2 L5W2,
+lam3 -> eta3 lam3; eta1 = eta2 = 0 leaves L6W1 M alone in the effective matrix; order 2
+is kept (measured 1.99-2.01), stability is conditional (`critical_omega`: 2 for newmark
+with eta3 = 0, i.e. central differences).
+Adapting formula (thesis Table 4, `adapted_first_order`): M u' + K u = F runs as
+M a + C v = F with C := K, K := 0, a := u', v := u and (rho_max, rho_min, rho_s) =
+(1, rho_inf, rho_s) of the V0 family; it equals GS4-1 coefficient by coefficient.
 
-For equal (rho_M, rho_m, rho_s) the two families have the same characteristic polynomial
-at every Omega, damped or not (measured to 1e-14): same stability, dissipation and
-dispersion (u0v0-optimal(r) is spectrally Chung-Hulbert(r)); they differ only in the
-eigenvectors, i.e. in the first-step overshoot of the velocity.
-
-The thesis text of eqs. (38), (40) was not available here: both sets were derived from the
-design conditions (order 2, eigenvalues at infinity, overshoot) and verified numerically.
-DESIGN's "U0 family" is read as U0-V1 (U0 only) and its "V0 family" as U0-V0.
-
-Overshoot: with the consistent start dt^2 a_0 = -Omega^2 u_0, U0 means the amplification
-entry A[u, dt^2 a] = O(Omega^-2), V0 means A[dt v, dt^2 a] = O(Omega^-2) (`overshoot`).
-
-The DESIGN caveat "published U0-V0 sets keep a -1 eigenvalue at Omega -> oo for undamped
-second-order systems", measured at Omega = 1e8 (tests/cfcore/test_gs4_second.py):
-- it holds within the generalized-alpha structure: there V0 on top of U0 forces
-  lam5 = 2 lam3, i.e. (1 - rho_M)(1 - rho_m) = 0, so rho_M = 1 and an eigenvalue -1
-  (|lambda + 1| < 1e-6 measured); it also holds for every set with rho_M = 1, which
-  includes the adapting formula's sets;
-- it does NOT hold for the U0-V0 family above with rho_M < 1: e.g. (0.8, 0.5, 0.2) gives
-  eigenvalues {-0.8, -0.5, -0.2}, spectral radius 0.8, and u0v0-optimal(0.5) gives 0.5.
-
-Explicit variant (`explicit`): L3W3 -> eta1 L3W3, L5W2 -> eta2 L5W2, lam3 -> eta3 lam3;
-eta1 = eta2 = 0 leaves only L6W1 M in the effective matrix; order 2 is kept (measured
-1.99-2.01), stability is conditional (`critical_omega`: 2 for newmark with eta3 = 0, i.e.
-central differences; 1.309 for u0v0(.5,.5,.5) or chung-hulbert(0.5) with eta3 = 1) and can
-be lost at small Omega (u0v0(.8,.5,.2) with eta3 = 0: |lambda| > 1 + 1e-6 from Omega ~ 0.07).
-Adapting formula (thesis Table 4, `adapted_first_order`):
-M u' + K u = F runs as M a + C v = F with C := K, K := 0, a := u', v := u and
-(rho_M, rho_m, rho_s) = (1, rho_inf, rho_s); the U0-V0 set then equals GS4-1 coefficient by
-coefficient (W1, L4W1, L5W2, L6W1, lam4, lam5), so the runs agree step for step.
+Overshoot: with the consistent start dt^2 a_0 = -Omega^2 u_0 - 2 xi Omega dt v_0, U0
+means u_1 bounded as Omega -> oo, V0 means v_1 / (omega u_0) bounded (`overshoot`).
 """
 
 from __future__ import annotations
@@ -86,9 +71,19 @@ def check_unit_interval(**values: float) -> tuple[float, ...]:
     return tuple(out)
 
 
+def ca_spurious_root(rho_max: float, rho_min: float, printed: bool = False) -> float:
+    """Continuous-acceleration rho_s (L6W1 = 1): (1 - m M) / (m + M + 2 m M).
+
+    printed=True gives Table 2's formula as printed, (1 - m M) / (m + M + m M) (E12).
+    """
+    M, m = check_unit_interval(rho_max=rho_max, rho_min=rho_min)
+    return (1.0 - m * M) / (m + M + (1.0 if printed else 2.0) * m * M)
+
+
 @dataclass(frozen=True)
 class GS4SecondOrder:
-    """GS4-2 coefficients as data; build with `u0v0`, `u0v1` or `generalized_alpha`."""
+    """GS4-2 coefficients as data; build with `u0`, `v0`, `u0v0_derived` or
+    `generalized_alpha`."""
 
     W1: float
     L1W1: float
@@ -110,30 +105,32 @@ class GS4SecondOrder:
     name: str = ""
 
     @classmethod
-    def u0v0(cls, rho_max: float, rho_min: float, rho_s: float, name: str = "") -> GS4SecondOrder:
-        """U0-V0 set with eigenvalues {-rho_max, -rho_min, -rho_s} at Omega -> oo."""
+    def u0(cls, rho_max: float, rho_min: float, rho_s: float, name: str = "") -> GS4SecondOrder:
+        """U0 family, thesis eq. (38)."""
         M, m, s = _check_radii(rho_max, rho_min, rho_s)
-        W1 = (3.0 + M + m - M * m) / (2.0 * (1.0 + M) * (1.0 + m))
-        L2W2 = 1.0 / ((1.0 + M) * (1.0 + m))
-        lam5 = 1.0 / (1.0 + s)
-        return cls(
-            W1, W1, L2W2, L2W2 * lam5, W1, W1 * lam5, W1 + lam5 - 0.5,
-            1.0, 0.5, 0.5 * lam5, 1.0, lam5, "U0-V0", M, m, s,
-            name=name or f"gs4-2 u0v0({M:g},{m:g},{s:g})",
-        )
+        a, b, c, p, r = _abcpr(M, m, s)
+        return cls(1 / c, 1 / c, 1 / (2 * c), 1 / (a * b * c), 1 / c, p / (2 * a * b * c),
+                   r / (a * b * c), 1.0, 0.5, 1 / (a * b), 1.0, p / (2 * a * b), "U0", M, m, s,
+                   name=name or f"gs4-2 u0({M:g},{m:g},{s:g})")
 
     @classmethod
-    def u0v1(cls, rho_max: float, rho_min: float, rho_s: float, name: str = "") -> GS4SecondOrder:
-        """U0-V1 (generalized-alpha structured) set, eigenvalues {-rho_max, -rho_min, -rho_s}."""
+    def v0(cls, rho_max: float, rho_min: float, rho_s: float, name: str = "") -> GS4SecondOrder:
+        """V0 family, thesis eq. (40) as printed."""
         M, m, s = _check_radii(rho_max, rho_min, rho_s)
-        W1 = 1.0 / (1.0 + s)
-        lam3 = 1.0 / ((1.0 + M) * (1.0 + m))
-        lam5 = (3.0 + M + m - M * m) / (2.0 * (1.0 + M) * (1.0 + m))
-        return cls(
-            W1, W1, 0.5 * W1, W1 * lam3, W1, W1 * lam5, W1 + lam5 - 0.5,
-            1.0, 0.5, lam3, 1.0, lam5, "U0-V1", M, m, s,
-            name=name or f"gs4-2 u0v1({M:g},{m:g},{s:g})",
-        )
+        a, b, c, p, r = _abcpr(M, m, s)
+        w = p / (2 * a * b)
+        return cls(w, w, 1 / (a * b), 1 / (a * b * c), w, 2 / (a * b * c), r / (a * b * c),
+                   1.0, 0.5, 1 / (2 * c), 1.0, 1 / c, "V0", M, m, s,
+                   name=name or f"gs4-2 v0({M:g},{m:g},{s:g})")
+
+    @classmethod
+    def u0v0_derived(cls, rho_max: float, rho_min: float, rho_s: float,
+                     name: str = "") -> GS4SecondOrder:
+        """Eq. (40) with L5W2 = W1 lam5: zero-order u and v overshoot, damped, rho_max < 1."""
+        base = cls.v0(rho_max, rho_min, rho_s)
+        return replace(base, L5W2=base.W1 * base.lam5, family="U0-V0 derived",
+                       name=name or f"gs4-2 u0v0-derived({base.rho_max:g},{base.rho_min:g},"
+                                    f"{base.rho_s:g})")
 
     @classmethod
     def generalized_alpha(
@@ -188,13 +185,22 @@ class GS4SecondOrder:
         """Largest |eigenvalue| of the amplification matrix at Omega = omega dt."""
         return float(np.max(np.abs(np.linalg.eigvals(self.amplification(omega, xi)))))
 
-    def overshoot(self, omega: float) -> tuple[float, float]:
+    def overshoot(self, omega: float, xi: float = 0.0) -> tuple[float, float]:
         """(|u_1 / u_0|, |v_1 / (omega u_0)|) after one step from u_0 = 1, v_0 = 0, consistent a_0.
 
         Bounded as Omega -> oo: zero-order overshoot (U0 / V0); growing like Omega: first order.
         """
-        x1 = self.amplification(omega) @ np.array([1.0, 0.0, -float(omega) ** 2])
-        return abs(float(x1[0])), abs(float(x1[1])) / float(omega)
+        O = float(omega)
+        x1 = self.amplification(O, xi) @ np.array([1.0, 0.0, -O * O])
+        return abs(float(x1[0])), abs(float(x1[1])) / O
+
+    def characteristic_polynomial(self, omega: float, xi: float = 0.0) -> np.ndarray:
+        """Coefficients [1, -A1, A2, -A3] of det(lambda I - A(Omega, xi))."""
+        return np.poly(self.amplification(omega, xi))
+
+
+def _abcpr(M: float, m: float, s: float) -> tuple[float, float, float, float, float]:
+    return 1 + m, 1 + M, 1 + s, 3 + m + M - m * M, 2 + m + M + s - m * M * s
 
 
 def _check_radii(rho_max: float, rho_min: float, rho_s: float) -> tuple[float, float, float]:
@@ -207,10 +213,10 @@ def _check_radii(rho_max: float, rho_min: float, rho_s: float) -> tuple[float, f
 def adapted_first_order(rho_inf: float, rho_s: float) -> GS4SecondOrder:
     """Adapting formula (thesis Table 4): GS4-2 set that runs M u' + K u = F as GS4-1.
 
-    C := K, K := 0, a := u', v := u, rho_max = 1, rho_min := rho_inf, rho_s := rho_s.
+    C := K, K := 0, a := u', v := u; V0 family (eq. (40)) at (1, rho_inf, rho_s).
     """
     r, s = check_spectral_radii(rho_inf, rho_s)
-    return GS4SecondOrder.u0v0(1.0, r, s, name=f"gs4-2 adapted({r:g},{s:g})")
+    return GS4SecondOrder.v0(1.0, r, s, name=f"gs4-2 adapted({r:g},{s:g})")
 
 
 def critical_omega(scheme: GS4SecondOrder, omega_max: float = 1e8) -> float:

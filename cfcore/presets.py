@@ -1,20 +1,31 @@
-"""Named GS4 presets: the classical schemes a user asks for by name, as coefficient data.
+"""Named GS4 presets: the classical schemes and the thesis's parameter sets, as coefficient data.
 
-First order (GS4-1, `cfcore.gs4`; DESIGN section 3, thesis eq. (35)):
+First order (GS4-1, `cfcore.gs4`; thesis Table 1):
     crank-nicolson         rho_inf = rho_s = 1
     gear (alias bdf2)      rho_inf = rho_s = 0 (BDF2 from step 2, L-stable)
     generalized-alpha(r)   rho_inf = rho_s = r (Jansen, Whiting & Hulbert 2000)
-Second order (GS4-2, `cfcore.gs4_second`), generalized-alpha form with the old-level
-weights (alpha_m, alpha_f) of Chung & Hulbert 1993 and Newmark's (beta, gamma):
+Second order (GS4-2, `cfcore.gs4_second`), classical, in generalized-alpha form with the
+old-level weights (alpha_m, alpha_f) of Chung & Hulbert 1993 and Newmark's (beta, gamma):
     midpoint               alpha_m = alpha_f = 1/2, beta = 1/4, gamma = 1/2
     newmark                average acceleration: alpha_m = alpha_f = 0, beta = 1/4, gamma = 1/2
     chung-hulbert(r)       alpha_m = (2r-1)/(r+1), alpha_f = r/(r+1),
                            gamma = 1/2 - alpha_m + alpha_f, beta = (1 - alpha_m + alpha_f)^2/4
-    hht-alpha(r)           alpha_m = 0, alpha_f = (1-r)/(1+r), gamma = 1/2 + alpha_f,
-                           beta = (1 + alpha_f)^2/4, r in [1/2, 1] (Hilber, Hughes & Taylor 1977)
     wbz(r)                 alpha_m = (r-1)/(r+1), alpha_f = 0, gamma = 1/2 - alpha_m,
                            beta = (1 - alpha_m)^2/4 (Wood, Bossak & Zienkiewicz 1980)
-    u0v0-optimal(r)        GS4-2 U0-V0 with rho_max = rho_min = rho_s = r (Zhou & Tamma 2004)
+    hht-alpha(r)           U0 family at (r, r, (1-r)/(2r)): the corrected CA formula (E12);
+                           equals alpha_m = 0, alpha_f = (1-r)/(1+r), r in [1/2, 1]
+The thesis's sets by name, (rho_max, rho_min, rho_s) of Table 2 (U0 family, eq. (38)) and
+Table 3 (V0 family, eq. (40)); CA: rho_s = `ca_spurious_root` (L6W1 = 1):
+    u0v0-optimal(r)   (1, r, r)       both tables (the two families coincide there);
+                                      spectral radius 1 at infinity
+    u0v0-da(r)        U0 (1, r, 0)    v0-da(r)   V0 (1, r, 0)
+    u0v0-ca(r)        U0 (1, r, CA)   v0-ca(r)   V0 (1, r, CA), r in [1/3, 1] (rho_s <= r)
+    velocity-based    V0 (1, 1, 0)
+    u0v1-optimal(r)   U0 (r, r, r)    = chung-hulbert(r)
+    u0v1-da(r)        U0 (r, r, 0)    = wbz(r)
+    u0v1-ca(r)        U0 (r, r, CA)   = hht-alpha(r), r in [1/2, 1]
+    u0v0-derived(r)   eq. (40) with L5W2 = W1 lam5 at (r, r, r): zero-order u and v
+                      overshoot with damping, radius r (`cfcore.gs4_second`)
 Every scheme loads with (1 - W1) F_n + W1 F_{n+1} (W1 = 1 - alpha_f), not F(t_{n+1-alpha_f}).
 """
 
@@ -26,7 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from cfcore.gs4 import GS4FirstOrder, IntegratorError, check_spectral_radii
-from cfcore.gs4_second import GS4SecondOrder
+from cfcore.gs4_second import GS4SecondOrder, ca_spurious_root
 
 
 @dataclass(frozen=True)
@@ -65,8 +76,11 @@ def _chung_hulbert(r: float, name: str) -> GS4SecondOrder:
 
 
 def _hht(r: float, name: str) -> GS4SecondOrder:
-    af = (1.0 - r) / (1.0 + r)
-    return _ga(0.0, af, 0.25 * (1.0 + af) ** 2, 0.5 + af, name)
+    return GS4SecondOrder.u0(r, r, ca_spurious_root(r, r), name=name)
+
+
+def _ca(rho_max: float, rho_min: float) -> float:
+    return ca_spurious_root(rho_max, rho_min)
 
 
 def _wbz(r: float, name: str) -> GS4SecondOrder:
@@ -91,11 +105,31 @@ _TABLE: dict[str, tuple[int, tuple[float, float] | None, _Builder, str]] = {
     "chung-hulbert": (2, (0.0, 1.0), _chung_hulbert, "generalized-alpha, rho_inf = r"),
     "hht-alpha": (2, (0.5, 1.0), _hht, "Hilber-Hughes-Taylor, rho_inf = r"),
     "wbz": (2, (0.0, 1.0), _wbz, "Wood-Bossak-Zienkiewicz, rho_inf = r"),
-    "u0v0-optimal": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0v0(r, r, r, n),
-                     "GS4-2 U0-V0, rho_max = rho_min = rho_s = r"),
+    "u0v0-optimal": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0(1.0, r, r, n),
+                     "Tables 2-3 U0-V0 optimal, (rho_max, rho_min, rho_s) = (1, r, r)"),
+    "u0v0-da": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0(1.0, r, 0.0, n),
+                "Table 2 U0-V0 DA, U0 family (1, r, 0)"),
+    "u0v0-ca": (2, (1 / 3, 1.0), lambda r, n: GS4SecondOrder.u0(1.0, r, _ca(1.0, r), n),
+                "Table 2 U0-V0 CA, U0 family (1, r, CA)"),
+    "v0-da": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.v0(1.0, r, 0.0, n),
+              "Table 3 U0-V0 DA, V0 family (1, r, 0)"),
+    "v0-ca": (2, (1 / 3, 1.0), lambda r, n: GS4SecondOrder.v0(1.0, r, _ca(1.0, r), n),
+              "Table 3 U0-V0 CA, V0 family (1, r, CA)"),
+    "velocity-based": (2, None, lambda r, n: GS4SecondOrder.v0(1.0, 1.0, 0.0, n),
+                       "Table 3 velocity based scheme, V0 family (1, 1, 0)"),
+    "u0v1-optimal": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0(r, r, r, n),
+                     "Table 2 U0-V1 optimal, U0 family (r, r, r)"),
+    "u0v1-da": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0(r, r, 0.0, n),
+                "Table 2 U0-V1 DA, U0 family (r, r, 0)"),
+    "u0v1-ca": (2, (0.5, 1.0), _hht, "Table 2 U0-V1 CA, U0 family (r, r, CA) = HHT"),
+    "u0v0-derived": (2, (0.0, 1.0), lambda r, n: GS4SecondOrder.u0v0_derived(r, r, r, n),
+                     "eq. (40) with L5W2 = W1 lam5 at (r, r, r): zero-order overshoot"),
 }
 _ALIASES = {"bdf2": "gear"}
-_RHO_INF = {"crank-nicolson": 1.0, "gear": 0.0, "midpoint": 1.0, "newmark": 1.0}
+_RHO_INF = {"crank-nicolson": 1.0, "gear": 0.0, "midpoint": 1.0, "newmark": 1.0,
+            "velocity-based": 1.0}
+# radius at infinity of a parametrised second-order preset: rho_max (1 for the U0-V0 rows)
+_RHO_MAX_ONE = {"u0v0-optimal", "u0v0-da", "u0v0-ca", "v0-da", "v0-ca"}
 
 
 def _pattern(base: str) -> str:
@@ -152,7 +186,8 @@ def get_preset(name: str) -> Preset:
         raise IntegratorError(f"preset {base}(r) needs r in [{rng[0]:g}, {rng[1]:g}], got "
                               f"r = {arg!r}; valid names: {valid_names()}")
     full = f"{base}({r:g})"
-    return Preset(full, order, build(r, full), r, r if order == 1 else None, desc)
+    radius = 1.0 if base in _RHO_MAX_ONE else r
+    return Preset(full, order, build(r, full), radius, r if order == 1 else None, desc)
 
 
 def first_order_scheme(choice) -> GS4FirstOrder:

@@ -245,6 +245,7 @@ class DiscretizationChoice:
     formulation: str = "collocated"
     frame: str = "lab"
     weight: str = "thesis"
+    variant: str = "ours"  # `cfcore.variant.Variant.parse`: ours, thesis or a flag list
 
 
 @dataclass(frozen=True)

@@ -57,7 +57,8 @@ KEYS = {
     "source": ("shape", "power", "position", "radius", "path", "on"),
     "time": ("end", "dt", "outputs", "probes", "steady"),
     "integrator": ("preset", "rho_inf", "rho_s"),
-    "discretization": ("resolution", "kernel_radius", "formulation", "frame", "weight"),
+    "discretization": ("resolution", "kernel_radius", "formulation", "frame", "weight",
+                       "variant"),
 }
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a TOML scene file; relative gmsh paths resolve against its folder."""
@@ -301,6 +302,13 @@ def _discretization(r: Reader, material: Material, sources, time) -> Discretizat
     weight = r.string("weight", "thesis")
     if not ID_RE.fullmatch(weight):
         raise SceneError(f"discretization.weight must match [a-z0-9-]+, got {weight!r}")
+    variant = r.string("variant", "ours")
+    from cfcore.variant import Variant
+
+    try:
+        Variant.parse(variant)
+    except SceneError as err:
+        raise SceneError(f"discretization.{err}") from None
     moving = [s for s in sources if s.moving]
     if frame == "source":
         if len(moving) > 1:
@@ -315,4 +323,5 @@ def _discretization(r: Reader, material: Material, sources, time) -> Discretizat
                 raise SceneError(
                     f"discretization.frame = 'source' refused: thermal Mach {mach:.3g} >= 1 "
                     "(a supersonic source needs inflow data and upwinding; use frame = 'lab')")
-    return DiscretizationChoice(resolution, kernel_radius, formulation, frame, weight)
+    return DiscretizationChoice(resolution, kernel_radius, formulation, frame, weight,
+                                variant)

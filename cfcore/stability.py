@@ -29,6 +29,8 @@ STUDY_PRESETS = (
     "crank-nicolson", "gear", "generalized-alpha(0)", "generalized-alpha(0.5)",
     "midpoint", "newmark", "chung-hulbert(0)", "chung-hulbert(0.5)", "hht-alpha(0.5)",
     "hht-alpha(0.8)", "wbz(0)", "wbz(0.5)", "u0v0-optimal(0)", "u0v0-optimal(0.5)",
+    "u0v0-da(0.5)", "u0v0-ca(0.5)", "v0-da(0.5)", "v0-ca(0.5)", "velocity-based",
+    "u0v1-optimal(0.5)", "u0v1-da(0.5)", "u0v1-ca(0.8)", "u0v0-derived(0.5)",
 )
 
 

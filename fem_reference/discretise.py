@@ -8,7 +8,7 @@ sum(rho c weights T) is the energy in J; a plane pulse is deposited so its energ
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from skfem import CellBasis
@@ -17,6 +17,7 @@ from cfcore.discretisation import Discretisation
 from cfcore.material import Material
 from cfcore.scene import Scene, SceneError
 from cfcore.system import build_cf_system
+from cfcore.variant import Variant, rate_load
 from fem_reference import outputs
 from fem_reference.loads import pulse_energy_at_vertices
 from fem_reference.meshes import build_mesh, cell_type, mesh_size
@@ -61,6 +62,12 @@ def discretise(
 ) -> FEMDiscretisation:
     """Mesh the scene and build operators, output maps and the initial state."""
     res = int(resolution or scene.discretization.resolution)
+    variant = Variant.parse(scene.discretization.variant).for_scene(scene)
+    if set(variant.flags) - {"E1", "E4", "explicit"}:  # raw, E3: MPS code; E6: MPS sources
+        raise SceneError(f"variant {variant.name!r}: FEM takes only E1, E4, explicit; the "
+                         f"thesis's own runs are MPS (--solver mps)")
+    if variant.E1 and formulation == "dual":
+        raise SceneError("variant E1 is not available for the dual FEM formulation")
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
     weights = outputs.lumped_vertex_weights(mesh, scale)
@@ -86,6 +93,8 @@ def discretise(
     else:
         raise SceneError(f"formulation: {formulation!r} is not 'primal' or 'dual'")
 
+    if variant.E1 and scene.material.has_cattaneo_flux:
+        ops = replace(ops, load_T=rate_load(ops.load_T, scene))
     T0 = scene.initial.evaluate(T_locations.T)
     T0 = T0 + _pulse_increment(
         scene, mesh, weights, T_locations, "P0" if formulation == "dual" else element

@@ -20,6 +20,7 @@ from cfcore.discretisation import Discretisation
 from cfcore.scene import FORMULATIONS, Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
+from cfcore.variant import Variant, moving_source_velocity, rate_load
 from mps.boundary import boundary_data
 from mps.checks import check_particles
 from mps.collocated import collocated_operators
@@ -34,6 +35,7 @@ from mps.pairwise import (
     upwind_dissipation,
 )
 from mps.particles import particles_for
+from mps.raw import raw_collocated_operators
 
 
 def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
@@ -47,7 +49,14 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     """MPS discretisation of `scene` (arguments override scene.discretization)."""
     choice = scene.discretization
     res = int(resolution if resolution is not None else choice.resolution)
-    form = formulation or choice.formulation
+    variant = Variant.parse(choice.variant).for_scene(scene)  # the thesis's way: cfcore.variant
+    form = formulation or ("collocated" if variant.raw else choice.formulation)
+    if variant.raw and form != "collocated":
+        raise SceneError(f"variant {variant.name!r} is the thesis's collocated arrangement, "
+                         f"got formulation {form!r}")
+    if variant.E3 and form != "collocated":
+        raise SceneError("variant E3 (the chapter-7 code's frame terms) needs the collocated "
+                         "formulation")
     r_e = float(kernel_radius if kernel_radius is not None else choice.kernel_radius)
     if form not in FORMULATIONS:
         raise SceneError(f"discretization.formulation must be one of {FORMULATIONS}, "
@@ -69,14 +78,15 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     nb = find_neighbours(particles.points, r_e * h, choice.weight)
     notes = list(particles.notes)
 
-    source_frame = choice.frame == "source"
+    source_frame = choice.frame == "source" and not variant.E3
     v = frame_velocity(scene) if source_frame else None
     sources = frame_sources(scene) if source_frame else scene.sources
 
     advect_T = advect_q = None
     n_edges = 0
     if form == "collocated":
-        co = collocated_operators(particles, nb, bc, thick)
+        build = raw_collocated_operators if variant.raw else collocated_operators
+        co = build(particles, nb, bc, thick)
         mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
         robin, bload = co.robin, co.boundary_load
         if not particles.is_lattice:
@@ -85,6 +95,11 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
+        if variant.E3:  # K rows of the ch.-7 code: +V v.G T (no rho c), tau V v.G qC (no I)
+            vG = (mass_T @ directional(co.gradient, n, moving_source_velocity(scene))).tocsr()
+            advect_T = (-vG / (mat.rho * mat.c)).tocsr()
+            if mat.has_cattaneo_flux:
+                advect_q = (mass_q / mat.tau - sp.kron(sp.identity(d), vG)).tocsr()
 
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(q).reshape(d, n).T
@@ -119,12 +134,15 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(recon @ q).reshape(d, n).T
 
-    evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick)
+    evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
+                                normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
 
     def load_T(t: float) -> np.ndarray:
         return evaluator(t) + bload if has_volumetric else bload.copy()
 
+    if variant.E1 and mat.has_cattaneo_flux:
+        load_T = rate_load(load_T, scene)
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
@@ -139,6 +157,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         "h": h, "n_particles": n, "formulation": form, "kernel_radius": r_e,
         "weight": choice.weight, "n_edges": n_edges, "n_pairs": int(nb.i.size // 2),
         "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
+        "variant": variant.name, "variant_flags": list(variant.flags),
     }
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,

@@ -66,6 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--integrator")
     s.add_argument("--formulation")
     s.add_argument("--element", choices=("P1", "P2"), default="P1", help="FEM temperature element")
+    s.add_argument("--variant", help="ours (default), thesis, or errata flags e.g. E1,E6 "
+                   "(cfcore.variant)")
     s.add_argument("--out", type=Path)
     s = sub.add_parser("all", help="the verification study matrix and its report")
     s.add_argument("--quick", action="store_true")
@@ -168,7 +170,7 @@ def cmd_run(args) -> int:
     result = run_scene(
         scene, solver=args.solver, resolution=args.resolution, dt=args.dt,
         integrator=args.integrator, formulation=args.formulation, element=args.element,
-        progress=sys.stderr.isatty(),
+        progress=sys.stderr.isatty(), variant=args.variant,
     )
     out = args.out or Path("build") / "runs" / f"{scene.id}-{args.solver}"
     summary = write_run(result, out)

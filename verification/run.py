@@ -11,6 +11,7 @@ from cfcore.discretisation import Discretisation
 from cfcore.march import Trajectory, integrate, solve_steady
 from cfcore.scene import IntegratorChoice, Scene, SceneError
 from cfcore.system import build_cf_system
+from cfcore.variant import Variant, explicit_scheme
 
 SOLVERS = ("mps", "fem", "exact")
 
@@ -44,9 +45,16 @@ class RunResult:
     notes: list = field(default_factory=list)
 
 
-def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulation=None) -> Scene:
+def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulation=None,
+              variant=None) -> Scene:
     """Apply command-line overrides to a scene and re-check its time settings."""
     disc = scene.discretization
+    if variant is not None:
+        chosen = Variant.parse(variant)
+        if chosen.raw and formulation not in (None, "collocated"):
+            raise SceneError(f"variant {variant!r} is the thesis's collocated arrangement; "
+                             f"drop --formulation {formulation}")
+        disc = replace(disc, variant=chosen.name)
     if resolution is not None:
         if resolution < 2:
             raise SceneError(f"resolution must be >= 2, got {resolution}")
@@ -86,15 +94,18 @@ def _progress_callback(enabled: bool, steps: int, label: str):
 
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
               formulation=None, element: str = "P1", progress: bool = False,
-              start: str = "consistent") -> RunResult:
+              start: str = "consistent", variant=None) -> RunResult:
     """Run one scene with one solver; exact solver = the analytic reference on MPS points."""
     from cfcore.presets import first_order_scheme
     from verification.references import reference_for
 
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
-    scene = configure(scene, resolution, dt, integrator, formulation)
-    scheme = first_order_scheme(scene.integrator)
+    scene = configure(scene, resolution, dt, integrator, formulation, variant)
+    chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
+    chosen.check(scene, solver)  # the thesis's way (cfcore.variant); default: ours
+    scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
+    start = "zero" if chosen.E4 else start
     wall0 = _time.perf_counter()
     d = discretise(scene, "mps" if solver == "exact" else solver, element)
     system = d.system or build_cf_system(d.operators, scene.material)
@@ -141,7 +152,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         if traj is None else traj.probes,
         power=np.zeros(0) if traj is None else traj.power, energy=energy,
         mach=list(scene.mach_numbers()), cells=d.cells, info=dict(d.info),
-        notes=list(scene.notes) + list(getattr(system, "notes", ())),
+        notes=list(scene.notes) + list(getattr(system, "notes", ()))
+        + ([] if chosen.is_ours else [f"variant {chosen.name}: {', '.join(chosen.flags)}"]),
     )
     if solver != "exact":
         ref = reference_for(scene)

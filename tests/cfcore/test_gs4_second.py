@@ -20,10 +20,10 @@ from cfcore.system import Constraint
 
 TRIPLES = [(1.0, 1.0, 1.0), (0.8, 0.5, 0.2), (1.0, 0.5, 0.0), (0.6, 0.6, 0.6), (0.9, 0.0, 0.4),
            (0.5, 0.3, 0.9), (0.0, 0.0, 0.0)]
-FAMILIES = [GS4SecondOrder.u0v0, GS4SecondOrder.u0v1]
+FAMILIES = [GS4SecondOrder.u0v0_derived, GS4SecondOrder.u0, GS4SecondOrder.v0]
 
 
-@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0", "u0v1"])
+@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0-derived", "u0", "v0"])
 @pytest.mark.parametrize("triple", TRIPLES)
 def test_eigenvalues_at_infinity(family, triple):
     """Characteristic polynomial at Omega = 1e8 has the roots -rho_max, -rho_min, -rho_s."""
@@ -37,7 +37,7 @@ def test_eigenvalues_at_infinity(family, triple):
         assert np.allclose(ev, sorted(-x for x in triple), atol=1e-6), ev
 
 
-@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0", "u0v1"])
+@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0-derived", "u0", "v0"])
 @pytest.mark.parametrize("triple", TRIPLES)
 def test_unconditionally_stable(family, triple):
     """Spectral radius <= 1 over Omega in [1e-3, 1e6], damping ratio 0, 0.1, 2."""
@@ -72,7 +72,7 @@ def _spring_errors(scheme, xi, steps=(40, 80, 160, 320)):
     return np.array(dts), np.array(errs)
 
 
-@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0", "u0v1"])
+@pytest.mark.parametrize("family", FAMILIES, ids=["u0v0-derived", "u0", "v0"])
 @pytest.mark.parametrize("triple", [(1, 1, 1), (0.8, 0.5, 0.2), (0.5, 0.5, 0.5), (1, 0.3, 0.6)])
 @pytest.mark.parametrize("xi", [0.0, 0.3])
 def test_order_two_forced_spring(family, triple, xi):
@@ -85,7 +85,7 @@ def test_order_two_forced_spring(family, triple, xi):
 @pytest.mark.parametrize("xi", [0.0, 0.3])
 def test_families_share_characteristic_polynomial(triple, xi):
     """Same (rho_max, rho_min, rho_s): identical spectra, U0-V0 vs U0-V1 differ in overshoot."""
-    a, b = GS4SecondOrder.u0v0(*triple), GS4SecondOrder.u0v1(*triple)
+    a, b = GS4SecondOrder.u0v0_derived(*triple), GS4SecondOrder.u0(*triple)
     diff = max(np.max(np.abs(np.poly(a.amplification(O, xi)) - np.poly(b.amplification(O, xi))))
                for O in np.logspace(-2, 4, 25))
     assert diff < 1e-12, diff
@@ -95,7 +95,7 @@ def test_families_share_characteristic_polynomial(triple, xi):
 @pytest.mark.parametrize("triple", [(0.8, 0.5, 0.2), (0.5, 0.5, 0.5), (0.0, 0.0, 0.0)])
 def test_overshoot_u0v0_versus_u0v1(triple):
     """u_1 bounded for both (U0); v_1/(omega u_0) bounded for U0-V0, grows like Omega for U0-V1."""
-    a, b = GS4SecondOrder.u0v0(*triple), GS4SecondOrder.u0v1(*triple)
+    a, b = GS4SecondOrder.u0v0_derived(*triple), GS4SecondOrder.u0(*triple)
     for O in (1e3, 1e5):
         assert a.overshoot(O)[0] < 1.0 and b.overshoot(O)[0] < 1.0
         assert a.overshoot(O)[1] < 1.0 / O * 10
@@ -105,9 +105,9 @@ def test_overshoot_u0v0_versus_u0v1(triple):
 
 def test_bad_radii_raise():
     with pytest.raises(IntegratorError, match="rho_min <= rho_max"):
-        GS4SecondOrder.u0v0(0.3, 0.5, 0.1)
+        GS4SecondOrder.u0v0_derived(0.3, 0.5, 0.1)
     with pytest.raises(IntegratorError, match=r"\[0, 1\]"):
-        GS4SecondOrder.u0v1(1.2, 0.5, 0.1)
+        GS4SecondOrder.u0(1.2, 0.5, 0.1)
     with pytest.raises(IntegratorError, match="rho_s <= rho_inf"):
         adapted_first_order(0.2, 0.5)
 
@@ -162,8 +162,8 @@ def test_central_difference_critical_step_is_two_over_omega():
 
 EXPLICIT = [
     get_preset("newmark").scheme.explicit(0.0, 0.0, 0.0),
-    GS4SecondOrder.u0v0(0.5, 0.5, 0.5).explicit(0.0, 0.0, 1.0),
-    GS4SecondOrder.u0v0(0.8, 0.5, 0.2).explicit(0.0, 0.0, 1.0),
+    GS4SecondOrder.u0v0_derived(0.5, 0.5, 0.5).explicit(0.0, 0.0, 1.0),
+    GS4SecondOrder.u0v0_derived(0.8, 0.5, 0.2).explicit(0.0, 0.0, 1.0),
 ]
 
 
@@ -179,7 +179,7 @@ def test_explicit_variant_keeps_order_two(scheme, xi):
 
 @pytest.mark.parametrize("scheme", [
     get_preset("newmark").scheme.explicit(0.0, 0.0, 0.0),
-    GS4SecondOrder.u0v0(0.5, 0.5, 0.5).explicit(0.0, 0.0, 1.0),
+    GS4SecondOrder.u0v0_derived(0.5, 0.5, 0.5).explicit(0.0, 0.0, 1.0),
     get_preset("chung-hulbert(0.5)").scheme.explicit(0.0, 0.0, 1.0),
 ], ids=["central-difference", "u0v0(0.5)-eta3=1", "ch(0.5)-eta3=1"])
 def test_explicit_stable_below_unstable_above_critical_step(scheme):
@@ -203,7 +203,7 @@ def test_explicit_stable_below_unstable_above_critical_step(scheme):
 @pytest.mark.parametrize("triple", [(1.0, 0.5, 0.2), (1.0, 0.0, 0.0), (1.0, 1.0, 1.0)])
 def test_caveat_minus_one_with_rho_max_one(triple):
     """Every U0-V0 set with rho_max = 1 (the adapting formula's sets too) keeps -1 at oo."""
-    ev = GS4SecondOrder.u0v0(*triple).eigenvalues(1e8)
+    ev = GS4SecondOrder.u0v0_derived(*triple).eigenvalues(1e8)
     assert np.min(np.abs(ev + 1.0)) < 1e-6, ev
 
 
@@ -211,7 +211,7 @@ def test_caveat_minus_one_with_rho_max_one(triple):
                                            ((0.9, 0.0, 0.4), 0.9), ((0.0, 0.0, 0.0), 0.0)])
 def test_caveat_does_not_hold_for_u0v0_with_rho_max_below_one(triple, radius):
     """The U0-V0 family with rho_max < 1 has no eigenvalue near -1 at Omega = 1e8."""
-    s = GS4SecondOrder.u0v0(*triple)
+    s = GS4SecondOrder.u0v0_derived(*triple)
     ev = s.eigenvalues(1e8)
     assert np.min(np.abs(ev + 1.0)) > 0.09, ev
     assert abs(s.spectral_radius(1e8) - radius) < 1e-4  # triple roots: ~1e-5 scatter
@@ -223,7 +223,7 @@ def test_caveat_does_not_hold_for_u0v0_with_rho_max_below_one(triple, radius):
 def test_caveat_holds_inside_generalized_alpha_structure(rho):
     """With L2W2 = W1/2, L3W3 = W1 lam3 (U0), V0 needs lam5 = 2 lam3: only rho_max = 1 does it."""
     for M in (rho, 1.0):
-        s = GS4SecondOrder.u0v1(M, rho, rho)
+        s = GS4SecondOrder.u0(M, rho, rho)
         v_over = s.overshoot(1e6)[1]
         if M == 1.0:
             assert abs(s.lam5 - 2 * s.lam3) < 1e-15 and v_over < 1e-4, v_over

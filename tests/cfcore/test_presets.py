@@ -23,7 +23,8 @@ from cfcore.system import Constraint
     ("crank-nicolson", 1, 1.0), ("gear", 1, 0.0), ("bdf2", 1, 0.0), ("BDF2", 1, 0.0),
     ("generalized-alpha(0.3)", 1, 0.3), ("midpoint", 2, 1.0), ("newmark", 2, 1.0),
     ("chung-hulbert(0.6)", 2, 0.6), ("hht-alpha(0.7)", 2, 0.7), ("wbz(0.2)", 2, 0.2),
-    ("u0v0-optimal(0.4)", 2, 0.4),
+    ("u0v0-optimal(0.4)", 2, 1.0), ("u0v0-derived(0.4)", 2, 0.4), ("v0-ca(0.5)", 2, 1.0),
+    ("u0v1-ca(0.7)", 2, 0.7), ("velocity-based", 2, 1.0),
 ])
 def test_get_preset_order_and_radius(name, order, rho):
     p = get_preset(name)
@@ -45,7 +46,7 @@ def test_gear_alias_is_the_same_scheme():
 
 def test_list_presets_names_every_preset():
     names = [p.name for p in list_presets()]
-    assert len(names) == 9
+    assert len(names) == 18
     for info in list_presets():
         p = get_preset(info.example)
         assert p.system_order == info.system_order

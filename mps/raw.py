@@ -1,0 +1,37 @@
+"""The thesis's collocated operators: uncorrected MPS gradient and divergence (variant `raw`).
+
+    grad phi_i = (d/n0) sum_j (phi_j - phi_i) r_ij w_ij / |r_ij|^2           (eq. (6))
+    div u_i    = (d/n0) sum_j (u_j - u_i) . r_ij w_ij / |r_ij|^2            (eq. (13))
+
+with n0 = max_i n_i, n_i = sum_j w_ij (eq. (4); the appendix codes' n0 = max(n)). On a full
+lattice neighbourhood this equals the corrected gradient (the moment matrix is n0/d I); at
+walls and on clouds it is not exact for linear fields. Arranged as `mps.collocated`
+(mass_T = V, grad = P G, div = V D, the total normal flux essential at flux-type walls).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from mps.boundary import BoundaryData, flux_projection
+from mps.collocated import CollocatedOperators
+from mps.neighbours import Neighbours
+from mps.operators import divergence, raw_gradient
+from mps.particles import ParticleSet
+
+
+def raw_collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
+                             thickness: float) -> CollocatedOperators:
+    """`mps.collocated.collocated_operators` with the raw gradient of eq. (6)."""
+    n, d = particles.n, particles.dim
+    vol = particles.volumes * thickness
+    n0 = float(np.max(nb.density()))
+    G = raw_gradient(nb, n0, d)
+    div = (sp.diags(vol) @ divergence(G, n)).tocsr()
+    P, b, R = flux_projection(particles, bc)
+    robin = (div @ R).tocsr() if R.nnz else None
+    return CollocatedOperators(
+        sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), (P @ G).tocsr(), div,
+        robin, -(div @ b), G,
+    )
