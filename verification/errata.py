@@ -1,9 +1,13 @@
-"""The thesis errata (DESIGN section 8) with the measured effect of each one we can run.
+"""The thesis errata with the measured effect of each one we can run.
 
 Each measurement runs our formulation and the thesis's variant of the same scene and
 reports the difference: E1 (energy row S + (1-F_T) tau dS/dt), E2 (qC row without its
-identity), E4 (start from v0 = 0), E5 (pulse without the image factor 2), E6 (unnormalised
-source weight), E8 (second source start), E9 (one step short).
+identity), E3 (moving source plus frame terms), E4 (start from v0 = 0), E5 (pulse without
+the image factor 2), E6 (unnormalised source weight), E8 (second source start), E9 (one
+step short), E11-E14 (`verification.errata_gs4`). Rows of the `cfcore.variant` flags also
+carry `scene`, `quantity`, `ours_value`, `thesis_value`, `exact_value`: one quantity of the
+same scene from ours, the thesis's variant and the exact solution
+(`verification.errata_variants`).
 """
 
 from __future__ import annotations
@@ -19,6 +23,9 @@ from cfcore.material import Material
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, Domain, IntegratorChoice, Scene, Source, TimeSettings
 from cfcore.system import build_cf_system
+from cfcore.variant import rate_load
+from verification.errata_gs4 import gs4_errata
+from verification.errata_variants import variant_columns, variant_rows
 
 
 def _rel_l2(a, b, w) -> float:
@@ -43,8 +50,7 @@ def e1_energy_row() -> dict:
     def ours(t):
         return t * base(0.0)
 
-    def thesis(t):  # S + (1 - F_T) tau dS/dt, dS/dt = S0 exactly for the ramp
-        return (t + (1.0 - mat.F_T) * mat.tau) * base(0.0)
+    thesis = rate_load(ours, scene)  # the variant's S + (1 - F_T) tau (S(t+dt) - S(t))/dt
 
     out = {}
     for name, load in (("ours", ours), ("thesis", thesis)):
@@ -53,6 +59,9 @@ def e1_energy_row() -> dict:
         out[name] = system.stored_energy(tr.states[-1]) / 0.5  # delivered: S0 t^2 / 2 = 0.5
     return {"id": "E1", "what": "two-field energy row carries S + (1-F_T) tau dS/dt",
             "ours": "S only", "thesis": "S + (1-F_T) tau dS/dt",
+            "scene": "adiabatic Cattaneo bar, S = t (built here), 100 particles",
+            "quantity": "stored / delivered energy at t = 1 s", "ours_value": out["ours"],
+            "thesis_value": out["thesis"], "exact_value": 1.0,
             "effect": f"stored / delivered energy at t = 1 s (tau = 0.5, S = t): ours "
                       f"{out['ours']:.12f}, thesis {out['thesis']:.6f}"}
 
@@ -83,16 +92,20 @@ def e2_cattaneo_row() -> dict:
                       f"{errs['ours']:.3e}, thesis {errs['thesis']:.3e}"}
 
 
-def e4_zero_start() -> dict:
-    from verification.run import run_scene
+def e3_double_motion() -> dict:
+    cols = variant_columns("E3")
+    return {"id": "E3", "what": "chapter-7 code moves the source and adds frame advection",
+            "ours": "one frame per run (lab default; source frame for M < 1, one leg)",
+            "thesis": "source moves; K rows +v.G T (no rho c), tau v.G qC (no identity)",
+            "effect": cols.pop("l2") + "; the code's advection lacks rho c, so it acts as a "
+                      "velocity v / (rho c)", **cols}
 
-    scene = SceneCatalogue().get("erf-bar")
-    good = run_scene(scene, "mps").errors["relative_l2"]
-    bad = run_scene(scene, "mps", start="zero").errors["relative_l2"]
+
+def e4_zero_start() -> dict:
+    cols = variant_columns("E4")
     return {"id": "E4", "what": "starts from u'0 = 0; Newton on a linear system; dense 5N",
             "ours": "consistent v0, one factorised sparse solve per step", "thesis": "v0 = 0",
-            "effect": f"erf-bar relative L2 at t = 0.005: consistent start {good:.2e}, "
-                      f"v0 = 0 {bad:.2e}"}
+            "effect": cols.pop("l2"), **cols}
 
 
 def e5_pulse_image() -> dict:
@@ -130,7 +143,9 @@ def e6_unnormalised_source() -> dict:
     thesis = ", ".join(f"{drift[(r, False)]:+.2e} (h = r_s/{src.radius * r / 0.05:.0f})"
                        for r in (25, 50, 100))
     ours = max(abs(drift[(r, True)]) for r in (25, 50, 100))
-    return {"id": "E6", "what": "source weight summed without normalisation",
+    cols = variant_columns("E6")
+    cols.pop("l2")
+    return {"id": "E6", "what": "source weight summed without normalisation", **cols,
             "ours": "renormalised every step", "thesis": "q_max exp(-r^2/r_s^2) sampled",
             "effect": f"injected power error, truncated gaussian r_s = 2 mm: thesis {thesis}; "
                       f"ours at most {ours:.1e}"}
@@ -162,9 +177,6 @@ def e9_step_count() -> dict:
 
 
 DESCRIBED = [
-    {"id": "E3", "what": "chapter-7 code moves the source and adds frame advection",
-     "ours": "one frame per run (lab default; source frame for M < 1, one leg)",
-     "thesis": "double motion", "effect": "the source effectively moves at 2v"},
     {"id": "E7", "what": "tau_T/tau_q of Tables 8, 13, 14; Table 5 length; Table 25 and 27 units",
      "ours": "F_T kept, tau_T = F_T tau_q; L = 1 m; mm units converted",
      "thesis": "inconsistent tables", "effect": "choices listed in each scene's notes"},
@@ -176,8 +188,15 @@ DESCRIBED = [
 ]
 
 
+def _order(row: dict) -> tuple:
+    rid = row["id"]
+    return (0, int(rid[1:]), "") if rid[0] == "E" and rid[1:].isdigit() else (1, 0, rid)
+
+
 def errata_table() -> list[dict]:
-    """Every erratum, measured where it can be run (E1, E2, E4, E5, E6, E8, E9)."""
-    rows = [e1_energy_row(), e2_cattaneo_row(), e4_zero_start(), e5_pulse_image(),
-            e6_unnormalised_source(), e8_second_source(), e9_step_count()] + DESCRIBED
-    return sorted(rows, key=lambda r: int(r["id"][1:]))
+    """Every erratum, measured where it can be run, then the variant flags raw, explicit,
+    thesis (all flags) on one scene each."""
+    rows = [e1_energy_row(), e2_cattaneo_row(), e3_double_motion(), e4_zero_start(),
+            e5_pulse_image(), e6_unnormalised_source(), e8_second_source(), e9_step_count()]
+    rows += DESCRIBED + gs4_errata() + variant_rows()
+    return sorted(rows, key=_order)
