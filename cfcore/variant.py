@@ -8,8 +8,11 @@ to the scene, `Variant.for_scene`), or a comma list of flag ids, e.g. "E1,E6":
     raw       collocated arrangement with the uncorrected MPS gradient and divergence,
               eqs. (6) and (13), d/n0 with n0 = max_i n_i (the appendix codes' n0 = max(n));
               our wall treatment (total normal flux essential, E10) is kept, qF eliminated
-    E1        energy-row load S + (1 - F_T) tau dS/dt (eq. (85)), dS/dt by the forward
-              difference over dt of the chapter-7 code
+    E1        energy-row load S + (1 - F_T) tau dS/dt as eq. (85) prints it, dS/dt by the
+              forward difference over dt of the chapter-7 code. That code adds the term to
+              F_n only, and GS4 weights F_n by 1 - W1: for its W1 = 1 (Gear, the explicit
+              U0 (1, 0, 0)) the term drops out exactly, so "thesis" keeps E1 only for a
+              scheme with W1 < 1 (where the flag applies eq. (85), not the level-n weighting)
     E3        the chapter-7 code's moving source: the source moves AND its K rows carry the
               frame terms, +v.G on the energy row (no rho c) and tau v.G in place of the
               identity on the qC row (E2 as that code has it); one source velocity only
@@ -77,9 +80,12 @@ class Variant:
         explicit the chapter-7 code's scenes); explicit flag lists are kept as given."""
         if self.name != "thesis":
             return self
+        from cfcore.presets import first_order_scheme
+
         moving = any(s.moving for s in scene.sources)
-        return Variant("thesis", True, True, moving, True, True,
-                       scene.id in EXPLICIT_CODE_SCENES)
+        explicit = scene.id in EXPLICIT_CODE_SCENES
+        W1 = 1.0 if explicit or scene.time.steady else first_order_scheme(scene.integrator).W1
+        return Variant("thesis", True, W1 < 1.0, moving, True, True, explicit)
 
     def check(self, scene: Scene, solver: str) -> None:
         """Raise SceneError (one line) where the variant cannot run as the thesis did."""

@@ -124,7 +124,7 @@ def _extras(doc: _Doc, results: dict) -> None:
         if same:  # one quantity of one scene: ours, the thesis's variant, the exact solution
             doc.table(["erratum", "scene", "quantity", "ours", "thesis's variant", "exact"],
                       [[e["id"], e["scene"], e["quantity"], e["ours_value"], e["thesis_value"],
-                        "-" if e["exact_value"] is None else e["exact_value"]] for e in same])
+                        e["exact_value"]] for e in same])
     import numpy as np
 
     agreement = {s["scene"]: s for s in results.get("studies", []) if s["kind"] == "agreement"}

@@ -63,7 +63,20 @@ def e1_energy_row() -> dict:
             "quantity": "stored / delivered energy at t = 1 s", "ours_value": out["ours"],
             "thesis_value": out["thesis"], "exact_value": 1.0,
             "effect": f"stored / delivered energy at t = 1 s (tau = 0.5, S = t): ours "
-                      f"{out['ours']:.12f}, thesis {out['thesis']:.6f}"}
+                      f"{out['ours']:.12f}, thesis {out['thesis']:.6f}; {_e1_edge()}"}
+
+
+def _e1_edge(resolution: int = 50) -> str:
+    """Eq. (85) on the supersonic edge approach (tau = 10 s): T range, ours vs E1."""
+    from verification.run import run_scene
+
+    scene = SceneCatalogue().get("cattaneo-edge-approach")
+    T = {v: run_scene(scene, "mps", resolution=resolution, variant=v).T[-1]
+         for v in ("ours", "E1")}
+    return (f"cattaneo-edge-approach ({resolution}), T range at the end: ours "
+            f"[{T['ours'].min():.3g}, {T['ours'].max():.4g}] K, eq. (85) [{T['E1'].min():.3g}, "
+            f"{T['E1'].max():.3g}] K; the ch.-7 code weights the term by 1 - W1 = 0 (W1 = 1), "
+            f"so the thesis's own runs did not carry it")
 
 
 def e2_cattaneo_row() -> dict:

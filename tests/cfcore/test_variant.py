@@ -1,11 +1,13 @@
 """The thesis's way as a variant: parsing, scene key, hooks, and every catalogue scene."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
 from cfcore.gs4_second import GS4SecondOrder
-from cfcore.scene import SceneError
+from cfcore.scene import IntegratorChoice, SceneError
 from cfcore.scene_file import scene_from_toml, scene_to_toml
 from cfcore.variant import FLAGS, Variant, explicit_scheme
 from verification.cli import main
@@ -37,9 +39,12 @@ def test_parse_refuses_unknown_names(text):
 def test_thesis_resolves_per_scene():
     cat = SceneCatalogue()
     edge = Variant.parse("thesis").for_scene(cat.get("cattaneo-edge-approach"))
-    assert edge.flags == FLAGS
+    assert edge.flags == ("raw", "E3", "E4", "E6", "explicit")  # W1 = 1: the code drops E1
     bar = Variant.parse("thesis").for_scene(cat.get("carey-tsai"))
-    assert bar.flags == ("raw", "E1", "E4", "E6")  # no moving source, not the ch.-7 code
+    assert bar.flags == ("raw", "E4", "E6")  # no moving source, not the ch.-7 code, gear
+    cn = replace(bar_scene := cat.get("carey-tsai"),
+                 integrator=IntegratorChoice("crank-nicolson"))
+    assert Variant.parse("thesis").for_scene(cn).flags == ("raw", "E1", "E4", "E6"), bar_scene
 
 
 def test_explicit_scheme_is_the_chapter_7_set():
