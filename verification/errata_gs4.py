@@ -35,7 +35,9 @@ def e11_eq25() -> dict:
     return {"id": "E11", "what": "eq. (25) prints L6W1 without the (1 + rho_s) factor",
             "ours": "(3 + r + s - r s) / (2 (1 + r)(1 + s))", "thesis": "(3 + r + s - r s) / "
             "(2 (1 + r))", "effect": f"observed order on u' + 2u = f, ours vs as printed: {txt}"
-            " (at (1, 1) the printed set is not Crank-Nicolson)"}
+            " (at (1, 1) the printed set is not Crank-Nicolson)",
+            "orders": {"pairs": [list(p) for p in pairs], "ours": [ours[p] for p in pairs],
+                       "printed": [printed[p] for p in pairs]}}
 
 
 def e12_ca_formula() -> dict:
@@ -50,7 +52,8 @@ def e12_ca_formula() -> dict:
             "effect": f"r = 0.8: rho_s = {printed:.4f} as printed, {fixed:.4f} corrected "
                       f"(HHT: (1-r)/(2r) = {(1 - r) / (2 * r):.4f}); the printed set is not HHT "
                       f"(max coefficient gap {gap:.3f}); at r = 0.5 it gives "
-                      f"{ca_spurious_root(0.5, 0.5, printed=True):.2f} > rho_min, against (39)"}
+                      f"{ca_spurious_root(0.5, 0.5, printed=True):.2f} > rho_min, against (39)",
+            "rho_s": {"printed": printed, "corrected": fixed}, "gap_to_hht": gap}
 
 
 def _printed_eq36_errors(scheme: GS4SecondOrder, T: float = 2.0):
@@ -67,11 +70,13 @@ def e13_eq36() -> dict:
     s = get_preset("newmark").scheme
     ours = slope(*second_order_errors(s))
     dts, errs = _printed_eq36_errors(s)
+    printed = slope(dts, errs)
     return {"id": "E13", "what": "eq. (36) prints lam5 dda dt^2 (should be dt)",
             "ours": "v_{n+1} = v_n + lam4 dt a_n + lam5 dt dda", "thesis": "... lam5 dt^2 dda",
             "effect": f"newmark on the forced spring u'' + 4u = f: observed order {ours:.3f}; "
-                      f"as printed {slope(dts, errs):.3f}, max error {errs[-1]:.2e} at "
-                      f"dt = {dts[-1]:.4g} (dimensionally inconsistent)"}
+                      f"as printed {printed:.3f}, max error {errs[-1]:.2e} at "
+                      f"dt = {dts[-1]:.4g} (dimensionally inconsistent)",
+            "orders": {"ours": ours, "printed": printed}}
 
 
 DESCRIBED = [
