@@ -6,6 +6,8 @@ First-order presets (GS4-1, amplification of (u, dt v) for u' + lambda u = 0):
 Second-order presets (GS4-2, amplification of (u, dt v, dt^2 a) for u'' + omega^2 u = 0):
     Omega = omega dt; order on the undamped forced spring u'' + 4 u = f with
     u(t) = sin(t) + cos(2.5 t)/2, through `cfcore.march_second.integrate_second`.
+GS4-2 sets built from the thesis's families (eqs. (38), (40)) also report their
+(rho_max, rho_min, rho_s); e.g. u0v0-optimal(r) = (1, r, r) has radius 1 at infinity.
 Observed order = slope of log(max_n |u_n - u(t_n)|) against log(dt) (np.polyfit) over
 dt = T/40 ... T/320. Defective eigenvalues (rho_inf = rho_s) are perturbed by
 ~Omega^(-1/m) for an m-fold root, so the measured radius of an m-fold root r at Omega = 1e8
@@ -44,6 +46,7 @@ class StabilityRow:
     rho_s: float | None
     spectral_radius_inf: float
     observed_order: float
+    radii: tuple[float, float, float] | None = None  # GS4-2 (rho_max, rho_min, rho_s)
 
 
 def slope(dts, errors) -> float:
@@ -100,7 +103,9 @@ def stability_row(name: str) -> StabilityRow:
         order = slope(*first_order_errors(p.scheme))
         return StabilityRow(p.name, 1, p.scheme.rho_inf, p.scheme.rho_s, radius, order)
     order = slope(*second_order_errors(p.scheme))
-    return StabilityRow(p.name, 2, p.rho_inf, None, radius, order)
+    s = p.scheme
+    radii = None if s.rho_max is None else (s.rho_max, s.rho_min, s.rho_s)
+    return StabilityRow(p.name, 2, p.rho_inf, None, radius, order, radii)
 
 
 def stability_table(names=STUDY_PRESETS) -> list[StabilityRow]:
