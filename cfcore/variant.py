@@ -14,8 +14,10 @@ to the scene, `Variant.for_scene`), or a comma list of flag ids, e.g. "E1,E6":
               U0 (1, 0, 0)) the term drops out exactly, so "thesis" keeps E1 only for a
               scheme with W1 < 1 (where the flag applies eq. (85), not the level-n weighting)
     E3        the chapter-7 code's moving source: the source moves AND its K rows carry the
-              frame terms, +v.G on the energy row (no rho c) and tau v.G in place of the
-              identity on the qC row (E2 as that code has it); one source velocity only
+              frame terms, +v.G on the energy row (the code's sign and no rho c; eq. (84)
+              prints -v.grad) and tau v.G in place of the identity on the qC row (E2 as that
+              code has it); one source velocity for the run (the code's one velHeat), so
+              the square paths (4 legs) and the two-source scenes are refused
     E4        start from u'_0 = 0 instead of the consistent rate
     E6        source weight q_max exp(-r^2/r_s^2) w_i summed without renormalisation
     explicit  the chapter-7 code's explicit GS4-2: U0 family at (rho_max, rho_min, rho_s) =

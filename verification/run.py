@@ -104,6 +104,9 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     scene = configure(scene, resolution, dt, integrator, formulation, variant)
     chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
     chosen.check(scene, solver)  # the thesis's way (cfcore.variant); default: ours
+    if chosen.explicit and integrator is not None:
+        raise SceneError(f"variant {chosen.name!r} runs the chapter-7 code's explicit GS4-2; "
+                         f"drop --integrator {integrator}")
     scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
     start = "zero" if chosen.E4 else start
     wall0 = _time.perf_counter()

@@ -109,6 +109,10 @@ def test_e1_changes_a_cattaneo_source_run_only():
      "one source velocity"),
     (["run", "erf-bar", "--variant", "thesis", "--formulation", "pairwise"], 1, "collocated"),
     (["run", "erf-bar", "--variant", "nonsense"], 1, "expected 'ours'"),
+    (["run", "cattaneo-edge-approach", "--variant", "thesis", "--integrator", "gear",
+      "--resolution", "10"], 1, "drop --integrator"),
+    (["run", "cattaneo-edge-approach", "--variant", "E4,explicit", "--solver", "fem",
+      "--resolution", "10"], 0, ""),
 ])
 def test_cli_variant(argv, code, needle, capsys, tmp_path):
     assert main(argv + ["--out", str(tmp_path / "o")]) == code
