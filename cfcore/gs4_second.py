@@ -20,7 +20,7 @@ r = 2+rho_min+rho_max+rho_s-rho_min rho_max rho_s (0 <= rho_s <= rho_min <= rho_
 (lam1 = lam4 = 1, lam2 = 1/2 throughout). Both families have the amplification
 eigenvalues {-rho_max, -rho_min, -rho_s} at Omega = omega dt -> oo; at rho_max = 1 the
 derived set equals eq. (40) coefficient by coefficient. Measured (tests/cfcore/
-test_gs4_second.py, `overshoot` with damping ratio xi = 0.5, Omega = 1e6):
+test_gs4_thesis_sets.py, `overshoot` with damping ratio xi = 0.5, Omega = 1e6):
 - eq. (40) with rho_max < 1 has first-order DISPLACEMENT overshoot under damping
   (|u_1/u_0| = 2.5e4 at (0.8, 0.5, 0.2)), as the thesis says of the V0 family; its
   characteristic polynomial differs from eq. (38)'s under damping (by 1.7e-2 at Omega = 10);

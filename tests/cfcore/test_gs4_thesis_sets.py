@@ -157,3 +157,7 @@ def test_damped_overshoot(triple):
         u1, v1 = d.overshoot(1e6, xi)
         assert u1 < 1.0 and v1 < 1e-4, (xi, u1, v1)
     assert v.overshoot(1e6, 0.0)[0] < 1.0 and v.overshoot(1e6, 0.0)[1] < 1e-4
+    # eq. (38) (U0) with rho_max < 1: first-order velocity overshoot, and damped, displacement too
+    u = GS4SecondOrder.u0(*triple)
+    assert u.overshoot(1e6, 0.0)[0] < 1.0 and u.overshoot(1e6, 0.0)[1] > 1e3
+    assert u.overshoot(1e6, 0.5)[0] / u.overshoot(1e4, 0.5)[0] > 90.0
