@@ -119,3 +119,30 @@ def test_cli_variant(argv, code, needle, capsys, tmp_path):
     err = capsys.readouterr().err
     if code:
         assert err.count("\n") == 1 and needle in err, err
+
+
+def test_e3_rows_are_the_chapter_7_code():
+    """K_TT gains +V v.G (no rho c); the qC block is tau V v.G with no identity (E2 there)."""
+    from cfcore.system import build_cf_system
+    from mps import discretise
+    from mps.neighbours import find_neighbours
+    from mps.operators import corrected_gradient
+    from mps.particles import particles_for
+
+    scene = SceneCatalogue().get("cattaneo-edge-approach")
+    scene = replace(scene, discretization=replace(scene.discretization, resolution=12))
+    ours = build_cf_system(discretise(scene).operators, scene.material)
+    e3 = replace(scene, discretization=replace(scene.discretization, variant="E3"))
+    mine = build_cf_system(discretise(e3).operators, scene.material)
+    p = particles_for(scene.domain, 12)
+    n, d = p.n, p.dim
+    G = corrected_gradient(find_neighbours(p.points, 2.1 * p.h, "thesis"), d)
+    v = np.array(scene.sources[0].path[0].velocity[:d])
+    V = p.volumes * scene.domain.thickness
+    vG = (V[:, None] * (v[0] * G[:n] + v[1] * G[n:]).toarray())
+    dK = (mine.K - ours.K).toarray()
+    assert np.max(np.abs(dK[:n, :n] - vG)) < 1e-12 * np.max(np.abs(vG))
+    qq = mine.K[n:, n:].toarray()
+    want = scene.material.tau * np.kron(np.eye(d), vG)
+    assert np.max(np.abs(qq - want)) < 1e-12 * np.max(np.abs(want))
+    assert np.max(np.abs(dK[:n, n:])) == 0.0 and np.max(np.abs(dK[n:, :n])) == 0.0
