@@ -90,7 +90,8 @@ def e2_cattaneo_row() -> dict:
     d = discretise(scene, "mps")
     scheme = first_order_scheme(IntegratorChoice("gear"))
     ref = reference_for(scene)(d.points, 0.5)
-    errs = {}
+    errs, at = {}, {}
+    i = int(np.argmin(np.abs(d.points[:, 0] - 0.1)))
     for name in ("ours", "thesis"):
         system = build_cf_system(d.operators, scene.material)
         if name == "thesis":
@@ -99,8 +100,12 @@ def e2_cattaneo_row() -> dict:
         tr = integrate(system, scheme, 1e-3, 500, d.initial_T, output_steps=[500])
         T = system.temperature(tr.states[-1])
         errs[name] = float(np.sum(d.weights * np.abs(T - ref)))
+        at[name] = float(T[i])
     return {"id": "E2", "what": "eq. (84) drops the identity on the qC row",
             "ours": "qC + tau qC' = -(1-F_T) k grad T", "thesis": "tau qC' = -(1-F_T) k grad T",
+            "scene": "carey-tsai (400, pairwise, mps)",
+            "quantity": f"T at ({d.points[i, 0]:.4g}) m, t = 0.5 s", "ours_value": at["ours"],
+            "thesis_value": at["thesis"], "exact_value": float(ref[i]),
             "effect": f"carey-tsai t = 0.5, 400 particles, L1 error vs Baumeister-Hamill: ours "
                       f"{errs['ours']:.3e}, thesis {errs['thesis']:.3e}"}
 
