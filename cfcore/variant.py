@@ -22,7 +22,8 @@ to the scene, `Variant.for_scene`), or a comma list of flag ids, e.g. "E1,E6":
     E6        source weight q_max exp(-r^2/r_s^2) w_i summed without renormalisation
     explicit  the chapter-7 code's explicit GS4-2: U0 family at (rho_max, rho_min, rho_s) =
               (1, 0, 0), eta = (0, 0, 1) (eq. (42)), through the adapting formula (Table 4),
-              i.e. GS4-1 with L5W2 = 0; under "thesis" only for the scenes of that code
+              i.e. GS4-1 with L5W2 = 0; under "thesis" only for the edge-approach scenes
+              (the prose of the chapter says Gear, eq. (171); the code is explicit)
 """
 
 from __future__ import annotations
@@ -37,8 +38,9 @@ from cfcore.gs4_second import GS4SecondOrder
 from cfcore.scene import Scene, SceneError
 
 FLAGS = ("raw", "E1", "E3", "E4", "E6", "explicit")
-# scenes whose appendix code (chapter 7) marches with the explicit GS4-2
-EXPLICIT_CODE_SCENES = ("cattaneo-edge-approach",)
+# scene ids marching with the chapter-7 appendix code's explicit GS4-2: the edge approach
+# (Table 27) and its Fourier counterpart (Fig. 50)
+EXPLICIT_CODE_SCENES = "edge-approach"
 MPS_ONLY = ("raw", "E3")
 
 
@@ -85,7 +87,7 @@ class Variant:
         from cfcore.presets import first_order_scheme
 
         moving = any(s.moving for s in scene.sources)
-        explicit = scene.id in EXPLICIT_CODE_SCENES
+        explicit = EXPLICIT_CODE_SCENES in scene.id
         W1 = 1.0 if explicit or scene.time.steady else first_order_scheme(scene.integrator).W1
         return Variant("thesis", True, W1 < 1.0, moving, True, True, explicit)
 

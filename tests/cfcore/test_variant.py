@@ -40,11 +40,10 @@ def test_thesis_resolves_per_scene():
     cat = SceneCatalogue()
     edge = Variant.parse("thesis").for_scene(cat.get("cattaneo-edge-approach"))
     assert edge.flags == ("raw", "E3", "E4", "E6", "explicit")  # W1 = 1: the code drops E1
-    bar = Variant.parse("thesis").for_scene(cat.get("carey-tsai"))
-    assert bar.flags == ("raw", "E4", "E6")  # no moving source, not the ch.-7 code, gear
-    cn = replace(bar_scene := cat.get("carey-tsai"),
-                 integrator=IntegratorChoice("crank-nicolson"))
-    assert Variant.parse("thesis").for_scene(cn).flags == ("raw", "E1", "E4", "E6"), bar_scene
+    gear = replace(cat.get("carey-tsai"), integrator=IntegratorChoice("gear"))
+    assert Variant.parse("thesis").for_scene(gear).flags == ("raw", "E4", "E6")  # W1 = 1
+    cn = replace(gear, integrator=IntegratorChoice("crank-nicolson"))
+    assert Variant.parse("thesis").for_scene(cn).flags == ("raw", "E1", "E4", "E6")
 
 
 def test_explicit_scheme_is_the_chapter_7_set():
@@ -136,7 +135,8 @@ def test_e3_rows_are_the_chapter_7_code():
     mine = build_cf_system(discretise(e3).operators, scene.material)
     p = particles_for(scene.domain, 12)
     n, d = p.n, p.dim
-    G = corrected_gradient(find_neighbours(p.points, 2.1 * p.h, "thesis"), d)
+    disc = scene.discretization
+    G = corrected_gradient(find_neighbours(p.points, disc.kernel_radius * p.h, disc.weight), d)
     v = np.array(scene.sources[0].path[0].velocity[:d])
     V = p.volumes * scene.domain.thickness
     vG = (V[:, None] * (v[0] * G[:n] + v[1] * G[n:]).toarray())
