@@ -21,7 +21,7 @@ report: $(STAMP)
 	$(PY) -m verification all --out $(OUT)
 	@echo "report written: $(OUT)/index.html (and $(OUT)/summary.md)"
 
-test: $(STAMP)
+test: lint
 	$(PY) -m pytest
 
 test-all: $(STAMP)
@@ -29,6 +29,7 @@ test-all: $(STAMP)
 
 lint: $(STAMP)
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 
 bench: $(STAMP)
 	$(PY) -m verification bench --out build/bench

@@ -9,7 +9,14 @@ SAFETY times that bound.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+from cfcore.protocols import FirstOrderSystem
+
+if TYPE_CHECKING:
+    from cfcore.march import GS4Stepper
 
 
 class DivergenceError(RuntimeError):
@@ -25,10 +32,9 @@ class GrowthBound:
 
     SAFETY = 1e3
 
-    def __init__(self, system, stepper, u0_full: np.ndarray):
+    def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray):
         f = stepper.f
-        n_T = getattr(system, "n_T", stepper.n)
-        mat = getattr(system, "material", None)
+        n_T, mat = system.n_T, system.material
         s = np.ones(stepper.n)
         if mat is not None and n_T < stepper.n and mat.F_T < 1.0:
             s[n_T:] = 1.0 / ((1.0 - mat.F_T) * mat.k)
@@ -41,17 +47,15 @@ class GrowthBound:
         self.sqrt_E = float(np.sqrt(0.5 * np.sum(self.e * u0_full[f] ** 2)))
         self.rate: float | None = None
         self.g = float(np.abs(u0_full[stepper.c]).max(initial=0.0))
+        self._sw = 0.5 * self.s * self.w
+        self._w_max = float(self.w.max(initial=0.0))
 
     def energy_rate(self, R: np.ndarray) -> float:
         """sum s_i |R_i| / sqrt(2 e_i) over rows with a mass."""
-        if not hasattr(self, "_sw"):
-            self._sw = 0.5 * self.s * self.w
         return float(self._sw @ np.abs(R))
 
     def global_limit(self) -> float:
         """A bound above every per-dof limit: one max|u| against it clears a step."""
-        if not hasattr(self, "_w_max"):
-            self._w_max = float(self.w.max(initial=0.0))
         return self.SAFETY * (self.g + self._w_max * self.sqrt_E)
 
     def update(self, dt: float, R_old: np.ndarray, R_new: np.ndarray, g: np.ndarray) -> None:

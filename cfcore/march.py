@@ -26,18 +26,41 @@ import scipy.sparse.linalg as spla
 from cfcore.divergence import DivergenceError, GrowthBound, likely_cause
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import factorise
+from cfcore.material import Material
+from cfcore.protocols import FirstOrderSystem
 from cfcore.system import Constraint, Load
 
 
 @dataclass(frozen=True)
 class LinearSystem:
-    """A plain first-order system M u' + K u = load(t) for the stepper."""
+    """A plain first-order system M u' + K u = load(t) for the stepper (a `FirstOrderSystem`
+    whose every unknown counts as a temperature; energy 1^T M u, power 1^T F)."""
 
     M: sp.spmatrix
     K: sp.spmatrix
     load: Load
     constraint: Constraint = field(default_factory=Constraint.none)
     flux_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    material: Material | None = None
+
+    @property
+    def n_T(self) -> int:
+        return int(self.M.shape[0])
+
+    def temperature(self, u: np.ndarray) -> np.ndarray:
+        return u
+
+    def total_flux(self, u: np.ndarray) -> np.ndarray:
+        return u[..., self.flux_dofs]
+
+    def stored_energy(self, u: np.ndarray) -> float:
+        return float(np.sum(self.M @ u))
+
+    def power(self, t: float) -> float:
+        return float(np.sum(self.load(t)))
+
+    def power_of_load(self, F: np.ndarray, t: float) -> float:
+        return float(np.sum(F))
 
 
 @dataclass
@@ -72,7 +95,8 @@ def _free_dofs(n: int, constraint: Constraint) -> np.ndarray:
 class GS4Stepper:
     """The factorised GS4-1 step of one (system, scheme, dt), reusable across runs."""
 
-    def __init__(self, system, scheme: GS4FirstOrder, dt: float, solver: str = "auto"):
+    def __init__(self, system: FirstOrderSystem, scheme: GS4FirstOrder, dt: float,
+                 solver: str = "auto"):
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         t0 = _time.perf_counter()
@@ -100,7 +124,7 @@ class GS4Stepper:
         self.w_new = np.full(len(f), s.W1)
         self.w_new[self.alg] = 1.0
         A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
-        local = np.flatnonzero(np.isin(f, getattr(system, "flux_dofs", np.zeros(0, int))))
+        local = np.flatnonzero(np.isin(f, system.flux_dofs))
         # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
         self.solve = factorise(A, local, method=solver)
         self.setup_time = _time.perf_counter() - t0
@@ -168,17 +192,8 @@ def injected_energy(power: np.ndarray, scheme: GS4FirstOrder, dt: float) -> np.n
     return E
 
 
-def _system_power(system, t: float, F: np.ndarray) -> float:
-    """P(t) from the load F(t) already evaluated this step (no second source evaluation)."""
-    of_load = getattr(system, "power_of_load", None)
-    if callable(of_load):
-        return float(of_load(F, t))
-    power = getattr(system, "power", None)
-    return float(power(t)) if callable(power) else float(np.sum(F))
-
-
 def integrate(
-    system,
+    system: FirstOrderSystem,
     scheme: GS4FirstOrder,
     dt: float,
     steps: int,
@@ -237,7 +252,7 @@ def integrate(
             out_t.append(t)
             out_u.append(u_full.copy())
 
-    power[0] = _system_power(system, t0, F0)
+    power[0] = system.power_of_load(F0, t0)
     record(0, t0, u)
     auto = isinstance(growth_limit, str)
     if auto and growth_limit != "auto":
@@ -245,7 +260,7 @@ def integrate(
                          f"got {growth_limit!r}")
     guard = GrowthBound(system, stepper, u_full) if auto else None
     fixed = None if auto else np.broadcast_to(np.asarray(growth_limit, dtype=float), u.shape)
-    n_T = getattr(system, "n_T", n)
+    n_T = system.n_T
     recent: list[np.ndarray] = []
     for k in range(1, steps + 1):
         t = t0 + k * dt
@@ -274,7 +289,7 @@ def integrate(
                 k, t, name, f"reached {abs(u[i]):.3g} at dof {f[i]}, beyond the growth bound "
                 f"{limit[i]:.3g} (from the initial/boundary data and the injected energy); "
                 f"{likely_cause(recent, name)}")
-        power[k] = _system_power(system, t, stepper.last_load)
+        power[k] = system.power_of_load(stepper.last_load, t)
         record(k, t, u)
         if on_step is not None:
             on_step(k, steps)
@@ -288,7 +303,7 @@ def integrate(
     )
 
 
-def solve_steady(system, t: float = 0.0) -> np.ndarray:
+def solve_steady(system: FirstOrderSystem, t: float = 0.0) -> np.ndarray:
     """Stationary solution K u = F(t) with the essential values imposed (one sparse solve)."""
     K = sp.csr_matrix(system.K)
     n = K.shape[0]

@@ -133,6 +133,7 @@ def get_preset(name: str) -> Preset:
     base = _ALIASES.get(m.group(1), m.group(1)) if m else None
     if base not in _TABLE:
         raise IntegratorError(f"unknown integrator preset {name!r}; valid names: {valid_names()}")
+    assert m is not None  # base is in _TABLE only when the name matched
     order, rng, build, desc = _TABLE[base]
     arg = m.group(2)
     if rng is None:
@@ -176,4 +177,5 @@ def first_order_scheme(choice) -> GS4FirstOrder:
         raise IntegratorError(
             f"preset {preset.name!r} is for second-order systems (M a + C v + K u = F); this "
             f"system is first order: use one of {valid_names(1)}")
+    assert isinstance(preset.scheme, GS4FirstOrder)
     return preset.scheme

@@ -6,6 +6,7 @@ A scene is data only (DESIGN section 9). Discretisations (MPS particles, FEM mes
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,6 +62,12 @@ class Domain:
     def sides(self) -> tuple[str, ...]:
         return SIDES.get(self.shape, ())
 
+    def plate_thickness(self, dim: int) -> float:
+        """Factor d of every integrated quantity of a `dim`-dimensional discretisation:
+        the plate thickness in 2D (masses, loads, weights are through it), 1 in 1D and 3D.
+        `dim` is the discretisation's (a gmsh file's dimension is known only once meshed)."""
+        return float(self.thickness) if dim == 2 else 1.0
+
     @property
     def measure(self) -> float:
         """Length, area or volume of the domain (gmsh: 0, unknown before meshing)."""
@@ -72,7 +79,7 @@ class Domain:
             return float(np.pi * (self.radius**2 - self.inner_radius**2))
         return 0.0
 
-    def contains(self, x: np.ndarray, tol: float = 1e-12) -> bool:
+    def contains(self, x: np.ndarray | Sequence[float], tol: float = 1e-12) -> bool:
         """True when point x lies in the closed domain (gmsh: always True)."""
         x = np.asarray(x, dtype=float)
         if self.shape in ("interval", "rectangle", "box"):

@@ -228,7 +228,7 @@ def _source(r: Reader, domain: Domain, time: TimeSettings) -> Source:
                              f"{fmt(t_prev)}")
         legs.append(Leg(until, tuple(velocity)))
         t_prev = until
-    source = Source(shape, power, position, radius, tuple(legs), on)
+    source = Source(shape, power, position, radius, tuple(legs), (on[0], on[1]))
     _inside(domain, position, r.key("position"))
     for t in [min(leg.until, time.end) for leg in legs] + [time.end]:
         x = tuple(float(v) for v in source.position_at(t))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import builtins
 import math
 from difflib import get_close_matches
 
@@ -120,7 +121,7 @@ class Reader:
     def table(self, k: str, known, default=_REQUIRED) -> Reader:
         return Reader(self._get(k, default), self.key(k), known)
 
-    def array(self, k: str, known) -> list[Reader]:
+    def array(self, k: str, known) -> builtins.list[Reader]:
         v = self._get(k, [])
         if not isinstance(v, list):
             raise SceneError(f"{self.key(k)} must be an array of tables ([[{k}]]), got "

@@ -15,9 +15,11 @@ from skfem import CellBasis
 
 from cfcore.discretisation import Discretisation
 from cfcore.material import Material
+from cfcore.protocols import FirstOrderSystem
 from cfcore.scene import Scene, SceneError
 from cfcore.system import build_cf_system
 from fem_reference import outputs
+from fem_reference.dual import DualOperators, dual_operators, dual_system
 from fem_reference.loads import pulse_energy_at_vertices
 from fem_reference.meshes import build_mesh, cell_type, mesh_size
 from fem_reference.primal import LAGRANGE, primal_operators, thickness_factor
@@ -56,10 +58,12 @@ def discretise(
     scene: Scene,
     resolution: int | None = None,
     element: str = "P1",
-    formulation: str = "primal",
+    formulation: str | None = None,
     lumped: bool = False,
 ) -> FEMDiscretisation:
-    """Mesh the scene and build operators, output maps and the initial state."""
+    """Mesh the scene and build operators, output maps and the initial state (formulation
+    'primal', the default, or 'dual'; the scene's MPS formulation does not apply here)."""
+    formulation = formulation or "primal"
     res = int(resolution or scene.discretization.resolution)
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
@@ -74,8 +78,6 @@ def discretise(
         if lumped:
             notes.append("lumped P1 temperature mass")
     elif formulation == "dual":
-        from fem_reference.dual import dual_operators
-
         if element != "P1":
             notes.append(f"element {element!r} ignored: the dual mixed method is RT0 x P0")
         ops, basis_T, basis_q = dual_operators(scene, mesh)
@@ -114,17 +116,16 @@ def discretise(
         flux_at_points=outputs.flux_to_vertices(basis_q),
         cells=outputs.meshio_cells(mesh, cell_type(mesh)),
         info=info,
-        system=ops.build_system(scene.material) if formulation == "dual" else None,
+        system=dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None,
         basis_T=basis_T,
         basis_q=basis_q,
         scale=scale,
     )
 
 
-def build_system(disc: Discretisation, material: Material):
+def build_system(disc: Discretisation, material: Material) -> FirstOrderSystem:
     """The block system for `material`: the dual's own builder (disc.system is the one for the
     scene's material), else cfcore.system.build_cf_system."""
-    builder = getattr(disc.operators, "build_system", None)
-    if builder is not None:
-        return builder(material)
+    if isinstance(disc.operators, DualOperators):
+        return dual_system(disc.operators, material)
     return build_cf_system(disc.operators, material)

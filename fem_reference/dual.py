@@ -28,7 +28,7 @@ from skfem import CellBasis, ElementTriRT0, FacetBasis, Mesh
 
 from cfcore.material import Material
 from cfcore.scene import Scene, SceneError
-from cfcore.system import Constraint, Operators
+from cfcore.system import Constraint, Load
 from fem_reference import forms
 from fem_reference.boundaries import SideCondition, ambient, evaluate, of_kind, side_conditions
 from fem_reference.loads import QuadratureLoad
@@ -36,15 +36,27 @@ from fem_reference.primal import P0, thickness_factor
 
 
 @dataclass(frozen=True)
-class DualOperators(Operators):
-    """Operators of the dual method (grad is None: use `build_system`, not build_cf_system)."""
+class DualOperators:
+    """Matrices of RT0 x P0 (module docstring); `dual_system` assembles them, not
+    `cfcore.system.build_cf_system` (there is no gradient matrix: qF stays a field)."""
 
+    mass_T: sp.csr_matrix
+    mass_q: sp.csr_matrix
+    div: sp.csr_matrix
+    load_T: Load
+    flux_boundary: Constraint
     boundary_data: np.ndarray | Callable[[float], np.ndarray] | None = None
     robin_q: sp.csr_matrix | None = None
-    flux_boundary: Constraint | None = None
+    load_q: Load | None = None
+    flux_dim: int = 2
 
-    def build_system(self, material: Material) -> DualSystem:
-        return dual_system(self, material)
+    @property
+    def n_T(self) -> int:
+        return self.mass_T.shape[0]
+
+    @property
+    def n_q(self) -> int:
+        return self.mass_q.shape[0]
 
 
 @dataclass(frozen=True)
@@ -134,7 +146,7 @@ def dual_operators(scene: Scene, mesh: Mesh) -> tuple[DualOperators, CellBasis, 
             robin = robin + scale / c.h * forms.normal_mass.assemble(fb)
     source = QuadratureLoad(basis_T, scene.sources, scale)
     ops = DualOperators(
-        mass_T=sp.csr_matrix(mass_T), mass_q=sp.csr_matrix(mass_q), grad=None,
+        mass_T=sp.csr_matrix(mass_T), mass_q=sp.csr_matrix(mass_q),
         div=sp.csr_matrix(D), load_T=source, flux_dim=2, boundary_data=b,
         robin_q=sp.csr_matrix(robin), flux_boundary=_flux_constraint(conds, basis_q, scale),
     )

@@ -53,7 +53,7 @@ P0 = {1: ElementLineP0, 2: ElementTriP0, 3: ElementTetP0}
 
 def thickness_factor(scene: Scene) -> float:
     """d for 2D plates (integrals are through the thickness), 1 in 1D and 3D."""
-    return float(scene.domain.thickness) if scene.dim == 2 else 1.0
+    return scene.domain.plate_thickness(scene.dim)
 
 
 @dataclass(frozen=True)

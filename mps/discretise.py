@@ -63,7 +63,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         raise SceneError(f"domain: cannot build particles: {exc}") from None
     check_particles(particles.points, particles.h, r_e, choice.weight)
     n, d, h = particles.n, particles.dim, particles.h
-    thick = scene.domain.thickness if d == 2 else 1.0
+    thick = scene.domain.plate_thickness(d)
     weights = particles.volumes * thick
     bc = boundary_data(particles, scene, thick)
     nb = find_neighbours(particles.points, r_e * h, choice.weight)

@@ -13,6 +13,7 @@ from dataclasses import replace
 import numpy as np
 
 from cfcore.catalogue import SceneCatalogue
+from cfcore.norms import observed_order, relative_l2
 from cfcore.scene import Scene
 
 
@@ -56,12 +57,10 @@ def best_time(fn, repeat: int = 3, min_time: float = 0.0) -> float:
 
 def fit_exponent(n: np.ndarray, t: np.ndarray) -> float:
     """Slope of log t against log n (least squares): t ~ n^p."""
-    return float(np.polyfit(np.log(np.asarray(n, float)), np.log(np.asarray(t, float)), 1)[0])
+    return observed_order(n, t)
 
 
-def rel_l2(a: np.ndarray, b: np.ndarray, w: np.ndarray | None = None) -> float:
-    w = np.ones_like(b) if w is None else w
-    return float(np.sqrt(np.sum(w * (a - b) ** 2) / max(np.sum(w * b**2), 1e-300)))
+rel_l2 = relative_l2  # weighted relative L2 with the one zero guard of cfcore.norms
 
 
 def time_at_error(errors, times, target: float) -> float:

@@ -11,8 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
+from cfcore.norms import observed_orders as observed_orders  # the fit lives in cfcore.norms
 from verification.executor import RunSpec
 
 
@@ -49,17 +48,6 @@ class Study:
             return [RunSpec(resolution=r, dt=dt, **(base | {"solver": s}))
                     for r in self.resolutions for s in (self.solver, other)]
         return [RunSpec(resolution=r, dt=dt, **base) for r in self.resolutions or (None,)]
-
-
-def observed_orders(x: np.ndarray, e: np.ndarray) -> tuple[float | None, list[float]]:
-    """Least-squares slope and pairwise orders of e against x (both positive)."""
-    ok = (x > 0) & (e > 0) & np.isfinite(e)
-    x, e = x[ok], e[ok]
-    if len(x) < 2:
-        return None, []
-    slope = float(np.polyfit(np.log(x), np.log(e), 1)[0])
-    pairs = [float(np.log(e[i] / e[i + 1]) / np.log(x[i] / x[i + 1])) for i in range(len(x) - 1)]
-    return slope, pairs
 
 
 def gci(e_fine_pair: float, ratio: float, order: float) -> float | None:

@@ -83,7 +83,7 @@ def test_dual_converges_to_primal_jeffreys():
 def test_dual_discretisation_carries_its_system():
     scene = _jeffreys_scene()
     disc = discretise(scene, 6, formulation="dual")
-    assert disc.system is not None and disc.operators.grad is None
+    assert disc.system is not None and not hasattr(disc.operators, "grad")  # qF stays a field
     assert (disc.system.K - build_system(disc, scene.material).K).nnz == 0
 
 

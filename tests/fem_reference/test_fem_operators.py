@@ -1,7 +1,5 @@
 """Primal mixed operators: -div grad is the stiffness, masses, BC assembly, condensation."""
 
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -9,7 +7,7 @@ from skfem import BilinearForm, CellBasis
 from skfem.helpers import dot, grad
 
 from cfcore.gs4 import GS4FirstOrder
-from cfcore.march import integrate
+from cfcore.march import LinearSystem, integrate
 from cfcore.material import Material
 from cfcore.scene import Boundary, Domain, Scene
 from cfcore.system import build_cf_system
@@ -90,7 +88,7 @@ def test_cattaneo_condenses_to_temperature_solve():
     assert tr.condensed
 
     # the same system without flux_dofs: no condensation
-    plain = SimpleNamespace(M=system.M, K=system.K, load=system.load, constraint=system.constraint)
+    plain = LinearSystem(system.M, system.K, system.load, system.constraint)
     ref = integrate(plain, scheme, 0.01, 20, u0, output_steps=[20])
     assert not ref.condensed
     err = np.abs(tr.states[-1] - ref.states[-1]).max()
