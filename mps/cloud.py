@@ -1,5 +1,7 @@
 """gmsh node clouds for discs, annuli and gmsh .geo/.msh files, with mesh-dual volumes.
 
+The mesh comes from `cfcore.meshing.gmsh_mesh` (sizes, side names, errors as SceneError).
+
 Volumes are barycentric (mesh-dual): V_i = sum over cells K touching i of |K| / (d + 1),
 so sum_i V_i = |mesh|. On a disc or annulus the polygonal mesh misses the circular
 segments between each boundary chord and its arc, |seg| = rho^2 (theta - sin theta) / 2,
@@ -11,89 +13,12 @@ carry the arc length rho theta / 2 per node with the exact radial normal.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
-from cfcore.scene import Domain, SceneError
+from cfcore.meshing import gmsh_mesh
+from cfcore.scene import Domain
 from mps.particles import BoundaryFaces, ParticleSet
-
-_SIMPLEX = {2: 2, 3: 4}  # gmsh element type of a triangle, a tetrahedron
-
-
-def _gmsh_mesh(domain: Domain, resolution: int) -> tuple[np.ndarray, np.ndarray, dict, float]:
-    """Mesh the domain: nodes (N, d), simplices (K, d+1), {side: node indices}, h."""
-    import gmsh
-
-    gmsh.initialize(readConfigFiles=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("mps")
-        if domain.shape in ("disc", "annulus"):
-            R = float(domain.radius)
-            h = 2.0 * R / int(resolution)
-            outer = gmsh.model.occ.addDisk(0.0, 0.0, 0.0, R, R)
-            if domain.shape == "annulus":
-                inner = gmsh.model.occ.addDisk(0.0, 0.0, 0.0, domain.inner_radius,
-                                               domain.inner_radius)
-                gmsh.model.occ.cut([(2, outer)], [(2, inner)])
-            gmsh.model.occ.synchronize()
-            surf = [t for _, t in gmsh.model.getEntities(2)]
-            gmsh.model.addPhysicalGroup(2, surf)
-            for _, c in gmsh.model.getBoundary([(2, s) for s in surf], oriented=False):
-                bb = gmsh.model.getBoundingBox(1, abs(c))
-                name = "outer" if bb[3] - bb[0] > 1.5 * R else "inner"
-                gmsh.model.setPhysicalName(1, gmsh.model.addPhysicalGroup(1, [abs(c)]), name)
-            dim = 2
-        else:
-            path = Path(domain.file)
-            if not path.is_file():
-                raise SceneError(f"domain.file: no such gmsh file {domain.file!r}")
-            try:
-                gmsh.open(str(path))
-            except Exception as exc:  # gmsh raises plain Exception for unreadable files
-                raise SceneError(f"domain.file: gmsh failed: {' '.join(str(exc).split())}") \
-                    from None
-            dim = gmsh.model.getDimension()
-            bb = gmsh.model.getBoundingBox(-1, -1)
-            h = max(bb[3] - bb[0], bb[4] - bb[1], bb[5] - bb[2]) / int(resolution)
-        if path_is_mesh(domain) is False:
-            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-            gmsh.option.setNumber("Mesh.MeshSizeMin", 0.5 * h)
-            gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-            try:
-                gmsh.model.mesh.generate(dim)
-            except Exception as exc:  # a geometry gmsh cannot mesh
-                raise SceneError(f"domain.file: gmsh failed: {' '.join(str(exc).split())}") \
-                    from None
-        tags, coords, _ = gmsh.model.mesh.getNodes()
-        types, _, conn = gmsh.model.mesh.getElements(dim)
-        if _SIMPLEX[dim] not in list(types):
-            raise SceneError("domain.file: the gmsh mesh has no triangles/tetrahedra "
-                             "(simplices only)")
-        cells_tags = np.asarray(conn[list(types).index(_SIMPLEX[dim])], dtype=np.int64)
-        lookup = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
-        lookup[tags.astype(np.int64)] = np.arange(tags.size)
-        xyz = coords.reshape(-1, 3)
-        side_nodes = {}
-        for gdim, gtag in gmsh.model.getPhysicalGroups(dim - 1):
-            name = gmsh.model.getPhysicalName(gdim, gtag) or f"group-{gtag}"
-            ntags, _ = gmsh.model.mesh.getNodesForPhysicalGroup(gdim, gtag)
-            side_nodes[name] = lookup[ntags.astype(np.int64)]
-    finally:
-        gmsh.finalize()
-    cells = lookup[cells_tags].reshape(-1, dim + 1)
-    # keep only nodes used by the cells, numbered 0..N-1
-    used = np.unique(cells)
-    renum = np.full(xyz.shape[0], -1, dtype=np.int64)
-    renum[used] = np.arange(used.size)
-    sides = {k: np.unique(renum[v][renum[v] >= 0]) for k, v in side_nodes.items()}
-    return xyz[used, :dim].copy(), renum[cells], sides, h
-
-
-def path_is_mesh(domain: Domain) -> bool:
-    """True when the domain is read from a ready .msh file (then it is not re-meshed)."""
-    return domain.shape == "gmsh" and Path(domain.file).suffix.lower() == ".msh"
 
 
 def _simplex_measure(x: np.ndarray) -> np.ndarray:
@@ -128,7 +53,8 @@ def boundary_facets(points: np.ndarray, cells: np.ndarray) -> tuple[np.ndarray, 
 
 def gmsh_cloud(domain: Domain, resolution: int) -> ParticleSet:
     """Nodes of a gmsh mesh of size h = extent / resolution as particles (see module doc)."""
-    points, cells, side_nodes, h = _gmsh_mesh(domain, resolution)
+    mesh = gmsh_mesh(domain, resolution)
+    points, cells, side_nodes, h = mesh.points, mesh.cells, mesh.side_nodes(), mesh.h
     n, d = points.shape
     measure = _simplex_measure(points[cells])
     volumes = np.bincount(cells.ravel(), np.repeat(measure / (d + 1), d + 1), minlength=n)

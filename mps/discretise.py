@@ -24,6 +24,7 @@ from mps.boundary import boundary_data
 from mps.checks import check_particles
 from mps.collocated import collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
+from mps.geometry import particles_for
 from mps.interpolation import mls_matrix
 from mps.neighbours import find_neighbours
 from mps.operators import corrected_gradient
@@ -33,7 +34,6 @@ from mps.pairwise import (
     pairwise_operators,
     upwind_dissipation,
 )
-from mps.particles import particles_for
 
 
 def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:

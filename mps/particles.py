@@ -1,4 +1,5 @@
-"""Particle sets: positions, volumes and tagged boundary faces (lattices; gmsh clouds elsewhere).
+"""Particle sets: positions, volumes and tagged boundary faces (lattices; gmsh clouds in
+`mps.cloud`, the choice between them in `mps.geometry`).
 
 A particle i carries a volume V_i with sum_i V_i = |Omega| (the domain measure). A
 boundary particle carries, per side it lies on, an outward unit normal n_is and a face
@@ -132,12 +133,3 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
     if len(set(spacing)) > 1:
         notes = (f"lattice spacings per axis {spacing} (sizes not multiples of h = {h:g})",)
     return ParticleSet(points, volumes, h, faces, counts, spacing, None, notes)
-
-
-def particles_for(domain: Domain, resolution: int) -> ParticleSet:
-    """Lattice for interval/rectangle/box, gmsh node cloud for disc/annulus/gmsh."""
-    if domain.shape in ("interval", "rectangle", "box"):
-        return lattice(domain, resolution)
-    from mps.cloud import gmsh_cloud
-
-    return gmsh_cloud(domain, resolution)

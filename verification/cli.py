@@ -9,7 +9,6 @@ import argparse
 import json
 import os
 import sys
-import traceback
 from pathlib import Path
 
 from cfcore.gs4 import IntegratorError
@@ -102,12 +101,6 @@ def resolve_scene(name: str):
 def check_out_dir(out: Path | None) -> None:
     if out is not None and out.exists() and not out.is_dir():
         raise UserError(f"--out {out} is a file, not a folder")
-
-
-def _gmsh_failure(exc: BaseException) -> bool:
-    """True when the exception was raised inside the gmsh API (a geometry file problem)."""
-    frames = traceback.extract_tb(exc.__traceback__)
-    return bool(frames) and Path(frames[-1].filename).name == "gmsh.py"
 
 
 def cmd_list(args) -> int:
@@ -219,9 +212,3 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `show SCENE | head`: the reader left, not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except Exception as exc:  # only gmsh's own errors (a file it cannot read or mesh)
-        if not _gmsh_failure(exc):
-            raise
-        print(f"error: domain.file: gmsh failed: {' '.join(str(exc).split())}",
-              file=sys.stderr)
-        return 1

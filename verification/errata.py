@@ -115,7 +115,7 @@ def e5_pulse_image() -> dict:
 
 def e6_unnormalised_source() -> dict:
     from cfcore.sources import SourceEvaluator
-    from mps.particles import particles_for
+    from mps.geometry import particles_for
 
     scene = SceneCatalogue().get("square-path-fourier")
     src = replace(scene.sources[0], shape="truncated-gaussian")

@@ -6,9 +6,9 @@ import pytest
 
 from cfcore.scene import Domain
 from mps import operators as op
+from mps.geometry import particles_for
 from mps.kernels import reference_density
 from mps.neighbours import find_neighbours
-from mps.particles import particles_for
 
 CLOUDS = [
     (Domain("interval", (1.0,)), 40),

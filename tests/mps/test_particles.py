@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from cfcore.scene import Domain
-from mps.particles import lattice, particles_for
+from mps.geometry import particles_for
+from mps.particles import lattice
 
 LATTICES = [
     (Domain("interval", (1.0,)), 400, 401),

@@ -31,7 +31,7 @@ from cfcore.scene import (
 )
 from cfcore.sources import SourceEvaluator
 from cfcore.system import build_cf_system
-from mps.particles import particles_for
+from mps.geometry import particles_for
 from verification.exact.laplace import laplace_square
 from verification.run import run_scene
 
