@@ -42,6 +42,7 @@ class LinearSystem:
     constraint: Constraint = field(default_factory=Constraint.none)
     flux_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     material: Material | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def n_T(self) -> int:

@@ -28,7 +28,8 @@ class FirstOrderSystem(Protocol):
 
     The first n_T unknowns are temperatures; `flux_dofs` are the flux unknowns the linear
     solver may condense (empty: none); `material` (None for a plain ODE) scales the flux rows
-    of the divergence guard. Energies and powers are in J and W (through the thickness in 2D).
+    of the divergence guard; `notes` go to result.json. Energies and powers are in J and W
+    (through the thickness in 2D).
     """
 
     @property
@@ -51,6 +52,9 @@ class FirstOrderSystem(Protocol):
 
     @property
     def material(self) -> Material | None: ...
+
+    @property
+    def notes(self) -> tuple[str, ...]: ...
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
         """The temperature unknowns of a state (or of a stack of states)."""
