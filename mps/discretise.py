@@ -25,6 +25,7 @@ from mps.boundary import boundary_data
 from mps.checks import check_particles
 from mps.collocated import collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
+from mps.geometry import particles_for
 from mps.interpolation import mls_matrix
 from mps.neighbours import find_neighbours
 from mps.operators import corrected_gradient
@@ -34,7 +35,6 @@ from mps.pairwise import (
     pairwise_operators,
     upwind_dissipation,
 )
-from mps.particles import particles_for
 from mps.raw import raw_collocated_operators
 
 
@@ -72,7 +72,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         raise SceneError(f"domain: cannot build particles: {exc}") from None
     check_particles(particles.points, particles.h, r_e, choice.weight)
     n, d, h = particles.n, particles.dim, particles.h
-    thick = scene.domain.thickness if d == 2 else 1.0
+    thick = scene.domain.plate_thickness(d)
     weights = particles.volumes * thick
     bc = boundary_data(particles, scene, thick)
     nb = find_neighbours(particles.points, r_e * h, choice.weight)

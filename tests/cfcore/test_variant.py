@@ -126,7 +126,7 @@ def test_e3_rows_are_the_chapter_7_code():
     from mps import discretise
     from mps.neighbours import find_neighbours
     from mps.operators import corrected_gradient
-    from mps.particles import particles_for
+    from mps.geometry import particles_for
 
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=12))
