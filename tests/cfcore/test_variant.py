@@ -124,9 +124,9 @@ def test_e3_rows_are_the_chapter_7_code():
     """K_TT gains +V v.G (no rho c); the qC block is tau V v.G with no identity (E2 there)."""
     from cfcore.system import build_cf_system
     from mps import discretise
+    from mps.geometry import particles_for
     from mps.neighbours import find_neighbours
     from mps.operators import corrected_gradient
-    from mps.geometry import particles_for
 
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=12))
