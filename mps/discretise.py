@@ -20,11 +20,11 @@ from cfcore.discretisation import Discretisation
 from cfcore.scene import FORMULATIONS, Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
+from cfcore.transfer import transfer_matrix
 from mps.boundary import boundary_data
 from mps.checks import check_particles
 from mps.collocated import collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
-from mps.interpolation import mls_matrix
 from mps.neighbours import find_neighbours
 from mps.operators import corrected_gradient
 from mps.pairwise import (
@@ -134,7 +134,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         scene.sources, particles.points, weights)
     if bc.fixed.size:
         initial[bc.fixed] = bc.constraint.values(0.0)
-    probes = mls_matrix(particles.points, np.asarray(scene.time.probes, dtype=float))
+    # interpolating: a probe at a particle reads that particle's value (cfcore.transfer)
+    probes = transfer_matrix(particles.points, np.asarray(scene.time.probes, dtype=float))
     info = {
         "h": h, "n_particles": n, "formulation": form, "kernel_radius": r_e,
         "weight": choice.weight, "n_edges": n_edges, "n_pairs": int(nb.i.size // 2),

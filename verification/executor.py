@@ -81,8 +81,15 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
         "wall_time": r.wall_time, "errors": r.errors, "energy": r.energy, "mach": r.mach,
     }
     fields = {"points": r.points, "weights": r.weights, "times": r.times, "T": r.T,
-              "probe_times": r.probe_times, "probes": r.probes}
+              "probe_times": r.probe_times, "probes": r.probes,
+              "cells": _simplex_cells(r.cells, r.points.shape[1])}
     return numbers, fields
+
+
+def _simplex_cells(cells: list, dim: int) -> np.ndarray:
+    """The (n_cells, dim + 1) simplices of a mesh's cell blocks; (0, dim + 1) for particles."""
+    blocks = [np.asarray(c) for _, c in cells if np.ndim(c) == 2 and np.shape(c)[1] == dim + 1]
+    return np.concatenate(blocks) if blocks else np.zeros((0, dim + 1), dtype=np.int64)
 
 
 def _atomic_write(path: Path, write: Callable[[str], None]) -> None:

@@ -86,9 +86,15 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
     return profiles, snapshots
 
 
+def _simplices(fields: dict):
+    """The mesh cells a field lives on (FEM), or None (particles)."""
+    cells = fields.get("cells")
+    return cells if cells is not None and cells.size else None
+
+
 def _centreline(scene, fields: dict, ref) -> dict:
     """T along the horizontal centreline (y = Ly/2, or y = 0 on discs) at every output time."""
-    from mps.interpolation import mls_matrix
+    from cfcore.transfer import transfer_matrix
 
     dom = scene.domain
     if dom.shape in ("disc", "annulus"):
@@ -101,7 +107,7 @@ def _centreline(scene, fields: dict, ref) -> dict:
         line = line[np.abs(xs) >= dom.inner_radius]
     lines = {}
     for solver, f in fields.items():
-        W = mls_matrix(f["points"][:, :2], line)  # linear MLS, exact for linear fields
+        W = transfer_matrix(f["points"][:, :2], line, _simplices(f))  # interpolating
         for k, t in enumerate(f["times"]):
             vals = W @ f["T"][k]
             lines[f"{solver} t={t:g}"] = (line[:, 0].tolist(), np.nan_to_num(vals).tolist())

@@ -14,20 +14,31 @@ from verification.results import write_json_atomic
 from verification.studies import Study, gate, gci, observed_orders, run_error
 
 
-def _agreement(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> list[dict]:
-    """Relative weighted L2 difference of two solvers at the final time, per resolution."""
-    from mps.interpolation import mls_matrix
+def field_transfer(source: dict, target_points: np.ndarray):
+    """Matrix mapping a cached field onto target points: identity/injection where points
+    coincide, an FE field with its own P1 basis on its mesh, otherwise the interpolating
+    point-cloud transfer (`cfcore.transfer`). Never a smoothing fit: the linear MLS used
+    before changed a field mapped onto its own points by 5.5 % (disc-source-fourier, 40)."""
+    from cfcore.transfer import transfer_matrix
 
+    points = source["points"]
+    cells = source.get("cells")
+    if cells is not None and cells.size and points.shape[1] > 1:
+        from fem_reference.outputs import vertex_field_transfer
+
+        return vertex_field_transfer(points, cells, target_points)
+    return transfer_matrix(points, target_points)
+
+
+def _agreement(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> list[dict]:
+    """Relative weighted L2 difference of two solvers at the final time, per resolution,
+    on the first solver's points (the nodal difference where both share their points)."""
     rows = []
     specs = study.specs()
     for a, b in zip(specs[::2], specs[1::2]):
         fa, fb = load_fields(cache, numbers[a]["key"]), load_fields(cache, numbers[b]["key"])
-        pa, pb = fa["points"], fb["points"]
         Ta, Tb = fa["T"][-1], fb["T"][-1]
-        if pa.shape[1] == 1:
-            Tb_on_a = np.interp(pa[:, 0], pb[:, 0], Tb)
-        else:  # linear moving least squares: exact for linear fields, no triangulation
-            Tb_on_a = mls_matrix(pb, pa) @ Tb
+        Tb_on_a = field_transfer(fb, fa["points"]) @ Tb
         w = fa["weights"]
         diff = np.sqrt(np.sum(w * (Ta - Tb_on_a) ** 2) / max(np.sum(w * Tb_on_a**2), 1e-300))
         rows.append({"resolution": numbers[a]["resolution"], "h": numbers[a]["h"],
@@ -40,17 +51,18 @@ def _agreement(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> list[
 
 def _successive_differences(study: Study, runs: list[dict], numbers, cache: Path) -> None:
     """Without an exact solution: error of run i = ||u_i - u_{i+1}|| / ||u_{i+1}|| on the
-    finer run's points (Richardson). These differences scale like x_i^p exactly in the
-    asymptotic range, so their slope is the order; a difference to the finest run alone
-    (C (x_i^p - x_f^p)) would bias the slope upwards (2.13 for a true order 2)."""
-    from mps.interpolation import mls_matrix
-
+    coarser run's points, the finer field taken there by injection (nested lattices) or
+    interpolation (`field_transfer`), never by a fit that smooths. These differences scale
+    like x_i^p exactly in the asymptotic range, so their slope is the order; a difference
+    to the finest run alone (C (x_i^p - x_f^p)) would bias the slope upwards (2.13 for a
+    true order 2)."""
     specs = study.specs()
     fields = [load_fields(cache, numbers[spec]["key"]) for spec in specs]
     for row, coarse, fine in zip(runs[:-1], fields[:-1], fields[1:]):
-        T, ref, w = coarse["T"][-1], fine["T"][-1], fine["weights"]
-        if T.shape != ref.shape:  # a coarser point set: interpolate onto the finer one
-            T = mls_matrix(coarse["points"], fine["points"]) @ T
+        T, w = coarse["T"][-1], coarse["weights"]
+        ref = fine["T"][-1]
+        if T.shape != ref.shape or not np.array_equal(coarse["points"], fine["points"]):
+            ref = field_transfer(fine, coarse["points"]) @ ref
         norm = np.sqrt(np.sum(w * ref**2)) or 1.0
         row["error"] = float(np.sqrt(np.sum(w * (T - ref) ** 2)) / norm)
     runs[-1]["error"] = None

@@ -81,3 +81,44 @@ def test_output_maps(element, tmp_path):
     back = meshio.read(tmp_path / "t.vtu")
     assert back.cells[0].data.shape == (2 * 8 * 4, 3)
     assert disc.info["n_elements"] == 64 and disc.info["element"] == element
+
+
+@pytest.mark.parametrize("domain", [Domain("rectangle", (1.0, 0.5)), Domain("disc", radius=0.1),
+                                    Domain("interval", (1.0,))])
+@pytest.mark.parametrize("element", ["P1", "P2"])
+def test_probe_at_a_vertex_reads_the_vertex(domain, element):
+    """FE probes evaluate the basis: at a vertex they return its value."""
+    sc = Scene("v", "v", Material(1.0, 1.0, 1.0), domain, time=TimeSettings(1.0, 1.0))
+    points = discretise(sc, 12, element=element).points
+    idx = np.random.default_rng(5).choice(len(points), min(25, len(points)), replace=False)
+    sc = Scene("v", "v", sc.material, domain,
+               time=TimeSettings(1.0, 1.0, probes=tuple(map(tuple, points[idx]))))
+    disc = discretise(sc, 12, element=element)
+    u = np.random.default_rng(6).random(disc.probe_matrix.shape[1])
+    err = np.abs(disc.probe_matrix @ u - (disc.point_values @ u)[idx]).max()
+    assert err < 1e-9, f"{domain.shape} {element}: probe at vertices off by {err:.3e}"
+
+
+@pytest.mark.parametrize("domain", [Domain("rectangle", (1.0, 0.5)), Domain("disc", radius=0.1)])
+def test_vertex_field_transfer_is_the_p1_basis(domain):
+    """A P1 vertex field (points + cells, as cached) evaluated at targets: equal to the
+    basis' own probes inside, the node value at nodes, linear fields exact everywhere."""
+    from fem_reference.outputs import vertex_field_transfer
+
+    sc = Scene("v", "v", Material(1.0, 1.0, 1.0), domain,
+               time=TimeSettings(1.0, 1.0, probes=((0.05, 0.02),)))
+    disc = discretise(sc, 10)
+    cells = disc.cells[0][1]
+    rng = np.random.default_rng(8)
+    lo, hi = disc.points.min(axis=0), disc.points.max(axis=0)
+    y = lo + (hi - lo) * rng.random((300, 2))
+    if domain.shape == "disc":
+        y = y[np.linalg.norm(y, axis=1) < 0.1]
+    y = np.concatenate([[[0.05, 0.02]], y])
+    W = vertex_field_transfer(disc.points, cells, np.concatenate([y, disc.points[:7]]))
+    u = rng.random(len(disc.points))
+    assert np.abs((W @ u)[-7:] - u[:7]).max() < 1e-12
+    lin = disc.points @ [2.0, -3.0] + 1.0
+    err = np.abs((W @ lin)[:-7] - (y @ [2.0, -3.0] + 1.0)).max()
+    assert err < 1e-12, f"linear field off by {err:.3e}"
+    assert np.abs(W[:1] @ u - disc.probe_matrix @ u).max() < 1e-12

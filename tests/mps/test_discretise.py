@@ -1,5 +1,7 @@
 """mps.discretise end to end: the erf bar with the GS4 stepper, probes, fluxes, frame checks."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.special import erfc
@@ -100,3 +102,24 @@ def test_unknown_side_is_an_error():
     sc = _plate(boundaries=(Boundary("outer", "insulated"),))
     with pytest.raises(SceneError, match="outer"):
         mps.discretise(sc, resolution=10)
+
+
+
+@pytest.mark.parametrize("domain", ["rectangle", "disc"])
+@pytest.mark.parametrize("formulation", ["collocated", "pairwise", "pairwise-upwind"])
+def test_probe_at_a_particle_reads_the_particle(domain, formulation):
+    """The probe map interpolates: at a particle it returns that particle's value (the
+    linear MLS fit it replaces read -8.7 % at disc-source-fourier's source peak)."""
+    shape = Domain("rectangle", (1.0, 0.6)) if domain == "rectangle" else Domain("disc",
+                                                                                 radius=0.1)
+    sc = Scene("p", "p", Material(3.0, 2.0, 1.5, tau=0.1, F_T=0.3), shape,
+               time=TimeSettings(1.0, 0.1),
+               discretization=DiscretizationChoice(resolution=20, formulation=formulation))
+    points = mps.discretise(sc).points
+    idx = np.random.default_rng(3).choice(len(points), 25, replace=False)
+    sc = dataclasses.replace(sc, time=TimeSettings(1.0, 0.1, probes=tuple(map(tuple,
+                                                                            points[idx]))))
+    d = mps.discretise(sc)
+    T = np.random.default_rng(4).random(len(points))
+    err = np.abs(d.probe_matrix @ T - T[idx]).max()
+    assert err < 1e-9, f"{domain} {formulation}: probe at particles off by {err:.3e}"
