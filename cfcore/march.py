@@ -190,10 +190,13 @@ def integrate(
     on_step: Callable[[int, int], None] | None = None,
     growth_limit: float | np.ndarray | str = "auto",
     t0: float = 0.0,
+    observe: Callable[[int, float, np.ndarray], None] | None = None,
 ) -> Trajectory:
     """March `steps` GS4-1 steps from u0 at t0; keep states at `output_steps` (None: all).
 
     growth_limit: "auto" (`GrowthBound`), a number or per-dof array bounding |u|, or np.inf.
+    observe(k, t, u): called at every step k = 0..steps with the full state (a buffer reused
+    between calls: copy what you keep), e.g. for metrics that need every step.
     """
     if start not in ("consistent", "zero"):
         raise ValueError(f"start must be 'consistent' or 'zero', got {start!r}")
@@ -226,7 +229,7 @@ def integrate(
     out_t, out_u = [], []
 
     def record(k: int, t: float, u_f: np.ndarray) -> None:
-        if not n_probe and k not in keep:
+        if not n_probe and k not in keep and observe is None:
             return
         u_full[f] = u_f
         if len(c):
@@ -236,6 +239,8 @@ def integrate(
         if k in keep:
             out_t.append(t)
             out_u.append(u_full.copy())
+        if observe is not None:
+            observe(k, t, u_full)
 
     power[0] = _system_power(system, t0, F0)
     record(0, t0, u)

@@ -43,10 +43,17 @@ def coincident(source: np.ndarray, target: np.ndarray, tol: float | None = None)
 
 def barycentric(source: np.ndarray, simplices: np.ndarray, cells: np.ndarray,
                 target: np.ndarray) -> np.ndarray:
-    """(n, d + 1) barycentric coordinates of each target in its simplex `cells[i]`."""
+    """(n, d + 1) barycentric coordinates of each target in its simplex `cells[i]`.
+
+    Degenerate simplices (zero volume) get NaN coordinates, so no target is placed in them.
+    """
     vert = source[simplices[cells]]  # (n, d+1, d)
     J = np.moveaxis(vert[:, 1:] - vert[:, :1], 1, 2)  # (n, d, d): columns x_v - x_0
+    size = np.abs(J).max(axis=(1, 2)) + 1e-300
+    ok = np.abs(np.linalg.det(J)) > 1e-12 * size ** J.shape[1]
+    J[~ok] = np.eye(J.shape[1])
     lam = np.linalg.solve(J, (target - vert[:, 0])[..., None])[..., 0]
+    lam[~ok] = np.nan
     return np.concatenate([1.0 - lam.sum(axis=1, keepdims=True), lam], axis=1)
 
 
@@ -70,7 +77,7 @@ def locate(source: np.ndarray, simplices: np.ndarray, target: np.ndarray,
             break
         c = near[todo, j]
         b = barycentric(source, simplices, c, target[todo])
-        ok = b.min(axis=1) >= -BARY_EPS
+        ok = b.min(axis=1) >= -BARY_EPS  # False for NaN (degenerate simplices)
         cell[todo[ok]], lam[todo[ok]] = c[ok], b[ok]
     return cell, lam
 
@@ -125,14 +132,11 @@ def transfer_matrix(source, target, simplices=None, tol: float | None = None) ->
             idx, wts = _linear_1d(source[:, 0], target[rest, 0])
             ok = idx[:, 0] >= 0
         else:
-            if simplices is None:
-                tri = Delaunay(source)
-                cell = tri.find_simplex(target[rest], tol=BARY_EPS)
-                simplices = tri.simplices
-                lam = barycentric(source, simplices, np.maximum(cell, 0), target[rest])
-            else:
-                simplices = np.asarray(simplices, dtype=np.int64)
-                cell, lam = locate(source, simplices, target[rest])
+            # Delaunay.find_simplex took 5 s for one point on a 51 x 51 lattice (degenerate
+            # co-circular input): the centroid search of `locate` is used for both
+            simplices = Delaunay(source).simplices if simplices is None else simplices
+            simplices = np.asarray(simplices, dtype=np.int64)
+            cell, lam = locate(source, simplices, target[rest])
             ok = cell >= 0
             idx, wts = simplices[np.maximum(cell, 0)], lam
         add(rest[ok], idx[ok], wts[ok])

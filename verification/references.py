@@ -1,4 +1,10 @@
-"""Which analytic solution a scene has, as ref(points, t) -> T (DESIGN section 6)."""
+"""Which analytic solution a scene has, as ref(points, t) -> T (DESIGN section 6).
+
+A reference may also carry `history(points, times)` (many times at once) and
+`max_history` (an evaluation budget for metrics taken every step,
+`verification.oscillation`). Besides the scene's listed references, the IMPLIED ones are
+tried: they apply only when the scene's settings are exactly their problem.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,15 @@ import numpy as np
 from cfcore.scene import Scene
 
 Reference = Callable[[np.ndarray, float], np.ndarray]
+QUADRATURE_BUDGET = 500  # Baumeister-Hamill integrals: ~2 ms per time at 401 points
+CF_SERIES_BUDGET = 500  # 20000 modes: ~0.4 s per time at 401 points, ~30 ms batched
+MOVING_BUDGET = 200  # the path quadrature grows with t: ~15-40 ms per time on 101 points
+
+
+def _with(ref: Reference, **attrs) -> Reference:
+    for name, value in attrs.items():
+        setattr(ref, name, value)
+    return ref
 
 
 def _bar_step(scene: Scene) -> Reference | None:
@@ -31,10 +46,15 @@ def _bar_step(scene: Scene) -> Reference | None:
     if m.model == "fourier":
         return lambda p, t: bar_step(p[:, 0], t, m.alpha, L, T_i, T_s, far)
     if m.model == "cattaneo":
-        return lambda p, t: cattaneo_step_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, L, T_i, T_s,
-                                              far).T
-    return lambda p, t: cf_slab_step(p[:, 0], t, m.k, m.rho, m.c, m.tau, m.F_T, L, T_i, T_s,
-                                     far).T
+        return _with(lambda p, t: cattaneo_step_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, L, T_i,
+                                                    T_s, far, flux=False).T,
+                     max_history=QUADRATURE_BUDGET)
+    from verification.exact.cf_series import cf_slab_history
+
+    args = (m.k, m.rho, m.c, m.tau, m.F_T, L, T_i, T_s, far)
+    return _with(lambda p, t: cf_slab_step(p[:, 0], t, *args).T,
+                 history=lambda p, times: cf_slab_history(p[:, 0], times, *args),
+                 max_history=CF_SERIES_BUDGET)
 
 
 def _glass_tamma(scene: Scene) -> Reference | None:
@@ -45,8 +65,9 @@ def _glass_tamma(scene: Scene) -> Reference | None:
     if left.kind != "flux" or m.model != "cattaneo":
         return None
     L = scene.domain.size[0]
-    return lambda p, t: cattaneo_flux_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, left.value,
-                                          scene.initial.T, L, "insulated").T
+    return _with(lambda p, t: cattaneo_flux_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, left.value,
+                                                scene.initial.T, L, "insulated").T,
+                 max_history=QUADRATURE_BUDGET)
 
 
 def _pulse(scene: Scene) -> Reference | None:
@@ -77,18 +98,35 @@ def _laplace(scene: Scene) -> Reference | None:
     return lambda p, t: laplace_square(p)
 
 
+def _uniform_sides(scene: Scene, kind: str) -> float | None:
+    """The common value when every side has `kind` with one constant value, else None."""
+    sides = [scene.boundary_on(side) for side in scene.domain.sides]
+    values = {b.value for b in sides if b.kind == kind}
+    if len(values) != 1 or any(b.kind != kind or b.gradient for b in sides):
+        return None
+    value = values.pop()
+    return float(value) if isinstance(value, (int, float)) else None
+
+
 def _moving_gaussian(scene: Scene) -> Reference | None:
+    """Gaussians on a Fourier plate: images in an adiabatic rectangle (the part of a
+    Gaussian outside the plate folded back in), free space on a disc (sources far from its
+    rim), plus the uniform-side-flux slabs when every side of a rectangle carries one flux."""
+    from verification.exact.edge_flux import rectangle_all_sides
     from verification.exact.moving import PiecewiseLinearPath, moving_gaussian
 
     if scene.material.model != "fourier" or scene.dim != 2 or len(scene.sources) == 0:
         return None
-    if any(s.shape != "gaussian" for s in scene.sources):
+    if any(s.shape != "gaussian" for s in scene.sources) or scene.initial.bump_amplitude:
         return None
-    if not all(scene.boundary_on(side).kind == "insulated" for side in scene.domain.sides):
-        if scene.domain.shape != "disc":
-            return None
+    rect = scene.domain.shape == "rectangle"
+    side_flux = _uniform_sides(scene, "flux") if rect else None
+    insulated = all(scene.boundary_on(side).kind == "insulated" for side in scene.domain.sides)
+    disc = scene.domain.shape == "disc" and "moving-gaussian" in scene.references
+    if not (insulated or side_flux is not None or disc):
+        return None
     m, d = scene.material, scene.domain.thickness
-    plate = tuple(scene.domain.size) if scene.domain.shape == "rectangle" else None
+    plate = tuple(scene.domain.size) if rect else None
 
     def ref(p, t):
         T = np.full(len(p), scene.initial.T)
@@ -96,9 +134,36 @@ def _moving_gaussian(scene: Scene) -> Reference | None:
             path = PiecewiseLinearPath.from_legs(s.position, s.path)
             T += moving_gaussian(p, t, m.k, m.rho, m.c, d, s.power, s.radius, path, s.on,
                                  plate=plate)
+        if side_flux:
+            T += rectangle_all_sides(p, t, m.k, m.rho, m.c, side_flux, plate)
         return T
 
-    return ref
+    return _with(ref, max_history=MOVING_BUDGET)
+
+
+def _square_transient(scene: Scene) -> Reference | None:
+    """square-case-a/b: a C/F rectangle from rest at T_i with T_b on every side, or on three
+    with the fourth insulated (double series, `verification.exact.square_transient`)."""
+    from verification.exact.square_transient import square_step
+
+    dom, m = scene.domain, scene.material
+    if (dom.shape != "rectangle" or scene.sources or scene.initial.bump_amplitude
+            or scene.time.steady):
+        return None
+    sides = {side: scene.boundary_on(side) for side in dom.sides}
+    held = {side: b for side, b in sides.items() if b.kind == "temperature"}
+    rest = [side for side, b in sides.items() if b.kind != "temperature"]
+    values = {b.value for b in held.values()}
+    if len(values) != 1 or any(b.gradient for b in held.values()) or len(rest) > 1:
+        return None
+    if rest and sides[rest[0]].kind != "insulated":
+        return None
+    T_b = values.pop()
+    if not isinstance(T_b, (int, float)):
+        return None
+    args = dict(k=m.k, rho=m.rho, c=m.c, tau=m.tau, F_T=m.F_T, size=tuple(dom.size),
+                T_i=scene.initial.T, T_b=float(T_b), insulated=rest[0] if rest else None)
+    return lambda p, t: square_step(p, t, **args).T
 
 
 BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
@@ -110,16 +175,19 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "steady-generation": _steady_generation,
     "laplace-square": _laplace,
     "moving-gaussian": _moving_gaussian,
+    "square-transient": _square_transient,
 }
+# tried after the listed ones (the catalogue cannot list them yet): they check every setting
+IMPLIED = ("square-transient", "moving-gaussian")
 
 
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
              "steady-generation", "laplace-square", "moving-gaussian"]
-    for name in order:
-        if name in scene.references:
-            ref = BUILDERS[name](scene)
-            if ref is not None:
-                return ref
+    listed = [name for name in order if name in scene.references]
+    for name in listed + [name for name in IMPLIED if name not in listed]:
+        ref = BUILDERS[name](scene)
+        if ref is not None:
+            return ref
     return None

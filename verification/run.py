@@ -89,6 +89,7 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
               start: str = "consistent") -> RunResult:
     """Run one scene with one solver; exact solver = the analytic reference on MPS points."""
     from cfcore.presets import first_order_scheme
+    from verification.oscillation import monitor_for
     from verification.references import reference_for
 
     if solver not in SOLVERS:
@@ -105,8 +106,9 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
             raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
         times = np.array(tset.output_times)
         T = np.array([ref(d.points, t) for t in times])
-        traj = None
+        traj = monitor = None
     elif tset.steady:
+        monitor = None
         u = solve_steady(system)
         times, traj = np.array([0.0]), None
         T = (d.point_values @ system.temperature(u))[None, :]
@@ -115,10 +117,11 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     else:
         steps = tset.steps
         callback, bar = _progress_callback(progress, steps, scene.id)
+        monitor = monitor_for(scene, d, reference_for(scene), steps)
         try:
             traj = integrate(system, scheme, tset.dt, steps, d.initial_T,
                              output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                             on_step=callback, start=start)
+                             on_step=callback, start=start, observe=monitor)
         finally:
             if bar is not None:
                 bar.close()
@@ -147,6 +150,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         ref = reference_for(scene)
         if ref is not None:
             result.errors = field_errors(ref, d.points, d.weights, times, T, tset.steady)
+            if traj is not None and monitor is not None:
+                result.errors |= monitor.metrics(ref)
     return result
 
 

@@ -151,3 +151,22 @@ def test_consistent_start_solves_algebraic_unknowns(rho_inf):
     good = integrate(dae_system(), scheme, 0.05, 40, np.array([1.0, 0.0]))
     bad = integrate(dae_system(), scheme, 0.05, 40, np.array([1.0, 5.0]))
     assert np.abs(good.states[:, 0] - bad.states[:, 0]).max() < 1e-14
+
+
+def test_observe_sees_every_step_with_constraints():
+    """observe(k, t, u) runs at k = 0..steps with the constrained values imposed, and the
+    states it sees at the output steps are the ones kept."""
+    M, K, x = heat_chain()
+    exact = lambda t: t + 0.5 * x**2  # noqa: E731
+    con = Constraint(np.array([0, len(x) - 1]), lambda t: exact(t)[[0, -1]],
+                     lambda t: np.ones(2))
+    system = LinearSystem(M, K, lambda t: np.zeros(len(x)), con)
+    seen = {}
+    tr = integrate(system, GS4FirstOrder.from_spectral_radii(0.5, 0.5), 0.01, 40, exact(0.0),
+                   output_steps=[0, 17, 40],
+                   observe=lambda k, t, u: seen.setdefault(k, (t, u.copy())))
+    assert sorted(seen) == list(range(41))
+    assert all(abs(t - 0.01 * k) < 1e-15 for k, (t, _) in seen.items())
+    assert max(abs(u[-1] - exact(t)[-1]) for t, u in seen.values()) < 1e-14
+    for t, u in zip(tr.times, tr.states):
+        assert np.array_equal(seen[round(t / 0.01)][1], u)

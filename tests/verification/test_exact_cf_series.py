@@ -68,3 +68,16 @@ def test_series_boundary_values():
     f = cf_slab_step(np.array([1.0]), t, 1.0, 1.0, 1.0, 0.5, 0.3, 1.0, 0.0, 1.0, "insulated")
     g = cf_slab_step(np.array([1.0]), t, 1.0, 1.0, 1.0, 0.5, 0.3, 1.0, 0.0, 1.0, "cold")
     assert abs(f.q[0]) < 1e-12 and abs(g.T[0]) < 1e-12
+
+
+@pytest.mark.parametrize("far_end", ["insulated", "cold"])
+def test_history_equals_step_at_each_time(far_end):
+    """The batched evaluation (every step of a run at once) is the per-time series."""
+    from verification.exact.cf_series import cf_slab_history
+
+    x = np.linspace(0.0, 1.0, 37)
+    times = np.array([0.01, 0.2, 0.7])
+    args = (1.0, 1.0, 1.0, 0.5, 0.2, 1.0, 0.0, 1.0, far_end)
+    H = cf_slab_history(x, times, *args, n_modes=3000)
+    ref = np.array([cf_slab_step(x, t, *args, n_modes=3000).T for t in times])
+    assert np.abs(H - ref).max() < 1e-13, np.abs(H - ref).max()

@@ -117,3 +117,22 @@ def cf_slab_step(
     T = T_i + dT * (u_s + u)
     q = dT * (q_s + rho * c * dq)
     return Field(T.reshape(shape), q.reshape(shape))
+
+
+def cf_slab_history(x, times, k, rho, c, tau, F_T, L, T_i, T_s, far_end="insulated",
+                    n_modes=20000, chunk=256):
+    """T (len(times), len(x)) of `cf_slab_step` at many times: the mode shapes sin(mu x) are
+    formed once per chunk of points and applied to every time's amplitudes (a matrix
+    product instead of one trigonometric table per time)."""
+    x = np.asarray(x, dtype=float).ravel()
+    times = np.asarray(times, dtype=float).ravel()
+    alpha = k / (rho * c)
+    mu = wavenumbers(L, n_modes, far_end)
+    b = -2.0 / (mu * L)
+    u = np.empty((len(times), len(x)))
+    for t0 in range(0, len(times), chunk):
+        a, _ = mode_response(mu**2, times[t0 : t0 + chunk, None], alpha, tau, F_T, b)
+        for x0 in range(0, len(x), chunk):
+            u[t0 : t0 + chunk, x0 : x0 + chunk] = a @ np.sin(np.outer(mu, x[x0 : x0 + chunk]))
+    u_s = np.ones_like(x) if far_end == "insulated" else 1.0 - x / L
+    return T_i + (T_s - T_i) * (u_s[None, :] + u)

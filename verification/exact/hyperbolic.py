@@ -144,18 +144,22 @@ def dimensionless(x, t, k, rho, c, tau):
     return x / scale, t / (2.0 * tau), alpha, scale
 
 
-def cattaneo_step_bar(x, t, k, rho, c, tau, L, T_i, T_s, far_end="insulated"):
+def cattaneo_step_bar(x, t, k, rho, c, tau, L, T_i, T_s, far_end="insulated", flux=True):
     """Dimensional Cattaneo bar [0, L] (L = inf: semi-infinite) after T(0, t) = T_s at t = 0.
 
     T = T_i + (T_s - T_i) theta(eta, beta), q = k (T_s - T_i)/sqrt(alpha tau) phi(eta, beta),
     beta = t/(2 tau), eta = x/(2 sqrt(alpha tau)), alpha = k/(rho c); wave speed
-    c_T = sqrt(alpha/tau). Returns Field(T, q).
+    c_T = sqrt(alpha/tau). Returns Field(T, q); q is NaN with flux=False (half the work).
     """
     eta, beta, alpha, scale = dimensionless(x, t, k, rho, c, tau)
-    if L is None or not np.isfinite(L):
-        theta, phi = theta_bh(eta, beta), phi_bh(eta, beta)
+    infinite = L is None or not np.isfinite(L)
+    if infinite:
+        theta = theta_bh(eta, beta)
     else:
         theta = theta_slab(eta, beta, L / scale, far_end)
-        phi = phi_slab(eta, beta, L / scale, far_end)
+    if not flux:
+        phi = np.full_like(theta, np.nan)
+    else:
+        phi = phi_bh(eta, beta) if infinite else phi_slab(eta, beta, L / scale, far_end)
     dT = T_s - T_i
     return Field(T_i + dT * theta, k * dT / np.sqrt(alpha * tau) * phi)

@@ -72,9 +72,10 @@ def square_step(
     amp, damp = amp.reshape(mu.size, nu.size), damp.reshape(mu.size, nu.size)
     sin_x, cos_x = np.sin(np.outer(x, mu)), np.cos(np.outer(x, mu))
     sin_y, cos_y = np.sin(np.outer(y, nu)), np.cos(np.outer(y, nu))
-    u = 1.0 + np.einsum("pm,mn,pn->p", sin_x, amp, sin_y)
+    # sum_mn A_pm B_mn C_pn as a BLAS product and a row sum (einsum: ~40 ms per call)
+    u = 1.0 + np.sum((sin_x @ amp) * sin_y, axis=1)
     g = damp / lam.reshape(amp.shape)
-    qx = rho * c * np.einsum("pm,mn,pn->p", cos_x * mu, g, sin_y)
-    qy = rho * c * np.einsum("pm,mn,pn->p", sin_x, g, cos_y * nu)
+    qx = rho * c * np.sum(((cos_x * mu) @ g) * sin_y, axis=1)
+    qy = rho * c * np.sum((sin_x @ g) * (cos_y * nu), axis=1)
     dT = T_b - T_i
     return Field(T_i + dT * u, dT * np.stack([sx * qx, sy * qy], axis=-1))
