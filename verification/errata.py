@@ -1,5 +1,8 @@
 """The thesis errata (DESIGN section 8) with the measured effect of each one we can run.
 
+Every measured row carries `measured`: the numbers its `effect` text prints (E6 thesis: the
+smallest power drift over the three resolutions), for the tests to hold against bounds.
+
 Each measurement runs our formulation and the thesis's variant of the same scene and
 reports the difference: E1 (energy row S + (1-F_T) tau dS/dt), E2 (qC row without its
 identity), E4 (start from v0 = 0), E5 (pulse without the image factor 2), E6 (unnormalised
@@ -53,6 +56,7 @@ def e1_energy_row() -> dict:
         out[name] = system.stored_energy(tr.states[-1]) / 0.5  # delivered: S0 t^2 / 2 = 0.5
     return {"id": "E1", "what": "two-field energy row carries S + (1-F_T) tau dS/dt",
             "ours": "S only", "thesis": "S + (1-F_T) tau dS/dt",
+            "measured": {"ours": out["ours"], "thesis": out["thesis"]},
             "effect": f"stored / delivered energy at t = 1 s (tau = 0.5, S = t): ours "
                       f"{out['ours']:.12f}, thesis {out['thesis']:.6f}"}
 
@@ -79,6 +83,7 @@ def e2_cattaneo_row() -> dict:
         errs[name] = float(np.sum(d.weights * np.abs(T - ref)))
     return {"id": "E2", "what": "eq. (84) drops the identity on the qC row",
             "ours": "qC + tau qC' = -(1-F_T) k grad T", "thesis": "tau qC' = -(1-F_T) k grad T",
+            "measured": errs,
             "effect": f"carey-tsai t = 0.5, 400 particles, L1 error vs Baumeister-Hamill: ours "
                       f"{errs['ours']:.3e}, thesis {errs['thesis']:.3e}"}
 
@@ -91,6 +96,7 @@ def e4_zero_start() -> dict:
     bad = run_scene(scene, "mps", start="zero").errors["relative_l2"]
     return {"id": "E4", "what": "starts from u'0 = 0; Newton on a linear system; dense 5N",
             "ours": "consistent v0, one factorised sparse solve per step", "thesis": "v0 = 0",
+            "measured": {"ours": good, "thesis": bad},
             "effect": f"erf-bar relative L2 at t = 0.005: consistent start {good:.2e}, "
                       f"v0 = 0 {bad:.2e}"}
 
@@ -109,6 +115,7 @@ def e5_pulse_image() -> dict:
     return {"id": "E5", "what": "plane-pulse solution (eq. 130) misses the image factor 2",
             "ours": "2 Q/sqrt(4 pi alpha t) e^(-x^2/4 alpha t) + far-end images",
             "thesis": "Q/sqrt(4 pi alpha t) e^(-x^2/4 alpha t)",
+            "measured": {"ours": ours, "thesis": thesis},
             "effect": f"MPS at t = 0.01 against ours: relative L2 {ours:.2e}; against eq. (130):"
                       f" {thesis:.2f}"}
 
@@ -132,6 +139,8 @@ def e6_unnormalised_source() -> dict:
     ours = max(abs(drift[(r, True)]) for r in (25, 50, 100))
     return {"id": "E6", "what": "source weight summed without normalisation",
             "ours": "renormalised every step", "thesis": "q_max exp(-r^2/r_s^2) sampled",
+            "measured": {"ours": ours,
+                         "thesis": min(abs(drift[(r, False)]) for r in (25, 50, 100))},
             "effect": f"injected power error, truncated gaussian r_s = 2 mm: thesis {thesis}; "
                       f"ours at most {ours:.1e}"}
 
@@ -145,6 +154,7 @@ def e8_second_source() -> dict:
     miss = {k: float(np.linalg.norm(v - first_start)) for k, v in ends.items()}
     return {"id": "E8", "what": "second source starts at (0.0125, 0.0275)",
             "ours": "(0.0125, 0.0375)", "thesis": "(0.0125, 0.0275)",
+            "measured": miss,
             "effect": f"gap between the second source's end and the first's start: ours "
                       f"{miss['ours']:.1e} m, thesis {miss['thesis']:.4f} m"}
 
@@ -156,7 +166,7 @@ def e9_step_count() -> dict:
     a, b = bar_step(x, 0.005, 10.0, 1.0, 0.0, 100.0), bar_step(x, 0.00475, 10.0, 1.0, 0.0, 100.0)
     diff = float(np.sqrt(np.sum((b - a) ** 2) / np.sum(a**2)))
     return {"id": "E9", "what": "round(totTime/dt) - 1 steps", "ours": "round(end/dt) steps",
-            "thesis": "t = 0.00475 s labelled 0.005 s",
+            "thesis": "t = 0.00475 s labelled 0.005 s", "measured": {"difference": diff},
             "effect": f"erf-bar exact fields at 0.00475 vs 0.005 s differ by {diff:.2e} "
                       f"(relative L2)"}
 

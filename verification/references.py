@@ -181,6 +181,20 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
 IMPLIED = ("square-transient", "moving-gaussian")
 
 
+def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
+    """'erf-surface-flux': the exact heat flux into the bar at x = 0, q(0, t) (eq. (96)'s
+    k (T_s - T_i)/sqrt(pi alpha t) with the far-end images), or None."""
+    from verification.exact.erf import bar_step_flux
+
+    left, right = scene.boundary_on("left"), scene.boundary_on("right")
+    m = scene.material
+    if ("erf-surface-flux" not in scene.references or m.model != "fourier" or scene.sources
+            or left.kind != "temperature" or right.kind != "insulated"):
+        return None
+    L, T_i, T_s = scene.domain.size[0], scene.initial.T, left.value
+    return lambda t: float(bar_step_flux(0.0, t, m.k, m.alpha, L, T_i, T_s)[()])
+
+
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",

@@ -152,7 +152,25 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
             result.errors = field_errors(ref, d.points, d.weights, times, T, tset.steady)
             if traj is not None and monitor is not None:
                 result.errors |= monitor.metrics(ref)
+            _surface_flux_errors(scene, result)
     return result
+
+
+def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
+    """Heat flux into the bar at x = 0 against the exact one at every output time (erf-bar:
+    the thesis states 7979, 5642, 2523 W/m^2 at 0.0005, 0.001, 0.005 s)."""
+    from verification.references import surface_flux_for
+
+    exact = surface_flux_for(scene)
+    if exact is None or r.q is None:
+        return
+    wall = int(np.argmin(r.points[:, 0]))
+    for k, t in enumerate(r.times):
+        key = f"t={float(t):.6g}"
+        if key in r.errors:
+            q, q_ex = float(r.q[k][wall, 0]), exact(float(t))
+            r.errors[key] |= {"surface_flux": q, "surface_flux_exact": q_ex,
+                              "surface_flux_error": abs(q - q_ex) / abs(q_ex)}
 
 
 def closed_energy_balance(scene: Scene) -> bool:

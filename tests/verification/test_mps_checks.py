@@ -101,19 +101,29 @@ def test_carey_tsai_l1_and_upwind_overshoot(formulation):
         assert r.T.max() <= 1.0 + 1e-3 and r.T.min() >= -1e-3, (r.T.max(), r.T.min())
 
 
-@pytest.mark.parametrize("formulation", ["collocated", "pairwise"])
-def test_steady_square_centre(formulation):
-    """Laplace, T(x, 0) = x (Boundary.gradient), 66 divisions: centre 0.125 within 1%."""
-    r = run_scene(CATALOGUE.get("steady-square"), "mps", resolution=66,
-                  formulation=formulation)
-    centre = int(np.argmin(np.linalg.norm(r.points - 0.5, axis=1)))
-    exact = float(laplace_square(np.array([[0.5, 0.5]]))[0])
-    assert abs(exact - 0.125) < 1e-6, exact
-    assert np.linalg.norm(r.points[centre] - 0.5) < 1e-12
-    assert abs(r.T[0][centre] - exact) < 0.01 * exact, r.T[0][centre]
-    # the bottom row carries T = x: the gradient reached the constraint
-    bottom = np.flatnonzero((r.points[:, 1] == 0.0) & (r.points[:, 0] < 1.0))
-    assert np.abs(r.T[0][bottom] - r.points[bottom, 0]).max() < 1e-12
+# relative weighted L2 of the whole field against eq. (90), measured at 33 / 66 divisions;
+# T jumps from 1 to 0 at the corner (1, 0), which limits the order to 1
+STEADY_SQUARE = {"collocated": (1.793e-2, 9.019e-3), "pairwise": (2.304e-3, 1.160e-3)}
+
+
+@pytest.mark.parametrize("formulation", list(STEADY_SQUARE))
+def test_steady_square_field(formulation):
+    """Laplace, T(x, 0) = x (Boundary.gradient): the whole field against the series of
+    eq. (90), not the centre value 1/8 that symmetry makes exact for any symmetric scheme."""
+    errs = []
+    for res in (33, 66):
+        r = run_scene(CATALOGUE.get("steady-square"), "mps", resolution=res,
+                      formulation=formulation)
+        exact = laplace_square(r.points)
+        w = r.weights
+        errs.append(float(np.sqrt(np.sum(w * (r.T[0] - exact) ** 2) / np.sum(w * exact**2))))
+        assert abs(errs[-1] - r.errors["relative_l2"]) < 1e-12 * errs[-1]
+        bottom = np.flatnonzero((r.points[:, 1] == 0.0) & (r.points[:, 0] < 1.0))
+        assert np.abs(r.T[0][bottom] - r.points[bottom, 0]).max() < 1e-12
+    order = float(np.log2(errs[0] / errs[1]))
+    measured = STEADY_SQUARE[formulation]
+    assert errs[1] <= 1.1 * measured[1], f"{formulation}: relative L2 {errs}"
+    assert 0.9 <= order <= 1.2, f"{formulation}: order {order:.3f} from {errs}"
 
 
 @pytest.mark.parametrize("formulation", ["pairwise", "pairwise-upwind"])

@@ -63,10 +63,29 @@ def test_every_catalogue_scene_in_report(quick_results):
     assert set(SceneCatalogue().ids()) <= scenes
 
 
-def test_errata_measured(quick_results):
-    errata = {e["id"]: e for e in quick_results[1]["errata"]}
-    for key in ("E1", "E4", "E5", "E6"):
-        assert any(ch.isdigit() for ch in errata[key]["effect"]), errata[key]
+# (erratum, quantity, low, high): ours at the correct value, the thesis's variant off by
+# the amount its own equation implies (E1: the extra tau dS/dt term injects tau S0 t = 0.5
+# on top of S0 t^2 / 2 = 0.5, so stored / delivered = 2; E5: eq. (130) is half the image
+# solution, relative L2 1; E8: the printed start is 10 mm off the path's closing point)
+ERRATA_BOUNDS = [
+    ("E1", "ours", 1.0 - 1e-5, 1.0 + 1e-5), ("E1", "thesis", 1.99, 2.01),
+    ("E2", "ours", 0.0, 1e-2), ("E2", "thesis", 5e-2, 1.0),
+    ("E4", "ours", 0.0, 5e-4), ("E4", "thesis", 5e-3, 5e-2),
+    ("E5", "ours", 0.0, 1e-4), ("E5", "thesis", 0.99, 1.01),
+    ("E6", "ours", 0.0, 1e-12), ("E6", "thesis", 1e-2, 1e-1),
+    ("E8", "ours", 0.0, 1e-12), ("E8", "thesis", 0.01 - 1e-12, 0.01 + 1e-12),
+    ("E9", "difference", 1e-2, 3e-2),
+]
+
+
+@pytest.mark.parametrize("key,quantity,low,high", ERRATA_BOUNDS)
+def test_errata_measured(quick_results, key, quantity, low, high):
+    """Each measured erratum: ours at the correct value, the thesis's way measurably off
+    (E1 1.0000005 / 2.000001; E2 8.19e-3 / 1.01e-1; E4 4.46e-4 / 9.99e-3; E5 5.0e-6 /
+    1.00; E6 0 / 1.65e-2; E8 7.8e-18 / 0.0100 m; E9 1.97e-2)."""
+    row = {e["id"]: e for e in quick_results[1]["errata"]}[key]
+    value = row["measured"][quantity]
+    assert low <= value <= high, f"{key} {quantity}: {value:.6g} outside [{low}, {high}]"
 
 
 def test_dask_local_cluster(tmp_path):
