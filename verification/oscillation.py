@@ -7,7 +7,8 @@ y = L_y/2 on rectangles, y = 0 on discs), with TV(u) = sum_i |u(y_{i+1}) - u(y_i
     overshoot_all_steps  = max_n max(0, max_i T_n(y_i) - max_i T_exact(y_i, t_n)),
     undershoot_all_steps = max_n max(0, min_i T_exact(y_i, t_n) - min_i T_n(y_i)),
 
-over the steps n >= 1, not only the output times. `overshoot` at output times compares
+over the steps n >= 1, not only the output times (all in temperature units; `tv_exact_max`,
+the largest TV of the exact samples, sets their scale). `overshoot` at output times compares
 global extrema only and reads 0 for carey-tsai pairwise, whose 20 rising steps behind the
 front (amplitude up to 0.056) the TV sees. A reference may carry `history(points, times)`
 (many times at once) and `max_history` (an evaluation budget: then every ceil(steps /
@@ -93,11 +94,13 @@ class OscillationMonitor:
             return {}
         T, times = self.values[keep], self.times[keep]
         E = exact_history(ref, self.samples, times)
-        tv = np.abs(np.diff(T, axis=1)).sum(axis=1) - np.abs(np.diff(E, axis=1)).sum(axis=1)
+        tv_exact = np.abs(np.diff(E, axis=1)).sum(axis=1)
+        tv = np.abs(np.diff(T, axis=1)).sum(axis=1) - tv_exact
         over = np.maximum(0.0, T.max(axis=1) - E.max(axis=1))
         under = np.maximum(0.0, E.min(axis=1) - T.min(axis=1))
         n = int(np.argmax(tv))
         return {"tv_excess": float(tv[n]), "tv_excess_time": float(times[n]),
+                "tv_exact_max": float(tv_exact.max()),
                 "overshoot_all_steps": float(over.max()),
                 "undershoot_all_steps": float(under.max()),
                 "oscillation_samples": int(T.shape[1]), "oscillation_stride": self.stride,
