@@ -67,41 +67,18 @@ def probe_matrix(basis: CellBasis, points) -> sp.csr_matrix:
     return sp.csr_matrix(sp.vstack(blocks))
 
 
-def _vertex_mesh(points: np.ndarray, cells: np.ndarray) -> Mesh:
-    from skfem import MeshLine1, MeshTet, MeshTri
-
-    kind = {1: MeshLine1, 2: MeshTri, 3: MeshTet}[points.shape[1]]
-    return kind(np.ascontiguousarray(points.T), np.ascontiguousarray(cells.T))
-
-
 def vertex_field_transfer(points, cells, targets) -> sp.csr_matrix:
     """(n_targets, N_vertices) evaluation of a P1 vertex field (the points and cells of its
-    mesh, as in fields.npz) with its own basis at the targets (`Basis.probes`, chunked).
-    Targets outside the mesh, which the basis cannot evaluate, take the interpolating
-    point-cloud transfer's rows (`cfcore.transfer`)."""
-    from skfem import Basis, ElementLineP1, ElementTetP1, ElementTriP1
-
-    from cfcore.transfer import coincident, locate, transfer_matrix
+    mesh, as in fields.npz) with its own basis at the targets: on the element e holding y
+    the P1 basis functions are e's barycentric coordinates, phi_v(y) = lambda_v(y), so the
+    row is lambda(y) on e's vertices (the same numbers as `Basis.probes`, whose element
+    finder took 9 s for 2000 points on a 100 x 100 mesh). Targets at a vertex take its value;
+    targets outside the mesh take `cfcore.transfer`'s linear fit on the nearest vertices."""
+    from cfcore.transfer import transfer_matrix
 
     points = np.asarray(points, dtype=float).reshape(len(points), -1)
-    d = points.shape[1]
-    targets = np.asarray(targets, dtype=float).reshape(len(targets), -1)[:, :d]
-    cells = np.asarray(cells, dtype=np.int64)
-    W = sp.lil_matrix((len(targets), len(points)))
-    at_node = coincident(points, targets)
-    cell, _ = locate(points, cells, targets)
-    inside = np.flatnonzero((cell >= 0) & (at_node < 0))
-    other = np.flatnonzero((cell < 0) | (at_node >= 0))
-    element = {1: ElementLineP1, 2: ElementTriP1, 3: ElementTetP1}[d]()
-    if inside.size:
-        basis = Basis(_vertex_mesh(points, cells), element)
-        try:
-            W[inside] = probe_matrix(basis, targets[inside])
-        except ValueError:  # a target on the hull that the basis' finder calls outside
-            other = np.arange(len(targets))
-    if other.size:  # nodes take their value; outside the mesh the cloud transfer
-        W[other] = transfer_matrix(points, targets[other], simplices=cells)
-    return sp.csr_matrix(W)
+    targets = np.asarray(targets, dtype=float).reshape(len(targets), -1)[:, : points.shape[1]]
+    return transfer_matrix(points, targets, simplices=np.asarray(cells, dtype=np.int64))
 
 
 def element_means(basis_q: CellBasis, q: np.ndarray) -> np.ndarray:
