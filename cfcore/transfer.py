@@ -137,6 +137,9 @@ def transfer_matrix(source, target, simplices=None, tol: float | None = None) ->
             simplices = Delaunay(source).simplices if simplices is None else simplices
             simplices = np.asarray(simplices, dtype=np.int64)
             cell, lam = locate(source, simplices, target[rest])
+            again = np.flatnonzero(cell < 0)  # stretched cells: a wider candidate search
+            if again.size:
+                cell[again], lam[again] = locate(source, simplices, target[rest[again]], 96)
             ok = cell >= 0
             idx, wts = simplices[np.maximum(cell, 0)], lam
         add(rest[ok], idx[ok], wts[ok])

@@ -84,3 +84,15 @@ def test_given_simplices_are_used():
     across = transfer_matrix(x, y, simplices=np.array([[0, 1, 3], [1, 2, 3]])) @ f
     along = transfer_matrix(x, y, simplices=np.array([[0, 1, 2], [0, 2, 3]])) @ f
     assert abs(across[0] - 0.0) < 1e-14 and abs(along[0] - 0.25) < 1e-14, (across, along)
+
+
+def test_stretched_cells_are_located():
+    """A 200 x 2 lattice of 1000:1 cells: targets inside get barycentric rows (a quadratic in
+    x is interpolated, not fitted: exact at the nodes' x, O(h^2) between)."""
+    x = np.stack(np.meshgrid(np.linspace(0, 1, 201), [0.0, 1e-3], indexing="ij"), -1)
+    x = x.reshape(-1, 2)
+    y = np.stack([RNG.random(300), 1e-3 * RNG.random(300)], axis=1)
+    W = transfer_matrix(x, y)
+    assert W.getnnz(axis=1).max() <= 3 and W.min() >= -1e-12, "not all rows are barycentric"
+    err = np.abs(W @ x[:, 0] ** 2 - y[:, 0] ** 2).max()
+    assert err <= (1 / 200) ** 2 / 4 + 1e-12, f"quadratic: {err:.3e}"
