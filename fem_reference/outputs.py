@@ -67,6 +67,20 @@ def probe_matrix(basis: CellBasis, points) -> sp.csr_matrix:
     return sp.csr_matrix(sp.vstack(blocks))
 
 
+def vertex_field_transfer(points, cells, targets) -> sp.csr_matrix:
+    """(n_targets, N_vertices) evaluation of a P1 vertex field (the points and cells of its
+    mesh, as in fields.npz) with its own basis at the targets: on the element e holding y
+    the P1 basis functions are e's barycentric coordinates, phi_v(y) = lambda_v(y), so the
+    row is lambda(y) on e's vertices (the same numbers as `Basis.probes`, whose element
+    finder took 9 s for 2000 points on a 100 x 100 mesh). Targets at a vertex take its value;
+    targets outside the mesh take `cfcore.transfer`'s linear fit on the nearest vertices."""
+    from cfcore.transfer import transfer_matrix
+
+    points = np.asarray(points, dtype=float).reshape(len(points), -1)
+    targets = np.asarray(targets, dtype=float).reshape(len(targets), -1)[:, : points.shape[1]]
+    return transfer_matrix(points, targets, simplices=np.asarray(cells, dtype=np.int64))
+
+
 def element_means(basis_q: CellBasis, q: np.ndarray) -> np.ndarray:
     """(n_elements, d) element means of a vector field on the flux space."""
     val = np.asarray(basis_q.interpolate(q))  # (d, n_elements, n_qp)

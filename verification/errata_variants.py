@@ -39,7 +39,7 @@ def _compare(scene_id: str, variant: str, x, resolution=None, solver="mps") -> d
             "quantity": f"T at ({where}) m, t = {t:g} s",
             "ours_value": float(runs["ours"].T[-1][i]),
             "thesis_value": float(runs["thesis"].T[-1][i]), "exact_value": exact,
-            "variant": variant,
+            "variant": variant, "measured": errs,
             "l2": f"relative L2 vs exact: ours {errs['ours']:.3e}, variant {variant} "
                   f"{errs['thesis']:.3e}"}
 

@@ -97,6 +97,7 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
               start: str = "consistent", variant=None) -> RunResult:
     """Run one scene with one solver; exact solver = the analytic reference on MPS points."""
     from cfcore.presets import first_order_scheme
+    from verification.oscillation import monitor_for
     from verification.references import reference_for
 
     if solver not in SOLVERS:
@@ -119,8 +120,9 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
             raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
         times = np.array(tset.output_times)
         T = np.array([ref(d.points, t) for t in times])
-        traj = None
+        traj = monitor = None
     elif tset.steady:
+        monitor = None
         u = solve_steady(system)
         times, traj = np.array([0.0]), None
         T = (d.point_values @ system.temperature(u))[None, :]
@@ -129,10 +131,11 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     else:
         steps = tset.steps
         callback, bar = _progress_callback(progress, steps, scene.id)
+        monitor = monitor_for(scene, d, reference_for(scene), steps)
         try:
             traj = integrate(system, scheme, tset.dt, steps, d.initial_T,
                              output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                             on_step=callback, start=start)
+                             on_step=callback, start=start, observe=monitor)
         finally:
             if bar is not None:
                 bar.close()
@@ -162,7 +165,27 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         ref = reference_for(scene)
         if ref is not None:
             result.errors = field_errors(ref, d.points, d.weights, times, T, tset.steady)
+            if traj is not None and monitor is not None:
+                result.errors |= monitor.metrics(ref)
+            _surface_flux_errors(scene, result)
     return result
+
+
+def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
+    """Heat flux into the bar at x = 0 against the exact one at every output time (erf-bar:
+    the thesis states 7979, 5642, 2523 W/m^2 at 0.0005, 0.001, 0.005 s)."""
+    from verification.references import surface_flux_for
+
+    exact = surface_flux_for(scene)
+    if exact is None or r.q is None:
+        return
+    wall = int(np.argmin(r.points[:, 0]))
+    for k, t in enumerate(r.times):
+        key = f"t={float(t):.6g}"
+        if key in r.errors:
+            q, q_ex = float(r.q[k][wall, 0]), exact(float(t))
+            r.errors[key] |= {"surface_flux": q, "surface_flux_exact": q_ex,
+                              "surface_flux_error": abs(q - q_ex) / abs(q_ex)}
 
 
 def closed_energy_balance(scene: Scene) -> bool:
