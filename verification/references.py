@@ -41,12 +41,23 @@ def _glass_tamma(scene: Scene) -> Reference | None:
     from verification.exact.flux_bar import cattaneo_flux_bar
 
     left = scene.boundary_on("left")
-    m = scene.material
-    if left.kind != "flux" or m.model != "cattaneo":
+    m, L = scene.material, scene.domain.size[0]
+    if m.model != "cattaneo":
         return None
-    L = scene.domain.size[0]
-    return lambda p, t: cattaneo_flux_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, left.value,
+    if left.kind == "flux" and not scene.sources:
+        q = left.value
+    elif left.kind == "insulated" and _boundary_source(scene.sources, L):
+        q = scene.sources[0].power  # thesis eqs. (134)-(135): the flux as q_BC/dx at x = 0
+    else:
+        return None
+    return lambda p, t: cattaneo_flux_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, q,
                                           scene.initial.T, L, "insulated").T
+
+
+def _boundary_source(sources, L: float) -> bool:
+    """One uniform source at x = 0 narrower than 1e-3 L: a surface flux put in as a source."""
+    return (len(sources) == 1 and sources[0].shape == "uniform" and sources[0].position[0] == 0.0
+            and 0.0 < sources[0].radius <= 1e-3 * L and sources[0].on[0] == 0.0)
 
 
 def _pulse(scene: Scene) -> Reference | None:

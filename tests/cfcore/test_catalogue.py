@@ -17,19 +17,20 @@ IDS = {
         "jeffreys-bar-ft02", "jeffreys-bar-ft1", "disc-fourier", "disc-cattaneo",
         "disc-jeffreys", "annulus-cattaneo", "annulus-jeffreys", "square-case-a",
         "square-case-b"],
-    6: ["steady-generation", "plane-pulse", "glass-flux-bar", "disc-source-fourier",
+    6: ["steady-generation", "plane-pulse", "glass-flux-bar", "glass-source-bar",
+        "disc-source-fourier",
         "disc-source-cattaneo", "disc-source-jeffreys", "square-pulsed-fourier",
         "square-pulsed-cattaneo", "square-pulsed-jeffreys"],
     7: ["resendiz-plate", "square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
         "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys",
-        "cattaneo-edge-approach"],
+        "cattaneo-edge-approach", "fourier-edge-approach"],
 }
 CHAPTER = {sid: ch for ch, ids in IDS.items() for sid in ids}
 CAT = SceneCatalogue()
 
 
 def test_ids_complete_and_ordered():
-    assert len(CAT) == 31
+    assert len(CAT) == 33
     assert list(CAT.ids()) == IDS[5] + IDS[6] + IDS[7]
     assert [s.id for s in CAT] == list(CAT.ids())
 
@@ -70,8 +71,8 @@ def test_erf_bar_thesis_values():
     s = CAT.get("erf-bar")
     assert s.domain.size == (1.0,) and s.material.alpha == 10.0
     assert s.domain.extent / s.discretization.resolution == 0.0025
-    assert s.time.dt == 2.5e-4 and s.time.output_steps() == (2, 4, 20)
-    assert any("1e-4" in n for n in s.notes)
+    assert s.time.dt == 1e-4 and s.time.output_steps() == (5, 10, 50)  # Figs. 12-13: n
+    assert any("2.5e-4" in n for n in s.notes)
 
 
 def test_carey_tsai_wave_speed():
@@ -100,18 +101,24 @@ def test_two_sources_split_the_square():
     assert np.allclose(b.position_at(2.0), a.position, atol=1e-15)
 
 
+TRUNCATED = 1.0 - math.exp(-1.0)  # eq. (156): the Gaussian cut at r_s keeps 1 - 1/e
+
+
 def test_source_powers_in_watts():
     # Table 25: 50 W/mm^3 over pi (2 mm)^2 through 1 mm, computed in mm units
-    assert abs(CAT.get("square-path-fourier").sources[0].power - 50 * math.pi * 4) < 1e-9
+    P = CAT.get("square-path-fourier").sources[0].power
+    assert abs(P - 50 * math.pi * 4 * TRUNCATED) < 1e-9, P
     # Resendiz-Flores: 5e9 W/m^3 * pi (2e-3 m)^2 * 1e-3 m
-    assert abs(CAT.get("resendiz-plate").sources[0].power - 5e9 * math.pi * 4e-6 * 1e-3) < 1e-9
-    assert abs(CAT.get("disc-source-cattaneo").sources[0].power - 10 * math.pi * 1e-4) < 1e-15
+    P = CAT.get("resendiz-plate").sources[0].power
+    assert abs(P - 5e9 * math.pi * 4e-6 * 1e-3 * TRUNCATED) < 1e-9, P
+    P = CAT.get("disc-source-cattaneo").sources[0].power
+    assert abs(P - 10 * math.pi * 1e-4 * TRUNCATED) < 1e-15, P
 
 
 @pytest.mark.parametrize("sid, v, alpha, tau", [
     ("square-path-cattaneo", 0.025, 25 / (7600 * 658), 5.0),
     ("two-sources-jeffreys", 0.025, 25 / (7600 * 658), 5.0),
-    ("cattaneo-edge-approach", 10.0, 100 / (100 * 100), 10.0),  # Table 27 in mm units
+    ("cattaneo-edge-approach", 0.01, 100 / (100 * 100), 10.0),  # Table 27, code's SI units
 ])
 def test_mach_numbers(sid, v, alpha, tau):
     expect = v / math.sqrt(alpha / tau)
@@ -128,9 +135,12 @@ def test_resendiz_path_stays_on_plate():
 
 def test_square_case_b_choice_noted():
     s = CAT.get("square-case-b")
-    assert s.boundary_on("top").kind == "insulated"
-    assert [s.boundary_on(x).value for x in ("left", "right", "bottom")] == [1.0, 1.0, 1.0]
+    assert s.boundary_on("right").kind == "insulated"
+    assert [s.boundary_on(x).value for x in ("left", "top", "bottom")] == [1.0, 1.0, 1.0]
     assert any("eq. (114)" in n for n in s.notes)
+    other = CAT.reading("square-case-b", "top-insulated")
+    assert other.boundary_on("top").kind == "insulated"
+    assert [other.boundary_on(x).kind for x in ("left", "right", "bottom")] == ["temperature"] * 3
 
 
 def test_adiabatic_scenes_have_energy_balance():

@@ -1,0 +1,76 @@
+"""Shared pieces of the thesis catalogue: the scene builder, materials, and the common notes.
+
+Thesis numbers are those of the body (its tables are numbered differently in the list of
+tables: erratum E14). A source given by a peak density q_max [W/m^3] is stored as the power
+through the thickness of its profile, P = q_max int g d (`peak_to_power`); the thesis's
+profile is eq. (156), the Gaussian truncated at r_s, for which int g = pi r_s^2 (1 - e^-1).
+"""
+
+from __future__ import annotations
+
+from cfcore.material import Material
+from cfcore.scene import (
+    DiscretizationChoice,
+    Domain,
+    Initial,
+    IntegratorChoice,
+    Scene,
+    Source,
+    TimeSettings,
+)
+from cfcore.sources import peak_to_power
+
+STEEL_DISC = dict(k=51.9, rho=7870.0, c=486.0)  # Tables 9, 11-14, 18-23
+STEEL_PLATE = dict(k=25.0, rho=7600.0, c=658.0)  # Tables 24-26, 28 (mm units converted)
+TRUNC = "truncated-gaussian"
+N_UNSTATED = "resolution not stated in the thesis: chosen so the smallest feature has >= 5 h"
+DT_CHOSEN = ("dt not given by the thesis: 0.05 s chosen (resolves every output time; "
+             "run the time-step study to show it)")
+RE_DEFAULT = "r_e not stated for this scene: the 2.1 h default"
+E6 = ("the source is renormalised every step so the particles receive exactly its power "
+      "(the thesis sums its weight unnormalised: erratum E6; normalise=False redoes that)")
+CLOUD = ("MPS default formulation pairwise (Voronoi two-point fluxes): the thesis's collocated "
+         "corrected D G has eigenvalues with positive real part on gmsh clouds")
+ODD_EVEN = ("MPS default formulation pairwise: the collocated D G is a 2h-wide stencil that "
+            "splits a one-particle pulse onto every other particle (odd-even decoupling)")
+MM_PLATE = ("plate thickness d = 1 mm as the chapter-7 code (the prose gives none); the "
+            "temperature field does not depend on d, only the stated power does")
+PEAK_READING = ("power reading: eq. (155) gives S = Q W_S with the weight W_S of eq. (156) "
+                "dimensionless and S the volumetric source of the energy row of eq. (85) (the "
+                "chapter-7 code multiplies the weight by Q per unit volume), so Q_max is the "
+                "peak density [W/m^3] of the profile; P = Q_max pi r_s^2 (1 - e^-1) d")
+TRUNCATED = ("profile of eq. (156): exp(-r^2/r_s^2) for r < r_s, 0 beyond (truncated); it "
+             "carries (1 - e^-1) = 0.632 of the untruncated Gaussian's power for the same peak")
+
+
+def reading_note(name: str, text: str) -> str:
+    """The note a scene carries for each other reading of the thesis (see `readings`)."""
+    return f"other reading '{name}' (cfcore.catalogue.readings): {text}"
+
+
+def truncated_power(q_max: float, r_s: float, thickness: float) -> float:
+    """P = q_max pi r_s^2 (1 - e^-1) d of the eq. (156) profile at peak density q_max."""
+    return peak_to_power(q_max, TRUNC, r_s, 2, thickness)
+
+
+def scene(sid, title, chapter, ref, material: Material, domain: Domain, *, boundaries=(),
+          sources: tuple[Source, ...] | list[Source] = (), end, dt, outputs=(), probes=(),
+          steady=False, T0=0.0, preset="gear", resolution=100, kernel_radius=2.1, notes=(),
+          references=(), formulation="collocated") -> Scene:
+    """One catalogue scene; the source and formulation notes are added here."""
+    if any(src.shape in ("gaussian", TRUNC) for src in sources):
+        notes = [*notes, E6]
+    if domain.shape in ("disc", "annulus") or sid == "plane-pulse":
+        formulation = "pairwise"
+        notes = [*notes, CLOUD if domain.shape != "interval" else ODD_EVEN]
+    return Scene(
+        id=sid, title=title, material=material, domain=domain, initial=Initial(T0),
+        boundaries=tuple(boundaries), sources=tuple(sources),
+        time=TimeSettings(end, dt, tuple(outputs), tuple(tuple(p) for p in probes), steady),
+        integrator=IntegratorChoice(preset),
+        discretization=DiscretizationChoice(resolution, kernel_radius, formulation),
+        chapter=chapter, thesis_ref=ref, notes=tuple(notes), references=tuple(references))
+
+
+def bar(L: float) -> Domain:
+    return Domain("interval", size=(L,))
