@@ -13,10 +13,10 @@ from verification.cli import main
 DESIGN_IDS = """steady-square steady-square-cattaneo erf-bar carey-tsai jeffreys-bar-ft0
 jeffreys-bar-ft02 jeffreys-bar-ft1 disc-fourier disc-cattaneo disc-jeffreys annulus-cattaneo
 annulus-jeffreys square-case-a square-case-b steady-generation plane-pulse glass-flux-bar
-disc-source-fourier disc-source-cattaneo disc-source-jeffreys square-pulsed-fourier
+glass-source-bar disc-source-fourier disc-source-cattaneo disc-source-jeffreys square-pulsed-fourier
 square-pulsed-cattaneo square-pulsed-jeffreys resendiz-plate square-path-fourier
 square-path-cattaneo square-path-jeffreys two-sources-fourier two-sources-cattaneo
-two-sources-jeffreys cattaneo-edge-approach""".split()
+two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach""".split()
 
 
 def test_list_json_has_every_design_scene(capsys):
@@ -28,6 +28,10 @@ def test_list_json_has_every_design_scene(capsys):
         assert e["model"] in ("fourier", "cattaneo", "jeffreys")
         assert e["dim"] in (1, 2, 3) and isinstance(e["references"], list)
         assert e["chapter"] in (5, 6, 7)
+    edge = {e["id"]: e for e in entries if e["id"].endswith("edge-approach")}
+    assert {k: e["model"] for k, e in edge.items()} == {"cattaneo-edge-approach": "cattaneo",
+                                                       "fourier-edge-approach": "fourier"}
+    assert all("Fig. 50" in e["thesis_ref"] and "code" in e["readings"] for e in edge.values())
 
 
 def test_show_prints_parameters_and_notes(capsys):
@@ -56,7 +60,7 @@ def test_run_writes_contract_files(tmp_path):
     for key in ("scene", "solver", "resolution", "dt", "integrator", "formulation", "unknowns",
                 "steps", "wall_time", "errors", "energy", "power", "mach", "probes"):
         assert key in res, key
-    assert res["steps"] == 20 and res["resolution"] == 400
+    assert res["steps"] == 50 and res["resolution"] == 400  # eq. (96): dt = 1e-4
     assert res["errors"]["relative_l2"] < 1e-3, res["errors"]["relative_l2"]
     with np.load(out / "fields.npz") as f:
         assert f["points"].shape == (401, 1) and f["T"].shape == (3, 401)

@@ -44,10 +44,10 @@ def test_steady_square_centre(element):
 
 @pytest.mark.parametrize("element", ["P1", "P2"])
 def test_erf_bar(element):
-    """dx = 0.0025, dt = 2.5e-4, Gear: relative L2 at t = 0.005 below 1e-3 (DESIGN: 4.5e-4)."""
+    """dx = 0.0025, dt = 1e-4 (eq. 96), Gear: relative L2 at t = 0.005 below 1e-3."""
     scene = CATALOGUE.get("erf-bar")
     r = run_scene(scene, solver="fem", element=element)
-    assert r.resolution == 400 and r.dt == 2.5e-4 and r.integrator == "gear"
+    assert r.resolution == 400 and r.dt == 1e-4 and r.integrator == "gear"
     assert np.isclose(scene.domain.size[0] / r.resolution, 0.0025)
     err = r.errors["t=0.005"]["relative_l2"]
     assert err < 1e-3, f"{element}: relative L2 at t = 0.005 is {err:.3e}"
@@ -82,12 +82,20 @@ def test_moving_source_energy_balance_p2():
     assert e["relative_error"] < 1e-9, f"P2: {e}"
 
 
+def gaussian_profile(scene):
+    """The scene with its source untruncated: the moving-gaussian reference needs that profile
+    (the catalogue's is the eq. (156) Gaussian cut at r_s, which has no closed form)."""
+    sources = tuple(dataclasses.replace(s, shape="gaussian") for s in scene.sources)
+    return dataclasses.replace(scene, sources=sources,
+                               references=("moving-gaussian",) + scene.references)
+
+
 def fem_vs_mps(resolution):
     """Relative L2 (FEM lumped weights) of MPS minus FEM at t = 15 s on the FEM vertices.
 
     MPS runs the pairwise formulation: the collocated one is unstable on gmsh clouds
     (eigenvalues with positive real part, DESIGN section 2)."""
-    scene = CATALOGUE.get("disc-source-fourier")
+    scene = gaussian_profile(CATALOGUE.get("disc-source-fourier"))
     f = run_scene(scene, solver="fem", resolution=resolution)
     m = run_scene(scene, solver="mps", resolution=resolution, formulation="pairwise")
     k, km = nearest(f.times[:, None], [15.0]), nearest(m.times[:, None], [15.0])

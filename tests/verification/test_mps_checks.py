@@ -135,9 +135,11 @@ def test_steady_generation_collocated_order_two():
 
 ADIABATIC = ["square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
              "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys"]
-# collocated energy-balance error at resolution 40 (full end time, Gear, dt 0.005) as measured:
-# 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6; asserted with a x2 margin
-COLLOCATED_BOUND = dict(zip(ADIABATIC, [3.4e-5, 1.0e-6, 2.4e-5, 1.8e-5, 2.5e-8, 6.0e-6]))
+# collocated energy-balance error at resolution 40 (full end time, Gear, dt 0.005) as measured
+# with the eq. (156) truncated source (issue 11): 4.41e-5, 2.51e-7, 2.19e-5, 1.58e-5, 1.88e-9,
+# 3.84e-6 (untruncated Gaussian before: 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6);
+# asserted with a x2 margin
+COLLOCATED_BOUND = dict(zip(ADIABATIC, [8.8e-5, 5.0e-7, 4.4e-5, 3.2e-5, 3.8e-9, 7.7e-6]))
 
 
 @pytest.mark.parametrize("formulation", ["pairwise", "collocated"])
@@ -194,21 +196,27 @@ def test_source_frame_matches_lab_frame(mat, formulation):
     assert rel < 1e-2, rel
 
 
-def _lattice_gaussian_sum(h, r_s, reach):
-    """sum over lattice offsets m h within reach of exp(-|m h|^2 / r_s^2) h^2 / (pi r_s^2)."""
+def _lattice_profile_sum(h, src):
+    """sum over lattice offsets m h within the source's reach of its profile g(|m h|) h^2,
+    divided by the profile's integral (eq. 156: pi r_s^2 (1 - e^-1) when truncated)."""
+    r_s, reach = src.radius, src.reach
     m = np.arange(-int(reach / h) - 1, int(reach / h) + 2)
     mx, my = np.meshgrid(m * h, m * h)
     r2 = mx**2 + my**2
-    return float(np.sum(np.exp(-r2 / r_s**2)[r2 <= reach**2]) * h**2 / (math.pi * r_s**2))
+    integral = math.pi * r_s**2 * (1.0 - math.exp(-1.0) if src.shape == "truncated-gaussian"
+                                   else 1.0)
+    return float(np.sum(np.exp(-r2 / r_s**2)[r2 <= reach**2]) * h**2 / integral)
 
 
-def test_unnormalised_gaussian_power_depends_on_resolution():
-    """Square-path source (r_s = 2 mm) on the MPS lattices of resolution 10 and 20 (h = 5,
-    2.5 mm): the thesis's q_max g V_i (normalise=False) injects a resolution- and
-    position-dependent power (at 20 the source sits on nodes: exactly the lattice sum of
-    g, 1.0072 P; at 10 it swings 0.35-0.84 P along the path); ours injects P to 1e-12."""
+def test_unnormalised_source_power_depends_on_resolution():
+    """Square-path source (eq. 156 truncated, r_s = 2 mm) on the MPS lattices of resolution 10
+    and 20 (h = 5, 2.5 mm): the thesis's q_max g V_i (normalise=False) injects a resolution-
+    and position-dependent power (at 20 the source sits on nodes, so only its own node is
+    within r_s: exactly the lattice sum of g, 0.787 P; at 10 the path runs 2.5 mm from every
+    node, so it injects nothing at all); ours injects P to 1e-12."""
     scene = CATALOGUE.get("square-path-fourier")
     src, d = scene.sources[0], scene.domain.thickness
+    assert src.shape == "truncated-gaussian"
     times = np.linspace(0.0, 4.0, 41)
     powers = {}
     for res in (10, 20):
@@ -219,8 +227,8 @@ def test_unnormalised_gaussian_power_depends_on_resolution():
             powers[res, norm] = np.array([ev(t).sum() for t in times]) / src.power
     for res in (10, 20):
         assert np.abs(powers[res, True] - 1.0).max() < 1e-12
-    expected = _lattice_gaussian_sum(0.0025, src.radius, src.reach)
+    expected = _lattice_profile_sum(0.0025, src)
     assert np.abs(powers[20, False] - expected).max() < 1e-12, (powers[20, False], expected)
-    assert expected - 1.0 > 5e-3, expected
-    assert powers[10, False].max() - powers[10, False].min() > 0.1
+    assert abs(expected - 1.0) > 5e-3, expected
+    assert powers[10, False].max() < 1e-12, powers[10, False]
     assert np.abs(powers[10, False].mean() - powers[20, False].mean()) > 0.1
