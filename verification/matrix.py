@@ -90,6 +90,7 @@ def study_matrix(quick: bool) -> list[Study]:
                          formulation="pairwise"))
     studies.extend(mms_studies(quick))
     studies.extend(scene_runs(quick))
+    studies.extend(thesis_runs(quick))
     return [s for s in studies if s.quick or not quick]
 
 
@@ -148,3 +149,15 @@ def scene_runs(quick: bool) -> list[Study]:
             norm="relative_l2", resolutions=(res,),
             note="relative weighted L2 difference of MPS and FEM P1 at the last output time"))
     return out
+
+
+def thesis_runs(quick: bool) -> list[Study]:
+    """Thesis runs that are not the scene defaults (issue 11): Carey-Tsai undamped, Figs. 18 a,
+    c, e (eq. 105: Crank-Nicolson, eq. 103: dt = 1e-3, collocated as the thesis)."""
+    res = (100, 200, 400) if quick else (100, 200, 400, 800)
+    return [_space("carey-tsai Crank-Nicolson (Figs. 18 a, c, e), L1", "carey-tsai", "mps", res,
+                   formulation="collocated", dt=1e-3, norm="l1", expected=1.0, max_error=2e-2,
+                   integrator="crank-nicolson",
+                   note="the thesis's undamped run; measured L1 at t = 0.5: 3.49e-2, 2.52e-2, "
+                        "1.93e-2, 1.55e-2 at 100-800 (Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 "
+                        "the CN time error holds it back")]
