@@ -13,10 +13,10 @@ from verification.cli import main
 DESIGN_IDS = """steady-square steady-square-cattaneo erf-bar carey-tsai jeffreys-bar-ft0
 jeffreys-bar-ft02 jeffreys-bar-ft1 disc-fourier disc-cattaneo disc-jeffreys annulus-cattaneo
 annulus-jeffreys square-case-a square-case-b steady-generation plane-pulse glass-flux-bar
-glass-source-bar disc-source-fourier disc-source-cattaneo disc-source-jeffreys square-pulsed-fourier
-square-pulsed-cattaneo square-pulsed-jeffreys resendiz-plate square-path-fourier
-square-path-cattaneo square-path-jeffreys two-sources-fourier two-sources-cattaneo
-two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach""".split()
+glass-source-bar disc-source-fourier disc-source-cattaneo disc-source-jeffreys
+square-pulsed-fourier square-pulsed-cattaneo square-pulsed-jeffreys resendiz-plate
+square-path-fourier square-path-cattaneo square-path-jeffreys two-sources-fourier
+two-sources-cattaneo two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach""".split()
 
 
 def test_list_json_has_every_design_scene(capsys):
@@ -32,6 +32,15 @@ def test_list_json_has_every_design_scene(capsys):
     assert {k: e["model"] for k, e in edge.items()} == {"cattaneo-edge-approach": "cattaneo",
                                                        "fourier-edge-approach": "fourier"}
     assert all("Fig. 50" in e["thesis_ref"] and "code" in e["readings"] for e in edge.values())
+
+
+@pytest.mark.parametrize("sid", SceneCatalogue().ids())
+def test_show_is_the_catalogue_scene(sid, capsys):
+    """`show` prints the scene that tests/cfcore/test_catalogue_thesis.py holds to the thesis."""
+    from cfcore.scene_file import scene_from_toml
+
+    assert main(["show", sid]) == 0
+    assert scene_from_toml(capsys.readouterr().out) == SceneCatalogue().get(sid)
 
 
 def test_show_prints_parameters_and_notes(capsys):
