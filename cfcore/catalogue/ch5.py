@@ -173,11 +173,11 @@ def _discs() -> list[Scene]:
 def _squares() -> list[Scene]:
     out = []
     for case, title, ref, bcs, probes, note in (
-            ("a", "all four sides T = 1", "Table 10, eq. (113), eq. (115), Figs. 23, 25",
+            ("a", "all four sides T = 1", "Table 10, eqs. (113), (115), Figs. 23, 25",
              [Boundary("all", "temperature", 1.0)], [(0.5, 0.5), (0.5, 0.25), (0.5, 0.75)],
              "all four sides T = 1 (eq. 113)"),
             ("b", "one side insulated, three at T = 1",
-             "Table 10, eq. (114), eq. (115), Figs. 24-25",
+             "Table 10, eqs. (114)-(115), Figs. 24-25",
              [Boundary("right", "insulated"), Boundary("all", "temperature", 1.0)],
              [(0.25, 0.5), (0.5, 0.5), (0.75, 0.5)],
              "right side x = 1 insulated, the others T = 1: eq. (114) holds T(x, 0), T(x, L) "

@@ -308,7 +308,7 @@ def test_thesis_ref_names_body_numbers(sid):
 
 
 @pytest.mark.parametrize("sid, must, must_not", [
-    ("square-case-a", "eq. (113)", "(114)"), ("square-case-b", "eq. (114)", "(113)"),
+    ("square-case-a", "eqs. (113), (115)", "(114)"), ("square-case-b", "eqs. (114)", "(113)"),
     ("square-path-cattaneo", "Table 26", "Table 24"), ("square-path-jeffreys", "Table 28", "25"),
     ("two-sources-cattaneo", "eq. (168)", "Table 24"), ("disc-fourier", "Table 9", "ch."),
     ("cattaneo-edge-approach", "Table 27", "ch."), ("fourier-edge-approach", "Fig. 50", "ch."),
