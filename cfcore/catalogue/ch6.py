@@ -108,7 +108,7 @@ def _bars() -> list[Scene]:
                "MPS default formulation pairwise: it gives the flux-BC result to all printed "
                "digits (L1 4.07e-2 at t = 1, h = 0.01), while the collocated D G, a 2h-wide "
                "stencil, sends the boundary particle's heat to every other particle (L1 1.00, "
-               "T(0, 1) = 2.80 against 1.41; the same at 50-400 divisions)"] + common,
+               "T(0, 1) = 2.80 against the exact 1.45; the same at 50-400 divisions)"] + common,
         references=["glass-tamma", "mps-vs-fem"], formulation="pairwise"))
     return out
 

@@ -120,3 +120,11 @@ def test_fem_vs_mps_disc_source_fine():
     """h = 2 mm (the scene's resolution 100): measured 1.73e-3."""
     rel, _, _ = fem_vs_mps(100)
     assert rel < 3.5e-3, f"FEM vs MPS relative L2 at t = 15 s: {rel:.3e}"
+
+
+def test_glass_boundary_source():
+    """Eqs. (134)-(135) as a source on the first element: L1 against Glass-Tamma at t = 1
+    below 5e-2 (measured 3.41e-2; the flux BC 4.26e-2) and the injected energy stored."""
+    r = run_scene(CATALOGUE.get("glass-source-bar"), solver="fem", resolution=100, dt=1e-4)
+    assert r.errors["t=1"]["l1"] < 5e-2, r.errors["t=1"]
+    assert r.energy["relative_error"] < 1e-9, r.energy

@@ -232,3 +232,24 @@ def test_unnormalised_source_power_depends_on_resolution():
     assert abs(expected - 1.0) > 5e-3, expected
     assert powers[10, False].max() < 1e-12, powers[10, False]
     assert np.abs(powers[10, False].mean() - powers[20, False].mean()) > 0.1
+
+
+def test_glass_boundary_source_is_the_flux_bc():
+    """Eqs. (134)-(135): the flux q_BC put in as q_BC/dx on the boundary particle
+    (glass-source-bar). Pairwise gives the flux-BC field of glass-flux-bar exactly (measured
+    difference 0.0 at h = 0.01, dt = 1e-4; L1 4.07e-2 against Glass-Tamma at t = 1). The
+    collocated D G, a 2h-wide stencil, sends that particle's heat to every other particle:
+    T(0, 1) = 2.80 against the exact 1.45 (pairwise 1.41), so the scene's default is
+    pairwise."""
+    flux, source = CATALOGUE.get("glass-flux-bar"), CATALOGUE.get("glass-source-bar")
+    assert source.discretization.formulation == "pairwise"
+    a = run_scene(flux, "mps", resolution=100, dt=1e-4, formulation="pairwise")
+    b = run_scene(source, "mps", resolution=100, dt=1e-4)
+    assert np.abs(a.T - b.T).max() < 1e-12 * np.abs(a.T).max(), np.abs(a.T - b.T).max()
+    assert b.errors["t=1"]["l1"] < 5e-2, b.errors["t=1"]
+    assert abs(b.energy["relative_error"]) < 1e-9, b.energy
+    c = run_scene(source, "mps", resolution=100, dt=1e-4, formulation="collocated")
+    from verification.references import reference_for
+
+    exact = float(reference_for(source)(np.zeros((1, 1)), 1.0)[0])
+    assert c.T[-1][0] > 1.8 * exact, (c.T[-1][0], exact)
