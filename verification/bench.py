@@ -7,12 +7,10 @@ speedup_vs_thesis and step_growth_exponent.
 
 from __future__ import annotations
 
-import json
-import math
 import time
 from pathlib import Path
 
-import numpy as np
+from verification.safe_io import jsonable, write_json_atomic
 
 BENCHMARKS = ("step_cost", "ivp", "thesis", "scaling", "mps_fem", "skips")
 
@@ -25,21 +23,7 @@ def _module(name: str):
     return importlib.import_module(f"verification.{mod}")
 
 
-def _clean(x):
-    """JSON-safe copy: arrays to lists, non-finite floats to None."""
-    if isinstance(x, dict):
-        return {str(k): _clean(v) for k, v in x.items() if k != "points"}
-    if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
+NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the JSON
 
 
 def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
@@ -53,7 +37,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         res["bench_wall_s"] = time.perf_counter() - t0
         results[name] = res
         texts.append(res["text"])
-        (out / f"{name}.json").write_text(json.dumps(_clean(res), indent=1))
+        write_json_atomic(out / f"{name}.json", jsonable(res, NOT_STORED))
     summary = {
         "quick": quick,
         "step_cost_ratio": results.get("step_cost", {}).get("step_cost_ratio"),
@@ -63,7 +47,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}
                        for k, v in results.items()},
     }
-    summary = _clean(summary)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    summary = jsonable(summary, NOT_STORED)
+    write_json_atomic(out / "summary.json", summary)
     summary["text"] = "\n\n".join(texts)
     return summary

@@ -1,6 +1,6 @@
 """Command-line interface: list, show, run, all, stability, bench (DESIGN section 9).
 
-Bad input exits 1 with a one-line message, never a traceback.
+Bad input exits 1 with a one-line message, never a traceback; Ctrl-C exits 130 with one line.
 """
 
 from __future__ import annotations
@@ -16,13 +16,14 @@ from cfcore.gs4 import IntegratorError
 from cfcore.march import DivergenceError
 from cfcore.material import MaterialError
 from cfcore.scene import SceneError
+from verification.safe_io import FolderBusy, folder_lock
 
 
 class UserError(Exception):
     """Bad command-line input: reported in one line, exit 1."""
 
 
-USER_ERRORS = (UserError, SceneError, MaterialError, IntegratorError, DivergenceError)
+USER_ERRORS = (UserError, SceneError, MaterialError, IntegratorError, DivergenceError, FolderBusy)
 STUDIES_ENV = "CF_HEAT_STUDIES"  # `all`: keep only studies whose name contains this text
 
 
@@ -52,7 +53,10 @@ def _positive_float(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="python -m verification", description=__doc__.splitlines()[0])
+    prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if prog in ("", "__main__.py", "-c") or prog.endswith(".py"):
+        prog = "python -m verification"
+    p = _Parser(prog=prog, description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("list", help="the scene catalogue")
     s.add_argument("--json", action="store_true")
@@ -88,20 +92,49 @@ def build_parser() -> argparse.ArgumentParser:
 def resolve_scene(name: str):
     """A catalogue id, or a path to a TOML scene file."""
     path = Path(name)
-    if name.endswith(".toml") or path.exists():
+    try:
+        is_path = name.endswith(".toml") or path.exists()
+        if is_path and path.is_dir():
+            raise UserError(f"scene file {name} is a folder, not a file")
+        if is_path and not path.is_file():
+            raise UserError(f"scene file {name} does not exist")
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise UserError(f"scene {name!r}: {exc.strerror}") from None
+    if is_path:
         from cfcore.scene_file import load_scene
 
-        if not path.is_file():
-            raise UserError(f"scene file {name} does not exist")
-        return load_scene(path)
+        try:
+            return load_scene(path)
+        except OSError as exc:
+            raise UserError(f"scene file {name}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise UserError(f"scene file {name} is not UTF-8 text") from None
     from cfcore.catalogue import SceneCatalogue
 
     return SceneCatalogue().get(name)
 
 
 def check_out_dir(out: Path | None) -> None:
-    if out is not None and out.exists() and not out.is_dir():
-        raise UserError(f"--out {out} is a file, not a folder")
+    """Fail before any work when `--out` cannot become a folder we write in."""
+    if out is None:
+        return
+    try:
+        if out.exists() and not out.is_dir():
+            raise UserError(f"--out {out} is a file, not a folder")
+        base = Path(os.path.abspath(out))
+        while not base.exists():
+            base = base.parent
+        if not base.is_dir():
+            raise UserError(f"--out {out}: {base} is a file, not a folder")
+        if not os.access(base, os.W_OK | os.X_OK):
+            raise UserError(f"--out {out}: cannot write in {base}")
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise UserError(f"--out {out}: {exc.strerror}") from None
+
+
+def _cannot_write(out: Path, exc: OSError) -> UserError:
+    where = f" ({exc.filename})" if exc.filename else ""
+    return UserError(f"cannot write --out {out}: {exc.strerror or exc}{where}")
 
 
 def _gmsh_failure(exc: BaseException) -> bool:
@@ -171,7 +204,10 @@ def cmd_run(args) -> int:
         progress=sys.stderr.isatty(),
     )
     out = args.out or Path("build") / "runs" / f"{scene.id}-{args.solver}"
-    summary = write_run(result, out)
+    try:
+        summary = write_run(result, out)
+    except OSError as exc:
+        raise _cannot_write(out, exc) from None
     print(summary)
     return 0
 
@@ -187,8 +223,13 @@ def cmd_all(args) -> int:
 
         if not any(args.studies in st.name for st in study_matrix(args.quick)):
             raise UserError(f"--studies {args.studies!r} matches no study name")
-    report = run_all(out=args.out, quick=args.quick, jobs=args.jobs, executor=args.executor,
-                     scheduler=args.scheduler, progress=True, select=args.studies)
+    try:
+        with folder_lock(args.out):  # a second `all` on this folder stops here
+            report = run_all(out=args.out, quick=args.quick, jobs=args.jobs,
+                             executor=args.executor, scheduler=args.scheduler, progress=True,
+                             select=args.studies)
+    except OSError as exc:
+        raise _cannot_write(args.out, exc) from None
     print(f"report written: {report}")
     return 0
 
@@ -197,7 +238,10 @@ def cmd_bench(args) -> int:
     check_out_dir(args.out)
     from verification.bench import run_bench
 
-    summary = run_bench(quick=args.quick, out=args.out)
+    try:
+        summary = run_bench(quick=args.quick, out=args.out)
+    except OSError as exc:
+        raise _cannot_write(args.out, exc) from None
     print(json.dumps(summary, indent=1) if args.json else summary["text"])
     return 0
 

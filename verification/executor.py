@@ -8,14 +8,15 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
+import signal
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+
+from verification.safe_io import atomic_write, write_json_atomic
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
@@ -85,26 +86,12 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
     return numbers, fields
 
 
-def _atomic_write(path: Path, write: Callable[[str], None]) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def _cached_execute(spec: RunSpec, cache: str, key: str) -> dict:
     """Worker: run, then store fields and numbers (numbers last: their presence = done)."""
     numbers, fields = execute(spec)
     cache_dir = Path(cache)
-    _atomic_write(cache_dir / f"{key}.npz", lambda p: np.savez_compressed(p, **fields))
-    from verification.results import _jsonable
-
-    _atomic_write(cache_dir / f"{key}.json",
-                  lambda p: Path(p).write_text(json.dumps(_jsonable(numbers))))
+    atomic_write(cache_dir / f"{key}.npz", lambda p: np.savez_compressed(p, **fields))
+    write_json_atomic(cache_dir / f"{key}.json", numbers, indent=None)
     return numbers
 
 
@@ -160,8 +147,31 @@ def run_specs(specs: Iterable[RunSpec], cache: Path, jobs: int = 2, executor: st
         for s, k in todo:
             finish(s, k, _cached_execute(s, str(cache), k))
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint)
+        try:
             futures = {pool.submit(_cached_execute, s, str(cache), k): (s, k) for s, k in todo}
             for fut in as_completed(futures):
                 finish(*futures[fut], fut.result())
+        except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
+            _stop(pool)
+            raise
+        finally:  # a failed run: the others still finish (and are cached), as before
+            pool.shutdown()
     return out
+
+
+def _ignore_sigint() -> None:
+    """Pool workers: Ctrl-C reaches the whole process group; only the parent reacts to it
+    (a worker would print its own traceback). The parent stops the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """Cancel queued runs and end running ones: their unfinished cache entries are never
+    written (numbers are stored last), so nothing half-done remains."""
+    processes = list((pool._processes or {}).values())  # no public handle on the workers
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        p.terminate()
+    for p in processes:
+        p.join(timeout=5)

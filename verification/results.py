@@ -1,43 +1,21 @@
-"""Write a run's result.json, fields.npz and fields.xdmf (+ .h5) (DESIGN section 9)."""
+"""Write a run's result.json, fields.npz and fields.xdmf (+ .h5) as one set.
+
+The four files are written together (verification.safe_io.write_set): an interrupted or
+killed run leaves the previous complete set in the folder, never a mixture.
+"""
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from verification.run import RunResult
+from verification.safe_io import dumps, write_json_atomic, write_set
 
 MAX_POWER_ENTRIES = 2000
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        x = float(x)
-        return x if np.isfinite(x) else str(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (str, int, bool)) or x is None:
-        return x
-    return str(x)
-
-
-def write_json_atomic(path: Path, data) -> None:
-    """Write JSON through a temporary file and rename, so readers never see half a file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(_jsonable(data), fh, indent=1)
-    os.replace(tmp, path)
+OUTPUTS = ("fields.npz", "fields.xdmf", "fields.h5", "result.json")
+__all__ = ["OUTPUTS", "result_dict", "write_json_atomic", "write_run"]
 
 
 def result_dict(r: RunResult) -> dict:
@@ -67,14 +45,27 @@ def write_fields_npz(r: RunResult, path: Path) -> None:
     np.savez_compressed(path, **data)
 
 
-def write_xdmf(r: RunResult, path: Path) -> None:
-    """Time series for ParaView: point data T (and q) on the mesh or the particle cloud."""
+def _series_writer(path: Path):
+    """meshio's XDMF time-series writer with the .h5 beside the .xdmf: meshio 5.3 opens it by
+    the bare file name, i.e. in the working directory."""
+    import h5py
     import meshio
 
+    class Writer(meshio.xdmf.TimeSeriesWriter):
+        def __enter__(self):
+            self.h5_filename = str(self.filename.with_suffix(".h5"))
+            self.h5_file = h5py.File(self.h5_filename, "w")
+            return self
+
+    return Writer(path)
+
+
+def write_xdmf(r: RunResult, path: Path) -> None:
+    """Time series for ParaView: point data T (and q) on the mesh or the particle cloud."""
     pts = np.zeros((len(r.points), 3))
     pts[:, : r.points.shape[1]] = r.points
     cells = r.cells or [("vertex", np.arange(len(pts))[:, None])]
-    with meshio.xdmf.TimeSeriesWriter(str(path)) as writer:
+    with _series_writer(Path(path)) as writer:
         writer.write_points_cells(pts, cells)
         for k, t in enumerate(r.times):
             point_data = {"T": r.T[k]}
@@ -85,18 +76,17 @@ def write_xdmf(r: RunResult, path: Path) -> None:
             writer.write_data(float(t), point_data=point_data)
 
 
+def write_outputs(r: RunResult, folder: Path) -> None:
+    """The four files, written straight into `folder` (a private staging folder)."""
+    (folder / "result.json").write_text(dumps(result_dict(r)), encoding="utf-8")
+    write_fields_npz(r, folder / "fields.npz")
+    write_xdmf(r, folder / "fields.xdmf")
+
+
 def write_run(r: RunResult, out: Path) -> str:
     """Write the three outputs into `out`; return a short human summary."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(out / "result.json", result_dict(r))
-    write_fields_npz(r, out / "fields.npz")
-    cwd = os.getcwd()
-    try:  # meshio writes the .h5 next to the .xdmf by relative name
-        os.chdir(out)
-        write_xdmf(r, Path("fields.xdmf"))
-    finally:
-        os.chdir(cwd)
+    write_set(out, OUTPUTS, lambda folder: write_outputs(r, folder))
     lines = [f"{r.scene.id}: {r.solver} {r.formulation} resolution {r.resolution}, dt {r.dt:g}, "
              f"{r.integrator}, {r.unknowns} unknowns, {r.steps} steps, {r.wall_time:.3g} s"]
     for name in ("relative_l2", "l1", "max"):
