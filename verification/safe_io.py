@@ -129,10 +129,10 @@ def write_set(out: Path, names: Iterable[str], write: Callable[[Path], None]) ->
     """Write the files `names` into folder `out` as one set: write(stage) fills a fresh folder,
     which then replaces the previous set in one step.
 
-    The swap needs `out` to hold nothing but this set (a fresh folder, or one written by this
-    function before) and not to be the working directory. Otherwise the files are renamed into
-    `out` one by one with SIGINT held back: Ctrl-C still leaves a complete set, a SIGKILL
-    inside those few microseconds can leave a mixed one.
+    The swap needs `out` to hold nothing but this set (a fresh folder, or one written by
+    this function before), not to be the working directory, and a writable parent. Otherwise
+    the files are renamed into `out` one by one with SIGINT held back: Ctrl-C still leaves a
+    complete set, a SIGKILL inside those few microseconds can leave a mixed one.
     """
     out = Path(os.path.realpath(out))
     names = tuple(names)
@@ -143,7 +143,8 @@ def write_set(out: Path, names: Iterable[str], write: Callable[[Path], None]) ->
     _sweep(out.parent, prefix)
     if out.is_dir():
         _sweep(out, _STAGE)
-    swappable = not out.exists() or _only(out, names)
+    swappable = (not out.exists() or _only(out, names)) and os.access(out.parent,
+                                                                      os.W_OK | os.X_OK)
     home = out.parent if swappable else out
     stage = Path(tempfile.mkdtemp(dir=home, prefix=f"{prefix if swappable else _STAGE}."
                                   f"{os.getpid()}."))
