@@ -6,7 +6,6 @@ Bad input exits 1 with a one-line message, never a traceback; Ctrl-C exits 130 w
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import traceback
@@ -16,7 +15,7 @@ from cfcore.gs4 import IntegratorError
 from cfcore.march import DivergenceError
 from cfcore.material import MaterialError
 from cfcore.scene import SceneError
-from verification.safe_io import FolderBusy, folder_lock
+from verification.safe_io import FolderBusy, dumps, folder_lock
 
 
 class UserError(Exception):
@@ -148,7 +147,7 @@ def cmd_list(args) -> int:
 
     entries = [catalogue_entry_json(s) for s in SceneCatalogue()]
     if args.json:
-        print(json.dumps(entries, indent=1))
+        print(dumps(entries))
         return 0
     from reports.tables import text_table
 
@@ -180,7 +179,7 @@ def cmd_stability(args) -> int:
         stress = None
     if args.json:
         out = [asdict(r) for r in rows]
-        print(json.dumps(out if stress is None else {"presets": out, "stress": stress}, indent=1))
+        print(dumps(out if stress is None else {"presets": out, "stress": stress}))
         return 0
     from reports.tables import text_table
 
@@ -242,7 +241,7 @@ def cmd_bench(args) -> int:
         summary = run_bench(quick=args.quick, out=args.out)
     except OSError as exc:
         raise _cannot_write(args.out, exc) from None
-    print(json.dumps(summary, indent=1) if args.json else summary["text"])
+    print(dumps(summary) if args.json else summary["text"])
     return 0
 
 
