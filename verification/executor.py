@@ -134,15 +134,8 @@ def run_specs(specs: Iterable[RunSpec], cache: Path, jobs: int = 2, executor: st
         from distributed import Client
         from distributed import as_completed as dask_completed
 
-        if scheduler:
-            client = Client(scheduler)
-        else:  # started with SIGINT blocked, the workers keep it blocked: Ctrl-C reaches
-            # the parent only (held back until the cluster is up, then raised here)
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-            try:
-                client = Client(n_workers=jobs, threads_per_worker=1, processes=True)
-            finally:
-                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
+                                                             processes=True)
         try:
             futures = {client.submit(_cached_execute, s, str(cache), k, pure=False): (s, k)
                        for s, k in todo}
