@@ -3,8 +3,8 @@
 Scene ids and paths, solvers, resolutions, dt, integrators, formulations, elements and
 output paths (fresh, existing files, folders under a file, read-only folders, non-ASCII and
 over-long names) are drawn by hypothesis and passed in-process to the CLI's main. Runs use
-resolutions <= 12, so the default 60 examples take a few seconds; `--hypothesis-profile=
-thorough` draws 1000.
+resolutions <= 12, so the default 60 examples per test take a few seconds;
+CF_HEAT_PROPERTY_EXAMPLES=1000 draws more.
 """
 
 import contextlib
@@ -21,10 +21,9 @@ from hypothesis import strategies as st
 from cfcore.catalogue import SceneCatalogue
 from verification.cli import main
 
-settings.register_profile("default", max_examples=60, deadline=None, database=None,
-                          suppress_health_check=[HealthCheck.too_slow])
-settings.register_profile("thorough", max_examples=1000, deadline=None, database=None,
-                          suppress_health_check=[HealthCheck.too_slow])
+EXAMPLES = int(os.environ.get("CF_HEAT_PROPERTY_EXAMPLES", "60"))
+SETTINGS = settings(max_examples=EXAMPLES, deadline=None, database=None,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 CAT = SceneCatalogue()
 IDS = CAT.ids()
@@ -202,6 +201,7 @@ def _check(argv: list[str]) -> None:
 
 
 def test_run_arguments(place):
+    @SETTINGS
     @given(run_argv(place))
     def prop(argv):
         _check(argv)
@@ -210,6 +210,7 @@ def test_run_arguments(place):
 
 
 def test_other_commands(place):
+    @SETTINGS
     @given(other_argv(place))
     def prop(argv):
         _check(argv)
