@@ -132,7 +132,9 @@ def gmsh_mesh(domain: Domain, resolution: int) -> SimplexMesh:
                          f"{domain.shape!r}")
     import gmsh
 
-    gmsh.initialize(readConfigFiles=False)
+    # interruptible=False: gmsh's own SIGINT handler is set to SIG_DFL and never restored,
+    # after which Ctrl-C killed the CLI with no message (measured on `run disc-fourier`)
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.add("domain")
