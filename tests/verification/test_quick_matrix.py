@@ -70,7 +70,7 @@ def test_every_catalogue_scene_in_report(quick_results):
 ERRATA_BOUNDS = [
     ("E1", "ours", 1.0 - 1e-5, 1.0 + 1e-5), ("E1", "thesis", 1.99, 2.01),
     ("E2", "ours", 0.0, 1e-2), ("E2", "thesis", 5e-2, 1.0),
-    ("E4", "ours", 0.0, 5e-4), ("E4", "thesis", 5e-3, 5e-2),
+    ("E4", "ours", 0.0, 1.5e-4), ("E4", "thesis", 2e-3, 5e-2),
     ("E5", "ours", 0.0, 1e-4), ("E5", "thesis", 0.99, 1.01),
     ("E6", "ours", 0.0, 1e-12), ("E6", "thesis", 1e-2, 1e-1),
     ("E8", "ours", 0.0, 1e-12), ("E8", "thesis", 0.01 - 1e-12, 0.01 + 1e-12),
@@ -81,8 +81,8 @@ ERRATA_BOUNDS = [
 @pytest.mark.parametrize("key,quantity,low,high", ERRATA_BOUNDS)
 def test_errata_measured(quick_results, key, quantity, low, high):
     """Each measured erratum: ours at the correct value, the thesis's way measurably off
-    (E1 1.0000005 / 2.000001; E2 8.19e-3 / 1.01e-1; E4 4.46e-4 / 9.99e-3; E5 5.0e-6 /
-    1.00; E6 0 / 1.65e-2; E8 7.8e-18 / 0.0100 m; E9 1.97e-2)."""
+    (E1 1.0000005 / 2.000001; E2 8.19e-3 / 1.01e-1; E4 6.2e-5 / 3.93e-3 at the thesis's
+    dt = 1e-4; E5 5.0e-6 / 1.00; E6 0 / 1.65e-2; E8 7.8e-18 / 0.0100 m; E9 1.97e-2)."""
     row = {e["id"]: e for e in quick_results[1]["errata"]}[key]
     value = row["measured"][quantity]
     assert low <= value <= high, f"{key} {quantity}: {value:.6g} outside [{low}, {high}]"
