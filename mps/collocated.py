@@ -1,20 +1,27 @@
-"""Collocated (thesis) formulation: T and qC on particles, corrected MPS grad and div.
+"""Collocated formulation: T and qC on the particles, summation-by-parts (SBP) pairs.
 
-With V the particle volumes (times the thickness in 2D), G the corrected gradient and
-D = [G_x, G_y, ...] the corrected divergence (DESIGN section 4), the energy and qC rows
-(thesis eqs. (80)-(84), errata E1, E2 fixed) are
+With Q_k = S_k + E_k / 2 the meshless SBP pairs of `mps.sbp` (S_k skew, E_k the boundary
+faces, V^-1 Q_k exact on linear fields), the energy and qC rows (thesis eqs. (80)-(84),
+errata E1, E2 fixed; qF = -F_T k V^-1 Q T eliminated) are
 
-    rho c V T' + V D q = S,     q = P (qF + qC) + b + R T,     qF = -F_T k G T
-    tau qC' + qC = -(1 - F_T) k P G T
+    rho c V T' = sum_k Q_k^T qC_k + F_T k L T - A g + V S
+    tau V qC_k' + V qC_k = -(1 - F_T) k Q_k T
 
-where P, b, R make the TOTAL normal flux at flux-type boundary particles essential
-(`mps.boundary.flux_projection`; erratum E10: leaving the truncated kernel alone, or
-prescribing qC only, gives eigenvalues of D G with positive real part). So grad = P G,
-div = V D, L = div @ grad (the wide collocated stencil), robin = V D R, load = S - V D b.
+so grad = V^-1 Q, div = -Q^T. Since Q^T = -Q + E, the T row is the strong divergence
+-V div_h q plus the boundary penalty A (n.q - g) (SAT): flux, insulated and convection
+walls load the energy row exactly as the pairwise formulation (A = face measures,
+g = flux in, Robin h A). Fourier part L: 'compact' = the two-point Voronoi/P1 Laplacian
+of `mps.pairwise` (negative semi-definite), 'wide' = div grad = -Q^T V^-1 Q. With
+P = diag(rho c V, tau V / ((1 - F_T) k)) the coupling is skew and sym(P M^-1 K) >= 0,
+so the energy 1/2 (T, q)^T P (T, q) cannot grow without sources, on any cloud, r_e, F_T.
+
+`corrected_dg_operators` keeps the previous corrected-MPS construction (D G with the
+total normal flux made essential, erratum E10): stable on lattices only.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +31,16 @@ from mps.boundary import BoundaryData, flux_projection
 from mps.neighbours import Neighbours
 from mps.operators import corrected_gradient, divergence
 from mps.particles import ParticleSet
+from mps.sbp import sbp_pairs
+
+# name -> (SBP prior on clouds, Fourier part); the Galerkin prior needs simplices
+CONSTRUCTIONS = {
+    "sbp-compact": ("galerkin", "compact"),  # MK: Galerkin skew prior, P1/Voronoi Laplacian
+    "sbp-wide": ("meshless", "wide"),        # S1W: purely meshless
+    "sbp-meshless-compact": ("meshless", "compact"),
+    "corrected-dg": (None, None),            # B0: the previous corrected D G
+}
+DEFAULT = "sbp-compact"
 
 
 @dataclass(frozen=True)
@@ -34,12 +51,57 @@ class CollocatedOperators:
     div: sp.csr_matrix
     robin: sp.csr_matrix | None
     boundary_load: np.ndarray
-    gradient: sp.csr_matrix  # unprojected corrected gradient (N d x N)
+    gradient: sp.csr_matrix  # gradient (N d x N) for frame advection
+    laplacian: sp.csr_matrix | None = None  # compact Fourier part (None: div @ grad)
+    notes: tuple[str, ...] = ()
 
 
 def collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
-                         thickness: float) -> CollocatedOperators:
-    """mass_T = V, mass_q = I_d (x) V, grad = P G, div = V D, robin = V D R, load -V D b."""
+                         thickness: float, construction: str = DEFAULT) -> CollocatedOperators:
+    """The collocated operators of `construction` (a key of CONSTRUCTIONS)."""
+    if construction not in CONSTRUCTIONS:
+        raise ValueError(f"collocated construction must be one of {tuple(CONSTRUCTIONS)}, "
+                         f"got {construction!r}")
+    prior, fourier = CONSTRUCTIONS[construction]
+    if prior is None:
+        return corrected_dg_operators(particles, nb, bc, thickness)
+    if particles.simplices is None:
+        prior = "meshless"
+    return sbp_operators(particles, nb, bc, thickness, prior, fourier)
+
+
+def sbp_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData, thickness: float,
+                  prior: str = "galerkin", fourier: str = "compact") -> CollocatedOperators:
+    """mass = V, grad = V^-1 Q, div = -Q^T, SAT face loads; L compact or wide (module doc)."""
+    n, d = particles.n, particles.dim
+    pairs = sbp_pairs(particles, nb, prior)
+    vol = pairs.volumes * thickness
+    Q = sp.vstack([q * thickness for q in pairs.Q]).tocsr()
+    vinv = sp.diags(np.tile(1.0 / vol, d))
+    grad = (vinv @ Q).tocsr()
+    div = (-Q.T).tocsr()
+    if not np.allclose(pairs.face_measure, particles.faces.measure, rtol=1e-14, atol=0.0):
+        bc = dataclasses.replace(bc, area=pairs.face_measure * thickness)
+    lap = None
+    if fourier == "compact":
+        from mps.pairwise import edges_for, pairwise_operators
+
+        lap = pairwise_operators(particles, edges_for(particles), thickness).laplacian
+    notes = (f"collocated SBP ({prior} prior, {fourier} Fourier part): {pairs.n_edges} pairs, "
+             f"exactness residual {pairs.residual:.1e}",)
+    return CollocatedOperators(
+        sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), grad, div, bc.robin(n),
+        bc.face_load(n), grad, lap, notes)
+
+
+def corrected_dg_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
+                           thickness: float) -> CollocatedOperators:
+    """Previous construction: mass V, grad = P G, div = V D, robin = V D R, load -V D b.
+
+    G the corrected MPS gradient, D = [G_x, G_y, ...]; P, b, R make the total normal flux
+    essential at flux-type walls (`mps.boundary.flux_projection`, erratum E10). On gmsh
+    clouds D G has eigenvalues with positive real part (measured in docs).
+    """
     n, d = particles.n, particles.dim
     vol = particles.volumes * thickness
     G = corrected_gradient(nb, d)

@@ -22,7 +22,7 @@ from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
 from mps.boundary import boundary_data
 from mps.checks import check_particles
-from mps.collocated import collocated_operators
+from mps.collocated import DEFAULT, collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
 from mps.interpolation import mls_matrix
 from mps.neighbours import find_neighbours
@@ -34,6 +34,10 @@ from mps.pairwise import (
     upwind_dissipation,
 )
 from mps.particles import particles_for
+
+# the collocated construction (a key of mps.collocated.CONSTRUCTIONS); the comparison
+# runs of docs/collocated-on-clouds.md switch it
+COLLOCATED_CONSTRUCTION = DEFAULT
 
 
 def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
@@ -76,12 +80,10 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     advect_T = advect_q = None
     n_edges = 0
     if form == "collocated":
-        co = collocated_operators(particles, nb, bc, thick)
-        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
+        co = collocated_operators(particles, nb, bc, thick, COLLOCATED_CONSTRUCTION)
+        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, co.laplacian
         robin, bload = co.robin, co.boundary_load
-        if not particles.is_lattice:
-            notes.append("collocated on a gmsh cloud: corrected D G is not guaranteed stable "
-                         "off lattices; pairwise is the conservative choice there")
+        notes.extend(co.notes)
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")

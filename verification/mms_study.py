@@ -39,6 +39,7 @@ DOMAINS = {
     "interval": Domain("interval", size=(1.0,)),
     "rectangle": Domain("rectangle", size=(1.0, 1.0)),
     "disc": Domain("disc", radius=0.5),
+    "annulus": Domain("annulus", radius=0.5, inner_radius=0.2),
 }
 
 
