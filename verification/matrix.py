@@ -42,11 +42,10 @@ def study_matrix(quick: bool) -> list[Study]:
                (10, 20, 40), formulation="pairwise", norm="max", expected=None,
                max_error=1e-10,
                note="the three-point stencil reproduces quadratics: exactness, not order"),
-        _space("steady-generation MPS collocated", "steady-generation", "mps",
-               (10, 20, 40, 80), formulation="collocated", norm="max", expected=2.0,
-               min_order=1.0,
-               note="the collocated D G is a wide stencil, exact for quadratics only in the "
-                    "interior: the maximum error must fall at first order or better"),
+        _space("steady-generation MPS collocated (exactness)", "steady-generation", "mps",
+               (10, 20, 40), formulation="collocated", norm="max", expected=None,
+               max_error=1e-10,
+               note="the collocated Fourier part is the compact three-point stencil: exact"),
         _space("steady-generation FEM P1 (exactness)", "steady-generation", "fem",
                (10, 20, 40), norm="max", expected=None, max_error=1e-10,
                note="P1 is nodally exact for 1D steady problems"),
@@ -123,10 +122,17 @@ def mms_studies(quick: bool) -> list[Study]:
                     "pairwise-upwind", (40, 80, 160), None, quick=False,
                     note="measured 0.87 over 40-160 divisions: below the 0.9 target, still "
                          "pre-asymptotic (pairwise order 0.92 at the finest pair)"))
-    out.append(_mms("MMS disc (gmsh cloud) F_T=0, MPS collocated", "disc", 0.0, "mps",
-                    "collocated", res2, None, quick=False,
-                    note="collocated corrected D G is not stable on clouds: erratic"))
+    out.extend(collocated_cloud_mms())
     return out
+
+
+def collocated_cloud_mms() -> list[Study]:
+    """Collocated SBP on gmsh clouds (docs/collocated-on-clouds.md): T second order."""
+    cases = [("disc", 0.0), ("disc", 0.5), ("disc", 1.0), ("annulus", 0.0), ("annulus", 0.5)]
+    return [_mms(f"MMS {shape} (gmsh cloud) F_T={F_T:g}, MPS collocated", shape, F_T, "mps",
+                 "collocated", (20, 40, 80), 1.8,
+                 note="summation-by-parts pairs with SAT walls: stable by construction")
+            for shape, F_T in cases]
 
 
 def scene_runs(quick: bool) -> list[Study]:

@@ -116,41 +116,28 @@ def test_steady_square_centre(formulation):
     assert np.abs(r.T[0][bottom] - r.points[bottom, 0]).max() < 1e-12
 
 
-@pytest.mark.parametrize("formulation", ["pairwise", "pairwise-upwind"])
+@pytest.mark.parametrize("formulation", ["pairwise", "pairwise-upwind", "collocated"])
 def test_steady_generation_exact(formulation):
-    """The compact three-point stencil is exact for the quadratic: max error 1e-10."""
+    """The compact three-point stencil (the collocated Fourier part too) is exact for the
+    quadratic: max error 1e-10."""
     r = run_scene(CATALOGUE.get("steady-generation"), "mps", formulation=formulation)
     assert r.errors["max"] < 1e-10, r.errors["max"]
 
 
-def test_steady_generation_collocated_order_two():
-    """The collocated D G is wide and one-sided at the held walls, so not exact: the error
-    converges at order 2 (measured max error q h^2 / (2 k): 7.7e-4, 2.0e-4, 5.0e-5)."""
-    res = np.array([25, 50, 100])
-    err = [run_scene(CATALOGUE.get("steady-generation"), "mps", resolution=int(n),
-                     formulation="collocated").errors["max"] for n in res]
-    slope = np.polyfit(np.log(1.0 / res), np.log(err), 1)[0]
-    assert 1.9 < slope < 2.1, (slope, err)
-
-
 ADIABATIC = ["square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
              "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys"]
-# collocated energy-balance error at resolution 40 (full end time, Gear, dt 0.005) as measured:
-# 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6; asserted with a x2 margin
-COLLOCATED_BOUND = dict(zip(ADIABATIC, [3.4e-5, 1.0e-6, 2.4e-5, 1.8e-5, 2.5e-8, 6.0e-6]))
 
 
 @pytest.mark.parametrize("formulation", ["pairwise", "collocated"])
 @pytest.mark.parametrize("scene_id", ADIABATIC)
 def test_moving_source_energy_balance(scene_id, formulation):
-    """Stored energy change = GS4-integrated discrete power: pairwise to 1e-9 (measured
-    4-5e-15), collocated (not conservative, 1^T V D != 0) within the measured bound x2."""
+    """Stored energy change = GS4-integrated discrete power to 1e-9: both formulations are
+    conservative (pairwise 1^T div = 0; collocated SBP 1^T Q^T = (Q 1)^T = 0)."""
     r = run_scene(CATALOGUE.get(scene_id), "mps", resolution=40, formulation=formulation)
     err = r.energy["relative_error"]
     power = sum(s.power for s in r.scene.sources)
     assert abs(r.energy["injected"] - power * r.scene.time.end) < 1e-9 * power
-    bound = 1e-9 if formulation == "pairwise" else COLLOCATED_BOUND[scene_id]
-    assert err < bound, err
+    assert err < 1e-9, err
 
 
 def _straight_line(mat, formulation, frame):
