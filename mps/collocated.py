@@ -28,6 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from mps.boundary import BoundaryData, flux_projection
+from mps.damping import compact_minus_wide
 from mps.neighbours import Neighbours
 from mps.operators import corrected_gradient, divergence
 from mps.particles import ParticleSet
@@ -38,6 +39,8 @@ CONSTRUCTIONS = {
     "sbp-compact": ("galerkin", "compact"),  # MK: Galerkin skew prior, P1/Voronoi Laplacian
     "sbp-wide": ("meshless", "wide"),        # S1W: purely meshless
     "sbp-meshless-compact": ("meshless", "compact"),
+    "sbp-damped": ("galerkin", "damped"),    # MK plus the C-part h^2 biharmonic damping
+    "p1-damped": ("p1", "damped"),           # Galerkin C itself, lumped mass, K + k_C D
     "corrected-dg": (None, None),            # B0: the previous corrected D G
 }
 DEFAULT = "sbp-compact"
@@ -54,6 +57,7 @@ class CollocatedOperators:
     gradient: sp.csr_matrix  # gradient (N d x N) for frame advection
     laplacian: sp.csr_matrix | None = None  # compact Fourier part (None: div @ grad)
     notes: tuple[str, ...] = ()
+    damping: sp.csr_matrix | None = None  # per unit (1 - F_T) k: K_TT += k_C damping
 
 
 def collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
@@ -65,6 +69,8 @@ def collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryDat
     prior, fourier = CONSTRUCTIONS[construction]
     if prior is None:
         return corrected_dg_operators(particles, nb, bc, thickness)
+    if prior == "p1":
+        return p1_operators(particles, bc, thickness)
     if particles.simplices is None:
         prior = "meshless"
     return sbp_operators(particles, nb, bc, thickness, prior, fourier)
@@ -82,16 +88,38 @@ def sbp_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData, thic
     div = (-Q.T).tocsr()
     if not np.allclose(pairs.face_measure, particles.faces.measure, rtol=1e-14, atol=0.0):
         bc = dataclasses.replace(bc, area=pairs.face_measure * thickness)
-    lap = None
-    if fourier == "compact":
+    lap = damping = None
+    if fourier in ("compact", "damped"):
         from mps.pairwise import edges_for, pairwise_operators
 
         lap = pairwise_operators(particles, edges_for(particles), thickness).laplacian
+    if fourier == "damped":
+        damping = thickness * compact_minus_wide(particles, pairs.volumes)
     notes = (f"collocated SBP ({prior} prior, {fourier} Fourier part): {pairs.n_edges} pairs, "
              f"exactness residual {pairs.residual:.1e}",)
     return CollocatedOperators(
         sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), grad, div, bc.robin(n),
-        bc.face_load(n), grad, lap, notes)
+        bc.face_load(n), grad, lap, notes, damping)
+
+
+def p1_operators(particles: ParticleSet, bc: BoundaryData, thickness: float
+                 ) -> CollocatedOperators:
+    """Q = C (P1 Galerkin), V = M_L, L = -K, damping D = K - C^T M_L^-1 C (mps.damping)."""
+    from mps.damping import lattice_simplices, p1_matrices
+
+    n, d = particles.n, particles.dim
+    cells = particles.simplices if particles.simplices is not None else \
+        lattice_simplices(particles)
+    K, C, lumped = p1_matrices(particles.points, cells)
+    vol = lumped * thickness
+    Q = sp.vstack([c * thickness for c in C]).tocsr()
+    grad = (sp.diags(np.tile(1.0 / vol, d)) @ Q).tocsr()
+    damping = thickness * (K - sum(c.T @ sp.diags(1.0 / lumped) @ c for c in C))
+    return CollocatedOperators(
+        sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), grad, (-Q.T).tocsr(),
+        bc.robin(n), bc.face_load(n), grad, (-thickness * K).tocsr(),
+        ("collocated P1 Galerkin pairs, lumped mass, compact-minus-wide damping",),
+        ((damping + damping.T) * 0.5).tocsr())
 
 
 def corrected_dg_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,

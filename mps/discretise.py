@@ -84,6 +84,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, co.laplacian
         robin, bload = co.robin, co.boundary_load
         notes.extend(co.notes)
+        if co.damping is not None and mat.has_cattaneo_flux:
+            robin = _sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
