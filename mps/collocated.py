@@ -14,6 +14,9 @@ g = flux in, Robin h A). Fourier part L: 'compact' = the two-point Voronoi/P1 La
 of `mps.pairwise` (negative semi-definite), 'wide' = div grad = -Q^T V^-1 Q. With
 P = diag(rho c V, tau V / ((1 - F_T) k)) the coupling is skew and sym(P M^-1 K) >= 0,
 so the energy 1/2 (T, q)^T P (T, q) cannot grow without sources, on any cloud, r_e, F_T.
+'damped' adds k_C D to K_TT, D the PSD compact-minus-wide P1 term of `mps.damping`: once
+qC has relaxed, the wide C-part -Q^T V^-1 Q then acts as the compact Laplacian. The
+default is damped on clouds, compact on lattices (CONSTRUCTIONS, measured in docs).
 
 `corrected_dg_operators` keeps the previous corrected-MPS construction (D G with the
 total normal flux made essential, erratum E10): stable on lattices only.
@@ -43,7 +46,10 @@ CONSTRUCTIONS = {
     "p1-damped": ("p1", "damped"),           # Galerkin C itself, lumped mass, K + k_C D
     "corrected-dg": (None, None),            # B0: the previous corrected D G
 }
-DEFAULT = "sbp-compact"
+# measured (docs/collocated-on-clouds.md): the damping fixes the wide C-part on clouds
+# (disc-source-jeffreys vs FEM 1.37e-2 -> 4.3e-3) but smears the carey-tsai front on a
+# lattice (L1 1.44e-2 -> 1.54e-2) and lowers the rectangle MMS order at F_T = 0 (1.91)
+DEFAULT = "default"  # sbp-damped on clouds, sbp-compact on lattices
 
 
 @dataclass(frozen=True)
@@ -62,7 +68,9 @@ class CollocatedOperators:
 
 def collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
                          thickness: float, construction: str = DEFAULT) -> CollocatedOperators:
-    """The collocated operators of `construction` (a key of CONSTRUCTIONS)."""
+    """The collocated operators of `construction` (a key of CONSTRUCTIONS, or 'default')."""
+    if construction == "default":
+        construction = "sbp-compact" if particles.is_lattice else "sbp-damped"
     if construction not in CONSTRUCTIONS:
         raise ValueError(f"collocated construction must be one of {tuple(CONSTRUCTIONS)}, "
                          f"got {construction!r}")

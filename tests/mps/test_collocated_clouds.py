@@ -12,7 +12,10 @@ from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, DiscretizationChoice, Domain, IntegratorChoice, Scene
 from cfcore.system import build_cf_system
 from mps.cloud import gmsh_cloud
+from mps.collocated import collocated_operators
+from mps.damping import compact_minus_wide
 from mps.neighbours import find_neighbours
+from mps.particles import lattice
 from mps.sbp import compatible_measures, sbp_pairs
 
 DOMAINS = {"disc": Domain("disc", radius=1.0),
@@ -152,3 +155,41 @@ def test_energy_stress_1e5_steps():
     E = _energy_run(100_000, "crank-nicolson")
     assert np.all(np.diff(E) <= 1e-12 * E[0]), np.diff(E).max()
     assert E[-1] < E[0], (E[-1], E[0])
+
+
+@pytest.mark.parametrize("kind", ["disc", "annulus", "rectangle", "interval", "box"])
+def test_compact_minus_wide_damping_is_psd_and_conservative(kind):
+    """D = K - C^T max(V, M_L)^-1 C: eigenvalues >= -1e-12 max, D 1 = 0, D x = 0."""
+    if kind in DOMAINS:
+        p = gmsh_cloud(DOMAINS[kind], 10)
+    else:
+        size = {"rectangle": (1.0, 0.7), "interval": (1.0,), "box": (1.0, 1.0, 1.0)}[kind]
+        p = lattice(Domain(kind, size), 4 if kind == "box" else 9)
+    D = compact_minus_wide(p, p.volumes).toarray()
+    ev = np.linalg.eigvalsh(D)
+    assert ev.min() >= -1e-12 * ev.max(), (ev.min(), ev.max())
+    assert np.abs(D @ np.ones(p.n)).max() < 1e-12 * ev.max()
+    assert ev.max() > 0.1, ev.max()  # the damping is not void
+
+
+def test_damping_on_a_1d_lattice_is_a_quarter_biharmonic():
+    """Interior rows of D on a 1D lattice: (h^2 / 4) K V^-1 K, i.e. [1 -4 6 -4 1] / (4 h)."""
+    p = lattice(Domain("interval", (1.0,)), 10)
+    D = compact_minus_wide(p, p.volumes).toarray()
+    h = p.h
+    assert np.allclose(D[5, 3:8] * 4 * h, [1, -4, 6, -4, 1], atol=1e-12), D[5, 3:8] * 4 * h
+
+
+@pytest.mark.parametrize("shape, lattice_kind", [("disc", False), ("rectangle", True)])
+def test_default_construction_per_particle_kind(shape, lattice_kind):
+    """Default: damped on clouds (damping matrix present), compact on lattices (none)."""
+    from mps.boundary import boundary_data
+
+    p = gmsh_cloud(DOMAINS[shape], 10) if not lattice_kind else \
+        lattice(Domain("rectangle", (1.0, 1.0)), 8)
+    sc = Scene("s", "s", _material(0.5), DOMAINS.get(shape, Domain("rectangle", (1.0, 1.0))),
+               boundaries=INSULATED)
+    co = collocated_operators(p, find_neighbours(p.points, 2.1 * p.h), boundary_data(p, sc, 1.0),
+                              1.0)
+    assert (co.damping is None) == lattice_kind
+    assert co.laplacian is not None
