@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from verification.studies import Study
 
 GEAR = "gear"
@@ -135,10 +137,11 @@ def collocated_cloud_mms() -> list[Study]:
     out = []
     for shape in ("disc", "annulus"):
         for F_T in (0.0, 0.5, 1.0):
-            out.append(_mms(f"MMS {shape} (gmsh cloud) F_T={F_T:g}, MPS collocated", shape,
-                            F_T, "mps", "collocated", (20, 40, 80), 1.8 if F_T else None,
-                            note="summation-by-parts pairs, SAT walls, compact-minus-wide "
-                                 "damping: stable by construction"))
+            study = _mms(f"MMS {shape} (gmsh cloud) F_T={F_T:g}, MPS collocated", shape,
+                         F_T, "mps", "collocated", (20, 40, 80), 1.8 if F_T else None,
+                         note="summation-by-parts pairs, SAT walls, compact-minus-wide "
+                              "damping: stable by construction")
+            out.append(replace(study, expected_order=2.0))
     return out
 
 
