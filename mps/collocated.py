@@ -42,7 +42,7 @@ CONSTRUCTIONS = {
     "sbp-compact": ("galerkin", "compact"),  # MK: Galerkin skew prior, P1/Voronoi Laplacian
     "sbp-wide": ("meshless", "wide"),        # S1W: purely meshless
     "sbp-meshless-compact": ("meshless", "compact"),
-    "sbp-damped": ("galerkin", "damped"),    # MK plus the C-part h^2 biharmonic damping
+    "sbp-damped": ("galerkin", "damped"),    # MK plus k_C (K - C^T W^-1 C), mps.damping
     "p1-damped": ("p1", "damped"),           # Galerkin C itself, lumped mass, K + k_C D
     "corrected-dg": (None, None),            # B0: the previous corrected D G
 }
