@@ -1,8 +1,8 @@
 """Scene -> MPS particle discretisation (operators for `cfcore.system.build_cf_system`).
 
 Particles (`mps.particles`, `mps.cloud`) with volumes V_i, then one formulation
-(DESIGN section 4): `collocated` (corrected MPS grad/div, total normal flux essential at
-walls, `mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
+(DESIGN section 4): `collocated` (summation-by-parts pairs with SAT walls,
+`mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
 `pairwise-upwind` (plus characteristic dissipation nu = c_T h / 2 on both rows, c_T the
 C-part wave speed sqrt((1 - F_T) k / (rho c tau))). Sources: `cfcore.sources.SourceEvaluator`
 on the particles; plane pulses via `pulse_deposit` in initial_T. In 2D every integrated
@@ -24,7 +24,7 @@ from cfcore.transfer import transfer_matrix
 from cfcore.variant import Variant, moving_source_velocity, rate_load
 from mps.boundary import boundary_data
 from mps.checks import check_particles
-from mps.collocated import collocated_operators
+from mps.collocated import DEFAULT, collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
 from mps.geometry import particles_for
 from mps.neighbours import find_neighbours
@@ -36,6 +36,10 @@ from mps.pairwise import (
     upwind_dissipation,
 )
 from mps.raw import raw_collocated_operators
+
+# the collocated construction (a key of mps.collocated.CONSTRUCTIONS); the comparison
+# runs of docs/collocated-on-clouds.md switch it
+COLLOCATED_CONSTRUCTION = DEFAULT
 
 
 def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
@@ -85,13 +89,15 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     advect_T = advect_q = None
     n_edges = 0
     if form == "collocated":
-        build = raw_collocated_operators if variant.raw else collocated_operators
-        co = build(particles, nb, bc, thick)
-        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
+        if variant.raw:
+            co = raw_collocated_operators(particles, nb, bc, thick)
+        else:
+            co = collocated_operators(particles, nb, bc, thick, COLLOCATED_CONSTRUCTION)
+        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, co.laplacian
         robin, bload = co.robin, co.boundary_load
-        if not particles.is_lattice:
-            notes.append("collocated on a gmsh cloud: corrected D G is not guaranteed stable "
-                         "off lattices; pairwise is the conservative choice there")
+        notes.extend(co.notes)
+        if co.damping is not None and mat.has_cattaneo_flux:
+            robin = _sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
