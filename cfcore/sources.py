@@ -2,11 +2,13 @@
 
 Shapes g (DESIGN sections 7, 9): gaussian exp(-r^2/r_s^2) evaluated within 4 r_s,
 truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, and uniform
-with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i). Each active
-source is renormalised at every call so that sum_i P_i equals its power exactly (thesis
-erratum E6; DESIGN section 6: that is what makes the stored energy match the injected one to
-round-off). A source near an edge is thereby truncated by the domain and renormalised: the
-points outside do not exist, and the part of the profile inside carries the whole power.
+with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i). `power` is the
+source's power in free space; the body receives the part of the profile inside it,
+P_body = P int_D g / int g (`cfcore.source_support.inside_share`: P/2 for a gaussian centred
+on a straight edge). Each active source is renormalised at every call so that sum_i P_i equals
+P_body exactly at every resolution (thesis erratum E6: the discrete sum of the unnormalised
+profile depends on the resolution). Without a domain (or on a gmsh geometry file, which has
+no analytic outline) the target is P over the points the profile reaches.
 
 `normalise=False` reproduces the thesis instead: P_i = q_max g(x_i - c) w_i with q_max from
 the stated power by P = q_max pi r_s^2 d (gaussian, 2D) or q_max pi r_s^2 d (1 - e^-1)
@@ -27,7 +29,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import erf
 
-from cfcore.scene import SceneError, Source
+from cfcore.scene import Domain, SceneError, Source
+from cfcore.source_support import inside_share
 
 PULSE = "plane-pulse"
 
@@ -72,7 +75,8 @@ class SourceEvaluator:
     """
 
     def __init__(self, sources: Sequence[Source], points: np.ndarray, weights: np.ndarray,
-                 normalise: bool = True, thickness: float = 1.0) -> None:
+                 normalise: bool = True, thickness: float = 1.0,
+                 domain: Domain | None = None) -> None:
         pts = np.asarray(points, dtype=float)
         self.points = pts.reshape(-1, 1) if pts.ndim == 1 else pts
         self.weights = np.asarray(weights, dtype=float).ravel()
@@ -86,6 +90,7 @@ class SourceEvaluator:
                                  f"got {s.radius:g}")
         self.normalise = bool(normalise)
         self.thickness = float(thickness)
+        self.domain = domain
         self.tree = cKDTree(self.points)
         self.volume = float(self.weights.sum())
         self.touched = 0
@@ -103,13 +108,19 @@ class SourceEvaluator:
         return out
 
     def power(self, t: float) -> float:
-        """Stated power of the active sources at t [W] (uniform generation: q times volume)."""
-        return float(sum(self._stated(s) for s in self.sources if s.active(t)))
+        """Power the body receives from the active sources at t [W] (uniform generation: q
+        times the volume; a profile: the share inside the body, `body_power`)."""
+        return float(sum(self._stated(s, t) for s in self.sources if s.active(t)))
 
-    def _stated(self, s: Source) -> float:
+    def _stated(self, s: Source, t: float) -> float:
         if s.shape == "uniform" and s.radius == 0.0:
             return s.power * self.volume
-        return s.power
+        return self.body_power(s, s.position_at(t)[: self.dim])
+
+    def body_power(self, s: Source, centre: np.ndarray) -> float:
+        """P int_D g / int g with the profile centred at `centre`; P without a domain."""
+        share = inside_share(s.shape, s.radius, centre, self.domain)
+        return s.power if share is None else s.power * share
 
     def _distribution(self, i: int, s: Source, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(indices, W per point) of one source; cached when the source does not move."""
@@ -134,12 +145,13 @@ class SourceEvaluator:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
             q_max = power_to_peak(s.power, s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
+        target = self.body_power(s, centre)
         total = gw.sum()
         if total <= 0.0:
             _, j = self.tree.query(centre)
-            return np.array([j], dtype=np.intp), np.array([s.power])
-        # renormalise so the discrete integral is the stated power exactly (erratum E6)
-        return idx, s.power * gw / total
+            return np.array([j], dtype=np.intp), np.array([target])
+        # renormalise so the discrete integral is the body's share exactly (erratum E6)
+        return idx, target * gw / total
 
 
 def power_profile(evaluator: SourceEvaluator, times: Sequence[float]) -> np.ndarray:

@@ -99,6 +99,9 @@ class Operators:
     constraint_T: Constraint = field(default_factory=Constraint.none)
     constraint_q: Constraint = field(default_factory=Constraint.none)
     flux_dim: int = 1
+    # heat input beyond sum(load_T) [W]: the prescribed wall load minus the one the scheme
+    # applies, where the two differ (collocated walls apply -V D b, not sum g A)
+    power_offset: float = 0.0
 
     @property
     def n_T(self) -> int:
@@ -153,12 +156,13 @@ class CFSystem:
         return float(mat.rho * mat.c * np.sum(self.operators.mass_T @ self.temperature(u)))
 
     def power(self, t: float) -> float:
-        """P(t) = sum of the energy-row load: heat entering the body per unit time."""
-        return float(np.sum(self.operators.load_T(t)))
+        """P(t) = sum of the energy-row load (+ `Operators.power_offset`): the prescribed
+        heat entering the body per unit time."""
+        return float(np.sum(self.operators.load_T(t))) + self.operators.power_offset
 
     def power_of_load(self, F: np.ndarray, t: float = 0.0) -> float:
-        """P from an already evaluated load vector F (its energy rows)."""
-        return float(np.sum(F[: self.n_T]))
+        """P from an already evaluated load vector F (its energy rows + the offset)."""
+        return float(np.sum(F[: self.n_T])) + self.operators.power_offset
 
 
 def build_cf_system(ops: Operators, material: Material) -> CFSystem:

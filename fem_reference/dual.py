@@ -132,7 +132,7 @@ def dual_operators(scene: Scene, mesh: Mesh) -> tuple[DualOperators, CellBasis, 
                 raise SceneError(f"boundary {s.side!r}: convection needs h > 0")
             b += scale * forms.normal_load.assemble(fb, g=ambient(c, x))
             robin = robin + scale / c.h * forms.normal_mass.assemble(fb)
-    source = QuadratureLoad(basis_T, scene.sources, scale)
+    source = QuadratureLoad(basis_T, scene.sources, scale, scene.domain)
     ops = DualOperators(
         mass_T=sp.csr_matrix(mass_T), mass_q=sp.csr_matrix(mass_q), grad=None,
         div=sp.csr_matrix(D), load_T=source, flux_dim=2, boundary_data=b,

@@ -1,10 +1,10 @@
 """Loads integrated at quadrature points: F_i(t) = sum_q phi_i(x_q) P_q(t), and densities.
 
 P_q = S(x_q, t) w_q |J_q| d is the heat (W) the source puts into quadrature point q, from
-`cfcore.sources.SourceEvaluator`, renormalised there so sum_q P_q equals the active
-sources' power exactly (DESIGN sections 5, 6). The Lagrange (and P0) basis is a partition
-of unity, sum_i phi_i(x_q) = 1, so sum_i F_i = sum_q P_q: the nodal load keeps the power
-to round-off. Moving sources touch only the quadrature points within their reach.
+`cfcore.sources.SourceEvaluator`, renormalised there so sum_q P_q equals the share of the
+active sources' power inside the body exactly (DESIGN sections 5, 6). The Lagrange (and P0)
+basis is a partition of unity, sum_i phi_i(x_q) = 1, so sum_i F_i = sum_q P_q: the nodal load
+keeps the power to round-off. Moving sources touch only the quadrature points within their reach.
 
 `density_load(target, f)` is the general load of a density f: F_i = d sum_q f(x_q) . phi_i(x_q)
 w_q |J_q| = d (f, phi_i), scalar f on the temperature rows, vector f on the flux rows (the qC
@@ -51,7 +51,8 @@ def basis_at_quadrature(basis: CellBasis) -> sp.csr_matrix:
 class QuadratureLoad:
     """load(t) -> (n_dofs,) nodal source loads in W for the volumetric sources of a scene."""
 
-    def __init__(self, basis: CellBasis, sources: Sequence[Source], scale: float) -> None:
+    def __init__(self, basis: CellBasis, sources: Sequence[Source], scale: float,
+                 domain=None) -> None:
         self.sources = tuple(s for s in sources if s.shape != PULSE)
         self.n = basis.N
         self.evaluator = None
@@ -60,7 +61,8 @@ class QuadratureLoad:
 
             points, weights = quadrature_points(basis, scale)
             self.phi = basis_at_quadrature(basis)
-            self.evaluator = SourceEvaluator(self.sources, points, weights, thickness=scale)
+            self.evaluator = SourceEvaluator(self.sources, points, weights, thickness=scale,
+                                             domain=domain)
 
     def __call__(self, t: float) -> np.ndarray:
         if self.evaluator is None:

@@ -133,7 +133,7 @@ def primal_operators(
 
     conds = side_conditions(scene, mesh)
     bc_load, robin = boundary_terms(conds, bT, scale)
-    source = QuadratureLoad(bT, scene.sources, scale)
+    source = QuadratureLoad(bT, scene.sources, scale, scene.domain)
 
     def load_T(t: float) -> np.ndarray:
         return source(t) + bc_load

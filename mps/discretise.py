@@ -75,10 +75,15 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
 
     advect_T = advect_q = None
     n_edges = 0
+    wall_prescribed = wall_applied = None
     if form == "collocated":
         co = collocated_operators(particles, nb, bc, thick)
         mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
         robin, bload = co.robin, co.boundary_load
+        # P_n carries the prescribed wall load sum g A (as pairwise); the scheme applies
+        # -1^T V D b instead (4.944 W for 5 W on a 1D flux wall): kept apart in `info`
+        wall_prescribed = float(bc.face_load(n).sum())
+        wall_applied = float(bload.sum())
         if not particles.is_lattice:
             notes.append("collocated on a gmsh cloud: corrected D G is not guaranteed stable "
                          "off lattices; pairwise is the conservative choice there")
@@ -119,7 +124,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(recon @ q).reshape(d, n).T
 
-    evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick)
+    evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
+                                domain=scene.domain)
     has_volumetric = bool(evaluator.sources)
 
     def load_T(t: float) -> np.ndarray:
@@ -128,7 +134,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
-        flux_dim=d,
+        flux_dim=d, power_offset=0.0 if wall_prescribed is None
+        else wall_prescribed - wall_applied,
     )
     initial = scene.initial.evaluate(particles.points) + pulse_deposit(
         scene.sources, particles.points, weights)
@@ -140,6 +147,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         "weight": choice.weight, "n_edges": n_edges, "n_pairs": int(nb.i.size // 2),
         "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
     }
+    if wall_prescribed:
+        info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),

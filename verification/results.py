@@ -102,10 +102,13 @@ def write_run(r: RunResult, out: Path) -> str:
     for name in ("relative_l2", "l1", "max"):
         if name in r.errors:
             lines.append(f"  error {name}: {r.errors[name]:.3e}")
-    if r.energy and r.energy.get("relative_error") is not None:
+    if r.energy:
         e = r.energy
+        errs = ", ".join(f"{k} {e[k]:.2e}" for k in ("conservation_error", "source_error")
+                         if e.get(k) is not None)
+        nominal = "-" if e.get("nominal") is None else f"{e['nominal']:.6e}"
         lines.append(f"  energy stored {e['stored']:.6e} J, injected {e['injected']:.6e} J, "
-                     f"relative difference {e['relative_error']:.2e}")
+                     f"nominal {nominal} J" + (f"; {errs}" if errs else ""))
     if r.mach:
         lines.append("  thermal Mach numbers: " + ", ".join(f"{m:.3g}" for m in r.mach))
     lines.extend(f"  note: {n}" for n in r.notes[:3])

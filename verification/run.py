@@ -158,23 +158,26 @@ def closed_energy_balance(scene: Scene) -> bool:
 
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:
-    """Stored energy change vs the GS4 recursion of the discrete power (DESIGN section 6)."""
+    """stored, injected, nominal and their relative errors (`verification.energy`)."""
+    from verification.energy import energy_block, nominal_energy
+
     if traj is None or states is None:
         return {}
     stored0 = system.stored_energy(np.concatenate([d.initial_T, np.zeros(system.n_q)]))
     stored = system.stored_energy(states[-1]) - stored0
     injected = float(traj.injected_energy[-1])
-    if not closed_energy_balance(scene):
-        return {"stored": stored, "injected": injected, "relative_error": None,
-                "note": "temperature or convection sides: their heat flow is not in P_n"}
-    # relative to the energy in the body (sum rho c w |T|), not to the change alone: a
-    # source-free insulated run has injected = 0 and a round-off change
+    t_end = float(traj.probe_times[-1]) if len(traj.probe_times) else scene.time.end
+    nominal, how = nominal_energy(scene, t_end)
     mat = system.material
     T_end = system.temperature(states[-1])
     content = float(mat.rho * mat.c * np.sum(np.abs(system.operators.mass_T @ T_end)))
-    scale = max(abs(injected), content, 1e-300)
-    return {"stored": stored, "injected": injected,
-            "relative_error": abs(stored - injected) / scale}
+    out = energy_block(stored, injected, nominal, closed_energy_balance(scene), content)
+    out["nominal_from"] = how
+    wall = d.info.get("wall_power")
+    if wall:  # collocated: the wall load the scheme applies differs from the prescribed one
+        out["wall_power"] = dict(wall) | {
+            "relative_deficit": (wall["applied"] - wall["prescribed"]) / wall["prescribed"]}
+    return out
 
 
 def field_errors(ref, points, weights, times, T, steady: bool = False) -> dict:

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.special import erf
 
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.march import integrate
@@ -17,12 +18,21 @@ FORMS = [("P1", "primal"), ("P2", "primal"), ("P1", "dual")]
 
 @pytest.mark.parametrize("element,formulation", FORMS)
 def test_moving_gaussian_load_sums_to_power(element, formulation):
-    """sum F_i(t) = P to 1e-12 along the path, including where it leaves through the top."""
+    """sum F_i(t) = P times the profile's share inside the plate to 1e-12 along the path,
+    including where it leaves through the top (share from erf, the gaussian is separable)."""
     scene = Scene("m", "m", Material(25.0, 7600.0, 658.0), PLATE, sources=(MOVING,))
     disc = discretise(scene, 40, element=element, formulation=formulation)
     times = np.linspace(0.0, 2.1, 43)
-    worst = max(abs(disc.operators.load_T(t).sum() - 100.0) for t in times)
-    assert worst < 1e-12 * 100.0, f"max |sum F - P| = {worst:.3e}"
+
+    def inside(t):
+        c, r = MOVING.position_at(t), MOVING.radius
+        return 100.0 * np.prod([0.5 * (erf((L - ck) / r) + erf(ck / r))
+                                for ck, L in zip(c, PLATE.size)])
+
+    expected = [inside(t) for t in times]
+    assert min(expected) < 1e-6 and max(expected) > 99.99  # the path leaves the plate
+    worst = max(abs(disc.operators.load_T(t).sum() - e) for t, e in zip(times, expected))
+    assert worst < 1e-12 * 100.0, f"max |sum F - P share| = {worst:.3e}"
     # only dofs of elements within 4 radii are loaded
     load = disc.operators.load_T(0.5)
     assert 0 < np.count_nonzero(load) < 0.1 * len(load)

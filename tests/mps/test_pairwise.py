@@ -27,8 +27,9 @@ GEAR = GS4FirstOrder.from_spectral_radii(0.0, 0.0)
                                  Material(1.0, 1.0, 1.0, tau=0.05, F_T=0.5)],
                          ids=lambda m: m.model)
 def test_energy_conserved_with_moving_gaussian(formulation, mat):
-    """Insulated 2D lattice, moving gaussian: stored energy = GS4-integrated power (1e-12)."""
-    src = Source("gaussian", 7.0, (0.3, 0.3), radius=0.08,
+    """Insulated 2D lattice, moving gaussian: stored energy = GS4-integrated power (1e-12);
+    the path keeps 6 radii from the edges, so the plate receives all of P (erfc(6) ~ 2e-17)."""
+    src = Source("gaussian", 7.0, (0.3, 0.4), radius=0.05,
                  path=(Leg(0.1, (2.0, 1.0)), Leg(0.2, (0.0, -1.5))))
     sc = Scene("e", "e", mat, Domain("rectangle", (1.0, 0.8), thickness=0.01), sources=(src,),
                boundaries=(Boundary("all", "insulated"),),
