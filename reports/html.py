@@ -16,9 +16,11 @@ img{max-width:100%;margin:0.4em 0}
 """
 
 
-def embed_png(path: Path, alt: str = "") -> str:
+def embed_png(path: Path, alt: str = "", scene: str = "") -> str:
+    """An <img> with the PNG inline; `scene` tags a scene's figure (data-scene)."""
     data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
-    return f'<img alt="{escape(alt)}" src="data:image/png;base64,{data}"/>'
+    tag = f' data-scene="{escape(scene)}"' if scene else ""
+    return f'<img alt="{escape(alt)}"{tag} src="data:image/png;base64,{data}"/>'
 
 
 def render_page(title: str, sections: list[tuple[str, list[str]]]) -> str:

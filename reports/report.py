@@ -51,9 +51,9 @@ class _Doc:
         self.md.append(markdown_table(headers, rows) + "\n")
         self.html[-1][1].append(html_table(headers, rows))
 
-    def figure(self, path: Path, alt: str) -> None:
+    def figure(self, path: Path, alt: str, scene: str = "") -> None:
         self.md.append(f"![{alt}](figures/{path.name})\n")
-        self.html[-1][1].append(embed_png(path, alt))
+        self.html[-1][1].append(embed_png(path, alt, scene))
 
 
 def _stability(doc: _Doc, results: dict) -> None:
@@ -69,14 +69,26 @@ def _stability(doc: _Doc, results: dict) -> None:
         doc.figure(path, "GS4 spectral radius")
 
 
+def verdict(study: dict) -> str:
+    """pass | fail | info (results written before verdicts existed: from `passed`)."""
+    return study.get("verdict") or ("pass" if study.get("passed") else "fail")
+
+
+def verdict_counts(studies: list[dict]) -> str:
+    n = {v: sum(1 for s in studies if verdict(s) == v) for v in ("pass", "fail", "info")}
+    return (f"{len(studies)} studies: {n['pass']} passed their gates, {n['fail']} failed, "
+            f"{n['info']} info (no gate).")
+
+
 def _studies(doc: _Doc, results: dict) -> None:
     studies = results.get("studies", [])
     doc.section("Verification gates")
+    doc.text(verdict_counts(studies) + " A study marked info holds nothing (no gate): it is "
+             "shown for reference and never counted as passed.")
     doc.table(["study", "scene", "solver", "norm", "observed order", "expected", "gate",
-               "passed"],
+               "verdict"],
               [[s["name"], s["scene"], s["solver"], s["norm"], s["observed_order"],
-                s["expected_order"], s["gate"], "yes" if s["passed"] else "NO"]
-               for s in studies])
+                s["expected_order"], s["gate"], verdict(s).upper()] for s in studies])
     for s in studies:
         if s["kind"] == "agreement":  # shown in the per-scene sections
             continue
@@ -122,31 +134,42 @@ def _extras(doc: _Doc, results: dict) -> None:
                    for e in errata])
     import numpy as np
 
-    agreement = {s["scene"]: s for s in results.get("studies", []) if s["kind"] == "agreement"}
-    figures = results.get("profiles", []) + results.get("snapshots", [])
+    agreement: dict[str, list] = {}
+    for s in results.get("studies", []):
+        if s["kind"] == "agreement":
+            agreement.setdefault(s["scene"], []).append(s)
+    data_name = results.get("figure_data")
+    data = {}
+    if data_name and (Path(results["_dir"]) / data_name).exists():
+        with np.load(Path(results["_dir"]) / data_name) as npz:
+            data = {k: npz[k] for k in npz.files}
+
+    def series(key: str) -> np.ndarray:
+        return np.asarray(data[key], dtype=float)
+
     # pyvista (slower, ~1 s an image) for the full report where it renders; matplotlib else
     use_pyvista = not results.get("quick") and pyvista_snapshots.can_render()
-    figures.sort(key=lambda f: f["title"].split(":")[0])
-    for fig in figures:
-        if fig.get("section"):
-            doc.section(fig["section"])
-            scene = fig["title"].split(":")[0]
-            if scene in agreement and agreement[scene]["runs"]:
-                run = agreement[scene]["runs"][0]
-                doc.text(f"MPS vs FEM at resolution {run['resolution']}: relative L2 "
+    for group in results.get("scenes", []):
+        doc.section(group["section"])
+        for st in agreement.get(group["scene"], []):
+            for run in st["runs"]:
+                doc.text(f"{st['name']}, resolution {run['resolution']}: relative L2 "
                          f"difference {fmt(run['error'])} at the last output time; wall time "
-                         f"MPS {fmt(run['wall_time'])} s, FEM {fmt(run['wall_time_other'])} s.")
-        path = doc.fig_dir / f"{_slug(fig['title'])}.png"
-        if "panels" in fig:
-            panels = {k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in fig["panels"].items()}
-            if use_pyvista:
-                pyvista_snapshots.snapshots(panels, fig["title"], path)
+                         f"MPS {fmt(run['wall_time'])} s, FEM {fmt(run['wall_time_other'])} s "
+                         f"({verdict(st)}: {st['gate']}).")
+        for fig in group["figures"]:
+            path = doc.fig_dir / f"{_slug(fig['title'])}.png"
+            if fig["kind"] == "snapshot":
+                panels = {k: (series(v)[:, :2], series(v)[:, 2])
+                          for k, v in fig["panels"].items()}
+                if use_pyvista:
+                    pyvista_snapshots.snapshots(panels, fig["title"], path)
+                else:
+                    field_snapshots(panels, fig["title"], path)
             else:
-                field_snapshots(panels, fig["title"], path)
-        else:
-            profile_plot({k: (v[0], v[1]) for k, v in fig["lines"].items()}, fig["title"],
-                         fig.get("xlabel", "x"), path)
-        doc.figure(path, fig["title"])
+                lines = {k: (series(v)[:, 0], series(v)[:, 1]) for k, v in fig["lines"].items()}
+                profile_plot(lines, fig["title"], fig.get("xlabel", "x"), path)
+            doc.figure(path, fig["title"], scene=fig["scene"])
 
 
 def _bench(doc: _Doc, results: dict) -> None:
@@ -168,6 +191,7 @@ def _bench(doc: _Doc, results: dict) -> None:
 def render_report(results_json: Path, out: Path) -> Path:
     """Write out/summary.md, out/index.html and out/figures/ atomically; return index.html."""
     results = json.loads(Path(results_json).read_text())
+    results["_dir"] = str(Path(results_json).parent)  # figure arrays live next to it
     out = Path(out)
     staging = Path(tempfile.mkdtemp(dir=out, prefix=".report-"))
     fig_dir = staging / "figures"
@@ -175,12 +199,14 @@ def render_report(results_json: Path, out: Path) -> Path:
     doc = _Doc(fig_dir)
     doc.section("Overview")
     studies = results.get("studies", [])
-    passed = sum(1 for s in studies if s["passed"])
     doc.text(f"{'Quick' if results.get('quick') else 'Full'} matrix generated "
-             f"{results.get('generated')}: {len(studies)} studies, {passed} passed their "
-             f"gates, {len(results.get('runs', []))} runs, wall time "
+             f"{results.get('generated')}: {verdict_counts(studies)} "
+             f"{len(results.get('runs', []))} runs, wall time "
              f"{fmt(results.get('wall_time'))} s. Reproduce with `python -m verification all"
              f"{' --quick' if results.get('quick') else ''}`.")
+    prov = results.get("provenance")
+    if prov:
+        doc.text("Provenance: " + ", ".join(f"{k} {v}" for k, v in prov.items()) + ".")
     _studies(doc, results)
     _work_precision(doc, results)
     _stability(doc, results)

@@ -15,6 +15,10 @@ if ! command -v "$PY" >/dev/null 2>&1; then need_pkgs+=(python3); fi
 if command -v "$PY" >/dev/null 2>&1 && ! "$PY" -c 'import ensurepip, venv' >/dev/null 2>&1; then
   need_pkgs+=(python3-venv)
 fi
+# headless Chromium to look at index.html (opt-in: WITH_BROWSER=1; no test needs it)
+if [ "${WITH_BROWSER:-0}" = 1 ] && ! command -v chromium >/dev/null 2>&1; then
+  need_pkgs+=(chromium)
+fi
 [ ${#need_pkgs[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
   echo "installing system packages: ${need_pkgs[*]}"

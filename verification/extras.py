@@ -27,63 +27,93 @@ def spectral_curves(n: int = 60) -> dict:
     return curves
 
 
-def _thin(points: np.ndarray, values: np.ndarray) -> tuple[list, list]:
+class FigureData:
+    """The arrays behind the report's figures, kept out of results.json: each series is
+    stored under a key of one npz file and the figure lists its keys."""
+
+    def __init__(self) -> None:
+        self.arrays: dict[str, np.ndarray] = {}
+
+    def put(self, *columns) -> str:
+        key = f"a{len(self.arrays)}"
+        self.arrays[key] = np.asarray(np.column_stack([np.asarray(c, dtype=float).ravel()
+                                                       for c in columns]), dtype=np.float32)
+        return key
+
+    def save(self, path: Path) -> None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(path, **self.arrays)
+
+
+def _thin(data: FigureData, points: np.ndarray, values: np.ndarray) -> str:
     step = max(1, len(points) // MAX_PANEL_POINTS)
-    return points[::step, :2].tolist(), values[::step].tolist()
+    return data.put(points[::step, 0], points[::step, 1], values[::step])
 
 
-def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Path) -> tuple:
-    """Per agreement study: 1D profiles (MPS, FEM, exact) at every output time, 2D snapshots
-    at the last output time, and the probe time histories of both solvers."""
+def _scene_study(studies: list[Study]) -> dict[str, Study]:
+    """One agreement study per scene (the scene run where there are two): one figure set."""
+    chosen: dict[str, Study] = {}
+    for st in studies:
+        if st.kind == "agreement" and (st.scene not in chosen or st.name.endswith("MPS vs FEM")):
+            chosen[st.scene] = st
+    return chosen
+
+
+def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Path,
+                  data: FigureData) -> list[dict]:
+    """Per scene, in one group under its heading: 1D profiles (MPS, FEM, exact) at every
+    output time, or the 2D snapshots at the last output time and the centreline; then the
+    probe time histories of both solvers. Every figure records its scene."""
     from cfcore.catalogue import SceneCatalogue
     from verification.references import reference_for
 
     cat = SceneCatalogue()
-    profiles, snapshots = [], []
-    for st in studies:
-        if st.kind != "agreement":
-            continue
-        scene = cat.get(st.scene)
+    groups = []
+    for scene_id, st in _scene_study(studies).items():
+        scene = cat.get(scene_id)
         specs = st.specs()[-2:]
         fields = {s.solver: load_fields(cache, numbers[s]["key"]) for s in specs}
         ref = reference_for(scene)
-        section = f"Scene {scene.id} ({scene.thesis_ref}): {scene.title}"
+        figures = []
         if scene.dim == 1:
             lines = {}
             for solver, f in fields.items():
                 order = np.argsort(f["points"][:, 0])
                 for k, t in enumerate(f["times"]):
-                    lines[f"{solver} t={t:g}"] = (f["points"][order, 0].tolist(),
-                                                  f["T"][k][order].tolist())
+                    lines[f"{solver} t={t:g}"] = data.put(f["points"][order, 0],
+                                                          f["T"][k][order])
             if ref is not None:
-                f = fields["mps"]
                 x = np.linspace(0.0, scene.domain.size[0], 801)[:, None]
-                for t in f["times"]:
+                for t in fields["mps"]["times"]:
                     if t > 0 or scene.time.steady:
-                        lines[f"exact t={t:g}"] = (x[:, 0].tolist(), ref(x, float(t)).tolist())
-            profiles.append({"section": section, "title": f"{scene.id}: T(x) MPS / FEM / exact",
-                             "lines": lines, "xlabel": "x [m]"})
+                        lines[f"exact t={t:g}"] = data.put(x[:, 0], ref(x, float(t)))
+            figures.append({"kind": "profile", "title": f"{scene.id}: T(x) MPS / FEM / exact",
+                            "lines": lines, "xlabel": "x [m]"})
         else:
             panels = {}
             for solver, f in fields.items():
-                panels[f"{solver} t={f['times'][-1]:g}"] = _thin(f["points"], f["T"][-1])
+                panels[f"{solver} t={f['times'][-1]:g}"] = _thin(data, f["points"], f["T"][-1])
             if ref is not None:
                 f = fields["mps"]
                 t = float(f["times"][-1])
-                panels[f"exact t={t:g}"] = _thin(f["points"], ref(f["points"], t))
-            snapshots.append({"section": section, "title": f"{scene.id}: T at the last output",
-                              "panels": panels})
-            profiles.append(_centreline(scene, fields, ref))
+                panels[f"exact t={t:g}"] = _thin(data, f["points"], ref(f["points"], t))
+            figures.append({"kind": "snapshot", "title": f"{scene.id}: T at the last output",
+                            "panels": panels})
+            figures.append(_centreline(scene, fields, ref, data))
         hist = {}
         for solver, f in fields.items():
             if f["probes"].size:
                 for j, p in enumerate(scene.time.probes[:3]):
-                    hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = (
-                        f["probe_times"].tolist(), f["probes"][:, j].tolist())
+                    hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = data.put(
+                        f["probe_times"], f["probes"][:, j])
         if hist:
-            profiles.append({"title": f"{scene.id}: probe time histories", "lines": hist,
-                             "xlabel": "t [s]"})
-    return profiles, snapshots
+            figures.append({"kind": "profile", "title": f"{scene.id}: probe time histories",
+                            "lines": hist, "xlabel": "t [s]"})
+        for fig in figures:
+            fig["scene"] = scene.id
+        groups.append({"scene": scene.id, "study": st.name, "figures": figures,
+                       "section": f"Scene {scene.id} ({scene.thesis_ref}): {scene.title}"})
+    return groups
 
 
 def _simplices(fields: dict):
@@ -92,7 +122,7 @@ def _simplices(fields: dict):
     return cells if cells is not None and cells.size else None
 
 
-def _centreline(scene, fields: dict, ref) -> dict:
+def _centreline(scene, fields: dict, ref, data: FigureData) -> dict:
     """T along the horizontal centreline (y = Ly/2, or y = 0 on discs) at every output time."""
     from cfcore.transfer import transfer_matrix
 
@@ -110,18 +140,26 @@ def _centreline(scene, fields: dict, ref) -> dict:
         W = transfer_matrix(f["points"][:, :2], line, _simplices(f))  # interpolating
         for k, t in enumerate(f["times"]):
             vals = W @ f["T"][k]
-            lines[f"{solver} t={t:g}"] = (line[:, 0].tolist(), np.nan_to_num(vals).tolist())
+            lines[f"{solver} t={t:g}"] = data.put(line[:, 0], np.nan_to_num(vals))
     if ref is not None:
         for t in fields["mps"]["times"]:
             if t > 0 or scene.time.steady:
-                lines[f"exact t={t:g}"] = (line[:, 0].tolist(), ref(line, float(t)).tolist())
-    return {"title": f"{scene.id}: centreline y = {y:g} m", "lines": lines, "xlabel": "x [m]"}
+                lines[f"exact t={t:g}"] = data.put(line[:, 0], ref(line, float(t)))
+    return {"kind": "profile", "title": f"{scene.id}: centreline y = {y:g} m", "lines": lines,
+            "xlabel": "x [m]"}
 
 
-def report_extras(studies: list[Study], numbers: dict[RunSpec, dict], cache: Path) -> dict:
-    """Everything the report shows besides studies and the stability table."""
+FIGURE_DATA = "figures.npz"
+
+
+def report_extras(studies: list[Study], numbers: dict[RunSpec, dict], cache: Path,
+                  out: Path) -> dict:
+    """Everything the report shows besides studies and the stability table; the figures'
+    arrays go to out/figures.npz (results.json keeps numbers, not fields)."""
     from verification.errata import errata_table
 
-    profiles, snapshots = scene_figures(studies, numbers, cache)
+    data = FigureData()
+    groups = scene_figures(studies, numbers, cache, data)
+    data.save(Path(out) / FIGURE_DATA)
     return {"spectral_curves": spectral_curves(), "errata": errata_table(),
-            "profiles": profiles, "snapshots": snapshots}
+            "scenes": groups, "figure_data": FIGURE_DATA}

@@ -1,10 +1,40 @@
-"""The study matrix of `verification all`: quick (CI-sized) and full."""
+"""The study matrix of `verification all`: quick (CI-sized) and full, with every gate.
+
+The gates are the single source of truth: the tests (tests/verification) read these tables
+and the studies below instead of repeating numbers. Bounds "near the measured" value are the
+deterministic value measured at the listed resolution times a margin of 1.1-1.3 (the
+measured values are in the comments); orders are held to the claim (2nd order: >= 1.8 or
+1.9, fronts in L1: 1/2 expected, >= 0.4).
+"""
 
 from __future__ import annotations
 
 from verification.studies import Study
 
 GEAR = "gear"
+ROUND_OFF = 1e-12  # discrete conservation / exact source integral: measured 4e-16 - 6e-15
+
+# erf-bar relative L2 at 400 divisions, dt 1e-5: collocated 1.74e-5, pairwise 2.45e-6,
+# FEM 7.89e-6
+ERF_BOUND = {"collocated": 2.0e-5, "pairwise": 3.0e-6, "fem": 9.0e-6}
+# carey-tsai L1 at t = 0.5 on 400 divisions, dt 2.5e-4: pairwise-upwind 1.715e-2,
+# collocated 1.879e-2, FEM 9.03e-3
+FRONT_BOUND = {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2}
+
+# energy studies: (scene, solver, formulation, resolution) -> (conservation, source) bounds.
+# Collocated is not conservative (1^T V D != 0): conservation measured at 40 divisions
+# 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6 (square-path-{fourier, cattaneo,
+# jeffreys}, two-sources-{...}), resendiz-plate 7.54e-4 (its flux walls: the scheme applies
+# -1^T V D b = 0.992 of the prescribed g A). resendiz-plate's source reaches the right edge
+# (share 1/2 at t = 45 s): the GS4 quadrature of the sampled share is 4.17e-5 off the exact
+# time integral.
+COLLOCATED_CONSERVATION = {
+    "square-path-fourier": 2.0e-5, "square-path-cattaneo": 6.0e-7,
+    "square-path-jeffreys": 1.4e-5, "two-sources-fourier": 1.1e-5,
+    "two-sources-cattaneo": 1.5e-8, "two-sources-jeffreys": 3.6e-6,
+    "resendiz-plate": 9.0e-4, "glass-flux-bar": ROUND_OFF,
+}
+SOURCE_BOUND = {"resendiz-plate": 5.0e-5}
 
 
 def _space(name, scene, solver, resolutions, *, formulation=None, element="P1", norm="relative_l2",
@@ -26,42 +56,55 @@ def study_matrix(quick: bool) -> list[Study]:
     front_dt = 2.5e-4
     studies = [
         _space("erf-bar MPS collocated, space", "erf-bar", "mps", erf_res,
-               formulation="collocated", dt=erf_dt, min_order=1.8, max_error=1e-3,
+               formulation="collocated", dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["collocated"],
                note="dt small enough that the time error is below the space error"),
         _space("erf-bar MPS pairwise, space", "erf-bar", "mps", erf_res,
-               formulation="pairwise", dt=erf_dt, min_order=1.8, max_error=1e-3),
-        _space("erf-bar FEM P1, space", "erf-bar", "fem", erf_res, dt=erf_dt, min_order=1.8,
-               max_error=1e-3),
+               formulation="pairwise", dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["pairwise"]),
+        _space("erf-bar FEM P1, space", "erf-bar", "fem", erf_res, dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["fem"]),
+        # steady-square relative L2 at 64: collocated 9.30e-3, pairwise 1.20e-3, FEM 1.64e-2
         _space("steady-square MPS collocated", "steady-square", "mps", sq_res,
-               formulation="collocated", expected=None,
-               note="T jumps from 1 to 0 at the corner (1, 0): the order is limited there"),
+               formulation="collocated", expected=1.0, min_order=0.9, max_error=1.1e-2,
+               note="T jumps from 1 to 0 at the corner (1, 0): the L2 order is limited to 1 "
+                    "there"),
         _space("steady-square MPS pairwise", "steady-square", "mps", sq_res,
-               formulation="pairwise", expected=None),
-        _space("steady-square FEM P1", "steady-square", "fem", sq_res, expected=None),
+               formulation="pairwise", expected=1.0, min_order=0.9, max_error=1.4e-3),
+        _space("steady-square FEM P1", "steady-square", "fem", sq_res, expected=1.0,
+               min_order=0.9, max_error=1.9e-2),
         _space("steady-generation MPS pairwise (exactness)", "steady-generation", "mps",
                (10, 20, 40), formulation="pairwise", norm="max", expected=None,
                max_error=1e-10,
                note="the three-point stencil reproduces quadratics: exactness, not order"),
         _space("steady-generation MPS collocated", "steady-generation", "mps",
                (10, 20, 40, 80), formulation="collocated", norm="max", expected=2.0,
-               min_order=1.0,
+               min_order=1.9,
                note="the collocated D G is a wide stencil, exact for quadratics only in the "
-                    "interior: the maximum error must fall at first order or better"),
+                    "interior: second order (measured 2.00)"),
         _space("steady-generation FEM P1 (exactness)", "steady-generation", "fem",
                (10, 20, 40), norm="max", expected=None, max_error=1e-10,
                note="P1 is nodally exact for 1D steady problems"),
         _space("carey-tsai MPS pairwise-upwind, L1", "carey-tsai", "mps", ct_res,
-               formulation="pairwise-upwind", dt=front_dt, norm="l1", expected=1.0, max_error=2e-2,
-               note="discontinuous front: L1, not held to an order"),
+               formulation="pairwise-upwind", dt=front_dt, norm="l1", expected=0.5,
+               min_order=0.4, max_error=FRONT_BOUND["pairwise-upwind"],
+               note="discontinuous front: L1 order 1/2 expected for a captured jump"),
         _space("carey-tsai MPS collocated, L1", "carey-tsai", "mps", ct_res,
-               formulation="collocated", dt=front_dt, norm="l1", expected=1.0, max_error=2e-2),
+               formulation="collocated", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
+               max_error=FRONT_BOUND["collocated"]),
         _space("carey-tsai FEM P1, L1", "carey-tsai", "fem", ct_res, dt=front_dt, norm="l1",
-               expected=1.0,
-               max_error=2e-2),
+               expected=0.5, min_order=0.4, max_error=FRONT_BOUND["fem"]),
+        # F_T = 0.2 damps the front into a smooth profile: second order (measured 1.935,
+        # L1 2.10e-6 at 400)
         _space("jeffreys-bar-ft02 MPS collocated, L1", "jeffreys-bar-ft02", "mps", ct_res,
-               formulation="collocated", dt=front_dt, norm="l1", expected=1.0),
+               formulation="collocated", dt=front_dt, norm="l1", expected=2.0, min_order=1.8,
+               max_error=2.5e-6,
+               note="F_T = 0.2: the Fourier part smooths the front, second order"),
+        # glass-flux-bar: a flux-driven front, L1 6.94e-1 order, 1.56e-2 at 400
         _space("glass-flux-bar MPS pairwise, L1", "glass-flux-bar", "mps", ct_res,
-               formulation="pairwise", dt=front_dt, norm="l1", expected=1.0),
+               formulation="pairwise", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
+               max_error=1.8e-2, note="a front driven by the wall flux: L1 order 1/2 "
+                                      "expected"),
     ]
     dts = (0.5, 0.25, 0.125, 0.0625, 0.03125)
     for preset in ("gear", "crank-nicolson", "generalized-alpha(0.5)"):
@@ -75,22 +118,56 @@ def study_matrix(quick: bool) -> list[Study]:
         studies.append(Study(
             name=f"{scene} MPS pairwise, space (GCI)", scene=scene, solver="mps", kind="space",
             expected_order=2.0, resolutions=res, formulation="pairwise", reference="finest",
-            note="no exact solution: each run against the next finer one, GCI of the finest pair"))
-    for scene in ("square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
-                  "two-sources-cattaneo"):
-        studies.append(Study(name=f"{scene} energy balance, MPS pairwise", scene=scene,
-                             solver="mps", kind="energy", norm="energy",
-                             resolutions=(40,), formulation="pairwise", max_error=1e-9))
-    studies.append(Study(name="square-path-cattaneo energy balance, FEM P1",
-                         scene="square-path-cattaneo", solver="fem", kind="energy",
-                         norm="energy", resolutions=(40,), max_error=1e-9))
+            min_order=1.8, max_order=2.2,
+            note="no exact solution: each run against the next finer one, GCI of the finest "
+                 "pair; order held within 0.2 of 2"))
+    studies.extend(energy_studies())
     studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
                          scene="disc-source-fourier", solver="mps", kind="agreement",
-                         norm="relative_l2", resolutions=(40,) if quick else (40, 80),
-                         formulation="pairwise"))
+                         norm="relative_l2", resolutions=(20, 40) if quick else (20, 40, 80),
+                         formulation="pairwise", expected_order=2.0, **AGREEMENT_STUDY,
+                         note="the MPS-FEM difference must fall at second order with "
+                              "resolution (both solvers are second order)"))
     studies.extend(mms_studies(quick))
     studies.extend(scene_runs(quick))
     return [s for s in studies if s.quick or not quick]
+
+
+ENERGY_RUNS = (
+    ("square-path-fourier", "mps", "pairwise", 40),
+    ("square-path-cattaneo", "mps", "pairwise", 40),
+    ("square-path-jeffreys", "mps", "pairwise", 40),
+    ("two-sources-cattaneo", "mps", "pairwise", 40),
+    ("square-path-cattaneo", "mps", "pairwise-upwind", 40),
+    ("square-path-cattaneo", "mps", "collocated", 40), ("square-path-cattaneo", "fem", None, 40),
+    ("square-path-cattaneo", "fem", "dual", 20),
+    ("resendiz-plate", "mps", "pairwise", 40), ("resendiz-plate", "mps", "collocated", 40),
+    ("resendiz-plate", "fem", None, 40),
+    ("glass-flux-bar", "mps", "collocated", 100), ("glass-flux-bar", "mps", "pairwise", 100),
+    ("glass-flux-bar", "fem", None, 100),
+)
+
+
+def energy_bounds(scene: str, formulation: str | None) -> tuple[float, float]:
+    """(conservation, source) bounds of an energy run: round-off for conservative schemes
+    and sources wholly inside; the measured collocated / edge-source values otherwise."""
+    cons = COLLOCATED_CONSERVATION[scene] if formulation == "collocated" else ROUND_OFF
+    return cons, SOURCE_BOUND.get(scene, ROUND_OFF)
+
+
+def energy_studies() -> list[Study]:
+    """Stored vs injected (discrete conservation) and injected vs the scene's nominal
+    energy (the load against the scene) for every solver and formulation."""
+    out = []
+    for scene, solver, form, res in ENERGY_RUNS:
+        label = {"mps": f"MPS {form}", "fem": f"FEM {'dual' if form == 'dual' else 'P1'}"}
+        cons, src = energy_bounds(scene, form)
+        out.append(Study(name=f"{scene} energy balance, {label[solver]}", scene=scene,
+                         solver=solver, kind="energy", norm="energy", resolutions=(res,),
+                         formulation=form, max_error=cons, max_source_error=src,
+                         note="conservation |stored - injected| / |injected|, source "
+                              "|injected - nominal| / |nominal|"))
+    return out
 
 
 def _mms(name, shape, F_T, solver, formulation, resolutions, min_order, note="", quick=True):
@@ -114,8 +191,9 @@ def mms_studies(quick: bool) -> list[Study]:
         out.append(_mms(f"MMS rectangle F_T={F_T:g}, FEM P1", "rectangle", F_T, "fem", None,
                         res2, 1.9))
         out.append(_mms(f"MMS disc (gmsh cloud) F_T={F_T:g}, MPS pairwise", "disc", F_T, "mps",
-                        "pairwise", res2, 0.9,
-                        note="Voronoi (cotangent) two-point fluxes on the gmsh cloud"))
+                        "pairwise", res2, 1.8,
+                        note="Voronoi (cotangent) two-point fluxes on the gmsh cloud: second "
+                             "order (measured 2.05)"))
     out.append(_mms("MMS interval F_T=0, MPS pairwise-upwind", "interval", 0.0, "mps",
                     "pairwise-upwind", (100, 200, 400, 800), 0.9,
                     note="first order by construction (dissipation c_T h / 2)"))
@@ -129,11 +207,39 @@ def mms_studies(quick: bool) -> list[Study]:
     return out
 
 
+# MPS vs FEM relative L2 difference at the last output time, scene runs at the quick
+# resolution (1D: 100, 2D: 24), with the interpolating transfer; bound = measured x ~1.2
+# (measured in the comments). Scenes without an entry are "info": at 24 divisions their
+# moving source of radius r_s ~ h is under-resolved by both solvers (measured 0.19-0.88),
+# so their agreement holds nothing. disc-source-fourier's dedicated study: 4.76e-2 (20),
+# 1.10e-2 (40), order 2.11; its bound is for the quick finest run (40).
+AGREEMENT: dict[str, float] = {
+    "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
+    "erf-bar": 4.5e-4,  # 3.71e-4
+    "carey-tsai": 0.14,  # 0.113 (a front)
+    "jeffreys-bar-ft0": 3.1e-2, "jeffreys-bar-ft02": 1.2e-4,  # 2.56e-2, 9.54e-5
+    "jeffreys-bar-ft1": 1.0e-4,  # 8.31e-5
+    "disc-fourier": 5.0e-3, "disc-cattaneo": 7.2e-3,  # 4.16e-3, 5.95e-3
+    "disc-jeffreys": 5.0e-3,  # 4.16e-3
+    "annulus-cattaneo": 4.3e-3, "annulus-jeffreys": 4.3e-3,  # 3.54e-3, 3.52e-3
+    "square-case-a": 5.0e-3, "square-case-b": 4.8e-3,  # 4.15e-3, 4.00e-3
+    "steady-generation": 6.6e-5, "plane-pulse": 3.3e-4,  # 5.42e-5, 2.68e-4
+    "glass-flux-bar": 9.8e-2,  # 8.14e-2 (a flux-driven front)
+    "disc-source-fourier": 3.9e-2, "disc-source-cattaneo": 7.0e-2,  # 3.18e-2, 5.80e-2
+    "disc-source-jeffreys": 4.5e-2,  # 3.71e-2
+    "square-pulsed-fourier": 0.10, "square-pulsed-cattaneo": 0.19,  # 8.41e-2, 0.157
+    "square-pulsed-jeffreys": 0.13,  # 0.106
+}
+AGREEMENT_STUDY = {"min_order": 1.8, "max_error": 1.3e-2}  # disc-source-fourier, 20/40
+
+
 def scene_runs(quick: bool) -> list[Study]:
     """Every catalogue scene, MPS and FEM side by side at the thesis output times.
 
     Each scene's default MPS formulation: collocated as the thesis on lattices, pairwise on
-    gmsh clouds and for the plane pulse (see the scene notes).
+    gmsh clouds and for the plane pulse (see the scene notes). The bound of AGREEMENT
+    (measured at the quick resolution) holds a fortiori at the full one, where the
+    difference is smaller.
     """
     from cfcore.catalogue import SceneCatalogue
 
@@ -143,8 +249,11 @@ def scene_runs(quick: bool) -> list[Study]:
             res = 100 if quick else scene.discretization.resolution
         else:
             res = 24 if quick else 80
+        bound = AGREEMENT.get(scene.id)
         out.append(Study(
             name=f"{scene.id}: MPS vs FEM", scene=scene.id, solver="mps", kind="agreement",
-            norm="relative_l2", resolutions=(res,),
-            note="relative weighted L2 difference of MPS and FEM P1 at the last output time"))
+            norm="relative_l2", resolutions=(res,), max_error=bound,
+            note="relative weighted L2 difference of MPS and FEM P1 at the last output time"
+                 + ("" if bound is not None else "; the moving source is under-resolved at "
+                    "this resolution: shown, not held")))
     return out

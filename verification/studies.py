@@ -5,6 +5,10 @@ pairwise ratios log(e_i/e_{i+1}) / log(x_i/x_{i+1}). Where a study has no exact 
 error of run i is its difference to run i+1 (successive refinements, Richardson), and the
 grid convergence index GCI = 1.25 |e_21| / (r^p - 1) of the two finest runs is reported
 (Roache 1994).
+
+Verdict: "pass" or "fail" against the study's gates (order in [min_order, max_order], the
+finest error <= max_error, energy: conservation and source errors of every run), "info"
+when a study holds nothing (shown, never counted as passed).
 """
 
 from __future__ import annotations
@@ -33,7 +37,9 @@ class Study:
     element: str = "P1"
     reference: str = "exact"  # exact | finest (successive differences)
     min_order: float | None = None
-    max_error: float | None = None
+    max_order: float | None = None
+    max_error: float | None = None  # energy studies: the conservation error
+    max_source_error: float | None = None  # energy studies: |injected - nominal| / |nominal|
     quick: bool = True
     note: str = ""
 
@@ -70,24 +76,52 @@ def gci(e_fine_pair: float, ratio: float, order: float) -> float | None:
 
 
 def run_error(numbers: dict, norm: str) -> float | None:
-    """The study norm of one run at its final output time."""
+    """The study norm of one run at its final output time (energy: conservation error)."""
     if norm == "energy":
-        return numbers.get("energy", {}).get("relative_error")
+        return numbers.get("energy", {}).get("conservation_error")
     value = numbers.get("errors", {}).get(norm)
     return None if value is None else float(value)
 
 
-def gate(study: Study, observed: float | None, errors: list[float]) -> tuple[bool, str]:
-    """Pass/fail of the study's gates with the measured values in the message."""
-    msgs, ok = [], True
+def gated(study: Study) -> bool:
+    """True when the study holds something (else its verdict is "info")."""
+    return any(v is not None for v in (study.min_order, study.max_order, study.max_error,
+                                        study.max_source_error))
+
+
+def _check(msgs: list[str], good: bool, text: str) -> bool:
+    msgs.append(text)
+    return bool(good)
+
+
+def gate(study: Study, observed: float | None, errors: list[float],
+         runs: list[dict] | None = None) -> tuple[str, str]:
+    """("pass" | "fail" | "info", message with the measured values)."""
+    if not gated(study):
+        return "info", "no gate: " + (study.note or "shown for reference")
+    msgs: list[str] = []
+    ok = True
+    obs = "None" if observed is None else f"{observed:.3f}"
     if study.min_order is not None:
         good = observed is not None and observed >= study.min_order
-        ok &= good
-        msgs.append(f"order {observed if observed is None else round(observed, 3)} "
-                    f"{'>=' if good else '<'} {study.min_order}")
-    if study.max_error is not None and errors:
-        worst = max(errors) if study.kind == "energy" else errors[-1]
-        good = worst <= study.max_error
-        ok &= good
-        msgs.append(f"error {worst:.3e} {'<=' if good else '>'} {study.max_error:.1e}")
-    return bool(ok), "; ".join(msgs)
+        ok &= _check(msgs, good, f"order {obs} {'>=' if good else '<'} {study.min_order}")
+    if study.max_order is not None:
+        good = observed is not None and observed <= study.max_order
+        ok &= _check(msgs, good, f"order {obs} {'<=' if good else '>'} {study.max_order}")
+    if study.kind == "energy":
+        for key, bound, label in (("conservation_error", study.max_error, "conservation"),
+                                  ("source_error", study.max_source_error, "source")):
+            if bound is None:
+                continue
+            vals = [(r.get("energy") or {}).get(key) for r in runs or []]
+            good = bool(vals) and all(v is not None for v in vals)
+            worst = max(vals) if good else None
+            good = good and worst <= bound
+            ok &= _check(msgs, good, f"{label} {worst if worst is None else f'{worst:.3e}'} "
+                                     f"{'<=' if good else '>'} {bound:.1e}")
+    elif study.max_error is not None:
+        worst = errors[-1] if errors else None
+        good = worst is not None and worst <= study.max_error
+        ok &= _check(msgs, good, f"error {worst if worst is None else f'{worst:.3e}'} "
+                                 f"{'<=' if good else '>'} {study.max_error:.1e}")
+    return ("pass" if ok else "fail"), "; ".join(msgs)

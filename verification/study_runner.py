@@ -86,13 +86,14 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
     valid = [r for r in runs if r["error"] is not None]
     x = np.array([r[x_key] for r in valid], dtype=float)
     e = np.array([r["error"] for r in valid], dtype=float)
-    slope, pairs = (None, []) if study.kind in ("energy", "agreement") else observed_orders(x, e)
+    slope, pairs = (None, []) if study.kind == "energy" else observed_orders(x, e)
     out = asdict(study) | {"runs": runs, "observed_order": slope, "pairwise_orders": pairs}
     if study.reference == "finest" and slope is not None and len(x) >= 2:
         # the finest pair: its difference is e[-1] (run N-1 vs N), ratio x_{N-1} / x_N
         x_all = [r[x_key] for r in runs]
         out["gci"] = gci(e[-1], x_all[-2] / x_all[-1], slope)
-    out["passed"], out["gate"] = gate(study, slope, [float(v) for v in e])
+    out["verdict"], out["gate"] = gate(study, slope, [float(v) for v in e], runs)
+    out["passed"] = out["verdict"] == "pass"
     return out
 
 
@@ -140,15 +141,17 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
     numbers = run_specs(specs, cache, jobs=jobs, executor=executor, scheduler=scheduler,
                         progress=_stderr_progress if progress else None)
     analysed = [analyse(st, numbers, cache) for st in studies]
+    from verification.provenance import provenance
+
     results = {
         "quick": quick, "generated": _time.strftime("%Y-%m-%d %H:%M:%S"),
-        "studies": analysed,
+        "provenance": provenance(), "studies": analysed,
         "stability": [asdict(r) for r in stability_table()],
         "runs": [numbers[s] for s in dict.fromkeys(specs)],
     }
     from verification.extras import report_extras
 
-    results |= report_extras(studies, numbers, cache)
+    results |= report_extras(studies, numbers, cache, out)
     if not quick:  # the full report carries the (quick-sized) benchmarks too
         results["bench"] = bench_summary(out / "bench")
     results["wall_time"] = _time.perf_counter() - t0

@@ -52,7 +52,7 @@ def test_bound_holds_without_safety_factor_on_physical_runs(monkeypatch, dim, F_
          "radius": 0.08, "position": [0.3, 0.3]}
     r = run_module.run_scene(scene_from_dict(random_scene_dict(p)), solver=solver)
     assert r.steps == 60 and np.isfinite(r.T).all()
-    assert r.energy["relative_error"] < 1e-9, r.energy
+    assert r.energy["conservation_error"] < 1e-9, r.energy
 
 
 def test_cli_prints_divergence_in_one_line(monkeypatch, tmp_path, capsys):

@@ -12,6 +12,7 @@ from scipy.interpolate import griddata
 
 from cfcore.catalogue import SceneCatalogue
 from verification.exact.laplace import laplace_square
+from verification.matrix import ROUND_OFF
 from verification.run import run_scene
 
 CATALOGUE = SceneCatalogue()
@@ -72,14 +73,16 @@ def test_moving_source_energy_balance(scene_id, formulation):
     assert scene.adiabatic
     r = run_scene(scene, solver="fem", resolution=25, formulation=formulation)
     e = r.energy
-    assert e["injected"] > 0.0
-    assert e["relative_error"] < 1e-9, f"{scene_id}/{formulation}: {e}"
+    power = sum(s.power for s in scene.sources)
+    assert abs(e["nominal"] - power * 1.5) < 1e-12 * power * 1.5, e  # wholly inside
+    assert e["conservation_error"] < ROUND_OFF, f"{scene_id}/{formulation}: {e}"
+    assert e["source_error"] < ROUND_OFF, f"{scene_id}/{formulation}: {e}"
 
 
 def test_moving_source_energy_balance_p2():
     scene = shortened(CATALOGUE.get("square-path-jeffreys"), 1.5)
     e = run_scene(scene, solver="fem", resolution=25, element="P2").energy
-    assert e["relative_error"] < 1e-9, f"P2: {e}"
+    assert e["conservation_error"] < ROUND_OFF and e["source_error"] < ROUND_OFF, f"P2: {e}"
 
 
 def fem_vs_mps(resolution):

@@ -135,22 +135,23 @@ def test_steady_generation_collocated_order_two():
 
 ADIABATIC = ["square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
              "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys"]
-# collocated energy-balance error at resolution 40 (full end time, Gear, dt 0.005) as measured:
-# 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6; asserted with a x2 margin
-COLLOCATED_BOUND = dict(zip(ADIABATIC, [3.4e-5, 1.0e-6, 2.4e-5, 1.8e-5, 2.5e-8, 6.0e-6]))
 
 
 @pytest.mark.parametrize("formulation", ["pairwise", "collocated"])
 @pytest.mark.parametrize("scene_id", ADIABATIC)
 def test_moving_source_energy_balance(scene_id, formulation):
-    """Stored energy change = GS4-integrated discrete power: pairwise to 1e-9 (measured
-    4-5e-15), collocated (not conservative, 1^T V D != 0) within the measured bound x2."""
+    """Stored energy change = GS4-integrated discrete power: pairwise to round-off (measured
+    4-5e-15), collocated (not conservative, 1^T V D != 0) within the matrix's measured bound;
+    injected = P t_end (the source stays 6 radii inside the plate) for both."""
+    from verification.matrix import energy_bounds
+
     r = run_scene(CATALOGUE.get(scene_id), "mps", resolution=40, formulation=formulation)
-    err = r.energy["relative_error"]
+    e = r.energy
     power = sum(s.power for s in r.scene.sources)
-    assert abs(r.energy["injected"] - power * r.scene.time.end) < 1e-9 * power
-    bound = 1e-9 if formulation == "pairwise" else COLLOCATED_BOUND[scene_id]
-    assert err < bound, err
+    assert abs(e["injected"] - power * r.scene.time.end) < 1e-12 * power * r.scene.time.end
+    cons, src = energy_bounds(scene_id, formulation)
+    assert e["conservation_error"] < cons, e
+    assert e["source_error"] < src, e
 
 
 def _straight_line(mat, formulation, frame):
