@@ -29,6 +29,39 @@ def synthetic_results():
                                                                          [0.02, 2.5e-4]]}}}}
 
 
+def test_verdicts_counted_apart_and_scene_figures_under_their_heading(tmp_path):
+    """info is counted separately (never as passed); each scene group's figures follow its
+    own heading, with their arrays read from the figures npz."""
+    res = synthetic_results()
+    info = dict(res["studies"][0], name="shown only", verdict="info", passed=False, gate="")
+    res["studies"] = [dict(res["studies"][0], verdict="pass"), info]
+    x = np.linspace(0.0, 1.0, 11)
+    pts = np.random.default_rng(3).random((50, 2))
+    np.savez(tmp_path / "figures.npz", a0=np.column_stack([x, x**2]),
+             a1=np.column_stack([x, 1 - x]), a2=np.column_stack([pts, pts[:, 0]]))
+    res["figure_data"] = "figures.npz"
+    res["scenes"] = [
+        {"scene": "s1", "section": "Scene s1 (t): one", "figures": [
+            {"kind": "profile", "scene": "s1", "title": "s1: T(x)", "lines": {"a": "a0"},
+             "xlabel": "x"}]},
+        {"scene": "s2", "section": "Scene s2 (t): two", "figures": [
+            {"kind": "snapshot", "scene": "s2", "title": "s2: T at the last output",
+             "panels": {"mps": "a2"}},
+            {"kind": "profile", "scene": "s2", "title": "s2: centreline", "lines": {"b": "a1"},
+             "xlabel": "x"}]},
+    ]
+    (tmp_path / "results.json").write_text(json.dumps(res))
+    html = render_report(tmp_path / "results.json", tmp_path).read_text()
+    assert "2 studies: 1 passed their gates, 0 failed, 1 info (no gate)." in html
+    assert "<td>INFO</td>" in html and "<td>PASS</td>" in html
+    s1, s2 = html.index("Scene s1 (t): one</h2>"), html.index("Scene s2 (t): two</h2>")
+    assert s1 < html.index('alt="s1: T(x)" data-scene="s1"') < s2
+    assert s2 < html.index('alt="s2: T at the last output" data-scene="s2"')
+    assert s2 < html.index('alt="s2: centreline" data-scene="s2"')
+    md = (tmp_path / "summary.md").read_text()
+    assert "1 info (no gate)" in md
+
+
 def test_render_writes_self_contained_html(tmp_path):
     (tmp_path / "results.json").write_text(json.dumps(synthetic_results()))
     index = render_report(tmp_path / "results.json", tmp_path)
