@@ -22,9 +22,40 @@ from reports.tables import fmt, html_table, markdown_table
 STUDY_HEADERS = ["resolution", "h", "dt", "unknowns", "error", "wall time [s]"]
 
 
+OSCILLATION = ("tv_excess", "overshoot_all_steps", "undershoot_all_steps")
+
+
 def _study_rows(study: dict) -> list[list]:
     return [[r["resolution"], r["h"], r["dt"], r["unknowns"], r["error"], r["wall_time"]]
             for r in study["runs"]]
+
+
+def _oscillation_table(doc: _Doc, study: dict) -> None:
+    """Front studies: total-variation excess and extrema over every step, per run."""
+    runs = [r for r in study["runs"] if (r.get("errors") or {}).get("tv_excess") is not None]
+    if not runs:
+        return
+    doc.text("Oscillations over every step (against the exact solution at the same points): "
+             "tv_excess = the largest increase of the total variation over the exact one.")
+    doc.table(["resolution", "dt", *OSCILLATION],
+              [[r["resolution"], r["dt"], *(r["errors"].get(k) for k in OSCILLATION)]
+               for r in runs])
+
+
+def _output_time_table(doc: _Doc, study: dict) -> None:
+    """The finest run's errors at every output time (not only the last)."""
+    runs = [r for r in study["runs"] if r.get("errors")]
+    if not runs:
+        return
+    errs = runs[-1]["errors"]
+    times = [k for k in errs if k.startswith("t=") and isinstance(errs[k], dict)]
+    if len(times) < 2:
+        return
+    cols = ["relative_l2", "l1", "max", "surface_flux_error"]
+    cols = [c for c in cols if any(c in errs[t] for t in times)]
+    doc.text(f"Finest run (resolution {runs[-1]['resolution']}, dt {fmt(runs[-1]['dt'])}): "
+             "errors at every output time.")
+    doc.table(["time", *cols], [[t[2:], *(errs[t].get(c) for c in cols)] for t in times])
 
 
 def _slug(text: str) -> str:
@@ -103,6 +134,9 @@ def _studies(doc: _Doc, results: dict) -> None:
                  + (f"GCI {fmt(s.get('gci'))}. " if s.get("gci") is not None else "")
                  + s.get("note", ""))
         doc.table(STUDY_HEADERS, _study_rows(s))
+        if s["kind"] in ("space", "time"):
+            _output_time_table(doc, s)
+            _oscillation_table(doc, s)
         if s["kind"] in ("space", "time") and s["observed_order"] is not None:
             path = convergence_plot(s, doc.fig_dir / f"conv-{_slug(s['name'])}.png")
             doc.figure(path, s["name"])
@@ -157,6 +191,7 @@ def _extras(doc: _Doc, results: dict) -> None:
                          f"difference {fmt(run['error'])} at the last output time; wall time "
                          f"MPS {fmt(run['wall_time'])} s, FEM {fmt(run['wall_time_other'])} s "
                          f"({verdict(st)}: {st['gate']}).")
+        _scene_errors(doc, group)
         for fig in group["figures"]:
             path = doc.fig_dir / f"{_slug(fig['title'])}.png"
             if fig["kind"] == "snapshot":
@@ -170,6 +205,22 @@ def _extras(doc: _Doc, results: dict) -> None:
                 lines = {k: (series(v)[:, 0], series(v)[:, 1]) for k, v in fig["lines"].items()}
                 profile_plot(lines, fig["title"], fig.get("xlabel", "x"), path)
             doc.figure(path, fig["title"], scene=fig["scene"])
+
+
+def _scene_errors(doc: _Doc, group: dict) -> None:
+    """Each solver's error against the exact solution at every output time."""
+    errors = group.get("errors") or {}
+    times = sorted({t for e in errors.values() for t in e},
+                   key=lambda t: float(t[2:]) if t.startswith("t=") else 0.0)
+    if not times:
+        return
+    cols = [(solver, c) for solver in errors for c in ("relative_l2", "max", "surface_flux_error")
+            if any(c in (errors[solver].get(t) or {}) for t in times)]
+    doc.text(f"Errors against the exact solution at every output time (resolution "
+             f"{group.get('resolution')}, dt {fmt(group.get('dt'))}).")
+    doc.table(["time", *(f"{solver} {c}" for solver, c in cols)],
+              [[t[2:] if t.startswith("t=") else t,
+                *((errors[solver].get(t) or {}).get(c) for solver, c in cols)] for t in times])
 
 
 def _bench(doc: _Doc, results: dict) -> None:

@@ -111,7 +111,11 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
                             "lines": hist, "xlabel": "t [s]"})
         for fig in figures:
             fig["scene"] = scene.id
+        errors = {s.solver: {k: v for k, v in (numbers[s].get("errors") or {}).items()
+                             if k.startswith("t=") or k == "steady"} for s in specs}
         groups.append({"scene": scene.id, "study": st.name, "figures": figures,
+                       "errors": errors, "resolution": numbers[specs[0]]["resolution"],
+                       "dt": numbers[specs[0]]["dt"],
                        "section": f"Scene {scene.id} ({scene.thesis_ref}): {scene.title}"})
     return groups
 
