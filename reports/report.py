@@ -186,11 +186,11 @@ def _extras(doc: _Doc, results: dict) -> None:
     for group in results.get("scenes", []):
         doc.section(group["section"])
         for st in agreement.get(group["scene"], []):
-            for run in st["runs"]:
-                doc.text(f"{st['name']}, resolution {run['resolution']}: relative L2 "
-                         f"difference {fmt(run['error'])} at the last output time; wall time "
-                         f"MPS {fmt(run['wall_time'])} s, FEM {fmt(run['wall_time_other'])} s "
-                         f"({verdict(st)}: {st['gate']}).")
+            runs = "; ".join(f"resolution {r['resolution']}: {fmt(r['error'])} (wall time MPS "
+                             f"{fmt(r['wall_time'])} s, FEM {fmt(r['wall_time_other'])} s)"
+                             for r in st["runs"])
+            doc.text(f"{st['name']}, relative L2 difference at the last output time: {runs}. "
+                     f"Verdict {verdict(st)}: {st['gate']}.")
         _scene_errors(doc, group)
         for fig in group["figures"]:
             path = doc.fig_dir / f"{_slug(fig['title'])}.png"

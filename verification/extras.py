@@ -69,7 +69,9 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
 
     cat = SceneCatalogue()
     groups = []
-    for scene_id, st in _scene_study(studies).items():
+    chosen = _scene_study(studies)
+    for scene_id in [i for i in cat.ids() if i in chosen]:  # catalogue order
+        st = chosen[scene_id]
         scene = cat.get(scene_id)
         specs = st.specs()[-2:]
         fields = {s.solver: load_fields(cache, numbers[s]["key"]) for s in specs}

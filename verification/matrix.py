@@ -210,9 +210,10 @@ def mms_studies(quick: bool) -> list[Study]:
 # MPS vs FEM relative L2 difference at the last output time, scene runs at the quick
 # resolution (1D: 100, 2D: 24), with the interpolating transfer; bound = measured x ~1.2
 # (measured in the comments). Scenes without an entry are "info": at 24 divisions their
-# moving source of radius r_s ~ h is under-resolved by both solvers (measured 0.19-0.88),
-# so their agreement holds nothing. disc-source-fourier's dedicated study: 4.76e-2 (20),
-# 1.10e-2 (40), order 2.11; its bound is for the quick finest run (40).
+# moving source of radius r_s ~ h is under-resolved (MPS-FEM differences 0.19-0.88;
+# resendiz-plate, where an exact reference exists: MPS collocated 0.86, FEM 0.073 relative
+# L2 at 45 s), so their agreement holds nothing. disc-source-fourier's dedicated study:
+# 4.76e-2 (20), 1.10e-2 (40), order 2.11; its bound is for the quick finest run (40).
 AGREEMENT: dict[str, float] = {
     "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
     "erf-bar": 4.5e-4,  # 3.71e-4
@@ -254,6 +255,6 @@ def scene_runs(quick: bool) -> list[Study]:
             name=f"{scene.id}: MPS vs FEM", scene=scene.id, solver="mps", kind="agreement",
             norm="relative_l2", resolutions=(res,), max_error=bound,
             note="relative weighted L2 difference of MPS and FEM P1 at the last output time"
-                 + ("" if bound is not None else "; the moving source is under-resolved at "
-                    "this resolution: shown, not held")))
+                 + ("" if bound is not None else "; the moving source (r_s ~ h) is "
+                    "under-resolved at this resolution: shown, not held")))
     return out
