@@ -125,7 +125,8 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
                          scene="disc-source-fourier", solver="mps", kind="agreement",
                          norm="relative_l2", resolutions=(20, 40) if quick else (20, 40, 80),
-                         formulation="pairwise", expected_order=2.0, **AGREEMENT_STUDY,
+                         formulation="pairwise", expected_order=2.0,
+                         **AGREEMENT_STUDY[quick],
                          note="the MPS-FEM difference must fall at second order with "
                               "resolution (both solvers are second order)"))
     studies.extend(mms_studies(quick))
@@ -213,8 +214,8 @@ def mms_studies(quick: bool) -> list[Study]:
 # moving source of radius r_s ~ h is under-resolved (MPS-FEM differences 0.19-0.88;
 # resendiz-plate, where an exact reference exists: MPS collocated 0.86, FEM 0.073 relative
 # L2 at 45 s), so their agreement holds nothing. disc-source-fourier's dedicated study:
-# 4.76e-2 (20), 1.10e-2 (40), order 2.11; its bound is for the quick finest run (40).
-AGREEMENT: dict[str, float] = {
+# 4.76e-2 (20), 1.10e-2 (40), 2.70e-3 (80): order 2.11 quick, 2.07 full.
+AGREEMENT_QUICK: dict[str, float] = {
     "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
     "erf-bar": 4.5e-4,  # 3.71e-4
     "carey-tsai": 0.14,  # 0.113 (a front)
@@ -231,16 +232,39 @@ AGREEMENT: dict[str, float] = {
     "square-pulsed-fourier": 0.10, "square-pulsed-cattaneo": 0.19,  # 8.41e-2, 0.157
     "square-pulsed-jeffreys": 0.13,  # 0.106
 }
-AGREEMENT_STUDY = {"min_order": 1.8, "max_error": 1.3e-2}  # disc-source-fourier, 20/40
+# the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
+# (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
+AGREEMENT_FULL: dict[str, float] = {
+    "steady-square": 2.1e-2, "steady-square-cattaneo": 2.1e-2,  # 1.73e-2
+    "erf-bar": 2.8e-5, "carey-tsai": 0.11,  # 2.32e-5 (400), 8.91e-2 (200)
+    "jeffreys-bar-ft0": 1.7e-2, "jeffreys-bar-ft02": 2.9e-5,  # 1.36e-2, 2.38e-5 (200)
+    "jeffreys-bar-ft1": 2.5e-5,  # 2.08e-5 (200)
+    "disc-fourier": 4.9e-4, "disc-cattaneo": 2.3e-3, "disc-jeffreys": 4.9e-4,  # 4.07e-4,
+    # 1.93e-3, 4.07e-4; annuli 3.52e-4, 3.50e-4; square cases 3.75e-4, 3.61e-4
+    "annulus-cattaneo": 4.3e-4, "annulus-jeffreys": 4.2e-4,
+    "square-case-a": 4.5e-4, "square-case-b": 4.4e-4,
+    "steady-generation": 2.6e-4, "plane-pulse": 1.3e-5,  # 2.17e-4 (50), 1.07e-5 (500)
+    "glass-flux-bar": 3.8e-2,  # 3.17e-2 (500)
+    "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 6.4e-3,  # 2.70e-3, 5.32e-3
+    "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
+    "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
+    "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
+}
+# the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
+AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 1.3e-2},
+                   False: {"min_order": 1.8, "max_error": 3.3e-3}}
+
+
+def agreement_bounds(quick: bool) -> dict[str, float]:
+    return AGREEMENT_QUICK if quick else AGREEMENT_FULL
 
 
 def scene_runs(quick: bool) -> list[Study]:
     """Every catalogue scene, MPS and FEM side by side at the thesis output times.
 
     Each scene's default MPS formulation: collocated as the thesis on lattices, pairwise on
-    gmsh clouds and for the plane pulse (see the scene notes). The bound of AGREEMENT
-    (measured at the quick resolution) holds a fortiori at the full one, where the
-    difference is smaller.
+    gmsh clouds and for the plane pulse (see the scene notes). Bounds: `agreement_bounds`,
+    measured at each matrix's own resolution.
     """
     from cfcore.catalogue import SceneCatalogue
 
@@ -250,7 +274,7 @@ def scene_runs(quick: bool) -> list[Study]:
             res = 100 if quick else scene.discretization.resolution
         else:
             res = 24 if quick else 80
-        bound = AGREEMENT.get(scene.id)
+        bound = agreement_bounds(quick).get(scene.id)
         out.append(Study(
             name=f"{scene.id}: MPS vs FEM", scene=scene.id, solver="mps", kind="agreement",
             norm="relative_l2", resolutions=(res,), max_error=bound,

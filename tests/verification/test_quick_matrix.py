@@ -51,7 +51,7 @@ def test_every_study_has_a_verdict_and_none_fails(quick_results):
 def test_gates_come_from_the_matrix(quick_results):
     """The results carry the matrix's gates unchanged, and the claims are held at their
     level: the gmsh-disc MMS at second order, fronts in L1 at >= 0.4, GCI within 0.2 of 2."""
-    from verification.matrix import AGREEMENT, study_matrix
+    from verification.matrix import agreement_bounds, study_matrix
 
     matrix = {st.name: st for st in study_matrix(quick=True)}
     for s in quick_results[1]["studies"]:
@@ -65,7 +65,7 @@ def test_gates_come_from_the_matrix(quick_results):
         if s["norm"] == "l1" and s["expected_order"] == 0.5:
             assert s["min_order"] == 0.4 and s["max_error"] is not None, s["name"]
         if s["kind"] == "agreement" and s["name"].endswith(": MPS vs FEM"):
-            assert s["max_error"] == AGREEMENT.get(s["scene"]), s["name"]
+            assert s["max_error"] == agreement_bounds(quick=True).get(s["scene"]), s["name"]
 
 
 @pytest.mark.parametrize("name", ["erf-bar MPS collocated, space", "erf-bar MPS pairwise, space",
