@@ -95,11 +95,14 @@ def study_matrix(quick: bool) -> list[Study]:
         _space("carey-tsai FEM P1, L1", "carey-tsai", "fem", ct_res, dt=front_dt, norm="l1",
                expected=0.5, min_order=0.4, max_error=FRONT_BOUND["fem"]),
         # F_T = 0.2 damps the front into a smooth profile: second order (measured 1.935,
-        # L1 2.10e-6 at 400)
-        _space("jeffreys-bar-ft02 MPS collocated, L1", "jeffreys-bar-ft02", "mps", ct_res,
-               formulation="collocated", dt=front_dt, norm="l1", expected=2.0, min_order=1.8,
-               max_error=2.5e-6,
-               note="F_T = 0.2: the Fourier part smooths the front, second order"),
+        # L1 2.10e-6 at 400). Not refined further at this dt: the time error floor is
+        # ~1.1e-6 (800: 1.21e-6, 1600: 1.14e-6, order over 100-1600 1.2)
+        _space("jeffreys-bar-ft02 MPS collocated, L1", "jeffreys-bar-ft02", "mps",
+               (100, 200, 400), formulation="collocated", dt=front_dt, norm="l1",
+               expected=2.0, min_order=1.8, max_error=2.5e-6,
+               note="F_T = 0.2: the Fourier part smooths the front, second order; 400 "
+                    "divisions at most, beyond them the time error (~1.1e-6 at dt 2.5e-4) "
+                    "dominates"),
         # glass-flux-bar: a flux-driven front, L1 6.94e-1 order, 1.56e-2 at 400
         _space("glass-flux-bar MPS pairwise, L1", "glass-flux-bar", "mps", ct_res,
                formulation="pairwise", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
