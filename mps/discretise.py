@@ -88,6 +88,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
 
     advect_T = advect_q = None
     n_edges = 0
+    wall_prescribed = wall_applied = None
     if form == "collocated":
         if variant.raw:
             co = raw_collocated_operators(particles, nb, bc, thick)
@@ -98,6 +99,10 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         notes.extend(co.notes)
         if co.damping is not None and mat.has_cattaneo_flux:
             robin = _sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
+        # P_n carries the prescribed wall load sum g A (as pairwise); `info` keeps the load
+        # the scheme applies beside it (the SBP closure applies exactly that load)
+        wall_prescribed = float(bc.face_load(n).sum())
+        wall_applied = float(bload.sum())
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
@@ -141,7 +146,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
             return np.asarray(recon @ q).reshape(d, n).T
 
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
-                                normalise=not variant.E6)
+                                domain=scene.domain, normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
 
     def load_T(t: float) -> np.ndarray:
@@ -152,7 +157,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
-        flux_dim=d,
+        flux_dim=d, power_offset=0.0 if wall_prescribed is None
+        else wall_prescribed - wall_applied,
     )
     initial = scene.initial.evaluate(particles.points) + pulse_deposit(
         scene.sources, particles.points, weights)
@@ -166,6 +172,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
         "variant": variant.name, "variant_flags": list(variant.flags),
     }
+    if wall_prescribed:
+        info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),

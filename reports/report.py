@@ -22,9 +22,40 @@ from reports.tables import fmt, html_table, markdown_table
 STUDY_HEADERS = ["resolution", "h", "dt", "unknowns", "error", "wall time [s]"]
 
 
+OSCILLATION = ("tv_excess", "overshoot_all_steps", "undershoot_all_steps")
+
+
 def _study_rows(study: dict) -> list[list]:
     return [[r["resolution"], r["h"], r["dt"], r["unknowns"], r["error"], r["wall_time"]]
             for r in study["runs"]]
+
+
+def _oscillation_table(doc: _Doc, study: dict) -> None:
+    """Front studies: total-variation excess and extrema over every step, per run."""
+    runs = [r for r in study["runs"] if (r.get("errors") or {}).get("tv_excess") is not None]
+    if not runs:
+        return
+    doc.text("Oscillations over every step (against the exact solution at the same points): "
+             "tv_excess = the largest increase of the total variation over the exact one.")
+    doc.table(["resolution", "dt", *OSCILLATION],
+              [[r["resolution"], r["dt"], *(r["errors"].get(k) for k in OSCILLATION)]
+               for r in runs])
+
+
+def _output_time_table(doc: _Doc, study: dict) -> None:
+    """The finest run's errors at every output time (not only the last)."""
+    runs = [r for r in study["runs"] if r.get("errors")]
+    if not runs:
+        return
+    errs = runs[-1]["errors"]
+    times = [k for k in errs if k.startswith("t=") and isinstance(errs[k], dict)]
+    if len(times) < 2:
+        return
+    cols = ["relative_l2", "l1", "max", "surface_flux_error"]
+    cols = [c for c in cols if any(c in errs[t] for t in times)]
+    doc.text(f"Finest run (resolution {runs[-1]['resolution']}, dt {fmt(runs[-1]['dt'])}): "
+             "errors at every output time.")
+    doc.table(["time", *cols], [[t[2:], *(errs[t].get(c) for c in cols)] for t in times])
 
 
 def _slug(text: str) -> str:
@@ -51,9 +82,9 @@ class _Doc:
         self.md.append(markdown_table(headers, rows) + "\n")
         self.html[-1][1].append(html_table(headers, rows))
 
-    def figure(self, path: Path, alt: str) -> None:
+    def figure(self, path: Path, alt: str, scene: str = "") -> None:
         self.md.append(f"![{alt}](figures/{path.name})\n")
-        self.html[-1][1].append(embed_png(path, alt))
+        self.html[-1][1].append(embed_png(path, alt, scene))
 
 
 def _stability(doc: _Doc, results: dict) -> None:
@@ -69,14 +100,26 @@ def _stability(doc: _Doc, results: dict) -> None:
         doc.figure(path, "GS4 spectral radius")
 
 
+def verdict(study: dict) -> str:
+    """pass | fail | info (results written before verdicts existed: from `passed`)."""
+    return study.get("verdict") or ("pass" if study.get("passed") else "fail")
+
+
+def verdict_counts(studies: list[dict]) -> str:
+    n = {v: sum(1 for s in studies if verdict(s) == v) for v in ("pass", "fail", "info")}
+    return (f"{len(studies)} studies: {n['pass']} passed their gates, {n['fail']} failed, "
+            f"{n['info']} info (no gate).")
+
+
 def _studies(doc: _Doc, results: dict) -> None:
     studies = results.get("studies", [])
     doc.section("Verification gates")
+    doc.text(verdict_counts(studies) + " A study marked info holds nothing (no gate): it is "
+             "shown for reference and never counted as passed.")
     doc.table(["study", "scene", "solver", "norm", "observed order", "expected", "gate",
-               "passed"],
+               "verdict"],
               [[s["name"], s["scene"], s["solver"], s["norm"], s["observed_order"],
-                s["expected_order"], s["gate"], "yes" if s["passed"] else "NO"]
-               for s in studies])
+                s["expected_order"], s["gate"], verdict(s).upper()] for s in studies])
     for s in studies:
         if s["kind"] == "agreement":  # shown in the per-scene sections
             continue
@@ -91,6 +134,9 @@ def _studies(doc: _Doc, results: dict) -> None:
                  + (f"GCI {fmt(s.get('gci'))}. " if s.get("gci") is not None else "")
                  + s.get("note", ""))
         doc.table(STUDY_HEADERS, _study_rows(s))
+        if s["kind"] in ("space", "time"):
+            _output_time_table(doc, s)
+            _oscillation_table(doc, s)
         if s["kind"] in ("space", "time") and s["observed_order"] is not None:
             path = convergence_plot(s, doc.fig_dir / f"conv-{_slug(s['name'])}.png")
             doc.figure(path, s["name"])
@@ -127,31 +173,59 @@ def _extras(doc: _Doc, results: dict) -> None:
                         e["exact_value"]] for e in same])
     import numpy as np
 
-    agreement = {s["scene"]: s for s in results.get("studies", []) if s["kind"] == "agreement"}
-    figures = results.get("profiles", []) + results.get("snapshots", [])
+    agreement: dict[str, list] = {}
+    for s in results.get("studies", []):
+        if s["kind"] == "agreement":
+            agreement.setdefault(s["scene"], []).append(s)
+    data_name = results.get("figure_data")
+    data = {}
+    if data_name and (Path(results["_dir"]) / data_name).exists():
+        with np.load(Path(results["_dir"]) / data_name) as npz:
+            data = {k: npz[k] for k in npz.files}
+
+    def series(key: str) -> np.ndarray:
+        return np.asarray(data[key], dtype=float)
+
     # pyvista (slower, ~1 s an image) for the full report where it renders; matplotlib else
     use_pyvista = not results.get("quick") and pyvista_snapshots.can_render()
-    figures.sort(key=lambda f: f["title"].split(":")[0])
-    for fig in figures:
-        if fig.get("section"):
-            doc.section(fig["section"])
-            scene = fig["title"].split(":")[0]
-            if scene in agreement and agreement[scene]["runs"]:
-                run = agreement[scene]["runs"][0]
-                doc.text(f"MPS vs FEM at resolution {run['resolution']}: relative L2 "
-                         f"difference {fmt(run['error'])} at the last output time; wall time "
-                         f"MPS {fmt(run['wall_time'])} s, FEM {fmt(run['wall_time_other'])} s.")
-        path = doc.fig_dir / f"{_slug(fig['title'])}.png"
-        if "panels" in fig:
-            panels = {k: (np.asarray(v[0]), np.asarray(v[1])) for k, v in fig["panels"].items()}
-            if use_pyvista:
-                pyvista_snapshots.snapshots(panels, fig["title"], path)
+    for group in results.get("scenes", []):
+        doc.section(group["section"])
+        for st in agreement.get(group["scene"], []):
+            runs = "; ".join(f"resolution {r['resolution']}: {fmt(r['error'])} (wall time MPS "
+                             f"{fmt(r['wall_time'])} s, FEM {fmt(r['wall_time_other'])} s)"
+                             for r in st["runs"])
+            doc.text(f"{st['name']}, relative L2 difference at the last output time: {runs}. "
+                     f"Verdict {verdict(st)}: {st['gate']}.")
+        _scene_errors(doc, group)
+        for fig in group["figures"]:
+            path = doc.fig_dir / f"{_slug(fig['title'])}.png"
+            if fig["kind"] == "snapshot":
+                panels = {k: (series(v)[:, :2], series(v)[:, 2])
+                          for k, v in fig["panels"].items()}
+                if use_pyvista:
+                    pyvista_snapshots.snapshots(panels, fig["title"], path)
+                else:
+                    field_snapshots(panels, fig["title"], path)
             else:
-                field_snapshots(panels, fig["title"], path)
-        else:
-            profile_plot({k: (v[0], v[1]) for k, v in fig["lines"].items()}, fig["title"],
-                         fig.get("xlabel", "x"), path)
-        doc.figure(path, fig["title"])
+                lines = {k: (series(v)[:, 0], series(v)[:, 1]) for k, v in fig["lines"].items()}
+                profile_plot(lines, fig["title"], fig.get("xlabel", "x"), path)
+            doc.figure(path, fig["title"], scene=fig["scene"])
+
+
+def _scene_errors(doc: _Doc, group: dict) -> None:
+    """Each solver's error against the exact solution at every output time."""
+    errors = group.get("errors") or {}
+    times = sorted({t for e in errors.values() for t in e},
+                   key=lambda t: float(t[2:]) if t.startswith("t=") else 0.0)
+    if not times:
+        return
+    cols = [(solver, c) for solver in errors for c in ("relative_l2", "max", "surface_flux_error")
+            if any(c in (errors[solver].get(t) or {}) for t in times)]
+    doc.text(f"Errors against the exact solution at every output time (resolution "
+             f"{group.get('resolution')}, dt {fmt(group.get('dt'))}).")
+    doc.table(["time", *(f"{solver} {c}" for solver, c in cols)],
+              [[t[2:] if t.startswith("t=") else t,
+                *((errors[solver].get(t) or {}).get(c) for solver, c in cols)] for t in times])
 
 
 def _bench(doc: _Doc, results: dict) -> None:
@@ -173,6 +247,7 @@ def _bench(doc: _Doc, results: dict) -> None:
 def render_report(results_json: Path, out: Path) -> Path:
     """Write out/summary.md, out/index.html and out/figures/ atomically; return index.html."""
     results = json.loads(Path(results_json).read_text())
+    results["_dir"] = str(Path(results_json).parent)  # figure arrays live next to it
     out = Path(out)
     staging = Path(tempfile.mkdtemp(dir=out, prefix=".report-"))
     fig_dir = staging / "figures"
@@ -180,12 +255,14 @@ def render_report(results_json: Path, out: Path) -> Path:
     doc = _Doc(fig_dir)
     doc.section("Overview")
     studies = results.get("studies", [])
-    passed = sum(1 for s in studies if s["passed"])
     doc.text(f"{'Quick' if results.get('quick') else 'Full'} matrix generated "
-             f"{results.get('generated')}: {len(studies)} studies, {passed} passed their "
-             f"gates, {len(results.get('runs', []))} runs, wall time "
+             f"{results.get('generated')}: {verdict_counts(studies)} "
+             f"{len(results.get('runs', []))} runs, wall time "
              f"{fmt(results.get('wall_time'))} s. Reproduce with `python -m verification all"
              f"{' --quick' if results.get('quick') else ''}`.")
+    prov = results.get("provenance")
+    if prov:
+        doc.text("Provenance: " + ", ".join(f"{k} {v}" for k, v in prov.items()) + ".")
     _studies(doc, results)
     _work_precision(doc, results)
     _stability(doc, results)

@@ -97,13 +97,15 @@ def _bars() -> list[Scene]:
         "glass-source-bar", "Glass-Tamma bar, flux applied as the boundary source q_BC/dx", 6,
         "Table 17, eqs. (134)-(138), Fig. 35", glass, bar(1.0),
         boundaries=[Boundary("all", "insulated")],
-        sources=[Source("uniform", 1.0, (0.0,), BOUNDARY_SOURCE_RADIUS)],
+        sources=[Source("uniform", 1.0, (BOUNDARY_SOURCE_RADIUS,), BOUNDARY_SOURCE_RADIUS)],
         end=1.0, dt=1e-5, outputs=[0.02, 0.06, 1.0], probes=[(0.0,), (0.1,), (0.5,)],
         resolution=500, kernel_radius=1.05,
         notes=["the thesis's way (eqs. 134-135): x = 0 insulated and the flux put in as the "
                "volumetric source q_BC/dx on the boundary particle; a uniform source of power "
-               "q_BC = 1 W/m^2 and radius 1e-6 m (below every spacing) gives that particle the "
-               "whole power at any resolution: q_BC / (its length)",
+               "q_BC = 1 W/m^2 and radius 1e-6 m (below every spacing), centred 1e-6 m inside "
+               "so that all of it lies in the bar (a source delivers only its part inside the "
+               "body), gives that particle the whole power at any resolution: q_BC / (its "
+               "length)",
                "compare with glass-flux-bar (the flux BC): the same energy input",
                "MPS default formulation pairwise: it gives the flux-BC result to all printed "
                "digits (L1 4.07e-2 at t = 1, h = 0.01), while the collocated D G, a 2h-wide "

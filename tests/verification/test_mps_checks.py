@@ -141,13 +141,18 @@ ADIABATIC = ["square-path-fourier", "square-path-cattaneo", "square-path-jeffrey
 @pytest.mark.parametrize("formulation", ["pairwise", "collocated"])
 @pytest.mark.parametrize("scene_id", ADIABATIC)
 def test_moving_source_energy_balance(scene_id, formulation):
-    """Stored energy change = GS4-integrated discrete power to 1e-9: both formulations are
-    conservative (pairwise 1^T div = 0; collocated SBP 1^T Q^T = (Q 1)^T = 0)."""
+    """Stored energy change = GS4-integrated discrete power within the matrix's bound (both
+    formulations conservative: pairwise 1^T div = 0; collocated SBP 1^T Q^T = (Q 1)^T = 0);
+    injected = P t_end (the source stays 6 radii inside the plate) for both."""
+    from verification.matrix import energy_bounds
+
     r = run_scene(CATALOGUE.get(scene_id), "mps", resolution=40, formulation=formulation)
-    err = r.energy["relative_error"]
+    e = r.energy
     power = sum(s.power for s in r.scene.sources)
-    assert abs(r.energy["injected"] - power * r.scene.time.end) < 1e-9 * power
-    assert err < 1e-9, err
+    assert abs(e["injected"] - power * r.scene.time.end) < 1e-12 * power * r.scene.time.end
+    cons, src = energy_bounds(scene_id, formulation)
+    assert e["conservation_error"] < cons, e
+    assert e["source_error"] < src, e
 
 
 def _straight_line(mat, formulation, frame):
@@ -233,18 +238,19 @@ def test_glass_boundary_source_is_the_flux_bc():
     """Eqs. (134)-(135): the flux q_BC put in as q_BC/dx on the boundary particle
     (glass-source-bar). Pairwise gives the flux-BC field of glass-flux-bar exactly (measured
     difference 0.0 at h = 0.01, dt = 1e-4; L1 4.07e-2 against Glass-Tamma at t = 1). The
-    collocated D G, a 2h-wide stencil, sends that particle's heat to every other particle:
-    T(0, 1) = 2.80 against the exact 1.45 (pairwise 1.41), so the scene's default is
-    pairwise."""
+    collocated D G of the first build, a 2h-wide stencil, sent that particle's heat to every
+    other particle (T(0, 1) = 2.80 against the exact 1.45); the SBP collocated with its
+    compact Fourier part reads 1.427 (pairwise 1.41)."""
     flux, source = CATALOGUE.get("glass-flux-bar"), CATALOGUE.get("glass-source-bar")
     assert source.discretization.formulation == "pairwise"
     a = run_scene(flux, "mps", resolution=100, dt=1e-4, formulation="pairwise")
     b = run_scene(source, "mps", resolution=100, dt=1e-4)
     assert np.abs(a.T - b.T).max() < 1e-12 * np.abs(a.T).max(), np.abs(a.T - b.T).max()
     assert b.errors["t=1"]["l1"] < 5e-2, b.errors["t=1"]
-    assert abs(b.energy["relative_error"]) < 1e-9, b.energy
+    assert b.energy["conservation_error"] < 1e-9, b.energy
+    assert b.energy["source_error"] < 1e-9, b.energy
     c = run_scene(source, "mps", resolution=100, dt=1e-4, formulation="collocated")
     from verification.references import reference_for
 
     exact = float(reference_for(source)(np.zeros((1, 1)), 1.0)[0])
-    assert c.T[-1][0] > 1.8 * exact, (c.T[-1][0], exact)
+    assert abs(c.T[-1][0] - exact) < 0.03 * exact, (c.T[-1][0], exact)
