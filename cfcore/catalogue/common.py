@@ -29,10 +29,14 @@ DT_CHOSEN = ("dt not given by the thesis: 0.05 s chosen (resolves every output t
 RE_DEFAULT = "r_e not stated for this scene: the 2.1 h default"
 E6 = ("the source is renormalised every step so the particles receive exactly its power "
       "(the thesis sums its weight unnormalised: erratum E6; normalise=False redoes that)")
-CLOUD = ("MPS default formulation pairwise (Voronoi two-point fluxes): the thesis's collocated "
-         "corrected D G has eigenvalues with positive real part on gmsh clouds")
-ODD_EVEN = ("MPS default formulation pairwise: the collocated D G is a 2h-wide stencil that "
-            "splits a one-particle pulse onto every other particle (odd-even decoupling)")
+CLOUD = ("MPS default formulation pairwise (Voronoi two-point fluxes), the cheaper set-up; "
+         "the collocated SBP formulation is energy-stable on gmsh clouds too and agrees with "
+         "FEM as closely (docs/collocated-on-clouds.md), while the corrected D G of the first "
+         "build (and the thesis's raw operators) have eigenvalues with positive real part here")
+ODD_EVEN = ("MPS default formulation pairwise; the collocated SBP formulation converges on the "
+            "pulse as well (relative L2 5.0e-6 at 500, as pairwise), while the first build's "
+            "2h-wide D G split a one-particle pulse onto every other particle (odd-even "
+            "decoupling, relative L2 1.0)")
 MM_PLATE = ("plate thickness d = 1 mm as the chapter-7 code (the prose gives none); the "
             "temperature field does not depend on d, only the stated power does")
 PEAK_READING = ("power reading: eq. (155) gives S = Q W_S with the weight W_S of eq. (156) "
