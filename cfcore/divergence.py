@@ -42,11 +42,15 @@ class GrowthBound:
         self.rate: float | None = None
         self.g = float(np.abs(u0_full[stepper.c]).max(initial=0.0))
 
-    def energy_rate(self, R: np.ndarray) -> float:
-        """sum s_i |R_i| / sqrt(2 e_i) over rows with a mass."""
+    def rate_weights(self) -> np.ndarray:
+        """The weights of `energy_rate`: s_i / sqrt(2 e_i) (0 on rows without a mass)."""
         if not hasattr(self, "_sw"):
             self._sw = 0.5 * self.s * self.w
-        return float(self._sw @ np.abs(R))
+        return self._sw
+
+    def energy_rate(self, R: np.ndarray) -> float:
+        """sum s_i |R_i| / sqrt(2 e_i) over rows with a mass (einsum: no threaded BLAS dot)."""
+        return float(np.einsum("i,i->", self.rate_weights(), np.abs(R)))
 
     def global_limit(self) -> float:
         """A bound above every per-dof limit: one max|u| against it clears a step."""
@@ -56,8 +60,12 @@ class GrowthBound:
 
     def update(self, dt: float, R_old: np.ndarray, R_new: np.ndarray, g: np.ndarray) -> None:
         old = self.energy_rate(R_old) if self.rate is None else self.rate
-        self.rate = self.energy_rate(R_new)
-        self.sqrt_E += dt * max(old, self.rate)
+        self.advance(dt, old, self.energy_rate(R_new), g)
+
+    def advance(self, dt: float, old_rate: float, new_rate: float, g: np.ndarray) -> None:
+        """sqrt(E) grows by dt max(rate_n, rate_{n+1}); g: the essential values at t_{n+1}."""
+        self.rate = new_rate
+        self.sqrt_E += dt * max(old_rate, new_rate)
         if len(g):
             self.g = max(self.g, float(np.abs(g).max()))
 

@@ -1,4 +1,4 @@
-"""Factorised solves of the GS4 effective matrix, condensing a block-diagonal flux block.
+"""Prepared solves of the GS4 effective matrix, condensing a block-diagonal flux block.
 
 For A = [[A_TT, A_Tq], [A_qT, A_qq]] with A_qq block diagonal in small blocks (collocated and
 pairwise MPS in the lab frame, FEM with discontinuous fluxes; DESIGN section 10) the Schur
@@ -6,32 +6,37 @@ complement S = A_TT - A_Tq A_qq^-1 A_qT is prepared once and every solve is
 
     y = A_qq^-1 r_q,  x_T = S^-1 (r_T - A_Tq y),  x_q = A_qq^-1 (r_q - A_qT x_T).
 
-S^-1 is either a SuperLU factor (reverse Cuthill-McKee, then the fill-reducing order
-MMD_AT_PLUS_A, ~1.7x faster to factor than COLAMD on Laplacians: `verification.
-bench_scaling` measures it) or, above
-AMG_MIN_UNKNOWNS, algebraic-multigrid preconditioned CG (symmetric S) / GMRES, warm-started
-from the previous solution, whose cost grows like N instead of the factor's N log N.
-`factorise` caches prepared solvers by the matrix content (so by operator, dt and scheme).
+S^-1 is one of the inner solvers of `cfcore.solvers` (SuperLU, CHOLMOD, SA-AMG CG), picked
+by its cost model unless `method` names one. `factorise` caches prepared solvers by the
+matrix content (so by operator, dt and scheme). `kernel_parts` hands the folded matrices to
+the compiled step of `cfcore.step_kernels`.
 """
 
 from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
-import scipy.sparse.linalg as spla
+
+from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
+    AMGSolve,
+    CholmodSolve,
+    DirectSolve,
+    SolverError,
+    choose_method,
+    is_symmetric,
+    structurally_symmetric,
+)
+from cfcore.step_kernels import csr_parts, indices
 
 MAX_LOCAL_BLOCK = 32
-# direct below, AMG-CG above: at 1e6 unknowns SuperLU still solved faster (0.2 s vs ~2 s for
-# SA-AMG CG at rtol 1e-10, measured by bench_scaling), so AMG is for larger runs only
-AMG_MIN_UNKNOWNS = 2_000_000
-AMG_RTOL = 1e-10
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "amg")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg")
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -73,81 +78,37 @@ def _index(idx: np.ndarray) -> slice | np.ndarray:
     return idx
 
 
-def structurally_symmetric(A: sp.spmatrix) -> bool:
-    P = sp.csr_matrix(A, copy=True)
-    P.data[:] = 1.0
-    return (P - P.T).count_nonzero() == 0
+@dataclass(frozen=True)
+class KernelParts:
+    """Index maps and folded CSR matrices of a prepared solve (for `cfcore.step_kernels`)."""
+
+    p: np.ndarray
+    q: np.ndarray
+    B: tuple
+    Q: tuple
+    C: tuple
+    perm: np.ndarray
+    solve_permuted: object
 
 
-def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
-    A = sp.csr_matrix(A)
-    scale = abs(A).max() if A.nnz else 1.0
-    return bool(abs(A - A.T).max() <= rtol * scale) if A.nnz else True
-
-
-class DirectSolve:
-    """SuperLU factor of A; permc_spec None picks the order by the pattern (see module doc)."""
-
-    kind = "direct"
-
-    def __init__(self, A: sp.spmatrix, permc_spec: str | None = None):
-        A = sp.csr_matrix(A)
-        if permc_spec is None:
-            permc_spec = "MMD_AT_PLUS_A" if structurally_symmetric(A) else "COLAMD"
-        self.permc_spec = permc_spec
-        # Reverse Cuthill-McKee first: SuperLU's MMD_AT_PLUS_A on gmsh node numbering took
-        # 2.5 s (9k unknowns) and 141 s (36k) to factor, 0.08 s and 0.35 s after RCM; on
-        # lattices RCM changes little (0.35 s either way at 90k, solve 9.3 -> 11 ms).
-        self.perm = csgraph.reverse_cuthill_mckee(A, symmetric_mode=permc_spec != "COLAMD")
-        A = A[self.perm][:, self.perm].tocsc()
-        # a small pivot threshold keeps the fill-reducing order (full partial pivoting
-        # destroyed it on the dual mixed saddle-point matrix: 12 s vs 0.02 s at 8k unknowns)
-        self.lu = spla.splu(A, permc_spec=permc_spec, diag_pivot_thresh=0.01)
-        self.factor_nnz = int(self.lu.L.nnz + self.lu.U.nnz)
-
-    def __call__(self, r: np.ndarray) -> np.ndarray:
-        x = np.empty_like(r)
-        x[self.perm] = self.lu.solve(r[self.perm])
-        return x
-
-
-class AMGSolve:
-    """pyamg smoothed-aggregation preconditioned CG (symmetric A) or GMRES, warm-started."""
-
-    kind = "amg"
-
-    def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
-        import pyamg
-
-        self.A = sp.csr_matrix(A)
-        self.symmetric = is_symmetric(self.A)
-        self.ml = pyamg.smoothed_aggregation_solver(
-            self.A, symmetry="symmetric" if self.symmetric else "nonsymmetric", max_coarse=500)
-        self.accel = "cg" if self.symmetric else "gmres"
-        self.rtol = rtol
-        self.factor_nnz = int(sum(level.A.nnz for level in self.ml.levels))
-        self.last = None
-        self.iterations: list[int] = []
-
-    def __call__(self, r: np.ndarray) -> np.ndarray:
-        residuals: list[float] = []
-        x = self.ml.solve(r, x0=self.last, tol=self.rtol, accel=self.accel, maxiter=200,
-                          residuals=residuals)
-        self.iterations.append(max(len(residuals) - 1, 0))
-        self.last = x
-        return x
+def _empty_csr(rows: int) -> tuple:
+    return csr_parts(sp.csr_matrix((rows, 1)))
 
 
 class FactorisedSolve:
-    """x = A^-1 r with A prepared once; condensed onto `primary` dofs when the rest is local."""
+    """x = A^-1 r with A prepared once; condensed onto `primary` dofs when the rest is local.
+
+    steps feeds the cost model of `cfcore.solvers.choose_method` (method "auto").
+    """
 
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
-                 permc_spec: str | None = None, method: str = "auto"):
+                 permc_spec: str | None = None, method: str = "auto", steps: int = 1000):
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         A = sp.csr_matrix(A)
         self.n = A.shape[0]
         self.condensed = False
+        self.p, self.q = np.arange(self.n, dtype=np.int64), np.zeros(0, np.int64)
         local = np.zeros(0, dtype=np.int64) if local is None else np.asarray(local, np.int64)
         if len(local):
             mask = np.zeros(self.n, dtype=bool)
@@ -156,28 +117,32 @@ class FactorisedSolve:
             Aqq_inv = block_diagonal_inverse(A[q][:, q])
             if Aqq_inv is not None:
                 self.condensed = True
-                self.p, self.q = _index(p), _index(q)
+                self.p, self.q = p.astype(np.int64), q.astype(np.int64)
+                self.p_view, self.q_view = _index(p), _index(q)
                 A_pq, A_qp = A[p][:, q].tocsr(), A[q][:, p].tocsr()
                 # folded products: B = A_pq A_qq^-1, C = A_qq^-1 A_qp (one matvec each)
                 self.B = (A_pq @ Aqq_inv).tocsr()
                 self.C = (Aqq_inv @ A_qp).tocsr()
-                self.Aqq_inv = Aqq_inv
+                self.Aqq_inv = Aqq_inv.tocsr()
                 diag = Aqq_inv.nnz == Aqq_inv.shape[0] and np.array_equal(
                     Aqq_inv.indices, np.arange(Aqq_inv.shape[0]))
                 self.dq = Aqq_inv.diagonal() if diag else None
                 A = (A[p][:, p] - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
+        self.symmetric = bool(A.shape[0]) and is_symmetric(A)
         if method == "auto":
-            method = "amg" if self.reduced_n >= AMG_MIN_UNKNOWNS else "direct"
-        self.method = method
+            method = choose_method(A, steps, self.symmetric) if A.shape[0] else "superlu"
+        self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
-            self.inner = AMGSolve(A) if method == "amg" else DirectSolve(A, permc_spec)
+            self.inner = _inner(A, self.method, permc_spec)
+            self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
+        self._parts = None
 
     @property
     def lu(self):
-        """The SuperLU object of a direct solve (None for AMG)."""
+        """The SuperLU object of a direct solve (None otherwise)."""
         return getattr(self.inner, "lu", None)
 
     def _solve(self, r: np.ndarray) -> np.ndarray:
@@ -186,13 +151,41 @@ class FactorisedSolve:
     def __call__(self, r: np.ndarray) -> np.ndarray:
         if not self.condensed:
             return self._solve(r)
-        r_p, r_q = r[self.p], r[self.q]
+        r_p, r_q = r[self.p_view], r[self.q_view]
         x = np.empty_like(r)
         x_p = self._solve(r_p - self.B @ r_q)
-        x[self.p] = x_p
+        x[self.p_view] = x_p
         y = self.dq * r_q if self.dq is not None else self.Aqq_inv @ r_q
-        x[self.q] = y - self.C @ x_p
+        x[self.q_view] = y - self.C @ x_p
         return x
+
+    def kernel_parts(self) -> KernelParts | None:
+        """The pieces the fused step needs, built once (None without an inner solver)."""
+        if self.inner is None:
+            return None
+        if self._parts is None:
+            nr = self.reduced_n
+            perm = self.inner.perm
+            perm = indices(np.arange(nr) if perm is None else perm)
+            if self.condensed:
+                B, Q, C = csr_parts(self.B), csr_parts(self.Aqq_inv), csr_parts(self.C)
+            else:
+                B, Q, C = _empty_csr(nr), _empty_csr(0), _empty_csr(0)
+            self._parts = KernelParts(indices(self.p), indices(self.q), B, Q, C, perm,
+                                      self.inner.solve_permuted)
+        return self._parts
+
+
+def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None):
+    """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD."""
+    if method == "amg":
+        return AMGSolve(A)
+    if method == "cholmod":
+        try:
+            return CholmodSolve(A)
+        except Exception:  # noqa: BLE001 - ImportError or CholmodNotPositiveDefiniteError
+            pass
+    return DirectSolve(A, permc_spec)
 
 
 _CACHE: OrderedDict = OrderedDict()
@@ -210,16 +203,16 @@ def matrix_key(A: sp.spmatrix, local: np.ndarray | None, method: str) -> tuple:
 
 
 def factorise(A: sp.spmatrix, local: np.ndarray | None = None, method: str = "auto",
-              cache: bool = True) -> FactorisedSolve:
+              cache: bool = True, steps: int = 1000) -> FactorisedSolve:
     """A prepared FactorisedSolve, reused across runs with the same (operator, dt, scheme)."""
     if not cache:
-        return FactorisedSolve(A, local, method=method)
+        return FactorisedSolve(A, local, method=method, steps=steps)
     key = matrix_key(A, local, method)
     hit = _CACHE.get(key)
     if hit is not None:
         _CACHE.move_to_end(key)
         return hit
-    solver = FactorisedSolve(A, local, method=method)
+    solver = FactorisedSolve(A, local, method=method, steps=steps)
     _CACHE[key] = solver
     while len(_CACHE) > 1 and (len(_CACHE) > CACHE_SIZE or sum(
             v.factor_nnz for v in _CACHE.values()) > CACHE_MAX_NNZ):

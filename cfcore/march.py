@@ -10,7 +10,8 @@ with the effective matrix factorised once. Essential values u_c = g(t) are elimi
 K_a u_{n+1} = R_a(t_{n+1}), so a constraint error is not multiplied by -rho_inf every step.
 The start is consistent: M v0 = R0 - K u0 on differential rows (erratum E4: the thesis
 starts from v0 = 0).
-Every step is checked against `cfcore.divergence.GrowthBound`.
+Every step is checked against `cfcore.divergence.GrowthBound`. Without algebraic rows a
+step is two fused loops around the one solve (`cfcore.step_kernels`, when numba is present).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from cfcore import step_kernels as kern
 from cfcore.divergence import DivergenceError, GrowthBound, likely_cause
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import factorise
@@ -72,7 +74,8 @@ def _free_dofs(n: int, constraint: Constraint) -> np.ndarray:
 class GS4Stepper:
     """The factorised GS4-1 step of one (system, scheme, dt), reusable across runs."""
 
-    def __init__(self, system, scheme: GS4FirstOrder, dt: float, solver: str = "auto"):
+    def __init__(self, system, scheme: GS4FirstOrder, dt: float, solver: str = "auto",
+                 steps: int = 1000):
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         t0 = _time.perf_counter()
@@ -102,7 +105,12 @@ class GS4Stepper:
         A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
         local = np.flatnonzero(np.isin(f, getattr(system, "flux_dofs", np.zeros(0, int))))
         # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
-        self.solve = factorise(A, local, method=solver)
+        self.solve = factorise(A, local, method=solver, steps=steps)
+        # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step
+        self.needs_rate = self.M_fc.nnz > 0
+        self._K_fc = kern.FastCSR(self.K_fc)
+        self.last_g = np.zeros(0)
+        self._fused = None
         self.setup_time = _time.perf_counter() - t0
 
     def reduced_load(self, t: float) -> np.ndarray:
@@ -111,8 +119,42 @@ class GS4Stepper:
         R = self.last_load if self.all_free else self.last_load[self.f]
         if len(self.c):
             con = self.system.constraint
-            R = R - self.K_fc @ con.values(t) - self.M_fc @ con.rate(t)
+            self.last_g = con.values(t)
+            R = R - self._K_fc(self.last_g)
+            if self.needs_rate:
+                R = R - self.M_fc @ con.rate(t)
         return R
+
+    def fused(self) -> bool:
+        """True when `advance` runs the compiled loops (numba present, no algebraic rows)."""
+        if self._fused is None:
+            parts = self.solve.kernel_parts() if kern.AVAILABLE and not len(self.alg) else None
+            self._fused = parts is not None
+            if parts is not None:
+                self._parts = parts
+                self._K, self._M = kern.csr_parts(self.K_ff), kern.csr_parts(self.M_ff)
+                self._r, self._w = np.empty(len(self.f)), np.empty(len(self.f))
+                self._b = np.empty(self.solve.reduced_n)
+                self._dv = np.empty(len(self.f))
+        return self._fused
+
+    def advance(self, u: np.ndarray, v: np.ndarray, R_n: np.ndarray, R_new: np.ndarray,
+                rate_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """One step as `step`, plus (max |u_{n+1}|, sum rate_w |R_new|); in place when fused.
+
+        Non-finite u or load show as an infinite maximum or a NaN rate."""
+        if not self.fused():
+            u, v = self.step(u, v, R_n, R_new)
+            return u, v, float(np.abs(u).max(initial=0.0)), kern.weighted_abs_sum(rate_w,
+                                                                                 R_new)
+        s, dt, pa = self.scheme, self.dt, self._parts
+        rate = kern.rhs_reduced(*self._K, *self._M, u, v, R_n, R_new, s.W1, 1.0 - s.W1,
+                                s.L4W1 * dt, rate_w, self._w, self._r, pa.p, pa.q, *pa.B, pa.perm,
+                                self._b)
+        y = pa.solve_permuted(self._b)
+        biggest = kern.back_update(y, pa.perm, pa.p, pa.q, self._r, *pa.Q, *pa.C, u, v,
+                                   s.lam4 * dt, s.lam5 * dt, self._dv)
+        return u, v, biggest, rate
 
     def consistent_algebraic(self, u_f: np.ndarray, R0: np.ndarray) -> np.ndarray:
         """u0 with the algebraic unknowns (columns without M entries) solved from the
@@ -197,7 +239,7 @@ def integrate(
     """
     if start not in ("consistent", "zero"):
         raise ValueError(f"start must be 'consistent' or 'zero', got {start!r}")
-    stepper = stepper or GS4Stepper(system, scheme, dt)
+    stepper = stepper or GS4Stepper(system, scheme, dt, steps=steps)
     wall0 = _time.perf_counter()
     n, f, c = stepper.n, stepper.f, stepper.c
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
@@ -210,30 +252,37 @@ def integrate(
     if len(c):
         u_full[c] = con.values(t0)
     R = stepper.reduced_load(t0)
-    F0 = stepper.last_load
+    F0, g0 = stepper.last_load, stepper.last_g
     u = u_full[f]
     if start == "consistent":
         u = stepper.consistent_algebraic(u, R)
         h = 1e-7 * max(dt, 1e-300)
         R_dot = (stepper.reduced_load(t0 + h) - R) / h if len(stepper.alg) else R
         v = stepper.initial_rate(u, R, R_dot)
+        stepper.last_g = g0
     else:
         v = np.zeros_like(u)
+    u, v = np.array(u, dtype=float), np.array(v, dtype=float)  # owned: updated in place
     P = probe_matrix
     n_probe = 0 if P is None else P.shape[0]
     probes = np.zeros((steps + 1, n_probe))
+    if n_probe:  # probes of the free dofs plus the constrained values: no scatter per step
+        P = sp.csr_matrix(P)
+        c_in = c < P.shape[1]
+        P_f, P_c = kern.FastCSR(P[:, f[f < P.shape[1]]]), kern.FastCSR(P[:, c[c_in]])
+        n_fp = int(np.count_nonzero(f < P.shape[1]))
     power = np.zeros(steps + 1)
     out_t, out_u = [], []
 
     def record(k: int, t: float, u_f: np.ndarray) -> None:
-        if not n_probe and k not in keep:
-            return
-        u_full[f] = u_f
-        if len(c):
-            u_full[c] = con.values(t)
         if n_probe:
-            probes[k] = P @ u_full[: P.shape[1]]
+            P_f(u_f[:n_fp], out=probes[k])
+            if P_c.A.nnz:
+                probes[k] += P_c(stepper.last_g[c_in])
         if k in keep:
+            u_full[f] = u_f
+            if len(c):
+                u_full[c] = stepper.last_g
             out_t.append(t)
             out_u.append(u_full.copy())
 
@@ -245,19 +294,21 @@ def integrate(
                          f"got {growth_limit!r}")
     guard = GrowthBound(system, stepper, u_full) if auto else None
     fixed = None if auto else np.broadcast_to(np.asarray(growth_limit, dtype=float), u.shape)
+    rate_w = guard.rate_weights() if guard is not None else np.ones(len(f))
+    rate = kern.weighted_abs_sum(rate_w, R)
     n_T = getattr(system, "n_T", n)
-    recent: list[np.ndarray] = []
+    recent: list[float] = []  # max |u| of the last three steps, for the divergence message
     for k in range(1, steps + 1):
         t = t0 + k * dt
         R_new = stepper.reduced_load(t)
-        if not np.isfinite(R_new).all():
+        old_rate = rate
+        u, v, biggest, rate = stepper.advance(u, v, R, R_new, rate_w)
+        if not np.isfinite(rate) and not np.isfinite(R_new).all():
             raise DivergenceError(k, t, "load", "became NaN/Inf (source or boundary data)")
-        u, v = stepper.step(u, v, R, R_new)
         if guard is not None:
-            guard.update(dt, R, R_new, con.values(t) if len(c) else np.zeros(0))
+            guard.advance(dt, old_rate, rate, stepper.last_g)
         R = R_new
-        recent = (recent + [u])[-3:]
-        biggest = float(np.abs(u).max(initial=0.0))  # one pass: NaN/Inf and growth
+        recent = (recent + [biggest])[-3:]
         if not np.isfinite(biggest):
             bad = f[np.flatnonzero(~np.isfinite(u))[0]]
             name = "T" if bad < n_T else "qC"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Make sure the shared libraries that the gmsh wheel and pyvista (EGL offscreen) load exist,
-# and that python3 can create a venv. Installs them with apt-get when root; otherwise stops
-# with a one-line message naming the packages (DESIGN section 11).
+# the SuiteSparse headers scikit-sparse (CHOLMOD) builds against, and that python3 can create
+# a venv. Installs them with apt-get when root; otherwise stops
+# with a one-line message naming the packages (docs/design.md, environment).
 set -eu
 need_pkgs=()
 have_lib() { ldconfig -p 2>/dev/null | grep -q "$1"; }
@@ -10,6 +11,7 @@ for pair in libGL.so.1:libgl1 libGLU.so.1:libglu1-mesa libXcursor.so.1:libxcurso
             libEGL.so.1:libegl1; do
   have_lib "${pair%%:*}" || need_pkgs+=("${pair##*:}")
 done
+[ -f /usr/include/suitesparse/cholmod.h ] || need_pkgs+=(libsuitesparse-dev)
 PY=${PYTHON:-python3}
 if ! command -v "$PY" >/dev/null 2>&1; then need_pkgs+=(python3); fi
 if command -v "$PY" >/dev/null 2>&1 && ! "$PY" -c 'import ensurepip, venv' >/dev/null 2>&1; then

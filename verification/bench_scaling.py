@@ -12,9 +12,10 @@ import time
 
 import numpy as np
 
-from cfcore.linsolve import AMGSolve, DirectSolve, clear_cache
+from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
+from cfcore.solvers import AMGSolve, DirectSolve
 from cfcore.system import build_cf_system
 from verification.bench_common import best_time, fit_exponent, scene_variant, table
 from verification.bench_step import resolution_for
@@ -34,7 +35,7 @@ def size_point(n_particles: float, steps: int, orderings: bool) -> dict:
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
     scheme = first_order_scheme(scene.integrator)
-    stepper = GS4Stepper(system, scheme, scene.time.dt, solver="direct")
+    stepper = GS4Stepper(system, scheme, scene.time.dt, solver="superlu")
     setup = time.perf_counter() - t0
     tr = integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
                    stepper=stepper)
