@@ -90,6 +90,7 @@ class SourceEvaluator:
         self.volume = float(self.weights.sum())
         self.touched = 0
         self._static: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._near: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def __call__(self, t: float) -> np.ndarray:
         out = np.zeros(self.points.shape[0])
@@ -125,9 +126,18 @@ class SourceEvaluator:
         return result
 
     def _profile(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched
-        idx = np.asarray(self.tree.query_ball_point(centre, s.reach), dtype=np.intp)
-        r2 = np.sum((self.points[idx] - centre) ** 2, axis=1)
+        # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched;
+        # candidates within 1.5 reach of an anchor serve while the centre stays within 0.5
+        # reach of it (the same point set; the tree query per step cost 0.6 ms at 1e4 points)
+        anchor, cand = self._near.get(id(s), (None, None))
+        if anchor is None or np.sum((centre - anchor) ** 2) > (0.5 * s.reach) ** 2:
+            anchor = np.array(centre, dtype=float)
+            cand = np.asarray(self.tree.query_ball_point(anchor, 1.5 * s.reach), dtype=np.intp)
+            cand.sort()
+            self._near[id(s)] = (anchor, cand)
+        r2 = np.sum((self.points[cand] - centre) ** 2, axis=1)
+        inside = r2 <= s.reach**2
+        idx, r2 = cand[inside], r2[inside]
         g = np.ones(idx.size) if s.shape == "uniform" else np.exp(-r2 / s.radius**2)
         gw = g * self.weights[idx]
         if not self.normalise:

@@ -66,7 +66,10 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     thick = scene.domain.thickness if d == 2 else 1.0
     weights = particles.volumes * thick
     bc = boundary_data(particles, scene, thick)
-    nb = find_neighbours(particles.points, r_e * h, choice.weight)
+    # the kernel pairs serve collocated and the source frame only: a lab-frame pairwise run
+    # skips them (in 3D at r_e = 2.1 h they are ~38 pairs a particle, 2 GB at 1e6 particles)
+    needs_pairs = form == "collocated" or choice.frame == "source"
+    nb = find_neighbours(particles.points, r_e * h, choice.weight) if needs_pairs else None
     notes = list(particles.notes)
 
     source_frame = choice.frame == "source"
@@ -137,7 +140,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     probes = mls_matrix(particles.points, np.asarray(scene.time.probes, dtype=float))
     info = {
         "h": h, "n_particles": n, "formulation": form, "kernel_radius": r_e,
-        "weight": choice.weight, "n_edges": n_edges, "n_pairs": int(nb.i.size // 2),
+        "weight": choice.weight, "n_edges": n_edges,
+        "n_pairs": int(nb.i.size // 2) if nb is not None else 0,
         "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
     }
     return Discretisation(

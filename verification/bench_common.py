@@ -107,3 +107,28 @@ def table(title: str, columns: list[str], rows: list[list]) -> str:
 def finite(x: float, default: float = math.nan) -> float:
     x = float(x)
     return x if math.isfinite(x) else default
+
+
+def box_variant(sid: str, resolution: int) -> Scene:
+    """A square-path scene lifted to a 50 mm box lattice (resolution^3 cells), adiabatic, its
+    gaussian at mid-depth with the same plane path: the 3D benchmark until 3D scenes exist."""
+    from cfcore.scene import Boundary, Domain, Leg, Source
+
+    sc = scene_variant(sid, resolution=resolution, formulation="pairwise")
+    L = sc.domain.size[0]
+    srcs = tuple(Source(s.shape, s.power, (*s.position[:2], 0.5 * L), s.radius,
+                        tuple(Leg(leg.until, (*leg.velocity[:2], 0.0)) for leg in s.path),
+                        s.on) for s in sc.sources)
+    return replace(sc, domain=Domain("box", size=(L, L, L)),
+                   boundaries=(Boundary("all", "insulated"),), sources=srcs,
+                   time=replace(sc.time, probes=()))
+
+
+def cpu_best(fn, repeat: int = 5) -> float:
+    """Minimum CPU time of fn() (process time: other processes on shared cores stay out)."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.process_time()
+        fn()
+        best = min(best, time.process_time() - t0)
+    return best

@@ -1,10 +1,11 @@
-"""GS4 against scipy's solve_ivp (BDF, Radau, sparse Jacobian): work-precision curves.
+"""GS4 against scipy's solve_ivp (BDF, Radau, sparse Jacobian): time to an EXACT error.
 
 The same semi-discrete system M u' + K u = F on the free dofs (M diagonal here, so
 u' = M^-1 (R(t) - K u), Jacobian -M^-1 K, sparse and constant) is integrated by GS4 over a
-dt sweep and by solve_ivp over a tolerance sweep. Error: relative L2 at the final time
-against a tight Radau run of the same system (rtol 1e-11), so only the time error counts.
-Speedup at matched error = t_scipy(e) / t_GS4(e) on the lower envelopes, best scipy method.
+dt sweep and presets and by solve_ivp over a tolerance sweep, at each resolution. Error:
+relative L2 (L1 for carey-tsai's front) of T at the final time against the analytic
+solution, so space and time error both count, as they do for a user. Time: integration
+wall time (the discretisation is shared). Time to a target = lower envelope of all runs.
 """
 
 from __future__ import annotations
@@ -23,16 +24,22 @@ from cfcore.scene import IntegratorChoice
 from cfcore.system import build_cf_system
 from verification.bench_common import rel_l2, scene_variant, table, time_at_error
 
-CASES = {  # scene, resolution (quick, full), end time, GS4 presets to sweep
-    "erf-bar": ("erf-bar", (400, 400), None, ("gear", "crank-nicolson")),
-    "square-2d-fourier": ("square-case-a", (20, 50), 0.05, ("gear", "crank-nicolson")),
-    "carey-tsai": ("carey-tsai", (200, 200), None,
-                   ("gear", "crank-nicolson", "generalized-alpha(0.5)")),
+# scene, end, resolutions (quick, full), presets, norm, targets
+CASES = {
+    "erf-bar": ("erf-bar", None, ((200, 400), (100, 200, 400, 800)), ("gear", "crank-nicolson"),
+                "l2", (1e-3, 1e-4)),
+    "gaussian-plate": ("square-path-fourier", 0.25, ((50, 100), (50, 100, 150, 200)),
+                       ("gear", "crank-nicolson"), "l2", (3e-3, 1e-3)),
+    "carey-tsai": ("carey-tsai", None, ((400, 800), (200, 400, 800, 1600)),
+                   ("gear", "generalized-alpha(0.5)"), "l1", (2e-2, 1e-2)),
 }
+FACTORS = ((2, 1, 0.5), (8, 4, 2, 1, 0.5, 0.25))
+TOLS = ((1e-3, 1e-4, 1e-5), (1e-3, 1e-4, 1e-5, 1e-6, 1e-7))
+REPEAT = (1, 2)  # runs per setting; the fastest counts (the same for GS4 and solve_ivp)
 
 
 def _ode(system):
-    """(f, jac, free dofs, reduced load) of the free-dof ODE u' = M^-1 (R(t) - K u)."""
+    """(f, jac, free dofs) of the free-dof ODE u' = M^-1 (R(t) - K u)."""
     from cfcore.march import _free_dofs
 
     n = system.M.shape[0]
@@ -43,93 +50,97 @@ def _ode(system):
     m = M.diagonal()[f_idx]
     K_ff, K_fc = K[f_idx][:, f_idx], K[f_idx][:, c_idx]
     g = con.values(0.0) if len(c_idx) else np.zeros(0)  # constant essential values here
+    Kg = K_fc @ g if len(c_idx) else 0.0
     J = (-(sp.diags(1.0 / m) @ K_ff)).tocsc()
+    load = system.load
 
     def rhs(t, u):
-        R = system.load(t)[f_idx] - (K_fc @ g if len(c_idx) else 0.0)
-        return (R - K_ff @ u) / m
+        return (load(t)[f_idx] - Kg - K_ff @ u) / m
 
     return rhs, J, f_idx
 
 
-def _case(name: str, quick: bool) -> dict:
-    from mps import discretise
+def _error(T, exact, w, norm):
+    if norm == "l1":
+        return float(np.sum(w * np.abs(T - exact)) / max(np.sum(w * np.abs(exact)), 1e-300))
+    return rel_l2(T, exact, w)
 
-    sid, res, end, presets = CASES[name]
-    scene = scene_variant(sid, resolution=res[0] if quick else res[1], end=end)
+
+def _resolution_runs(name: str, res: int, quick: bool) -> list[dict]:
+    from mps import discretise
+    from verification.references import reference_for
+
+    sid, end, _, presets, norm, _ = CASES[name]
+    scene = scene_variant(sid, resolution=res, end=end, formulation="pairwise")
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
-    rhs, J, f_idx = _ode(system)
-    u0 = np.concatenate([d.initial_T, np.zeros(system.n - len(d.initial_T))])[f_idx]
     T_end = scene.time.end
-    ref = solve_ivp(rhs, (0.0, T_end), u0, method="Radau", jac=J, rtol=1e-9,
-                    atol=1e-9 * max(np.abs(u0).max(), 1.0)).y[:, -1]
-    scale = max(np.abs(ref).max(), 1.0)
+    exact = reference_for(scene)(d.points, T_end)
+    w, nT = d.weights, system.n_T
+    rhs, J, f_idx = _ode(system)
+    u_full0 = np.concatenate([d.initial_T, np.zeros(system.n - len(d.initial_T))])
+    full = u_full0.copy()
     runs = []
-    tols = (1e-2, 1e-3, 1e-4, 1e-5) if quick else (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7,
-                                                           1e-8)
     for method in ("BDF", "Radau"):
-        for tol in tols:
-            t0 = time.perf_counter()
-            sol = solve_ivp(rhs, (0.0, T_end), u0, method=method, jac=J, rtol=tol,
-                            atol=tol * scale, t_eval=[T_end])
-            wall = time.perf_counter() - t0
-            runs.append({"method": method, "tol": tol, "wall_s": wall, "nfev": int(sol.nfev),
-                         "error": rel_l2(sol.y[:, -1], ref)})
-    base_dt = scene.time.dt
-    factors = (4, 2, 1, 0.5, 0.25) if quick else (8, 4, 2, 1, 0.5, 0.25, 0.125)
+        for tol in TOLS[0 if quick else 1]:
+            wall = math.inf
+            for _ in range(REPEAT[0 if quick else 1]):
+                t0 = time.perf_counter()
+                sol = solve_ivp(rhs, (0.0, T_end), u_full0[f_idx], method=method, jac=J,
+                                rtol=tol, atol=tol * max(np.abs(u_full0).max(), 1.0),
+                                t_eval=[T_end])
+                wall = min(wall, time.perf_counter() - t0)
+            full[f_idx] = sol.y[:, -1]
+            runs.append({"method": method, "res": res, "tol": tol, "wall_s": wall,
+                         "error": _error(full[:nT], exact, w, norm)})
     for preset in presets:
         scheme = first_order_scheme(IntegratorChoice(preset))
-        for fac in factors:
-            dt = base_dt * fac
+        for fac in FACTORS[0 if quick else 1]:
+            dt = scene.time.dt * fac
             steps = int(round(T_end / dt))
             if steps < 2 or abs(steps * dt - T_end) > 1e-9 * T_end:
                 continue
-            clear_cache()
-            t0 = time.perf_counter()
-            tr = integrate(system, scheme, dt, steps, d.initial_T, output_steps=[steps])
-            wall = time.perf_counter() - t0
-            runs.append({"method": f"GS4 {preset}", "dt": dt, "wall_s": wall,
-                         "error": rel_l2(tr.states[-1][f_idx], ref)})
-    return {"scene": scene.id, "unknowns": int(system.n), "end": T_end, "runs": runs,
-            **_speedups(runs)}
+            wall = math.inf
+            for _ in range(REPEAT[0 if quick else 1]):
+                clear_cache()  # the factorisation counts every time
+                t0 = time.perf_counter()
+                tr = integrate(system, scheme, dt, steps, d.initial_T, output_steps=[steps])
+                wall = min(wall, time.perf_counter() - t0)
+            runs.append({"method": f"GS4 {preset}", "res": res, "dt": dt, "wall_s": wall,
+                         "error": _error(tr.states[-1][:nT], exact, w, norm)})
+    return runs
 
 
-def _speedups(runs: list[dict]) -> dict:
-    """Speedup of the best GS4 preset over the best scipy method at shared error levels."""
-    curves: dict[str, tuple[list, list]] = {}
-    for r in runs:
-        curves.setdefault(r["method"], ([], []))
-        curves[r["method"]][0].append(r["error"])
-        curves[r["method"]][1].append(r["wall_s"])
-    gs4 = [k for k in curves if k.startswith("GS4")]
-    ivp = [k for k in curves if not k.startswith("GS4")]
-    errs = np.array([r["error"] for r in runs if r["error"] > 0])
-    levels = np.logspace(np.log10(errs.min()), np.log10(errs.max()), 9)[1:-1]
+def _case(name: str, quick: bool) -> dict:
+    resolutions, targets = CASES[name][2][0 if quick else 1], CASES[name][5]
+    runs = [r for res in resolutions for r in _resolution_runs(name, res, quick)]
+    ours = [r for r in runs if r["method"].startswith("GS4")]
     at = []
-    for e in levels:
-        tg = min(time_at_error(*curves[k], e) for k in gs4)
-        ts = min(time_at_error(*curves[k], e) for k in ivp)
-        best_gs4 = min(gs4, key=lambda k, e=e: np.nan_to_num(time_at_error(*curves[k], e),
-                                                               nan=np.inf))
-        if math.isfinite(tg) and math.isfinite(ts):
-            at.append({"error": float(e), "gs4_s": tg, "scipy_s": ts, "speedup": ts / tg,
-                       "best_gs4": best_gs4})
-    sp_min = min((a["speedup"] for a in at), default=math.nan)
-    sp_med = float(np.median([a["speedup"] for a in at])) if at else math.nan
-    return {"matched": at, "speedup_min": sp_min, "speedup_median": sp_med}
+    for target in targets:
+        t_ours = time_at_error([r["error"] for r in ours], [r["wall_s"] for r in ours], target)
+        best = {m: time_at_error([r["error"] for r in runs if r["method"] == m],
+                                 [r["wall_s"] for r in runs if r["method"] == m], target)
+                for m in ("BDF", "Radau")}
+        peer = min(best, key=lambda m: np.nan_to_num(best[m], nan=np.inf))
+        at.append({"problem": name, "target": target, "ours_s": t_ours,
+                   "peer": f"solve_ivp {peer}", "peer_s": best[peer],
+                   "speedup": best[peer] / t_ours if math.isfinite(t_ours) else math.nan})
+    return {"runs": runs, "time_to_error": at, "norm": CASES[name][4]}
 
 
 def run(quick: bool) -> dict:
     cases = {name: _case(name, quick) for name in CASES}
-    rows = []
-    for name, c in cases.items():
-        for a in c["matched"]:
-            rows.append([name, a["error"], a["gs4_s"], a["best_gs4"], a["scipy_s"],
-                         a["speedup"]])
-    text = table("GS4 vs scipy solve_ivp at matched final-time error (targets: >= 5x erf-bar "
-                 "and 2D Fourier, >= 1x carey-tsai)",
-                 ["scene", "error", "GS4 [s]", "best GS4", "scipy [s]", "speedup"], rows)
-    headline = {name: c["speedup_median"] for name, c in cases.items()}
-    return {"cases": cases, "speedup_median": headline,
-            "speedup_vs_solve_ivp": min(headline.values()), "text": text}
+    rows = [[a["problem"], a["target"], a["ours_s"], a["peer"], a["peer_s"], a["speedup"]]
+            for c in cases.values() for a in c["time_to_error"]]
+    text = table("GS4 vs scipy solve_ivp on the same semi-discrete system, wall time to an "
+                 "error against the EXACT solution (targets: >= 5x parabolic, >= 1x "
+                 "carey-tsai); nan: target not reached in the sweep",
+                 ["problem", "target", "GS4 [s]", "peer", "peer [s]", "speedup"], rows)
+    tte = [a for c in cases.values() for a in c["time_to_error"]]
+    finite = [a["speedup"] for a in tte if math.isfinite(a["speedup"])]
+    parabolic = [a["speedup"] for a in tte if a["problem"] != "carey-tsai"
+                 and math.isfinite(a["speedup"])]
+    return {"cases": cases, "time_to_error": tte,
+            "speedup_vs_solve_ivp": min(finite, default=math.nan),
+            "speedup_vs_solve_ivp_min": min(finite, default=math.nan),
+            "speedup_parabolic_min": min(parabolic, default=math.nan), "text": text}

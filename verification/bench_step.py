@@ -1,8 +1,12 @@
-"""Step cost against its floor: per-step wall / (one solve with the reused factor + one matvec).
+"""Step cost against its floor: per-step time / (one solve with the reused factor + one matvec).
 
 The floor is what a linear GS4 step cannot avoid (DESIGN section 10): the solve of
-(L6W1 M + L5W2 dt K) dv = r with the prepared (condensed) factor and one product with K.
-Everything else (loads, source evaluation, vector updates, bookkeeping) is overhead.
+(L6W1 M + L5W2 dt K) dv = r with the prepared (condensed) factor, `stepper.solve(r)`, and one
+product K u. Everything else (loads, source evaluation, vector updates, guard, probes) is
+overhead. `strict` divides by the bare inner solve (the triangular solves of the factor of
+the condensed matrix, without the flux-block products) plus K u instead.
+Times are process CPU times, minimum of repeats, step and floor measured alternately, so
+other processes on shared cores change both alike.
 """
 
 from __future__ import annotations
@@ -16,9 +20,11 @@ from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.system import build_cf_system
-from verification.bench_common import best_time, scene_variant, table
+from verification.bench_common import box_variant, cpu_best, scene_variant, table
 
 SCENES = {"fourier": "square-path-fourier", "cattaneo": "square-path-cattaneo"}
+ONE_D = {"fourier": "erf-bar", "cattaneo": "carey-tsai"}
+TARGET = 1.5
 
 
 def resolution_for(n_particles: float) -> int:
@@ -26,45 +32,80 @@ def resolution_for(n_particles: float) -> int:
     return max(int(round(math.sqrt(n_particles))) - 1, 4)
 
 
-def step_cost(model: str, n_particles: float, steps: int = 20) -> dict:
-    """Per-step wall time of a 2D pairwise run and its floor, one scene and size."""
+def _scene(dim: int, model: str, n_particles: float):
+    if dim == 1:
+        return scene_variant(ONE_D[model], resolution=int(n_particles), formulation="pairwise")
+    if dim == 2:
+        return scene_variant(SCENES[model], resolution=resolution_for(n_particles),
+                             formulation="pairwise")
+    return box_variant(SCENES[model], max(int(round(n_particles ** (1 / 3))) - 1, 4))
+
+
+def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
+              repeat: int = 3) -> dict:
+    """Per-step CPU time of a pairwise run and its floor, one scene and size."""
     from mps import discretise
 
-    scene = scene_variant(SCENES[model], resolution=resolution_for(n_particles),
-                          formulation="pairwise")
+    scene = _scene(dim, model, n_particles)
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
     scheme = first_order_scheme(scene.integrator)
     clear_cache()
-    stepper = GS4Stepper(system, scheme, scene.time.dt)
-    tr = integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
-                   probe_matrix=d.probe_matrix, stepper=stepper)
-    per_step = (tr.wall_time - tr.setup_time) / steps
-    rng = np.random.default_rng(0)
-    r = rng.standard_normal(len(stepper.f))
+    t0 = time.perf_counter()
+    stepper = GS4Stepper(system, scheme, scene.time.dt, steps=steps)
+    setup = time.perf_counter() - t0
+
+    def march():
+        return integrate(system, scheme, scene.time.dt, steps, d.initial_T,
+                         output_steps=[steps], probe_matrix=d.probe_matrix, stepper=stepper)
+
+    tr = march()
+    r = np.random.default_rng(0).standard_normal(len(stepper.f))
     u = tr.states[-1][stepper.f]
-    t_solve = best_time(lambda: stepper.solve(r), repeat=5)
-    t_matvec = best_time(lambda: stepper.K_ff @ u, repeat=5)
+    inner = stepper.solve.inner
+    b = r[: stepper.solve.reduced_n].copy()
+    per_step, t_solve, t_bare, t_matvec = (math.inf,) * 4
+    for _ in range(repeat):  # alternate, so a busy spell hits both
+        per_step = min(per_step, cpu_best(march, 1) / steps)
+        reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
+
+        def rep(fn, reps=reps):
+            return cpu_best(lambda: [fn() for _ in range(reps)], 3) / reps
+
+        t_solve = min(t_solve, rep(lambda: stepper.solve(r)))
+        t_bare = min(t_bare, rep(lambda: inner.solve_permuted(b)))
+        t_matvec = min(t_matvec, rep(lambda: stepper.K_ff @ u))
     floor = t_solve + t_matvec
-    return {"model": model, "scene": scene.id, "n_particles": int(system.n_T),
+    return {"model": model, "dim": dim, "scene": scene.id, "n_particles": int(system.n_T),
             "unknowns": int(system.n), "condensed": bool(stepper.solve.condensed),
-            "solver": stepper.solve.method, "setup_s": tr.setup_time, "per_step_s": per_step,
-            "solve_s": t_solve, "matvec_s": t_matvec, "ratio": per_step / floor}
+            "solver": stepper.solve.method, "fused": stepper.fused(), "setup_s": setup,
+            "per_step_s": per_step, "solve_s": t_solve, "bare_solve_s": t_bare,
+            "matvec_s": t_matvec, "ratio": per_step / floor,
+            "strict_ratio": per_step / (t_bare + t_matvec)}
+
+
+def cases(quick: bool) -> list[tuple[int, float, int]]:
+    """(dim, particles, steps) measured."""
+    out = [(1, 400, 1000), (2, 1e4, 50), (2, 1e5, 10), (3, 8e3, 30)]
+    if not quick:
+        out += [(2, 1e6, 10), (3, 6.4e4, 30)]
+    return out
 
 
 def run(quick: bool) -> dict:
-    sizes = (1e4, 1e5) if quick else (1e4, 1e5, 1e6)
     rows = []
     for model in SCENES:
-        for n in sizes:
+        for dim, n, steps in cases(quick):
             t0 = time.perf_counter()
-            rows.append(step_cost(model, n, steps=10 if n >= 1e6 else 20))
+            rows.append(step_cost(model, n, steps=steps, dim=dim))
             rows[-1]["bench_wall_s"] = time.perf_counter() - t0
     worst = max(r["ratio"] for r in rows)
-    text = table("Step cost vs floor (2D pairwise, square path; target ratio <= 2)",
-                 ["model", "N", "unknowns", "condensed", "solver", "step [s]", "solve [s]",
-                  "matvec [s]", "ratio"],
-                 [[r["model"], r["n_particles"], r["unknowns"], r["condensed"], r["solver"],
-                   r["per_step_s"], r["solve_s"], r["matvec_s"], r["ratio"]] for r in rows])
-    return {"rows": rows, "step_cost_ratio": worst, "target": 2.0, "met": worst <= 2.0,
-            "text": text}
+    text = table(f"Step cost vs floor (pairwise; 1D bars, 2D square path, 3D box; CPU time; "
+                 f"target ratio <= {TARGET})",
+                 ["model", "dim", "N", "unknowns", "solver", "fused", "step [s]", "solve [s]",
+                  "matvec [s]", "ratio", "strict"],
+                 [[r["model"], r["dim"], r["n_particles"], r["unknowns"], r["solver"],
+                   r["fused"], r["per_step_s"], r["solve_s"], r["matvec_s"], r["ratio"],
+                   r["strict_ratio"]] for r in rows])
+    return {"rows": rows, "step_cost_ratio": worst, "step_cost_ratio_max": worst,
+            "target": TARGET, "met": worst <= TARGET, "text": text}
