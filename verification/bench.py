@@ -1,8 +1,9 @@
 """`python -m verification bench`: every benchmark of DESIGN section 10 / issue 6 in one run.
 
 Each benchmark returns a dict with a printable table under "text"; all are written as JSON to
-`out` and summarised by the four headline ratios step_cost_ratio, speedup_vs_solve_ivp,
-speedup_vs_thesis and step_growth_exponent.
+`out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),
+speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb
+and time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
 """
 
 from __future__ import annotations
@@ -14,14 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-BENCHMARKS = ("step_cost", "ivp", "thesis", "scaling", "mps_fem", "skips")
+BENCHMARKS = ("step_cost", "solvers", "ivp", "peers", "thesis", "scaling", "mps_fem", "skips")
 
 
 def _module(name: str):
     import importlib
 
-    mod = {"step_cost": "bench_step", "ivp": "bench_ivp", "thesis": "bench_thesis",
-           "scaling": "bench_scaling", "mps_fem": "bench_mpsfem", "skips": "bench_skips"}[name]
+    mod = {"step_cost": "bench_step", "solvers": "bench_solvers", "ivp": "bench_ivp",
+           "peers": "bench_peers", "thesis": "bench_thesis", "scaling": "bench_scaling",
+           "mps_fem": "bench_mpsfem", "skips": "bench_skips"}[name]
     return importlib.import_module(f"verification.{mod}")
 
 
@@ -54,12 +56,24 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         results[name] = res
         texts.append(res["text"])
         (out / f"{name}.json").write_text(json.dumps(_clean(res), indent=1))
+    def get(bench: str, key: str):
+        return results.get(bench, {}).get(key)
+
+    tte = (get("ivp", "time_to_error") or []) + (get("peers", "time_to_error") or [])
     summary = {
         "quick": quick,
-        "step_cost_ratio": results.get("step_cost", {}).get("step_cost_ratio"),
-        "speedup_vs_solve_ivp": results.get("ivp", {}).get("speedup_vs_solve_ivp"),
-        "speedup_vs_thesis": results.get("thesis", {}).get("speedup_vs_thesis"),
-        "step_growth_exponent": results.get("scaling", {}).get("step_growth_exponent"),
+        "step_cost_ratio": get("step_cost", "step_cost_ratio"),
+        "step_cost_ratio_max": get("step_cost", "step_cost_ratio_max"),
+        "speedup_vs_solve_ivp": get("ivp", "speedup_vs_solve_ivp"),
+        "speedup_vs_solve_ivp_min": get("ivp", "speedup_vs_solve_ivp_min"),
+        "speedup_vs_thesis": get("thesis", "speedup_vs_thesis"),
+        "speedup_vs_thesis_min": get("thesis", "speedup_vs_thesis"),
+        "step_growth_exponent": get("scaling", "step_growth_exponent"),
+        "scale_2d_1e6_s": get("scaling", "scale_2d_1e6_s"),
+        "scale_3d_1e6_s": get("scaling", "scale_3d_1e6_s"),
+        "peak_rss_gb": get("scaling", "peak_rss_gb"),
+        "time_to_error": [{k: a.get(k) for k in ("problem", "target", "ours_s", "peer",
+                                                  "peer_s")} for a in tte],
         "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}
                        for k, v in results.items()},
     }

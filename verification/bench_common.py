@@ -132,3 +132,17 @@ def cpu_best(fn, repeat: int = 5) -> float:
         fn()
         best = min(best, time.process_time() - t0)
     return best
+
+
+def warm_up() -> None:
+    """One tiny march, so a process's one-time costs (numba's cached kernels load in ~1 s)
+    are not charged to the first timed run."""
+    import scipy.sparse as sp
+
+    from cfcore.gs4 import GS4FirstOrder
+    from cfcore.march import LinearSystem, integrate
+
+    K = sp.diags([2.0 * np.ones(8), -np.ones(7), -np.ones(7)], [0, 1, -1], format="csr")
+    system = LinearSystem(sp.identity(8, format="csr"), K, lambda t: np.ones(8))
+    integrate(system, GS4FirstOrder.from_spectral_radii(0.0, 0.0), 0.1, 3, np.zeros(8),
+              probe_matrix=sp.identity(8, format="csr"))

@@ -22,7 +22,13 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice
 from cfcore.system import build_cf_system
-from verification.bench_common import rel_l2, scene_variant, table, time_at_error
+from verification.bench_common import (
+    rel_l2,
+    scene_variant,
+    table,
+    time_at_error,
+    warm_up,
+)
 
 # scene, end, resolutions (quick, full), presets, norm, targets
 CASES = {
@@ -129,6 +135,7 @@ def _case(name: str, quick: bool) -> dict:
 
 
 def run(quick: bool) -> dict:
+    warm_up()
     cases = {name: _case(name, quick) for name in CASES}
     rows = [[a["problem"], a["target"], a["ours_s"], a["peer"], a["peer_s"], a["speedup"]]
             for c in cases.values() for a in c["time_to_error"]]

@@ -1,83 +1,93 @@
-"""Scaling of setup and per-step time with N (2D Fourier, compact pairwise Laplacian).
+"""Scaling of set-up and per-step time with N: 2D and 3D Fourier, compact pairwise Laplacian.
 
-t_step ~ N^p is fitted by least squares on log-log; direct (SuperLU, MMD_AT_PLUS_A) and
-SA-AMG preconditioned CG solves are both timed at every size, and the fill-reducing order
-is measured (MMD_AT_PLUS_A vs COLAMD factor time). Peak RSS from resource.getrusage.
+t_step ~ N^p is fitted by least squares on log-log over the 2D sizes (1e4 .. 1e6 in the full
+run); every point runs in its own process, so its peak RSS (getrusage) is its own, with the
+solver the cost model picks. The 1e6 runs (2D square, 3D 100^3 box, 100 steps) give
+scale_2d_1e6_s and scale_3d_1e6_s: wall time from scene to last step (discretise included).
 """
 
 from __future__ import annotations
 
+import json
+import os
 import resource
+import subprocess
+import sys
 import time
 
 import numpy as np
 
-from cfcore.linsolve import clear_cache
-from cfcore.march import GS4Stepper, integrate
-from cfcore.presets import first_order_scheme
-from cfcore.solvers import AMGSolve, DirectSolve
-from cfcore.system import build_cf_system
-from verification.bench_common import best_time, fit_exponent, scene_variant, table
-from verification.bench_step import resolution_for
+from verification.bench_common import fit_exponent, table
 
 
 def peak_rss_gb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB on Linux
 
 
-def size_point(n_particles: float, steps: int, orderings: bool) -> dict:
+def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -> dict:
+    """Scene to last step of one 2D square / 3D box Fourier run, timed by phase."""
+    from cfcore.linsolve import clear_cache
+    from cfcore.march import GS4Stepper, integrate
+    from cfcore.presets import first_order_scheme
+    from cfcore.system import build_cf_system
     from mps import discretise
+    from verification.bench_step import _scene
 
-    scene = scene_variant("square-path-fourier", resolution=resolution_for(n_particles),
-                          formulation="pairwise")
     clear_cache()
     t0 = time.perf_counter()
+    scene = _scene(dim, "fourier", n_particles)
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
     scheme = first_order_scheme(scene.integrator)
-    stepper = GS4Stepper(system, scheme, scene.time.dt, solver="superlu")
-    setup = time.perf_counter() - t0
-    tr = integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
-                   stepper=stepper)
-    total = time.perf_counter() - t0
-    per_step = (tr.wall_time - tr.setup_time) / steps
-    A = (scheme.L6W1 * system.M + scheme.L5W2 * scene.time.dt * system.K).tocsr()
-    r = np.random.default_rng(0).standard_normal(A.shape[0])
-    out = {"n": int(system.n), "setup_s": setup, "per_step_s": per_step, "steps": steps,
-           "total_s": total, "direct_solve_s": best_time(lambda: stepper.solve(r), 3),
-           "factor_nnz": stepper.solve.factor_nnz}
     t1 = time.perf_counter()
-    amg = AMGSolve(A)
-    out["amg_setup_s"] = time.perf_counter() - t1
-    amg(r)  # first solve from x0 = 0; then warm-started as in a march
-    out["amg_solve_s"] = best_time(lambda: amg(r * 1.001), 2)
-    out["amg_iterations"] = amg.iterations[0]
-    if orderings:
-        for spec in ("MMD_AT_PLUS_A", "COLAMD"):
-            t1 = time.perf_counter()
-            DirectSolve(A, spec)
-            out[f"factor_{spec}_s"] = time.perf_counter() - t1
-    out["peak_rss_gb"] = peak_rss_gb()
-    return out
+    stepper = GS4Stepper(system, scheme, scene.time.dt, solver=solver, steps=steps)
+    t2 = time.perf_counter()
+    integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
+              stepper=stepper)
+    t3 = time.perf_counter()
+    its = getattr(stepper.solve.inner, "iterations", [])
+    return {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
+            "discretise_s": t1 - t0, "factor_s": t2 - t1, "setup_s": t2 - t0,
+            "per_step_s": (t3 - t2) / steps, "total_s": t3 - t0,
+            "factor_nnz": int(stepper.solve.factor_nnz),
+            "iterations_mean": float(np.mean(its)) if its else None,
+            "peak_rss_gb": peak_rss_gb()}
+
+
+def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0) -> dict:
+    code = ("import json, sys; from verification.bench_scaling import size_point; "
+            f"print(json.dumps(size_point({dim}, {n!r}, {steps})))")
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    try:
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             timeout=timeout, env=env, check=True)
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired) as exc:
+        tail = (getattr(exc, "stderr", "") or "").strip().splitlines()[-1:]
+        return {"dim": dim, "n": int(n), "steps": steps, "failed": f"{type(exc).__name__} "
+                f"{tail[0] if tail else ''}"}
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def run(quick: bool) -> dict:
     sizes = (1e4, 3e4, 1e5) if quick else (1e4, 3e4, 1e5, 3e5, 1e6)
-    rows = [size_point(n, 100 if n >= 1e6 else 20, orderings=n == 1e5) for n in sizes]
-    n = np.array([r["n"] for r in rows])
-    p_step = fit_exponent(n, [r["per_step_s"] for r in rows])
-    p_setup = fit_exponent(n, [r["setup_s"] for r in rows])
-    big = rows[-1] if rows[-1]["n"] >= 9e5 else None
-    text = table("Scaling, 2D Fourier pairwise (target per-step exponent <= 1.15; 1e6 x 100 "
-                 "steps < 60 s, < 4 GB)",
-                 ["N", "setup [s]", "step [s]", "direct solve [s]", "AMG solve [s]",
-                  "AMG its", "total [s]", "peak RSS [GB]"],
-                 [[r["n"], r["setup_s"], r["per_step_s"], r["direct_solve_s"],
-                   r["amg_solve_s"], r["amg_iterations"], r["total_s"], r["peak_rss_gb"]]
-                  for r in rows])
-    text += f"\nfitted exponents: per step {p_step:.3f}, setup {p_setup:.3f}"
-    order = next(r for r in rows if "factor_COLAMD_s" in r)
-    text += (f"\nordering at N = {order['n']}: MMD_AT_PLUS_A {order['factor_MMD_AT_PLUS_A_s']:.3g}"
-             f" s, COLAMD {order['factor_COLAMD_s']:.3g} s")
+    rows = [point_in_subprocess(2, n, 100 if n >= 1e6 else 20) for n in sizes]
+    rows.append(point_in_subprocess(3, 2.7e4 if quick else 1e6, 20 if quick else 100))
+    ok2 = [r for r in rows if r["dim"] == 2 and "failed" not in r]
+    p_step = fit_exponent([r["n"] for r in ok2], [r["per_step_s"] for r in ok2])
+    p_setup = fit_exponent([r["n"] for r in ok2], [r["setup_s"] for r in ok2])
+    big2 = next((r for r in ok2 if r["n"] >= 9e5), None)
+    big3 = next((r for r in rows if r["dim"] == 3 and r["n"] >= 9e5 and "failed" not in r),
+                None)
+    text = table("Scaling, Fourier pairwise, one process per point (targets: 2D 1e6 x 100 steps "
+                 "< 30 s, < 3 GB; 3D 100^3 x 100 < 180 s, < 8 GB; 2D per-step exponent <= 1.1)",
+                 ["dim", "N", "solver", "discretise [s]", "factor [s]", "step [s]",
+                  "steps", "total [s]", "peak RSS [GB]"],
+                 [[r["dim"], r["n"], r.get("solver", r.get("failed")), r.get("discretise_s"),
+                   r.get("factor_s"), r.get("per_step_s"), r["steps"], r.get("total_s"),
+                   r.get("peak_rss_gb")] for r in rows])
+    text += f"\nfitted 2D exponents: per step {p_step:.3f}, set-up {p_setup:.3f}"
+    ok = [r for r in rows if "failed" not in r]
     return {"rows": rows, "step_growth_exponent": p_step, "setup_growth_exponent": p_setup,
-            "million_run": big, "text": text}
+            "million_run": big2, "scale_2d_1e6_s": big2["total_s"] if big2 else None,
+            "scale_3d_1e6_s": big3["total_s"] if big3 else None,
+            "peak_rss_gb": max((r["peak_rss_gb"] for r in ok), default=None), "text": text}
