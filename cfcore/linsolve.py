@@ -26,6 +26,7 @@ from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve,
     AMGSolve,
     CholmodSolve,
     DirectSolve,
+    JacobiCGSolve,
     SolverError,
     choose_method,
     is_symmetric,
@@ -36,7 +37,7 @@ from cfcore.step_kernels import csr_parts, indices
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "superlu", "cholmod", "amg")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg")
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -135,9 +136,12 @@ class FactorisedSolve:
         self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
+            if permc_spec is None and self.symmetric:  # no second pattern check
+                permc_spec = "MMD_AT_PLUS_A"
             self.inner = _inner(A, self.method, permc_spec)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
+        self.reduced = A  # for the cost model's report (`verification.bench_solvers`)
         self._parts = None
 
     @property
@@ -180,6 +184,8 @@ def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None):
     """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD."""
     if method == "amg":
         return AMGSolve(A)
+    if method == "cg":
+        return JacobiCGSolve(A)
     if method == "cholmod":
         try:
             return CholmodSolve(A)

@@ -86,14 +86,16 @@ class GS4Stepper:
         self.c = np.asarray(con.dofs, dtype=np.int64)
         self.f = _free_dofs(self.n, con)
         f, c = self.f, self.c
-        self.M_ff, self.K_ff = M[f][:, f].tocsr(), K[f][:, f].tocsr()
-        self.M_fc, self.K_fc = M[f][:, c].tocsr(), K[f][:, c].tocsr()
         self.all_free = len(c) == 0
+        # one row selection per matrix (the slicing was half the set-up at 401 unknowns)
+        M_f, K_f = (M, K) if self.all_free else (M[f], K[f])
+        self.M_ff, self.K_ff = (M, K) if self.all_free else (M_f[:, f], K_f[:, f])
+        self.M_fc, self.K_fc = M_f[:, c].tocsr(), K_f[:, c].tocsr()
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None
         # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM)
-        self.alg = np.flatnonzero(np.diff(M[f].tocsr().indptr) == 0)
+        self.alg = np.flatnonzero(np.diff(M_f.indptr) == 0)
         self.diff = np.setdiff1d(np.arange(len(f)), self.alg)
         s = scheme
         row_K = np.full(len(f), s.L5W2)

@@ -7,6 +7,7 @@ Three candidates, each prepared once and applied every step:
 - `cholmod`: CHOLMOD's supernodal Cholesky (scikit-sparse) for symmetric positive definite S
   (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
   factorisation fails.
+- `cg`: diagonal-preconditioned CG, warm-started, where S is strongly diagonally dominant.
 - `amg`: pyamg smoothed-aggregation CG (GMRES when S is not symmetric), set up once and
   warm-started from the predictor dv_n of dv_{n+1}. It stops at ||b - S y|| <= AMG_RTOL ||b||:
   b is the right-hand side of the increment dv, so the solver error in u_{n+1} is
@@ -142,20 +143,74 @@ class AMGSolve:
         return x.copy()
 
 
-# Cost model, seconds (single core, SuperLU/CHOLMOD/pyamg on pairwise lattice Laplacians,
-# fitted to `verification.bench_solvers`): factor ~ a n^p, solve ~ b n^s, AMG set-up ~ c n and
-# a solve ~ d n per iteration for ITS iterations warm-started.
+class JacobiCGSolve:
+    """Conjugate gradients preconditioned by the diagonal, warm-started, for symmetric S whose
+    rows are strongly diagonally dominant (small alpha dt / h^2): kappa(D^-1 S) <= (1 + r) /
+    (1 - r) with r the largest off-diagonal row sum over the diagonal (Gershgorin), so a few
+    iterations reach AMG_RTOL without the multigrid set-up or its smoothers (3D, 1e6)."""
+
+    kind = "cg"
+    perm = None
+
+    def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        self.A = sp.csr_matrix(A)
+        self.inv_diag = 1.0 / self.A.diagonal()
+        self.rtol = rtol
+        self.factor_nnz = int(self.A.shape[0])
+        self.last = None
+        self.iterations: list[int] = []
+        self.solve_permuted = self.__call__
+        n = self.A.shape[0]
+        self.precond = spla.LinearOperator((n, n), matvec=lambda x: self.inv_diag * x,
+                                           dtype=float)
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        norm_b = float(np.linalg.norm(r))
+        if norm_b == 0.0:
+            self.last = np.zeros_like(r)
+            return self.last.copy()
+        count = [0]
+
+        def tick(_):
+            count[0] += 1
+
+        x, _ = spla.cg(self.A, r, x0=self.last, rtol=self.rtol, atol=0.0, M=self.precond,
+                       maxiter=AMG_MAXITER, callback=tick)
+        self.iterations.append(count[0])
+        achieved = float(np.linalg.norm(r - self.A @ x)) / norm_b
+        if not achieved <= 10.0 * self.rtol:
+            raise SolverError(f"Jacobi-CG reached relative residual {achieved:.3g} > "
+                              f"{self.rtol:.3g} in {count[0]} iterations")
+        self.last = x
+        return x.copy()
+
+
+def dominance(A: sp.spmatrix) -> float:
+    """max_i sum_{j != i} |A_ij| / A_ii (inf if a diagonal entry is not positive)."""
+    A = sp.csr_matrix(A)
+    d = A.diagonal()
+    if A.shape[0] == 0 or np.any(d <= 0.0):
+        return math.inf
+    off = np.asarray(abs(A).sum(axis=1)).ravel() - d
+    return float(np.max(off / d))
+
+
+# Cost model, seconds (single core, pairwise lattice Laplacians; fitted to the quick run of
+# `verification.bench_solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
+# 27k in 3D; CHOLMOD 1.2-1.5x faster to factor in 2D, 3.1x in 3D; SA-AMG CG 2.4-3.1 us per
+# unknown and step warm-started, set-up ~1e-5 s per unknown): factor ~ a n^p, solve ~ b n^s.
 _DIRECT = {  # dim: (factor a, p, solve b, s)
     1: (2e-7, 1.0, 5e-8, 1.0),
-    2: (6e-8, 1.45, 6e-8, 1.12),
-    3: (3e-9, 2.0, 4e-9, 1.45),
+    2: (2.2e-6, 1.2, 3e-8, 1.15),
+    3: (1.4e-8, 2.0, 2.7e-8, 1.45),
 }
-_CHOLMOD_SPEEDUP = 3.0  # CHOLMOD factor over SuperLU's (solve ~1x), measured at 2D 1e5
-_AMG = (2.5e-6, 6e-8, 12)  # set-up per unknown-nnz-row, per unknown and iteration, its
+_CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 3.0}  # factor time SuperLU / CHOLMOD (solve ~1x)
+_AMG = (1e-5, 2.5e-6)  # set-up and warm-started solve per unknown (x stencil width)
+_CG_ITERATION = 3e-8  # one Jacobi-CG iteration per unknown (matvec + five vector updates)
 
 
-def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int,
-                    symmetric: bool) -> dict[str, tuple[float, float]]:
+def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric: bool,
+                    dominance_ratio: float = math.inf) -> dict[str, tuple[float, float]]:
     """{method: (set-up s, per-step s)} predicted for each candidate that applies."""
     dim = min(max(int(dim), 1), 3)
     a, p, b, s = _DIRECT[dim]
@@ -164,9 +219,14 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int,
     solve = b * n**s * width
     out = {"superlu": (factor, solve)}
     if symmetric and cholmod_available():
-        out["cholmod"] = (factor / _CHOLMOD_SPEEDUP, solve)
-    c, d, its = _AMG
-    out["amg"] = (c * n * width, d * n * width * its)
+        out["cholmod"] = (factor / _CHOLMOD_SPEEDUP[dim], solve)
+    c, d = _AMG
+    out["amg"] = (c * n * width, d * n * width)
+    if symmetric and dominance_ratio < 0.9:
+        kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
+        rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
+        its = math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))  # from zero: an upper bound
+        out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
     return out
 
 
@@ -192,6 +252,7 @@ def choose_method(A: sp.spmatrix, steps: int, symmetric: bool) -> str:
     if n < 5000:  # small systems: a factor is always cheap and exact
         return "superlu"
     dim, nnz_per_row = effective_dimension(A), A.nnz / n
-    costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric)
+    costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,
+                            dominance(A) if symmetric else math.inf)
     return min(costs, key=lambda k: costs[k][0] + steps * costs[k][1] if math.isfinite(
         costs[k][0]) else math.inf)

@@ -16,19 +16,20 @@ import numpy as np
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
-from cfcore.solvers import cholmod_available, predicted_costs
+from cfcore.solvers import cholmod_available, dominance, effective_dimension, predicted_costs
 from cfcore.system import build_cf_system
-from verification.bench_common import table
+from verification.bench_common import table, warm_up
 from verification.bench_step import _scene
 
 STEPS = 100
 
 
 def candidates() -> tuple[str, ...]:
-    return ("superlu", "cholmod", "amg") if cholmod_available() else ("superlu", "amg")
+    base = ("superlu", "cholmod") if cholmod_available() else ("superlu",)
+    return (*base, "amg", "cg")
 
 
-def measure(model: str, dim: int, n: float, steps: int = 5, skip: tuple = ()) -> dict:
+def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
     from mps import discretise
 
     scene = _scene(dim, model, n)
@@ -54,9 +55,9 @@ def measure(model: str, dim: int, n: float, steps: int = 5, skip: tuple = ()) ->
     clear_cache()
     st = GS4Stepper(system, scheme, dt, steps=STEPS)
     out["auto"] = st.solve.method
-    A = st.solve
-    out["predicted"] = predicted_costs(A.reduced_n, dim, A.inner.factor_nnz / A.reduced_n
-                                       if A.method != "amg" else 5.0, STEPS, A.symmetric)
+    S = st.solve.reduced
+    out["predicted"] = predicted_costs(S.shape[0], effective_dimension(S), S.nnz / S.shape[0],
+                                       STEPS, st.solve.symmetric, dominance(S))
     best = min(out["candidates"], key=lambda k: out["candidates"][k]["total_100_s"])
     out["best"] = best
     ref = finals["superlu"] if "superlu" in finals else next(iter(finals.values()))
@@ -76,6 +77,7 @@ def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
 
 
 def run(quick: bool) -> dict:
+    warm_up()
     rows = [measure(m, dim, n, skip=skip) for m, dim, n, skip in cases(quick)]
     lines = []
     for r in rows:

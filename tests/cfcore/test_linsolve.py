@@ -37,7 +37,7 @@ def cattaneo_like(m: int):
     return A, np.arange(n_T, 3 * n_T)
 
 
-METHODS = ["superlu", "amg"] + (["cholmod"] if cholmod_available() else [])
+METHODS = ["superlu", "amg", "cg"] + (["cholmod"] if cholmod_available() else [])
 
 
 @pytest.mark.parametrize("method", METHODS)
@@ -50,7 +50,7 @@ def test_every_solver_reaches_the_same_answer(method, dim):
     x = FactorisedSolve(A, method=method)(r)
     res = np.linalg.norm(A @ x - r) / np.linalg.norm(r)
     err = np.linalg.norm(x - ref) / np.linalg.norm(ref)
-    if method == "amg":  # to the solver tolerance: the residual it promises, error <= cond x
+    if method in ("amg", "cg"):  # to the solver tolerance: the residual it promises, error <= cond x
         assert res <= 10 * AMG_RTOL and err < 1e-4, f"AMG {dim}D: res {res:.2e} err {err:.2e}"
     else:
         assert err < 1e-12, f"{method} {dim}D: relative error {err:.2e}"
@@ -63,7 +63,7 @@ def test_condensed_solvers_agree(method):
     cond = FactorisedSolve(A, local, method=method)
     assert cond.condensed
     res = np.linalg.norm(A @ cond(r) - r) / np.linalg.norm(r)
-    assert res < (1e-11 if method != "amg" else 1e-5), f"{method}: residual {res:.2e}"
+    assert res < (1e-11 if method not in ("amg", "cg") else 1e-5), f"{method}: residual {res:.2e}"
 
 
 def test_amg_raises_when_not_converged():
@@ -110,9 +110,14 @@ def test_fused_step_matches_numpy_step(method):
         runs.append(integrate(system, scheme, 1e-3, 40, np.zeros(system.M.shape[0]),
                               output_steps=[20, 40], probe_matrix=probe, stepper=st))
     a, b = runs
-    tol = 1e-12 if method != "amg" else 1e-6
+    tol = 1e-12 if method not in ("amg", "cg") else 1e-6
     scale = np.abs(b.states).max()
     assert np.abs(a.states - b.states).max() < tol * scale, method
     assert np.abs(a.probes - b.probes).max() < tol * max(np.abs(b.probes).max(), 1.0)
     if step_kernels.AVAILABLE:
         assert GS4Stepper(system, scheme, 1e-3, solver=method).fused()
+
+
+def test_cost_model_picks_jacobi_cg_when_strongly_diagonally_dominant():
+    A = (sp.identity(60**3) + 0.1 * laplacian(60, 3)).tocsr()  # alpha dt / h^2 = 0.1
+    assert choose_method(A, 100, True) == "cg"
