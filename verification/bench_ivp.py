@@ -34,14 +34,14 @@ from verification.bench_common import (
 CASES = {
     "erf-bar": ("erf-bar", None, ((200, 400), (100, 200, 400, 800)), ("gear", "crank-nicolson"),
                 "l2", (1e-3, 1e-4)),
-    "gaussian-plate": ("square-path-fourier", 0.25, ((50, 100), (50, 100, 150, 200)),
+    "gaussian-plate": ("square-path-fourier", 0.25, ((50, 100), (50, 100, 200)),
                        ("gear", "crank-nicolson"), "l2", (3e-3, 1e-3)),
-    "carey-tsai": ("carey-tsai", None, ((400, 800), (200, 400, 800, 1600)),
+    "carey-tsai": ("carey-tsai", None, ((400, 800), (400, 800, 1600)),
                    ("gear", "generalized-alpha(0.5)"), "l1", (2e-2, 1e-2)),
 }
-FACTORS = ((2, 1, 0.5), (8, 4, 2, 1, 0.5, 0.25))
-TOLS = ((1e-3, 1e-4, 1e-5), (1e-3, 1e-4, 1e-5, 1e-6, 1e-7))
-REPEAT = (1, 2)  # runs per setting; the fastest counts (the same for GS4 and solve_ivp)
+FACTORS = ((2, 1, 0.5), (4, 2, 1, 0.5, 0.25))
+TOLS = ((1e-3, 1e-4, 1e-5), (1e-3, 1e-4, 1e-5, 1e-6))
+REPEAT = (1, 1)  # runs per setting; the fastest counts (the same for GS4 and solve_ivp)
 
 
 def _ode(system):

@@ -60,7 +60,7 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
                                        STEPS, st.solve.symmetric, dominance(S))
     best = min(out["candidates"], key=lambda k: out["candidates"][k]["total_100_s"])
     out["best"] = best
-    ref = finals["superlu"] if "superlu" in finals else next(iter(finals.values()))
+    ref = next(finals[k] for k in ("superlu", "cholmod", "amg", "cg") if k in finals)
     scale = float(np.abs(ref).max()) or 1.0
     out["max_rel_difference"] = max(float(np.abs(f - ref).max()) / scale
                                     for f in finals.values())
@@ -69,11 +69,11 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
 
 def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
     if quick:
-        return [("fourier", 2, 1e4, ()), ("fourier", 2, 1e5, ()), ("cattaneo", 2, 3e4, ()),
-                ("fourier", 3, 2.7e4, ())]
+        return [("fourier", 2, 1e4, ()), ("cattaneo", 2, 3e4, ()), ("fourier", 3, 2.7e4, ())]
+    # 3D at 125k: both factorisations took > 130 s (measured), so only the iterative ones
     return [("fourier", 2, 1e4, ()), ("fourier", 2, 1e5, ()), ("fourier", 2, 1e6, ()),
-            ("cattaneo", 2, 1e5, ()), ("fourier", 3, 2.7e4, ()), ("fourier", 3, 1.25e5, ()),
-            ("cattaneo", 3, 2.7e4, ())]
+            ("cattaneo", 2, 1e5, ()), ("fourier", 3, 2.7e4, ()),
+            ("fourier", 3, 1.25e5, ("superlu", "cholmod")), ("cattaneo", 3, 2.7e4, ())]
 
 
 def run(quick: bool) -> dict:

@@ -97,7 +97,7 @@ def run(quick: bool) -> dict:
     for model in SCENES:
         for dim, n, steps in cases(quick):
             t0 = time.perf_counter()
-            rows.append(step_cost(model, n, steps=steps, dim=dim))
+            rows.append(step_cost(model, n, steps=steps, dim=dim, repeat=2 if quick else 3))
             rows[-1]["bench_wall_s"] = time.perf_counter() - t0
     worst = max(r["ratio"] for r in rows)
     text = table(f"Step cost vs floor (pairwise; 1D bars, 2D square path, 3D box; CPU time; "

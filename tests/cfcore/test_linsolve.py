@@ -50,8 +50,8 @@ def test_every_solver_reaches_the_same_answer(method, dim):
     x = FactorisedSolve(A, method=method)(r)
     res = np.linalg.norm(A @ x - r) / np.linalg.norm(r)
     err = np.linalg.norm(x - ref) / np.linalg.norm(ref)
-    if method in ("amg", "cg"):  # to the solver tolerance: the residual it promises, error <= cond x
-        assert res <= 10 * AMG_RTOL and err < 1e-4, f"AMG {dim}D: res {res:.2e} err {err:.2e}"
+    if method in ("amg", "cg"):  # to the solver tolerance: its residual, error <= cond x
+        assert res <= 10 * AMG_RTOL and err < 1e-4, f"{method} {dim}D: res {res:.2e} err {err:.2e}"
     else:
         assert err < 1e-12, f"{method} {dim}D: relative error {err:.2e}"
 
