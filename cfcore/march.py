@@ -133,11 +133,10 @@ class GS4Stepper:
             parts = self.solve.kernel_parts() if kern.AVAILABLE and not len(self.alg) else None
             self._fused = parts is not None
             if parts is not None:
-                self._parts = parts
-                self._K, self._M = kern.csr_parts(self.K_ff), kern.csr_parts(self.M_ff)
-                self._r, self._w = np.empty(len(self.f)), np.empty(len(self.f))
-                self._b = np.empty(self.solve.reduced_n)
-                self._dv = np.empty(len(self.f))
+                s, dt = self.scheme, self.dt
+                self._packed = kern.PackedStep(
+                    self.K_ff, self.M_ff, parts,
+                    [s.W1, 1.0 - s.W1, s.L4W1 * dt, s.lam4 * dt, s.lam5 * dt])
         return self._fused
 
     def advance(self, u: np.ndarray, v: np.ndarray, R_n: np.ndarray, R_new: np.ndarray,
@@ -149,13 +148,7 @@ class GS4Stepper:
             u, v = self.step(u, v, R_n, R_new)
             return u, v, float(np.abs(u).max(initial=0.0)), kern.weighted_abs_sum(rate_w,
                                                                                  R_new)
-        s, dt, pa = self.scheme, self.dt, self._parts
-        rate = kern.rhs_reduced(*self._K, *self._M, u, v, R_n, R_new, s.W1, 1.0 - s.W1,
-                                s.L4W1 * dt, rate_w, self._w, self._r, pa.p, pa.q, *pa.B, pa.perm,
-                                self._b)
-        y = pa.solve_permuted(self._b)
-        biggest = kern.back_update(y, pa.perm, pa.p, pa.q, self._r, *pa.Q, *pa.C, u, v,
-                                   s.lam4 * dt, s.lam5 * dt, self._dv)
+        biggest, rate = self._packed(u, v, R_n, R_new, rate_w)
         return u, v, biggest, rate
 
     def consistent_algebraic(self, u_f: np.ndarray, R0: np.ndarray) -> np.ndarray:

@@ -221,7 +221,8 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
     if symmetric and cholmod_available():
         out["cholmod"] = (factor / _CHOLMOD_SPEEDUP[dim], solve)
     c, d = _AMG
-    out["amg"] = (c * n * width, d * n * width)
+    if symmetric and math.isfinite(dominance_ratio):  # SPD-like: iterative methods apply
+        out["amg"] = (c * n * width, d * n * width)
     if symmetric and dominance_ratio < 0.9:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
@@ -252,6 +253,8 @@ def choose_method(A: sp.spmatrix, steps: int, symmetric: bool) -> str:
     if n < 5000:  # small systems: a factor is always cheap and exact
         return "superlu"
     dim, nnz_per_row = effective_dimension(A), A.nnz / n
+    # iterative candidates need a symmetric matrix with a positive diagonal: SA-AMG GMRES on
+    # the dual mixed FEM's saddle point stalled at residual 1e-2 (measured)
     costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,
                             dominance(A) if symmetric else math.inf)
     return min(costs, key=lambda k: costs[k][0] + steps * costs[k][1] if math.isfinite(

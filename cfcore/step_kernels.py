@@ -42,9 +42,28 @@ except ImportError:  # numba is optional: the numpy step is the reference
 INDEX = np.uint32
 
 
+# The index arrays (I) and values (F) of K, M, B, A_qq^-1, C and the maps p, q, perm travel
+# packed in two arrays with offsets: numba unboxes each array argument (~0.25 us), and 23 of
+# them made the dispatch 6.5 us against 1.2 us for 4 (measured), a fifth of a 401-unknown step.
+_K_PTR, _K_IDX, _M_PTR, _M_IDX, _P, _Q, _B_PTR, _B_IDX, _PERM, _Q_PTR, _Q_IDX, _C_PTR, \
+    _C_IDX = range(13)
+_K_VAL, _M_VAL, _B_VAL, _Q_VAL, _C_VAL = range(5)
+_W, _R, _BV, _DV = range(4)
+
+
 @njit(cache=True, nogil=True)
-def rhs_reduced(K_ptr, K_idx, K_val, M_ptr, M_idx, M_val, u, v, R_n, R_new, w_new, w_old,
-                c_v, rate_w, w, r, p, q, B_ptr, B_idx, B_val, perm, b):  # pragma: no cover
+def _seg(a, offs, k):  # pragma: no cover
+    return a[offs[k]:offs[k + 1]]
+
+
+@njit(cache=True, nogil=True)
+def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # pragma: no cover
+    K_ptr, K_idx, K_val = _seg(I, io, 0), _seg(I, io, 1), _seg(F, fo, 0)
+    M_ptr, M_idx, M_val = _seg(I, io, 2), _seg(I, io, 3), _seg(F, fo, 1)
+    p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
+    B_ptr, B_idx, B_val = _seg(I, io, 6), _seg(I, io, 7), _seg(F, fo, 2)
+    w, r, b = _seg(work, wo, 0), _seg(work, wo, 1), _seg(work, wo, 2)
+    w_new, w_old, c_v = scal[0], scal[1], scal[2]
     n = r.shape[0]
     rate = 0.0
     for i in range(n):
@@ -67,8 +86,12 @@ def rhs_reduced(K_ptr, K_idx, K_val, M_ptr, M_idx, M_val, u, v, R_n, R_new, w_ne
 
 
 @njit(cache=True, nogil=True)
-def back_update(y, perm, p, q, r, Q_ptr, Q_idx, Q_val, C_ptr, C_idx, C_val, u, v, c_v, c_dv,
-                dv):  # pragma: no cover
+def back_update(I, io, F, fo, work, wo, y, u, v, scal):  # pragma: no cover
+    p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
+    Q_ptr, Q_idx, Q_val = _seg(I, io, 9), _seg(I, io, 10), _seg(F, fo, 3)
+    C_ptr, C_idx, C_val = _seg(I, io, 11), _seg(I, io, 12), _seg(F, fo, 4)
+    r, dv = _seg(work, wo, 1), _seg(work, wo, 3)
+    c_v, c_dv = scal[3], scal[4]
     for i in range(y.shape[0]):
         dv[p[perm[i]]] = y[i]
     for i in range(q.shape[0]):
@@ -90,6 +113,39 @@ def back_update(y, perm, p, q, r, Q_ptr, Q_idx, Q_val, C_ptr, C_idx, C_val, u, v
         elif a > biggest:
             biggest = a
     return biggest if finite else np.inf
+
+
+def _pack(arrays, dtype):
+    offs = np.zeros(len(arrays) + 1, dtype=np.int64)
+    offs[1:] = np.cumsum([len(a) for a in arrays])
+    return np.ascontiguousarray(np.concatenate(arrays).astype(dtype, copy=False)), offs
+
+
+class PackedStep:
+    """The fused step of one stepper: K, M and the prepared solve's parts packed once."""
+
+    def __init__(self, K, M, parts, scal: np.ndarray):
+        n = K.shape[0]
+        K, M = csr_parts(K), csr_parts(M)
+        self.I, self.io = _pack([K[0], K[1], M[0], M[1], parts.p, parts.q, parts.B[0],
+                                 parts.B[1], parts.perm, parts.Q[0], parts.Q[1], parts.C[0],
+                                 parts.C[1]], INDEX)
+        self.F, self.fo = _pack([K[2], M[2], parts.B[2], parts.Q[2], parts.C[2]], np.float64)
+        nb = len(parts.perm)
+        self.work, self.wo = _pack([np.zeros(n), np.zeros(n), np.zeros(nb), np.zeros(n)],
+                                   np.float64)
+        self.b = self.work[self.wo[2]:self.wo[3]]
+        self.scal = np.ascontiguousarray(scal, dtype=np.float64)
+        self.solve = parts.solve_permuted
+
+    def __call__(self, u, v, R_n, R_new, rate_w) -> tuple[float, float]:
+        """(max |u_{n+1}|, rate) with u, v advanced in place."""
+        rate = rhs_reduced(self.I, self.io, self.F, self.fo, self.work, self.wo, u, v, R_n,
+                           R_new, rate_w, self.scal)
+        y = self.solve(self.b)
+        biggest = back_update(self.I, self.io, self.F, self.fo, self.work, self.wo, y, u, v,
+                              self.scal)
+        return biggest, rate
 
 
 @njit(cache=True, nogil=True)
