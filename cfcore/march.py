@@ -111,6 +111,7 @@ class GS4Stepper:
         # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step
         self.needs_rate = self.M_fc.nnz > 0
         self._K_fc = kern.FastCSR(self.K_fc)
+        self._f_index = kern.indices(self.f)
         self.last_g = np.zeros(0)
         self._fused = None
         self.setup_time = _time.perf_counter() - t0
@@ -118,13 +119,14 @@ class GS4Stepper:
     def reduced_load(self, t: float) -> np.ndarray:
         """R(t) = F_f - M_fc g'(t) - K_fc g(t); the full F(t) is kept as `last_load`."""
         self.last_load = self.system.load(t)
-        R = self.last_load if self.all_free else self.last_load[self.f]
-        if len(self.c):
-            con = self.system.constraint
-            self.last_g = con.values(t)
-            R = R - self._K_fc(self.last_g)
-            if self.needs_rate:
-                R = R - self.M_fc @ con.rate(t)
+        if self.all_free:
+            return self.last_load
+        con = self.system.constraint
+        self.last_g = np.asarray(con.values(t), dtype=float)
+        R = self._K_fc.reduced_load(np.asarray(self.last_load, dtype=float), self._f_index,
+                                    self.last_g)
+        if self.needs_rate:
+            R = R - self.M_fc @ con.rate(t)
         return R
 
     def fused(self) -> bool:
@@ -266,13 +268,14 @@ def integrate(
         c_in = c < P.shape[1]
         P_f, P_c = kern.FastCSR(P[:, f[f < P.shape[1]]]), kern.FastCSR(P[:, c[c_in]])
         n_fp = int(np.count_nonzero(f < P.shape[1]))
+        probe_c = P_c.A.nnz > 0
     power = np.zeros(steps + 1)
     out_t, out_u = [], []
 
     def record(k: int, t: float, u_f: np.ndarray) -> None:
         if n_probe:
             P_f(u_f[:n_fp], out=probes[k])
-            if P_c.A.nnz:
+            if probe_c:
                 probes[k] += P_c(stepper.last_g[c_in])
         if k in keep:
             u_full[f] = u_f

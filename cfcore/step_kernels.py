@@ -155,7 +155,16 @@ def matvec_into(ptr, idx, val, x, out):  # pragma: no cover
         for k in range(ptr[i], ptr[i + 1]):
             acc += val[k] * x[idx[k]]
         out[i] = acc
-    return out
+
+
+@njit(cache=True, nogil=True)
+def reduced_load(F, f, ptr, idx, val, g, out):  # pragma: no cover
+    """out = F[f] - A g (the free-dof load with the essential values eliminated)."""
+    for i in range(out.shape[0]):
+        acc = F[f[i]]
+        for k in range(ptr[i], ptr[i + 1]):
+            acc -= val[k] * g[idx[k]]
+        out[i] = acc
 
 
 def indices(a) -> np.ndarray:
@@ -196,4 +205,13 @@ class FastCSR:
             out[:] = y
             return out
         out = np.empty(self.shape[0]) if out is None else out
-        return matvec_into(*self.parts, x, out)
+        matvec_into(*self.parts, x, out)  # returning the array re-boxed it: 1 us a call
+        return out
+
+    def reduced_load(self, F: np.ndarray, f: np.ndarray, g: np.ndarray) -> np.ndarray:
+        """F[f] - A g in one pass (f: the kernels' index type)."""
+        if not AVAILABLE:
+            return F[f] - self.A @ g
+        out = np.empty(self.shape[0])
+        reduced_load(F, f, *self.parts, g, out)
+        return out

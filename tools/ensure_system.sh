@@ -12,6 +12,10 @@ for pair in libGL.so.1:libgl1 libGLU.so.1:libglu1-mesa libXcursor.so.1:libxcurso
   have_lib "${pair%%:*}" || need_pkgs+=("${pair##*:}")
 done
 [ -f /usr/include/suitesparse/cholmod.h ] || need_pkgs+=(libsuitesparse-dev)
+# optional peer of `verification bench` (PETSc TS through the system python): CFHEAT_PEERS=1
+if [ "${CFHEAT_PEERS:-0}" = 1 ] && ! dpkg -s python3-petsc4py-real >/dev/null 2>&1; then
+  need_pkgs+=(python3-petsc4py-real)
+fi
 PY=${PYTHON:-python3}
 if ! command -v "$PY" >/dev/null 2>&1; then need_pkgs+=(python3); fi
 if command -v "$PY" >/dev/null 2>&1 && ! "$PY" -c 'import ensurepip, venv' >/dev/null 2>&1; then
