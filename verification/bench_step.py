@@ -4,7 +4,8 @@ The floor is what a linear GS4 step cannot avoid (DESIGN section 10): the solve 
 (L6W1 M + L5W2 dt K) dv = r with the prepared (condensed) factor, `stepper.solve(r)`, and one
 product K u. Everything else (loads, source evaluation, vector updates, guard, probes) is
 overhead. `strict` divides by the bare inner solve (the triangular solves of the factor of
-the condensed matrix, without the flux-block products) plus K u instead.
+the condensed matrix, without the flux-block products) plus K u instead. An iterative inner
+solve (AMG, CG) is timed inside the march, where its warm start is the previous increment.
 Times are process CPU times, minimum of repeats, step and floor measured alternately, so
 other processes on shared cores change both alike.
 """
@@ -60,6 +61,7 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
                          output_steps=[steps], probe_matrix=d.probe_matrix, stepper=stepper)
 
     tr = march()
+    in_march = _in_march_solve(stepper, march, steps)
     r = np.random.default_rng(0).standard_normal(len(stepper.f))
     u = tr.states[-1][stepper.f]
     inner = stepper.solve.inner
@@ -75,6 +77,9 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
         t_solve = min(t_solve, rep(lambda: stepper.solve(r)))
         t_bare = min(t_bare, rep(lambda: inner.solve_permuted(b)))
         t_matvec = min(t_matvec, rep(lambda: stepper.K_ff @ u))
+    if stepper.solve.method in ("amg", "cg") and in_march is not None:
+        # an iterative solve costs what its warm start leaves: the one inside the march
+        t_solve, t_bare = in_march + max(t_solve - t_bare, 0.0), in_march
     floor = t_solve + t_matvec
     return {"model": model, "dim": dim, "scene": scene.id, "n_particles": int(system.n_T),
             "unknowns": int(system.n), "condensed": bool(stepper.solve.condensed),
@@ -82,6 +87,27 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
             "per_step_s": per_step, "solve_s": t_solve, "bare_solve_s": t_bare,
             "matvec_s": t_matvec, "ratio": per_step / floor,
             "strict_ratio": per_step / (t_bare + t_matvec)}
+
+
+def _in_march_solve(stepper, march, steps: int) -> float | None:
+    """CPU time per step of the inner solve as the march calls it (warm starts included)."""
+    if not stepper.fused():
+        return None
+    packed = stepper._packed
+    inner, spent = packed.solve, [0.0]
+
+    def timed(b):
+        t0 = time.process_time()
+        y = inner(b)
+        spent[0] += time.process_time() - t0
+        return y
+
+    packed.solve = timed
+    try:
+        march()
+    finally:
+        packed.solve = inner
+    return spent[0] / steps
 
 
 def cases(quick: bool) -> list[tuple[int, float, int]]:
