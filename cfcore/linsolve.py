@@ -93,7 +93,7 @@ class KernelParts:
 
 
 def _empty_csr(rows: int) -> tuple:
-    return csr_parts(sp.csr_matrix((rows, 1)))
+    return indices(np.zeros(rows + 1, np.int64)), indices(np.zeros(0, np.int64)), np.zeros(0)
 
 
 class FactorisedSolve:

@@ -104,7 +104,10 @@ class GS4Stepper:
         self.row_v[self.alg] = s.lam4
         self.w_new = np.full(len(f), s.W1)
         self.w_new[self.alg] = 1.0
-        A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
+        if len(self.alg):
+            A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
+        else:  # one scalar per matrix (the diagonal scaling was a third sparse product)
+            A = s.L6W1 * self.M_ff + (s.L5W2 * self.dt) * self.K_ff
         local = np.flatnonzero(np.isin(f, getattr(system, "flux_dofs", np.zeros(0, int))))
         # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
         self.solve = factorise(A, local, method=solver, steps=steps)

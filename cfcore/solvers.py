@@ -44,8 +44,15 @@ def structurally_symmetric(A: sp.spmatrix) -> bool:
 
 def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
     A = sp.csr_matrix(A)
-    scale = abs(A).max() if A.nnz else 1.0
-    return bool(abs(A - A.T).max() <= rtol * scale) if A.nnz else True
+    if not A.nnz:
+        return True
+    scale = float(np.abs(A.data).max())
+    A = A.sorted_indices()
+    T = A.T.tocsr().sorted_indices()
+    if np.array_equal(A.indptr, T.indptr) and np.array_equal(A.indices, T.indices):
+        # same pattern: compare the values entry by entry (no sparse subtraction)
+        return bool(np.abs(A.data - T.data).max() <= rtol * scale)
+    return bool(abs(A - T).max() <= rtol * scale)
 
 
 def cholmod_available() -> bool:
