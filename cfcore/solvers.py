@@ -214,6 +214,7 @@ _DIRECT = {  # dim: (factor a, p, solve b, s)
 _CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 3.0}  # factor time SuperLU / CHOLMOD (solve ~1x)
 _AMG = (1e-5, 2.5e-6)  # set-up and warm-started solve per unknown (x stencil width)
 _CG_ITERATION = 3e-8  # one Jacobi-CG iteration per unknown (matvec + five vector updates)
+CG_WARM = 0.3
 
 
 def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric: bool,
@@ -233,7 +234,9 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
     if symmetric and dominance_ratio < 0.9:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
-        its = math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))  # from zero: an upper bound
+        # iterations from zero, times the measured warm-start saving (5-18 iterations seen
+        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench_scaling`)
+        its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
         out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
     return out
 

@@ -21,7 +21,17 @@ from verification.bench_common import fit_exponent, table
 
 
 def peak_rss_gb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6  # kB on Linux
+    """This process's peak resident set (VmHWM). getrusage's ru_maxrss is not used: Linux
+    carries the forking parent's high-water mark into it across exec (every subprocess of
+    the first full run reported the bench process's 4.88 GB)."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1e6  # kB
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
 
 
 def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -> dict:
@@ -40,15 +50,17 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     system = build_cf_system(d.operators, scene.material)
     scheme = first_order_scheme(scene.integrator)
     t1 = time.perf_counter()
+    c1 = time.process_time()
     stepper = GS4Stepper(system, scheme, scene.time.dt, solver=solver, steps=steps)
     t2 = time.perf_counter()
     integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
               stepper=stepper)
     t3 = time.perf_counter()
+    cpu = time.process_time() - c1
     its = getattr(stepper.solve.inner, "iterations", [])
     return {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
             "discretise_s": t1 - t0, "factor_s": t2 - t1, "setup_s": t2 - t0,
-            "per_step_s": (t3 - t2) / steps, "total_s": t3 - t0,
+            "per_step_s": (t3 - t2) / steps, "total_s": t3 - t0, "solve_cpu_s": cpu,
             "factor_nnz": int(stepper.solve.factor_nnz),
             "iterations_mean": float(np.mean(its)) if its else None,
             "peak_rss_gb": peak_rss_gb()}
