@@ -10,7 +10,8 @@ with the effective matrix factorised once. Essential values u_c = g(t) are elimi
 K_a u_{n+1} = R_a(t_{n+1}), so a constraint error is not multiplied by -rho_inf every step.
 The start is consistent: M v0 = R0 - K u0 on differential rows (erratum E4: the thesis
 starts from v0 = 0).
-Every step is checked against `cfcore.divergence.GrowthBound`.
+Every step is checked against `cfcore.divergence.GrowthBound`. Without algebraic rows a
+step is two fused loops around the one solve (`cfcore.step_kernels`, when numba is present).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from cfcore import step_kernels as kern
 from cfcore.divergence import DivergenceError, GrowthBound, likely_cause
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import factorise
@@ -97,7 +99,7 @@ class GS4Stepper:
     """The factorised GS4-1 step of one (system, scheme, dt), reusable across runs."""
 
     def __init__(self, system: FirstOrderSystem, scheme: GS4FirstOrder, dt: float,
-                 solver: str = "auto"):
+                 solver: str = "auto", steps: int = 1000):
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         t0 = _time.perf_counter()
@@ -108,14 +110,16 @@ class GS4Stepper:
         self.c = np.asarray(con.dofs, dtype=np.int64)
         self.f = _free_dofs(self.n, con)
         f, c = self.f, self.c
-        self.M_ff, self.K_ff = M[f][:, f].tocsr(), K[f][:, f].tocsr()
-        self.M_fc, self.K_fc = M[f][:, c].tocsr(), K[f][:, c].tocsr()
         self.all_free = len(c) == 0
+        # one row selection per matrix (the slicing was half the set-up at 401 unknowns)
+        M_f, K_f = (M, K) if self.all_free else (M[f], K[f])
+        self.M_ff, self.K_ff = (M, K) if self.all_free else (M_f[:, f], K_f[:, f])
+        self.M_fc, self.K_fc = M_f[:, c].tocsr(), K_f[:, c].tocsr()
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None
         # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM)
-        self.alg = np.flatnonzero(np.diff(M[f].tocsr().indptr) == 0)
+        self.alg = np.flatnonzero(np.diff(M_f.indptr) == 0)
         self.diff = np.setdiff1d(np.arange(len(f)), self.alg)
         s = scheme
         row_K = np.full(len(f), s.L5W2)
@@ -124,20 +128,57 @@ class GS4Stepper:
         self.row_v[self.alg] = s.lam4
         self.w_new = np.full(len(f), s.W1)
         self.w_new[self.alg] = 1.0
-        A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
+        if len(self.alg):
+            A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
+        else:  # one scalar per matrix (the diagonal scaling was a third sparse product)
+            A = s.L6W1 * self.M_ff + (s.L5W2 * self.dt) * self.K_ff
         local = np.flatnonzero(np.isin(f, system.flux_dofs))
         # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
-        self.solve = factorise(A, local, method=solver)
+        self.solve = factorise(A, local, method=solver, steps=steps)
+        # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step
+        self.needs_rate = self.M_fc.nnz > 0
+        self._K_fc = kern.FastCSR(self.K_fc)
+        self._f_index = kern.indices(self.f)
+        self.last_g = np.zeros(0)
+        self._fused: bool | None = None
         self.setup_time = _time.perf_counter() - t0
 
     def reduced_load(self, t: float) -> np.ndarray:
         """R(t) = F_f - M_fc g'(t) - K_fc g(t); the full F(t) is kept as `last_load`."""
         self.last_load = self.system.load(t)
-        R = self.last_load if self.all_free else self.last_load[self.f]
-        if len(self.c):
-            con = self.system.constraint
-            R = R - self.K_fc @ con.values(t) - self.M_fc @ con.rate(t)
+        if self.all_free:
+            return self.last_load
+        con = self.system.constraint
+        self.last_g = np.asarray(con.values(t), dtype=float)
+        R = self._K_fc.reduced_load(np.asarray(self.last_load, dtype=float), self._f_index,
+                                    self.last_g)
+        if self.needs_rate:
+            R = R - self.M_fc @ con.rate(t)
         return R
+
+    def fused(self) -> bool:
+        """True when `advance` runs the compiled loops (numba present, no algebraic rows)."""
+        if self._fused is None:
+            parts = self.solve.kernel_parts() if kern.AVAILABLE and not len(self.alg) else None
+            self._fused = parts is not None
+            if parts is not None:
+                s, dt = self.scheme, self.dt
+                self._packed = kern.PackedStep(
+                    self.K_ff, self.M_ff, parts,
+                    [s.W1, 1.0 - s.W1, s.L4W1 * dt, s.lam4 * dt, s.lam5 * dt])
+        return bool(self._fused)
+
+    def advance(self, u: np.ndarray, v: np.ndarray, R_n: np.ndarray, R_new: np.ndarray,
+                rate_w: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """One step as `step`, plus (max |u_{n+1}|, sum rate_w |R_new|); in place when fused.
+
+        Non-finite u or load show as an infinite maximum or a NaN rate."""
+        if not self.fused():
+            u, v = self.step(u, v, R_n, R_new)
+            return u, v, float(np.abs(u).max(initial=0.0)), kern.weighted_abs_sum(rate_w,
+                                                                                 R_new)
+        biggest, rate = self._packed(u, v, R_n, R_new, rate_w)
+        return u, v, biggest, rate
 
     def consistent_algebraic(self, u_f: np.ndarray, R0: np.ndarray) -> np.ndarray:
         """u0 with the algebraic unknowns (columns without M entries) solved from the
@@ -216,7 +257,7 @@ def integrate(
     """
     if start not in ("consistent", "zero"):
         raise ValueError(f"start must be 'consistent' or 'zero', got {start!r}")
-    stepper = stepper or GS4Stepper(system, scheme, dt)
+    stepper = stepper or GS4Stepper(system, scheme, dt, steps=steps)
     wall0 = _time.perf_counter()
     n, f, c = stepper.n, stepper.f, stepper.c
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
@@ -229,29 +270,38 @@ def integrate(
     if len(c):
         u_full[c] = con.values(t0)
     R = stepper.reduced_load(t0)
-    F0 = stepper.last_load
+    F0, g0 = stepper.last_load, stepper.last_g
     u = u_full[f]
     if start == "consistent":
         u = stepper.consistent_algebraic(u, R)
         h = 1e-7 * max(dt, 1e-300)
         R_dot = (stepper.reduced_load(t0 + h) - R) / h if len(stepper.alg) else R
         v = stepper.initial_rate(u, R, R_dot)
+        stepper.last_g = g0
     else:
         v = np.zeros_like(u)
+    u, v = np.array(u, dtype=float), np.array(v, dtype=float)  # owned: updated in place
     P = probe_matrix
     n_probe = 0 if P is None else P.shape[0]
     probes = np.zeros((steps + 1, n_probe))
+    if n_probe:  # probes of the free dofs plus the constrained values: no scatter per step
+        P = sp.csr_matrix(P)
+        c_in = c < P.shape[1]
+        P_f, P_c = kern.FastCSR(P[:, f[f < P.shape[1]]]), kern.FastCSR(P[:, c[c_in]])
+        n_fp = int(np.count_nonzero(f < P.shape[1]))
+        probe_c = P_c.A.nnz > 0
     power = np.zeros(steps + 1)
     out_t, out_u = [], []
 
     def record(k: int, t: float, u_f: np.ndarray) -> None:
-        if not n_probe and k not in keep and observe is None:
-            return
-        u_full[f] = u_f
-        if len(c):
-            u_full[c] = con.values(t)
         if n_probe:
-            probes[k] = P @ u_full[: P.shape[1]]
+            P_f(u_f[:n_fp], out=probes[k])
+            if probe_c:
+                probes[k] += P_c(stepper.last_g[c_in])
+        if k in keep or observe is not None:
+            u_full[f] = u_f
+            if len(c):
+                u_full[c] = stepper.last_g
         if k in keep:
             out_t.append(t)
             out_u.append(u_full.copy())
@@ -266,19 +316,21 @@ def integrate(
                          f"got {growth_limit!r}")
     guard = GrowthBound(system, stepper, u_full) if auto else None
     fixed = None if auto else np.broadcast_to(np.asarray(growth_limit, dtype=float), u.shape)
+    rate_w = guard.rate_weights() if guard is not None else np.ones(len(f))
+    rate = kern.weighted_abs_sum(rate_w, R)
     n_T = system.n_T
-    recent: list[np.ndarray] = []
+    recent: list[float] = []  # max |u| of the last three steps, for the divergence message
     for k in range(1, steps + 1):
         t = t0 + k * dt
         R_new = stepper.reduced_load(t)
-        if not np.isfinite(R_new).all():
+        old_rate = rate
+        u, v, biggest, rate = stepper.advance(u, v, R, R_new, rate_w)
+        if not np.isfinite(rate) and not np.isfinite(R_new).all():
             raise DivergenceError(k, t, "load", "became NaN/Inf (source or boundary data)")
-        u, v = stepper.step(u, v, R, R_new)
         if guard is not None:
-            guard.update(dt, R, R_new, con.values(t) if len(c) else np.zeros(0))
+            guard.advance(dt, old_rate, rate, stepper.last_g)
         R = R_new
-        recent = (recent + [u])[-3:]
-        biggest = float(np.abs(u).max(initial=0.0))  # one pass: NaN/Inf and growth
+        recent = (recent + [biggest])[-3:]
         if not np.isfinite(biggest):
             bad = f[np.flatnonzero(~np.isfinite(u))[0]]
             name = "T" if bad < n_T else "qC"

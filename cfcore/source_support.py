@@ -66,7 +66,7 @@ def _x_range(domain: Domain) -> tuple[float, float, list[float]]:
     return -domain.radius, domain.radius, [-ri, ri] if ri > 0 else []
 
 
-def _planar_integral(shape: str, radius: float, centre: Sequence[float],
+def _planar_integral(shape: str, radius: float, centre: Sequence[float] | np.ndarray,
                      domain: Domain) -> float:
     """int_D g over a planar domain by sections x = const (per unit thickness)."""
     cx, cy = float(centre[0]), float(centre[1])
@@ -94,7 +94,7 @@ def _planar_integral(shape: str, radius: float, centre: Sequence[float],
     return float(value)
 
 
-def inside_integral(shape: str, radius: float, centre: Sequence[float],
+def inside_integral(shape: str, radius: float, centre: Sequence[float] | np.ndarray,
                     domain: Domain) -> float | None:
     """int_D g(x - c) dx (per unit thickness in 2D); None where D has no analytic outline."""
     r = float(radius)
@@ -113,7 +113,7 @@ def inside_integral(shape: str, radius: float, centre: Sequence[float],
     return None
 
 
-def inside_share(shape: str, radius: float, centre: Sequence[float],
+def inside_share(shape: str, radius: float, centre: Sequence[float] | np.ndarray,
                  domain: Domain | None) -> float | None:
     """The share int_D g / int g of a source's free-space power the body receives."""
     from cfcore.sources import shape_integral
