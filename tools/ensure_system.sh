@@ -2,7 +2,7 @@
 # Make sure the shared libraries that the gmsh wheel and pyvista (EGL offscreen) load exist,
 # the SuiteSparse headers scikit-sparse (CHOLMOD) builds against, and that python3 can create
 # a venv. Installs them with apt-get when root; otherwise stops
-# with a one-line message naming the packages (docs/design.md, environment).
+# with a one-line message naming the packages (docs/environment.md).
 set -eu
 need_pkgs=()
 have_lib() { ldconfig -p 2>/dev/null | grep -q "$1"; }

@@ -62,9 +62,10 @@ def test_edge_share_holds_at_every_resolution(resolution):
 
 @pytest.mark.parametrize("dim", [1, 2])
 def test_collocated_flux_wall_injects_the_prescribed_load(dim):
-    """g = 5 W/m^2 on the left, insulated elsewhere: injected = g |side| d t to 1e-9; the
-    scheme's own wall load (-1^T V D b) is reported apart, and the stored energy converges
-    to the prescribed input at second order (conservation error ~ h^2)."""
+    """g = 5 W/m^2 on the left, insulated elsewhere: injected = g |side| d t to 1e-9, the
+    wall load is reported apart, and the stored energy equals the prescribed input to
+    round-off: the SBP closure applies exactly the face load (measured 2e-16 .. 3e-15; the
+    first build's corrected D G missed it by h^2: 5.1e-4, 1.4e-4, 3.5e-5 in 1D)."""
     if dim == 1:
         dom = Domain("interval", (1.0,))
         area = 1.0
@@ -84,8 +85,7 @@ def test_collocated_flux_wall_injects_the_prescribed_load(dim):
         assert abs(e["nominal"] - prescribed) < 1e-12 * prescribed, e
         assert e["wall_power"]["prescribed"] == pytest.approx(5.0 * area, rel=1e-12)
         errs.append(e["conservation_error"])
-    slope = np.polyfit(np.log(1.0 / np.array(res)), np.log(errs), 1)[0]
-    assert slope > 1.8, f"conservation errors {errs}, order {slope:.2f}"
+    assert max(errs) < 1e-13, f"conservation errors {errs}"
 
 
 def _pairwise_run(scene, load_factory):

@@ -19,10 +19,11 @@ def test_erf_bar_surface_flux_as_stated(t, stated):
 
 
 def test_erf_bar_errors_at_every_output_time():
-    """Every output time is in `errors` with its field and surface-flux errors: at
-    dt = 2.5e-4 the field is 6.6 % off at 0.0005 s and the wall flux 99 % (two steps), while
-    the last time (the thesis's headline) reads 4.5e-4 and 0.12 %."""
-    r = run_scene(CATALOGUE.get("erf-bar"), "mps")
+    """Every output time is in `errors` with its field and surface-flux errors: at the
+    appendix code's dt = 2.5e-4 (the catalogue runs eq. (96)'s 1e-4) the field is 6.6 % off
+    at 0.0005 s and the wall flux 99 % (two steps), while the last time (the thesis's
+    headline) reads 4.5e-4 and 0.12 %."""
+    r = run_scene(CATALOGUE.get("erf-bar"), "mps", dt=2.5e-4)
     e = {t: r.errors[f"t={t:g}"] for t in (0.0005, 0.001, 0.005)}
     assert 0.05 < e[0.0005]["relative_l2"] < 0.08, e[0.0005]
     assert 0.01 < e[0.001]["relative_l2"] < 0.02, e[0.001]
@@ -85,14 +86,17 @@ def test_square_cases_against_double_series(scene, solver):
     assert r.errors["t=0.05"]["relative_l2"] < 2e-3, r.errors["t=0.05"]
 
 
-def test_square_case_b_insulated_top_in_reference():
-    """Case B's reference has zero normal gradient on the top and T = 1 on the others."""
-    ref = reference_for(CATALOGUE.get("square-case-b"))
-    x = np.linspace(0.1, 0.9, 5)
-    top = ref(np.stack([x, np.ones(5)], 1), 0.05)
-    below = ref(np.stack([x, np.full(5, 1 - 1e-6)], 1), 0.05)
-    sides = ref(np.array([[0.0, 0.5], [1.0, 0.5], [0.5, 0.0]]), 0.05)
-    assert np.abs(top - below).max() < 1e-6 and np.abs(sides - 1.0).max() < 1e-9
+def test_square_case_b_insulated_side_in_reference():
+    """Case B's reference has zero normal gradient on its insulated side (x = L, read from
+    eq. (114)) and T = 1 on the other three."""
+    sc = CATALOGUE.get("square-case-b")
+    assert sc.boundary_on("right").kind == "insulated"
+    ref = reference_for(sc)
+    y = np.linspace(0.1, 0.9, 5)
+    side = ref(np.stack([np.ones(5), y], 1), 0.05)
+    inside = ref(np.stack([np.full(5, 1 - 1e-6), y], 1), 0.05)
+    held = ref(np.array([[0.0, 0.5], [0.5, 1.0], [0.5, 0.0]]), 0.05)
+    assert np.abs(side - inside).max() < 1e-6 and np.abs(held - 1.0).max() < 1e-9
 
 
 def _gauss_grid(length, panels, order=6):
@@ -103,11 +107,22 @@ def _gauss_grid(length, panels, order=6):
     return nodes.ravel(), (half[:, None] * wi).ravel()
 
 
+def _resendiz_gaussian():
+    """resendiz-plate with the untruncated Gaussian of the same peak (the moving-Gaussian
+    reference's profile; the catalogue runs eq. (156)'s truncated one)."""
+    from dataclasses import replace
+
+    sc = CATALOGUE.get("resendiz-plate")
+    src = sc.sources[0]
+    power = src.power / (1.0 - np.exp(-1.0))  # same q_max: P = q_max pi r_s^2 d
+    return replace(sc, sources=(replace(src, shape="gaussian", power=power),))
+
+
 def test_resendiz_reference_energy():
     """resendiz-plate (moving Gaussian, -1000 W/m^2 on every side): the reference's heat
     content at t = 5 s is P t minus the side loss 1000 x perimeter x thickness x t
     (Gauss-Legendre on 2 mm panels, r_s = 2 mm)."""
-    sc = CATALOGUE.get("resendiz-plate")
+    sc = _resendiz_gaussian()
     ref, t = reference_for(sc), 5.0
     a, b = sc.domain.size
     d = sc.domain.thickness
@@ -124,6 +139,6 @@ def test_resendiz_fem_against_reference():
     """FEM P1 at h = 1 mm against the reference (measured 4.7e-3, 3.1e-3, 2.5e-3 at 5, 15,
     25 s; 5.8e-3 at 45 s, where the source reaches the edge and the reference folds the
     Gaussian's outer half back in while the solvers truncate it)."""
-    r = run_scene(CATALOGUE.get("resendiz-plate"), "fem")
+    r = run_scene(_resendiz_gaussian(), "fem")
     errs = [r.errors[f"t={t:g}"]["relative_l2"] for t in (5.0, 15.0, 25.0)]
     assert max(errs) < 5.5e-3, errs
