@@ -27,7 +27,7 @@ SIDES = {
     "annulus": ("outer", "inner"),
 }
 BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection")
-SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse")
+SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
 
@@ -135,7 +135,8 @@ class Source:
     thickness]; truncated-gaussian: the same weight cut at r = radius (thesis); uniform: with
     radius 0 a uniform generation `power` [W/m^3] in the whole body, else a disc of that
     radius carrying `power` [W]; plane-pulse: energy `power` [J/m^2 in 1D] released at
-    `position` at time on[0].
+    `position` at time on[0]; goldak: the double ellipsoid of `cfcore.goldak` with semi-axes
+    width a, depth b, front c_f, rear c_r and optional fractions (f_front, f_rear).
     Moving sources follow piecewise-constant velocity legs; after the last leg they rest.
     """
 
@@ -145,6 +146,11 @@ class Source:
     radius: float = 0.0
     path: tuple[Leg, ...] = ()
     on: tuple[float, float] = (0.0, 1e30)
+    width: float = 0.0
+    depth: float = 0.0
+    front: float = 0.0
+    rear: float = 0.0
+    fractions: tuple[float, ...] = ()
 
     @property
     def moving(self) -> bool:
@@ -155,6 +161,10 @@ class Source:
         """Support radius evaluated: 4 radii for a gaussian, the radius when truncated."""
         if self.shape == "gaussian":
             return 4.0 * self.radius
+        if self.shape == "goldak":
+            from cfcore.goldak import reach
+
+            return reach(self)
         return self.radius
 
     def active(self, t: float) -> bool:

@@ -43,7 +43,7 @@ __all__ = ["REFERENCES", "KEYS", "load_scene", "scene_from_toml", "scene_from_di
 REFERENCES = (
     "erf-images", "erf-surface-flux", "bh-images", "cf-series", "dpl-laplace",
     "pulse-images", "steady-generation", "laplace-square", "moving-gaussian", "rosenthal",
-    "energy-balance", "glass-tamma", "mps-vs-fem",
+    "energy-balance", "glass-tamma", "mps-vs-fem", "box-images",
 )
 ID_RE = re.compile(r"[a-z0-9-]+")
 TOP_KEYS = ("id", "title", "chapter", "thesis_ref", "notes", "references", "material",
@@ -54,7 +54,8 @@ KEYS = {
     "domain": ("shape", "size", "radius", "inner_radius", "file", "thickness"),
     "initial": ("T", "bump_amplitude", "bump_center", "bump_width"),
     "boundary": ("side", "kind", "value", "gradient", "h", "T_inf"),
-    "source": ("shape", "power", "position", "radius", "path", "on"),
+    "source": ("shape", "power", "position", "radius", "path", "on", "width", "depth", "front",
+               "rear", "fractions"),
     "time": ("end", "dt", "outputs", "probes", "steady"),
     "integrator": ("preset", "rho_inf", "rho_s"),
     "discretization": ("resolution", "kernel_radius", "formulation", "frame", "weight",
@@ -201,7 +202,8 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
 def _source(r: Reader, domain: Domain, time: TimeSettings) -> Source:
     shape = r.choice("shape", SOURCE_SHAPES)
     keys = {"gaussian": ("radius", "path", "on"), "truncated-gaussian": ("radius", "path", "on"),
-            "uniform": ("radius", "path", "on"), "plane-pulse": ("on",)}[shape]
+            "uniform": ("radius", "path", "on"), "plane-pulse": ("on",),
+            "goldak": ("width", "depth", "front", "rear", "fractions", "path", "on")}[shape]
     r.expect(("shape", "power", "position") + keys, f"shape '{shape}'")
     power = r.number("power")
     needs_radius = shape in ("gaussian", "truncated-gaussian")
@@ -230,12 +232,30 @@ def _source(r: Reader, domain: Domain, time: TimeSettings) -> Source:
         legs.append(Leg(until, tuple(velocity)))
         t_prev = until
     source = Source(shape, power, position, radius, tuple(legs), (on[0], on[1]))
+    if shape == "goldak":
+        source = _goldak(r, source, domain)
     _inside(domain, position, r.key("position"))
     for t in [min(leg.until, time.end) for leg in legs] + [time.end]:
         x = tuple(float(v) for v in source.position_at(t))
         if not domain.contains(x):
             raise SceneError(f"{r.key('path')} takes the source outside the domain "
                              f"(at t = {fmt(t)}, x = [{', '.join(fmt(v) for v in x)}])")
+    return source
+
+
+def _goldak(r: Reader, source: Source, domain: Domain) -> Source:
+    """The double-ellipsoid keys (`cfcore.goldak`): semi-axes > 0, fractions summing to 2."""
+    from dataclasses import replace
+
+    from cfcore.goldak import check
+
+    if domain.dim != 3:
+        raise SceneError(f"{r.key('shape')} = 'goldak' needs a box domain, got "
+                         f"{domain.shape!r}")
+    axes = {k: r.number(k, positive=True) for k in ("width", "depth", "front", "rear")}
+    fractions = r.vector("fractions", 2, default=(), minimum=0.0)
+    source = replace(source, fractions=fractions, **axes)
+    check(source, r.where)
     return source
 
 

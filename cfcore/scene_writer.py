@@ -53,8 +53,13 @@ def _boundary_dict(b: Boundary) -> dict:
 
 def _source_dict(s: Source) -> dict:
     out: dict = {"shape": s.shape, "power": s.power, "position": list(s.position)}
-    if s.shape != "plane-pulse":
+    if s.shape == "goldak":
+        out |= {"width": s.width, "depth": s.depth, "front": s.front, "rear": s.rear}
+        if s.fractions:
+            out["fractions"] = list(s.fractions)
+    elif s.shape != "plane-pulse":
         out["radius"] = s.radius
+    if s.shape != "plane-pulse":
         if s.path:
             out["path"] = [[leg.until, *leg.velocity] for leg in s.path]
     out["on"] = list(s.on)

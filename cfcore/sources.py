@@ -1,9 +1,10 @@
 """Volumetric heat sources sampled at points: P_i(t) = P g(x_i - c(t)) w_i / sum_j g w_j.
 
 Shapes g (DESIGN sections 7, 9): gaussian exp(-r^2/r_s^2) evaluated within 4 r_s,
-truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, and uniform
-with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i). Each active
-source is renormalised at every call so that sum_i P_i equals its power exactly (thesis
+truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, uniform
+with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i), and goldak the
+double ellipsoid of `cfcore.goldak` (3D; its formula already integrates to P in the body).
+Each active source is renormalised at every call so that sum_i P_i equals its power exactly (thesis
 erratum E6; DESIGN section 6: that is what makes the stored energy match the injected one to
 round-off). A source near an edge is thereby truncated by the domain and renormalised: the
 points outside do not exist, and the part of the profile inside carries the whole power.
@@ -27,6 +28,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import erf
 
+from cfcore import goldak
 from cfcore.scene import SceneError, Source
 
 PULSE = "plane-pulse"
@@ -84,6 +86,8 @@ class SourceEvaluator:
             if s.shape in ("gaussian", "truncated-gaussian") and not s.radius > 0.0:
                 raise SceneError(f"source[{k}].radius must be > 0 for a {s.shape} source, "
                                  f"got {s.radius:g}")
+            if s.shape == goldak.GOLDAK:
+                goldak.check(s, f"source[{k}]")
         self.normalise = bool(normalise)
         self.thickness = float(thickness)
         self.tree = cKDTree(self.points)
@@ -119,14 +123,20 @@ class SourceEvaluator:
             # uniform generation density [W/m^3]: exact by construction, no renormalisation
             result = (np.arange(self.points.shape[0]), s.power * self.weights)
         else:
-            result = self._profile(s, s.position_at(t)[: self.dim])
+            result = self._profile(s, s.position_at(t)[: self.dim], t)
         if not s.moving:
             self._static[i] = result
         return result
 
-    def _profile(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _profile(self, s: Source, centre: np.ndarray,
+                 t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched
         idx = np.asarray(self.tree.query_ball_point(centre, s.reach), dtype=np.intp)
+        if s.shape == goldak.GOLDAK:  # q / P of the double ellipsoid, its own normalisation
+            gw = goldak.profile(s, self.points[idx], centre, t) * self.weights[idx]
+            if not self.normalise:
+                return idx, s.power * gw
+            return self._renormalised(s, idx, gw, centre)
         r2 = np.sum((self.points[idx] - centre) ** 2, axis=1)
         g = np.ones(idx.size) if s.shape == "uniform" else np.exp(-r2 / s.radius**2)
         gw = g * self.weights[idx]
@@ -134,6 +144,10 @@ class SourceEvaluator:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
             q_max = power_to_peak(s.power, s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
+        return self._renormalised(s, idx, gw, centre)
+
+    def _renormalised(self, s: Source, idx: np.ndarray, gw: np.ndarray,
+                      centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         total = gw.sum()
         if total <= 0.0:
             _, j = self.tree.query(centre)

@@ -177,7 +177,45 @@ def _square_transient(scene: Scene) -> Reference | None:
     return lambda p, t: square_step(p, t, **args).T
 
 
+def _box_images(scene: Scene) -> Reference | None:
+    """Gaussians and symmetric Goldak sources on the top face of an insulated Fourier box:
+    the per-axis image sums of `verification.exact.box3d`."""
+    from verification.exact.box3d import gaussian_box
+    from verification.exact.moving import PiecewiseLinearPath
+
+    dom, m = scene.domain, scene.material
+    if (dom.shape != "box" or m.model != "fourier" or not scene.sources
+            or scene.initial.bump_amplitude or not scene.adiabatic):
+        return None
+    radii = [_box_radii(s, dom.size[2]) for s in scene.sources]
+    if any(r is None for r in radii):
+        return None
+    paths = [PiecewiseLinearPath.from_legs(s.position, s.path) for s in scene.sources]
+
+    def ref(p, t):
+        T = np.full(len(p), scene.initial.T)
+        for s, r, path in zip(scene.sources, radii, paths):
+            T += gaussian_box(p, t, m.k, m.rho, m.c, s.power, r, path, dom.size, s.on)
+        return T
+
+    return _with(ref, max_history=MOVING_BUDGET)
+
+
+def _box_radii(s, top: float):
+    """Per-axis Gaussian radii of a source the box images solve exactly, else None."""
+    if s.shape == "gaussian":
+        return (s.radius,) * 3
+    if s.shape != "goldak" or s.front != s.rear or s.fractions not in ((), (1.0, 1.0)):
+        return None
+    # on the top face, travelling along x (or round in plan, a = c), never vertically
+    along_x = all(leg.velocity[1] == 0.0 for leg in s.path) or s.width == s.front
+    if s.position[2] != top or not along_x or any(leg.velocity[2] for leg in s.path):
+        return None
+    return tuple(v / 3.0**0.5 for v in (s.front, s.width, s.depth))
+
+
 BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
+    "box-images": _box_images,
     "erf-images": _bar_step,
     "bh-images": _bar_step,
     "cf-series": _bar_step,
@@ -189,7 +227,7 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "square-transient": _square_transient,
 }
 # tried after the listed ones (the catalogue cannot list them yet): they check every setting
-IMPLIED = ("square-transient", "moving-gaussian")
+IMPLIED = ("square-transient", "moving-gaussian", "box-images")
 
 
 def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
@@ -209,7 +247,7 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
-             "steady-generation", "laplace-square", "moving-gaussian"]
+             "steady-generation", "laplace-square", "moving-gaussian", "box-images"]
     listed = [name for name in order if name in scene.references]
     for name in listed + [name for name in IMPLIED if name not in listed]:
         ref = BUILDERS[name](scene)

@@ -1,4 +1,4 @@
-"""The thesis scene catalogue (Henry 2018, chapters 5-7), one module per chapter.
+"""The thesis scene catalogue (Henry 2018, chapters 5-7), one module per chapter, and ch3d.
 
 Each scene carries the values the thesis body states, in SI units, with its body table,
 equation and figure numbers in `thesis_ref` (the list of tables numbers them differently:
@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterator
 from difflib import get_close_matches
 
-from cfcore.catalogue import ch5, ch6, ch7
+from cfcore.catalogue import ch3d, ch5, ch6, ch7
 from cfcore.catalogue.readings import Reading, apply_reading
 from cfcore.scene import Scene, SceneError
 
@@ -27,10 +27,11 @@ def readings(sid: str) -> tuple[Reading, ...]:
 
 
 class SceneCatalogue:
-    """The 33 thesis scenes by id, in chapter order."""
+    """The 33 thesis scenes by id, in chapter order, then the 3D scenes beyond the thesis."""
 
     def __init__(self) -> None:
-        self._scenes = {s.id: s for s in ch5.scenes() + ch6.scenes() + ch7.scenes()}
+        self._scenes = {s.id: s for s in ch5.scenes() + ch6.scenes() + ch7.scenes()
+                        + ch3d.scenes()}
 
     def ids(self) -> tuple[str, ...]:
         return tuple(self._scenes)
