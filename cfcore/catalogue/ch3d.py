@@ -22,6 +22,9 @@ BLOCK = Domain("box", size=(0.02, 0.01, 0.004))
 P_WELD = 200.0
 A, B, C = 0.0015, 0.001, 0.0015  # width, depth, front = rear [m]
 START = (0.005, 0.005, 0.004)
+# the weld's 3 mm rear tail: from x = 7 mm its share beyond the left face is 2e-8 (from 5 mm,
+# 3.3e-5: cfcore.goldak.box_share)
+WELD_START = (0.007, 0.005, 0.004)
 V = 0.01  # m/s
 # Cattaneo lag chosen for a thermal Mach number v / c_T = v sqrt(tau / alpha) of 0.45: the
 # wave speed is then of the order of the weld speed, without the supersonic shock of Mach > 1
@@ -37,8 +40,8 @@ RUN_NOTE = (f"default resolution {RES} (h = 0.5 mm) and dt = {DT} s keep one run
             "minute here; the image-sum check runs at resolution 80 (tests, slow)")
 
 
-def goldak_source(front=C, rear=C, fractions=()) -> Source:
-    return Source("goldak", P_WELD, START, path=(Leg(1.0, (V, 0.0, 0.0)),), width=A, depth=B,
+def goldak_source(front=C, rear=C, fractions=(), start=START) -> Source:
+    return Source("goldak", P_WELD, start, path=(Leg(1.0, (V, 0.0, 0.0)),), width=A, depth=B,
                   front=front, rear=rear, fractions=fractions)
 
 
@@ -64,7 +67,8 @@ def scenes() -> list[Scene]:
         out.append(_block(
             f"goldak-weld-{name}", f"Goldak weld pass on a steel block ({name})",
             Material(**STEEL_PLATE, tau=tau, F_T=F_T),
-            goldak_source(front=0.001, rear=0.003), ("energy-balance", "mps-vs-fem"),
+            goldak_source(front=0.001, rear=0.003, start=WELD_START),
+            ("energy-balance", "mps-vs-fem"),
             [WELD_NOTE, "c_f = 1 mm, c_r = 3 mm (a short front, a long tail), a = 1.5 mm, "
              "b = 1 mm; default fractions f = 2 c / (c_f + c_r): continuous at xi = 0",
              f"tau = {tau:g} s, F_T = {F_T:g}"]))
