@@ -24,14 +24,16 @@ IDS = {
     7: ["resendiz-plate", "square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
         "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys",
         "cattaneo-edge-approach", "fourier-edge-approach"],
+    8: ["goldak-check", "gaussian-block", "goldak-weld-fourier", "goldak-weld-cattaneo",
+        "goldak-weld-jeffreys"],  # 3D, beyond the thesis (cfcore.catalogue.ch3d)
 }
 CHAPTER = {sid: ch for ch, ids in IDS.items() for sid in ids}
 CAT = SceneCatalogue()
 
 
 def test_ids_complete_and_ordered():
-    assert len(CAT) == 33
-    assert list(CAT.ids()) == IDS[5] + IDS[6] + IDS[7]
+    assert len(CAT) == 33 + len(IDS[8])
+    assert list(CAT.ids()) == IDS[5] + IDS[6] + IDS[7] + IDS[8]
     assert [s.id for s in CAT] == list(CAT.ids())
 
 

@@ -17,6 +17,7 @@ from cfcore.catalogue import READINGS, SceneCatalogue, readings
 from cfcore.scene_file import validate_scene
 
 CAT = SceneCatalogue()
+THESIS_IDS = tuple(s.id for s in CAT if s.chapter <= 7)  # ch3d: beyond the thesis
 TRUNC = 1.0 - math.exp(-1.0)  # eq. (156) profile integral over pi r_s^2
 
 
@@ -282,7 +283,7 @@ def test_thesis_value(sid, reading, path, value, ref):
 def test_every_scene_and_reading_has_rows():
     rows = _rows()
     scenes = {p.values[0] for p in rows}
-    assert scenes == set(CAT.ids()), set(CAT.ids()) ^ scenes
+    assert scenes == set(THESIS_IDS), set(THESIS_IDS) ^ scenes
     held = {(p.values[0], p.values[1]) for p in rows if p.values[1]}
     assert held == {(r.scene, r.name) for r in READINGS}
 
@@ -293,7 +294,7 @@ KIND = r"(Tables?|eqs?\.|Figs?\.)"
 PART = re.compile(KIND + r" ([\d()]+(?:(?:-|, )[\d()]+)*)")
 
 
-@pytest.mark.parametrize("sid", CAT.ids())
+@pytest.mark.parametrize("sid", THESIS_IDS)
 def test_thesis_ref_names_body_numbers(sid):
     """thesis_ref is a list of body Table/eq./Fig. numbers within the scene's chapter."""
     s = CAT.get(sid)

@@ -16,7 +16,9 @@ annulus-jeffreys square-case-a square-case-b steady-generation plane-pulse glass
 glass-source-bar disc-source-fourier disc-source-cattaneo disc-source-jeffreys
 square-pulsed-fourier square-pulsed-cattaneo square-pulsed-jeffreys resendiz-plate
 square-path-fourier square-path-cattaneo square-path-jeffreys two-sources-fourier
-two-sources-cattaneo two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach""".split()
+two-sources-cattaneo two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach
+goldak-check gaussian-block goldak-weld-fourier goldak-weld-cattaneo goldak-weld-jeffreys
+""".split()  # the last row: 3D, beyond the thesis (chapter 8 of the catalogue)
 
 
 def test_list_json_has_every_design_scene(capsys):
@@ -27,7 +29,7 @@ def test_list_json_has_every_design_scene(capsys):
     for e in entries:
         assert e["model"] in ("fourier", "cattaneo", "jeffreys")
         assert e["dim"] in (1, 2, 3) and isinstance(e["references"], list)
-        assert e["chapter"] in (5, 6, 7)
+        assert e["chapter"] in (5, 6, 7, 8)
     edge = {e["id"]: e for e in entries if e["id"].endswith("edge-approach")}
     assert {k: e["model"] for k, e in edge.items()} == {"cattaneo-edge-approach": "cattaneo",
                                                        "fourier-edge-approach": "fourier"}
