@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from verification.matrix3d import studies_3d
 from verification.studies import Study
 
 GEAR = "gear"
@@ -90,6 +91,7 @@ def study_matrix(quick: bool) -> list[Study]:
                          formulation="pairwise"))
     studies.extend(mms_studies(quick))
     studies.extend(scene_runs(quick))
+    studies.extend(studies_3d(quick))  # issue 15: verification.matrix3d, its own gates
     studies.extend(thesis_runs(quick))
     return [s for s in studies if s.quick or not quick]
 
@@ -142,6 +144,8 @@ def scene_runs(quick: bool) -> list[Study]:
     for scene in SceneCatalogue():
         if scene.dim == 1:
             res = 100 if quick else scene.discretization.resolution
+        elif scene.dim == 3:  # 3D at 80 costs minutes a run: the scene's default (40)
+            res = 24 if quick else scene.discretization.resolution
         else:
             res = 24 if quick else 80
         out.append(Study(

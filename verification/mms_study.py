@@ -1,6 +1,7 @@
 """Manufactured-solution runs: any solver, formulation, F_T, d, on lattices, clouds and meshes.
 
-The chosen T(x, t) = (1 + t) (cos(pi x) sin(pi y) + x^2 y) (1D: y = 1/2) with the
+The chosen T(x, t) = (1 + t) (cos(pi x) sin(pi y) + x^2 y) (1D: y = 1/2; 3D cube:
+(1 + t) (cos(pi x) sin(pi y) sin(pi z) + x^2 y z)) with the
 quasi-static qC is forced on both rows (Roache 2002; verification.exact.mms):
 
     energy row load  = mass_T S_T(points, t)
@@ -39,6 +40,7 @@ DOMAINS = {
     "interval": Domain("interval", size=(1.0,)),
     "rectangle": Domain("rectangle", size=(1.0, 1.0)),
     "disc": Domain("disc", radius=0.5),
+    "box": Domain("box", size=(1.0, 1.0, 1.0)),  # 3D cube (issue 15)
 }
 
 
@@ -54,8 +56,8 @@ def parse_mms_id(sid: str) -> tuple[str, float]:
 def manufactured(dim: int, material: Material):
     from verification.exact.mms import ManufacturedSolution
 
-    T = "(1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)" if dim == 2 else \
-        "(1 + t)*(cos(pi*x) + x**2/2)"
+    T = {1: "(1 + t)*(cos(pi*x) + x**2/2)", 2: "(1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)",
+         3: "(1 + t)*(cos(pi*x)*sin(pi*y)*sin(pi*z) + x**2*y*z)"}[dim]
     return ManufacturedSolution.from_material(T, material, dim=dim)
 
 
