@@ -66,11 +66,14 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
         else:
             panels = {}
             for solver, f in fields.items():
-                panels[f"{solver} t={f['times'][-1]:g}"] = _thin(f["points"], f["T"][-1])
+                top = _top_face(scene, f["points"])
+                panels[f"{solver} t={f['times'][-1]:g}"] = _thin(f["points"][top],
+                                                                 f["T"][-1][top])
             if ref is not None:
                 f = fields["mps"]
                 t = float(f["times"][-1])
-                panels[f"exact t={t:g}"] = _thin(f["points"], ref(f["points"], t))
+                top = _top_face(scene, f["points"])
+                panels[f"exact t={t:g}"] = _thin(f["points"][top], ref(f["points"][top], t))
             snapshots.append({"section": section, "title": f"{scene.id}: T at the last output",
                               "panels": panels})
             profiles.append(_centreline(scene, fields, ref))
@@ -84,6 +87,13 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
             profiles.append({"title": f"{scene.id}: probe time histories", "lines": hist,
                              "xlabel": "t [s]"})
     return profiles, snapshots
+
+
+def _top_face(scene, points: np.ndarray) -> np.ndarray:
+    """All points in 2D; in a box the points on its top face z = L_z (the heated face)."""
+    if scene.dim != 3:
+        return np.ones(len(points), dtype=bool)
+    return np.abs(points[:, 2] - scene.domain.size[2]) <= 1e-9 * scene.domain.extent
 
 
 def _simplices(fields: dict):
@@ -103,11 +113,13 @@ def _centreline(scene, fields: dict, ref) -> dict:
         x0, x1, y = 0.0, dom.size[0], 0.5 * dom.size[1]
     xs = np.linspace(x0, x1, 201)
     line = np.stack([xs, np.full_like(xs, y)], axis=1)
+    if dom.dim == 3:  # 3D scenes: the centreline of the heated top face z = L_z
+        line = np.column_stack([line, np.full_like(xs, dom.size[2])])
     if dom.shape == "annulus":
         line = line[np.abs(xs) >= dom.inner_radius]
     lines = {}
     for solver, f in fields.items():
-        W = transfer_matrix(f["points"][:, :2], line, _simplices(f))  # interpolating
+        W = transfer_matrix(f["points"][:, : line.shape[1]], line, _simplices(f))
         for k, t in enumerate(f["times"]):
             vals = W @ f["T"][k]
             lines[f"{solver} t={t:g}"] = (line[:, 0].tolist(), np.nan_to_num(vals).tolist())
