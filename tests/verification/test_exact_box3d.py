@@ -89,3 +89,23 @@ def test_rosenthal_is_the_late_time_limit_far_from_the_source():
     ros = rosenthal_3d(pts, now, (v, 0.0, 0.0), K, RHO, C, P)
     err = np.max(np.abs(exact - ros) / ros)
     assert err < 2e-2, f"max relative difference {err:.3e}: {exact} vs {ros}"
+
+
+def test_references_wire_the_box_images_for_the_symmetric_check_only():
+    from dataclasses import replace
+
+    from cfcore.catalogue import SceneCatalogue
+    from verification.references import reference_for
+
+    cat = SceneCatalogue()
+    check = cat.get("goldak-check")
+    ref = reference_for(check)
+    pts = _probe_points()
+    path = PiecewiseLinearPath.from_legs(check.sources[0].position, check.sources[0].path)
+    direct = goldak_box(pts, 0.7, K, RHO, C, P, 0.0015, 0.001, 0.0015, path, SIZE)
+    assert ref is not None and np.allclose(ref(pts, 0.7), direct, rtol=1e-13, atol=0.0)
+    assert reference_for(cat.get("gaussian-block")) is not None
+    for sid in ("goldak-weld-fourier", "goldak-weld-cattaneo"):  # c_f != c_r; Cattaneo
+        assert reference_for(cat.get(sid)) is None, sid
+    sunk = replace(check, sources=(replace(check.sources[0], position=(0.005, 0.005, 0.003)),))
+    assert reference_for(sunk) is None  # below the face the half ellipsoid is not a Gaussian
