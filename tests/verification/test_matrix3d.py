@@ -1,0 +1,22 @@
+"""The 3D block of the matrix carries the issue's gates (the quick matrix test runs them)."""
+
+import pytest
+
+from verification.matrix import study_matrix
+from verification.matrix3d import studies_3d
+
+
+@pytest.mark.parametrize("quick", [True, False])
+def test_block_is_in_the_matrix_with_gates_at_the_claims(quick):
+    names = {s.name for s in study_matrix(quick)}
+    block = studies_3d(quick)
+    assert block and {s.name for s in block} <= names
+    by = {s.name: s for s in block}
+    for name in ("MMS cube F_T=1, MPS pairwise", "MMS cube F_T=1, MPS collocated",
+                 "MMS cube F_T=1, FEM P1", "MMS cube F_T=0, MPS pairwise"):
+        assert by[name].min_order >= 1.9 and len(by[name].resolutions) >= 2, name
+    for solver in ("MPS", "FEM"):
+        s = by[f"goldak-check {solver} vs the image sum, space"]
+        assert s.min_order >= 1.8 and s.max_error <= (2.5e-2 if quick else 2e-2)
+    energy = [s for s in block if s.kind == "energy"]
+    assert len(energy) == 6 and all(s.max_error <= 1e-9 for s in energy)
