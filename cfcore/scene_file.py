@@ -338,6 +338,10 @@ def _discretization(r: Reader, material: Material, sources, time) -> Discretizat
             if len(s.path) > 1 or s.path[0].until < time.end:
                 raise SceneError("discretization.frame = 'source' needs one straight leg "
                                  f"lasting to time.end; the source has {len(s.path)} leg(s)")
+            v = s.path[0].velocity
+            if s.shape == "goldak" and (v[0] <= 0.0 or any(v[1:])):
+                raise SceneError("discretization.frame = 'source' holds a goldak source still, "
+                                 "facing +x: its leg must run along +x")
             mach = material.mach(s.max_speed)
             if mach >= 1.0:
                 raise SceneError(

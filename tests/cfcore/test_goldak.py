@@ -160,3 +160,11 @@ def test_goldak_needs_a_box():
 def test_reach_holds_the_profile():
     src = goldak_source(front=0.001, rear=0.003)
     assert math.isclose(src.reach, 4.0 * 0.003 / math.sqrt(3.0))
+
+
+def test_source_frame_needs_a_goldak_leg_along_plus_x():
+    frame = "\n[discretization]\nframe = \"source\"\n"
+    assert scene_from_toml(_goldak_scene() + frame).discretization.frame == "source"
+    with pytest.raises(SceneError, match="its leg must run along \\+x"):
+        scene_from_toml(_goldak_scene(path="[[1.0, -0.01, 0.0, 0.0]]",
+                                      position="[0.015, 0.005, 0.004]") + frame)

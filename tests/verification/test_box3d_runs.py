@@ -2,7 +2,8 @@
 
 Measured (loaded 2-core machine, dt = 0.02 s Gear, relative weighted L2 at t = 1 s against
 `verification.exact.box3d`): goldak-check MPS pairwise 1.24e-1, 2.02e-2, 5.85e-3 and FEM P1
-7.34e-2, 2.05e-2, 5.46e-3 at resolutions 20, 40, 80 (resolution 80: MPS 69 s, FEM 337 s).
+7.34e-2, 2.05e-2, 5.46e-3 at resolutions 20, 40, 80 (resolution 80: MPS 69 s, FEM 337 s);
+gaussian-block at 80: MPS 6.51e-3 (59 s), FEM 6.03e-3 (149 s).
 """
 
 from __future__ import annotations
