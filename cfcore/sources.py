@@ -1,14 +1,16 @@
 """Volumetric heat sources sampled at points: P_i(t) = P g(x_i - c(t)) w_i / sum_j g w_j.
 
 Shapes g (DESIGN sections 7, 9): gaussian exp(-r^2/r_s^2) evaluated within 4 r_s,
-truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, and uniform
-with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i). `power` is the
-source's power in free space; the body receives the part of the profile inside it,
-P_body = P int_D g / int g (`cfcore.source_support.inside_share`: P/2 for a gaussian centred
-on a straight edge). Each active source is renormalised at every call so that sum_i P_i equals
-P_body exactly at every resolution (thesis erratum E6: the discrete sum of the unnormalised
-profile depends on the resolution). Without a domain (or on a gmsh geometry file, which has
-no analytic outline) the target is P over the points the profile reaches.
+truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, uniform
+with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i), and goldak the
+double ellipsoid of `cfcore.goldak` (3D; its formula integrates to P in the body when its
+centre is on the top face). `power` is the source's power in free space; the body receives
+the part of the profile inside it, P_body = P int_D g / int g
+(`cfcore.source_support.inside_share`: P/2 for a gaussian centred on a straight edge). Each
+active source is renormalised at every call so that sum_i P_i equals P_body exactly at every
+resolution (thesis erratum E6: the discrete sum of the unnormalised profile depends on the
+resolution). Without a domain (or on a gmsh geometry file, which has no analytic outline)
+the target is P over the points the profile reaches.
 
 `normalise=False` reproduces the thesis instead: P_i = q_max g(x_i - c) w_i with q_max from
 the stated power by P = q_max pi r_s^2 d (gaussian, 2D) or q_max pi r_s^2 d (1 - e^-1)
@@ -29,6 +31,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import erf
 
+from cfcore import goldak
 from cfcore.scene import Domain, SceneError, Source
 from cfcore.source_support import inside_share
 
@@ -94,6 +97,8 @@ class SourceEvaluator:
             if 0.0 < s.radius < 1e-12 * extent:
                 raise SceneError(f"source[{k}].radius = {s.radius:g} m is below 1e-12 of the "
                                  f"body's extent ({extent:g} m): use a larger radius")
+            if s.shape == goldak.GOLDAK:
+                goldak.check(s, f"source[{k}]")
         self.normalise = bool(normalise)
         self.thickness = float(thickness)
         self.domain = domain
@@ -137,12 +142,13 @@ class SourceEvaluator:
             # uniform generation density [W/m^3]: exact by construction, no renormalisation
             result = (np.arange(self.points.shape[0]), s.power * self.weights)
         else:
-            result = self._profile(s, s.position_at(t)[: self.dim])
+            result = self._profile(s, s.position_at(t)[: self.dim], t)
         if not s.moving:
             self._static[i] = result
         return result
 
-    def _profile(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _profile(self, s: Source, centre: np.ndarray,
+                 t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched;
         # candidates within 1.5 reach of an anchor serve while the centre stays within 0.5
         # reach of it (the same point set; the tree query per step cost 0.6 ms at 1e4 points)
@@ -155,12 +161,21 @@ class SourceEvaluator:
         r2 = np.sum((self.points[cand] - centre) ** 2, axis=1)
         inside = r2 <= s.reach**2
         idx, r2 = cand[inside], r2[inside]
+        if s.shape == goldak.GOLDAK:  # q / P of the double ellipsoid, its own normalisation
+            gw = goldak.profile(s, self.points[idx], centre, t) * self.weights[idx]
+            if not self.normalise:
+                return idx, s.power * gw
+            return self._renormalised(s, idx, gw, centre)
         g = np.ones(idx.size) if s.shape == "uniform" else np.exp(-r2 / s.radius**2)
         gw = g * self.weights[idx]
         if not self.normalise:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
             q_max = power_to_peak(s.power, s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
+        return self._renormalised(s, idx, gw, centre)
+
+    def _renormalised(self, s: Source, idx: np.ndarray, gw: np.ndarray,
+                      centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         target = self.body_power(s, centre)
         total = gw.sum()
         if total <= 0.0:
