@@ -152,6 +152,66 @@ def _moving_gaussian(scene: Scene) -> Reference | None:
     return _with(ref, max_history=MOVING_BUDGET)
 
 
+def _truncated_source(scene: Scene) -> Reference | None:
+    """Truncated Gaussians (eq. (156)) on a Fourier plate, every source inside the body for
+    the whole run (then the body receives the whole power P under any reading, and the
+    image sum is exact): rectangle with insulated sides (+ uniform side-flux slabs), sides
+    held at the initial temperature (odd images), or one source fixed at the centre of a disc
+    with its rim held at the initial temperature (Fourier-Bessel)."""
+    from verification.exact.edge_flux import rectangle_all_sides
+    from verification.exact.moving import PiecewiseLinearPath
+    from verification.exact.truncated import disc_centred, truncated_gaussian
+
+    if scene.material.model != "fourier" or scene.dim != 2 or not scene.sources:
+        return None
+    if any(s.shape != "truncated-gaussian" for s in scene.sources) or scene.initial.bump_amplitude:
+        return None
+    m, d, dom, T_i = scene.material, scene.domain.thickness, scene.domain, scene.initial.T
+    if dom.shape == "disc":
+        s = scene.sources[0]
+        rim = scene.boundary_on(dom.sides[0])
+        if (len(scene.sources) != 1 or s.moving or rim.kind != "temperature"
+                or rim.value != T_i or rim.gradient
+                or dom.inner_radius or np.linalg.norm(s.position) > 1e-12 * dom.radius):
+            return None
+        return _with(lambda p, t: disc_centred(p, t, m.k, m.rho, m.c, d, s.power, s.radius,
+                                               dom.radius, s.on, T0=T_i),
+                     max_history=CF_SERIES_BUDGET)
+    if dom.shape != "rectangle" or not _inside_throughout(scene):
+        return None
+    side_flux = _uniform_sides(scene, "flux")
+    cold = _uniform_sides(scene, "temperature")
+    insulated = all(scene.boundary_on(side).kind == "insulated" for side in dom.sides)
+    if not (insulated or side_flux is not None or (cold is not None and cold == T_i)):
+        return None
+    plate = tuple(dom.size)
+    paths = [PiecewiseLinearPath.from_legs(s.position, s.path) for s in scene.sources]
+
+    def ref(p, t):
+        T = np.full(len(p), T_i)
+        for s, path in zip(scene.sources, paths, strict=True):
+            T += truncated_gaussian(p, t, m.k, m.rho, m.c, d, s.power, s.radius, path, s.on,
+                                    plate=plate, cold=cold is not None)
+        if side_flux:
+            T += rectangle_all_sides(p, t, m.k, m.rho, m.c, side_flux, plate)
+        return T
+
+    return _with(ref, max_history=MOVING_BUDGET)
+
+
+def _inside_throughout(scene: Scene) -> bool:
+    """Every source's disc of radius r_s within the rectangle at every time of the run (the
+    path is piecewise linear: its corners and end points decide)."""
+    size = np.asarray(scene.domain.size, dtype=float)
+    end = scene.time.end
+    for s in scene.sources:
+        times = [0.0, *(min(leg.until, end) for leg in s.path), end]
+        c = np.array([s.position_at(t)[:2] for t in times])
+        if np.any(c - s.radius < 0.0) or np.any(c + s.radius > size):
+            return False
+    return True
+
+
 def _square_transient(scene: Scene) -> Reference | None:
     """square-case-a/b: a C/F rectangle from rest at T_i with T_b on every side, or on three
     with the fourth insulated (double series, `verification.exact.square_transient`)."""
@@ -187,9 +247,10 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "laplace-square": _laplace,
     "moving-gaussian": _moving_gaussian,
     "square-transient": _square_transient,
+    "truncated-gaussian": _truncated_source,
 }
 # tried after the listed ones (the catalogue cannot list them yet): they check every setting
-IMPLIED = ("square-transient", "moving-gaussian")
+IMPLIED = ("square-transient", "moving-gaussian", "truncated-gaussian")
 
 
 def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
@@ -209,7 +270,7 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
-             "steady-generation", "laplace-square", "moving-gaussian"]
+             "steady-generation", "laplace-square", "moving-gaussian", "truncated-gaussian"]
     listed = [name for name in order if name in scene.references]
     for name in listed + [name for name in IMPLIED if name not in listed]:
         ref = BUILDERS[name](scene)
