@@ -153,11 +153,13 @@ def _moving_gaussian(scene: Scene) -> Reference | None:
 
 
 def _truncated_source(scene: Scene) -> Reference | None:
-    """Truncated Gaussians (eq. (156)) on a Fourier plate, every source inside the body for
-    the whole run (then the body receives the whole power P under any reading, and the
-    image sum is exact): rectangle with insulated sides (+ uniform side-flux slabs), sides
-    held at the initial temperature (odd images), or one source fixed at the centre of a disc
-    with its rim held at the initial temperature (Fourier-Bessel)."""
+    """Truncated Gaussians (eq. (156)) on a Fourier plate, every source inside the body up
+    to the last output time before the end (then the body receives the whole power P under
+    any reading and the image sum is exact; `valid_until` says until when: beyond it, as in
+    resendiz-plate after 44 s, the images fold the outside part back in): a rectangle with
+    insulated sides (+ uniform side-flux slabs) or sides held at the initial temperature
+    (odd images), or one source fixed at the centre of a disc with its rim held at the
+    initial temperature (Fourier-Bessel)."""
     from verification.exact.edge_flux import rectangle_all_sides
     from verification.exact.moving import PiecewiseLinearPath
     from verification.exact.truncated import disc_centred, truncated_gaussian
@@ -177,8 +179,11 @@ def _truncated_source(scene: Scene) -> Reference | None:
         return _with(lambda p, t: disc_centred(p, t, m.k, m.rho, m.c, d, s.power, s.radius,
                                                dom.radius, s.on, T0=T_i),
                      max_history=CF_SERIES_BUDGET)
-    if dom.shape != "rectangle" or not _inside_throughout(scene):
+    if dom.shape != "rectangle":
         return None
+    inside, end = _inside_until(scene), scene.time.end
+    if inside < max([t for t in scene.time.output_times if t < end], default=end):
+        return None  # the end time alone may see the source leave (resendiz-plate's 45 s)
     side_flux = _uniform_sides(scene, "flux")
     cold = _uniform_sides(scene, "temperature")
     insulated = all(scene.boundary_on(side).kind == "insulated" for side in dom.sides)
@@ -196,20 +201,21 @@ def _truncated_source(scene: Scene) -> Reference | None:
             T += rectangle_all_sides(p, t, m.k, m.rho, m.c, side_flux, plate)
         return T
 
-    return _with(ref, max_history=MOVING_BUDGET)
+    return _with(ref, max_history=MOVING_BUDGET, valid_until=inside)
 
 
-def _inside_throughout(scene: Scene) -> bool:
-    """Every source's disc of radius r_s within the rectangle at every time of the run (the
-    path is piecewise linear: its corners and end points decide)."""
+def _inside_until(scene: Scene, samples: int = 20001) -> float:
+    """The last time (on a grid of end/20000) up to which every source's disc of radius r_s
+    lies within the rectangle; the end time when it never leaves."""
     size = np.asarray(scene.domain.size, dtype=float)
-    end = scene.time.end
+    times = np.linspace(0.0, scene.time.end, samples)
+    last = scene.time.end
     for s in scene.sources:
-        times = [0.0, *(min(leg.until, end) for leg in s.path), end]
         c = np.array([s.position_at(t)[:2] for t in times])
-        if np.any(c - s.radius < 0.0) or np.any(c + s.radius > size):
-            return False
-    return True
+        out = np.flatnonzero(np.any((c - s.radius < 0.0) | (c + s.radius > size), axis=1))
+        if out.size:
+            last = min(last, times[max(out[0] - 1, 0)] if out[0] else -1.0)
+    return float(last)
 
 
 def _square_transient(scene: Scene) -> Reference | None:

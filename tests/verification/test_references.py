@@ -106,12 +106,13 @@ def _gauss_grid(length, panels, order=6):
 def test_resendiz_reference_energy():
     """resendiz-plate (moving Gaussian, -1000 W/m^2 on every side): the reference's heat
     content at t = 5 s is P t minus the side loss 1000 x perimeter x thickness x t
-    (Gauss-Legendre on 2 mm panels, r_s = 2 mm)."""
+    (Gauss-Legendre, 4 nodes on 1 mm panels: the eq. (156) truncation leaves a kink in T at
+    the disc edge, 2 mm panels of 6 nodes give only 3e-6; measured 9e-8 at 1 mm x 6)."""
     sc = CATALOGUE.get("resendiz-plate")
     ref, t = reference_for(sc), 5.0
     a, b = sc.domain.size
     d = sc.domain.thickness
-    (x, wx), (y, wy) = _gauss_grid(a, 50), _gauss_grid(b, 25)
+    (x, wx), (y, wy) = _gauss_grid(a, 100, 4), _gauss_grid(b, 50, 4)
     X, Y = np.meshgrid(x, y, indexing="ij")
     T = ref(np.stack([X.ravel(), Y.ravel()], 1), t).reshape(X.shape) - sc.initial.T
     m = sc.material
@@ -121,9 +122,9 @@ def test_resendiz_reference_energy():
 
 
 def test_resendiz_fem_against_reference():
-    """FEM P1 at h = 1 mm against the reference (measured 4.7e-3, 3.1e-3, 2.5e-3 at 5, 15,
-    25 s; 5.8e-3 at 45 s, where the source reaches the edge and the reference folds the
-    Gaussian's outer half back in while the solvers truncate it)."""
+    """FEM P1 at h = 1 mm against the truncated-source reference (measured 6.5e-3, 4.4e-3,
+    3.6e-3 at 5, 15, 25 s; with the untruncated Gaussian before issue 11 it read 4.7e-3,
+    3.1e-3, 2.5e-3: the eq. (156) profile, cut at r_s = 2 h, is harder to resolve)."""
     r = run_scene(CATALOGUE.get("resendiz-plate"), "fem")
     errs = [r.errors[f"t={t:g}"]["relative_l2"] for t in (5.0, 15.0, 25.0)]
-    assert max(errs) < 5.5e-3, errs
+    assert max(errs) < 7e-3, errs

@@ -99,7 +99,7 @@ def _images(centre, plate, cold, reach):
 
 
 def truncated_gaussian(points, t, k, rho, c, d, power, r_s, path, on=(0.0, np.inf), T0=0.0,
-                       plate=None, cold=False, cut=1.0, order=10, dl=0.25, travel=0.25,
+                       plate=None, cold=False, cut=1.0, order=8, dl=1.0, travel=1.0,
                        floor=1e-4, tol=1e-13):
     """T(points, t) of a moving truncated Gaussian source on a Fourier plate.
 
