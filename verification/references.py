@@ -17,6 +17,7 @@ from cfcore.scene import Scene
 Reference = Callable[[np.ndarray, float], np.ndarray]
 QUADRATURE_BUDGET = 500  # Baumeister-Hamill integrals: ~2 ms per time at 401 points
 CF_SERIES_BUDGET = 500  # 20000 modes: ~0.4 s per time at 401 points, ~30 ms batched
+IMAGE_LIMIT = 64  # truncated source: image discs per time node (resendiz-plate ~44)
 MOVING_BUDGET = 200  # the path quadrature grows with t: ~15-40 ms per time on 101 points
 
 
@@ -190,6 +191,9 @@ def _truncated_source(scene: Scene) -> Reference | None:
     if not (insulated or side_flux is not None or (cold is not None and cold == T_i)):
         return None
     plate = tuple(dom.size)
+    reach = np.sqrt(30.0 * 4.0 * m.alpha * scene.time.end)  # images down to e^-30
+    if 4.0 * (1.0 + reach / plate[0]) * (1.0 + reach / plate[1]) > IMAGE_LIMIT:
+        return None  # fourier-edge-approach: ~500 images per node, ~100 s per time
     paths = [PiecewiseLinearPath.from_legs(s.position, s.path) for s in scene.sources]
 
     def ref(p, t):

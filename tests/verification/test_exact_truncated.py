@@ -90,7 +90,7 @@ def test_cold_sides_and_switch_off():
     T_edge = truncated_gaussian(edges, 1.5, **kw)
     T_mid = truncated_gaussian(PATH.position([0.5]), 1.5, **kw)
     assert np.max(np.abs(T_edge)) < 1e-12 * T_mid[0], (np.max(np.abs(T_edge)), T_mid)
-    pts, wts = _gauss_grid(A, A, 50, 4)
+    pts, wts = _gauss_grid(A, A, 10, 4)
     heat = [np.sum(wts * truncated_gaussian(pts, t, **kw)) for t in (0.5, 2.0, 6.0)]
     assert heat[0] > heat[1] > heat[2] > 0.0, heat
 

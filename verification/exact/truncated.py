@@ -73,34 +73,37 @@ def _disc_probability(x, nc):
     """P(chi'^2_2(nc) < x); beyond x = 1e9 (chndtr fails past ~1e11) the normal limit with
     the non-central chi-square's mean 2 + nc and variance 4 + 4 nc (error ~ nc^-1/2 < 3e-5
     there, in nodes of weight < 1e-8)."""
-    if x <= 1e9:
-        return chndtr(x, 2.0, nc)
-    return 0.5 * erfc((2.0 + nc - x) / np.sqrt(2.0 * (4.0 + 4.0 * nc)))
+    big = x > 1e9
+    exact = chndtr(np.minimum(x, 1e9), 2.0, np.where(big, 0.0, nc))
+    return np.where(big, 0.5 * erfc((2.0 + nc - x) / np.sqrt(2.0 * (4.0 + 4.0 * nc))), exact)
 
 
-def _images(centre, plate, cold, reach):
-    """Image centres (m, 2) and signs of one source centre in the rectangle, within reach."""
+def _image_types(centres, plate, cold, reach):
+    """Per image of the rectangle: its centre at every node (NaN where out of reach) and its
+    sign; the centres (M, 2) of the source at the M nodes, reach (M,)."""
     if plate is None:
-        return centre[None, :], np.ones(1)
+        yield (centres[:, 0], centres[:, 1]), 1.0
+        return
     per_axis = []
     for axis, length in enumerate(plate):
-        m_max = int(np.ceil(reach / (2.0 * length))) + 1
-        pos, sign = [], []
+        m_max = int(np.ceil(np.max(reach) / (2.0 * length))) + 1
+        kinds = []
         for m in range(-m_max, m_max + 1):
-            pos += [centre[axis] + 2 * m * length, -centre[axis] + 2 * m * length]
-            sign += [1.0, -1.0 if cold else 1.0]
-        pos, sign = np.array(pos), np.array(sign)
-        gap = np.maximum(np.maximum(-pos, pos - length), 0.0)
-        keep = gap < reach
-        per_axis.append((pos[keep], sign[keep]))
-    (px, sx), (py, sy) = per_axis
-    X, Y = np.meshgrid(px, py, indexing="ij")
-    return np.c_[X.ravel(), Y.ravel()], np.outer(sx, sy).ravel()
+            for mirror in (1.0, -1.0):
+                pos = mirror * centres[:, axis] + 2 * m * length
+                gap = np.maximum(np.maximum(-pos, pos - length), 0.0)
+                if np.any(gap < reach):
+                    kinds.append((np.where(gap < reach, pos, np.nan),
+                                  mirror if cold else 1.0))
+        per_axis.append(kinds)
+    for px, sx in per_axis[0]:
+        for py, sy in per_axis[1]:
+            yield (px, py), sx * sy
 
 
 def truncated_gaussian(points, t, k, rho, c, d, power, r_s, path, on=(0.0, np.inf), T0=0.0,
                        plate=None, cold=False, cut=1.0, order=8, dl=1.0, travel=1.0,
-                       floor=1e-4, tol=1e-13):
+                       floor=1e-4, tol=1e-13, chunk=2_000_000):
     """T(points, t) of a moving truncated Gaussian source on a Fourier plate.
 
     points (N, 2); path a `moving.PiecewiseLinearPath`; power P [W] (the whole source: the
@@ -123,22 +126,29 @@ def truncated_gaussian(points, t, k, rho, c, d, power, r_s, path, on=(0.0, np.in
     centres = path.position(t - sig**2 / (4.0 * alpha))
     coef = power / (2.0 * np.pi * k * d * norm) * sig / w * wts
     cut_ln = -np.log(tol)
-    for j in range(sig.size):
-        reach = np.sqrt(cut_ln * w[j]) + R
-        imgs, signs = _images(centres[j], plate, cold, reach)
-        s2 = r_s**2 * sig[j] ** 2 / w[j]
-        acc = np.zeros(pts.shape[0])
-        for ci, sgn in zip(imgs, signs, strict=True):
-            rho2 = np.sum((pts - ci) ** 2, axis=1)
+    reach = np.sqrt(cut_ln * w) + R  # per node
+    s2 = r_s**2 * sig**2 / w
+    x_disc = 2.0 * R**2 / s2
+    for (px, py), sign in _image_types(centres, plate, cold, reach):
+        nodes = np.flatnonzero(np.isfinite(px) & np.isfinite(py))
+        if nodes.size == 0:
+            continue
+        ci = np.c_[px[nodes], py[nodes]]
+        wj, s2j, xj = w[nodes], s2[nodes], x_disc[nodes]
+        step = max(1, chunk // nodes.size)
+        for start in range(0, pts.shape[0], step):
+            p = pts[start : start + step]
+            rho2 = (p[:, :1] - ci[:, 0]) ** 2 + (p[:, 1:] - ci[:, 1]) ** 2  # (n, nodes)
             # bound: exp(-|x-p|^2/w) P(|Y - x_c| > |x_c| - R) = exp(-...) exp(-gap^2/s^2)
-            gap = np.maximum(np.sqrt(rho2) * r_s**2 / w[j] - R, 0.0)
-            expo = rho2 / w[j] + gap**2 / s2
-            live = np.flatnonzero(expo < cut_ln)
-            if live.size == 0:
+            gap = np.maximum(np.sqrt(rho2) * r_s**2 / wj - R, 0.0)
+            live = np.nonzero(rho2 / wj + gap**2 / s2j < cut_ln)
+            if live[0].size == 0:
                 continue
-            phi = _disc_probability(2.0 * R**2 / s2, 2.0 * rho2[live] * r_s**4 / (w[j] ** 2 * s2))
-            acc[live] += sgn * np.exp(-rho2[live] / w[j]) * phi
-        T += coef[j] * acc
+            col = live[1]
+            nc = 2.0 * rho2[live] * r_s**4 / (wj[col] ** 2 * s2j[col])
+            vals = np.zeros_like(rho2)
+            vals[live] = np.exp(-rho2[live] / wj[col]) * _disc_probability(xj[col], nc)
+            T[start : start + step] += sign * (vals @ coef[nodes])
     return T
 
 
