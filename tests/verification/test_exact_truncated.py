@@ -1,6 +1,7 @@
 """Truncated Gaussian source (eq. 156): two derivations agree, energy, untruncated limit,
 quadrature convergence, odd images, and the catalogue scenes it is wired to."""
 
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
@@ -110,3 +111,82 @@ def test_disc_series_energy_and_rim():
     T = disc_centred(np.c_[r, 0 * r], t, **DISC_STEEL, d=1.0, power=1.0, r_s=0.01, R_d=R_d)
     stored = DISC_STEEL["rho"] * DISC_STEEL["c"] * np.sum(w * T)
     assert abs(stored - t) < 1e-6 * t, f"stored {stored!r} vs {t}"
+
+
+def _short(sid, shape=None):
+    """The scene run to t = 1 s at dt = 0.01 s (time error far below the space error)."""
+    from cfcore.catalogue import SceneCatalogue
+
+    sc = SceneCatalogue().get(sid)
+    time = dataclasses.replace(sc.time, end=1.0, outputs=(1.0,), dt=0.01)
+    if shape is None:
+        return dataclasses.replace(sc, time=time)
+    src = tuple(dataclasses.replace(s, shape=shape, radius=0.5 * s.radius) for s in sc.sources)
+    return dataclasses.replace(sc, time=time, sources=src)
+
+
+def _errors(scene, solver, formulation, res, ref=None):
+    from verification.run import run_scene
+
+    out = []
+    for n in res:
+        r = run_scene(scene, solver, resolution=n, formulation=formulation)
+        if ref is None:
+            out.append(r.errors["t=1"]["relative_l2"])
+        else:
+            e = r.T[-1] - ref(r.points)
+            out.append(np.sqrt(np.sum(r.weights * e**2) / np.sum(r.weights * ref(r.points)**2)))
+    return np.array(out)
+
+
+RES = (20, 40, 80)
+
+
+@pytest.mark.parametrize("sid,solver,form,floor", [
+    ("square-pulsed-fourier", "fem", None, 1.8),  # measured 0.106, 0.024, 7.2e-3: 1.94
+    ("disc-source-fourier", "fem", None, 1.7),  # measured 0.148, 0.043, 0.012: 1.81
+    ("square-pulsed-fourier", "mps", "pairwise", 1.3),  # measured 0.254, 0.096, 0.036: 1.41
+])
+def test_solvers_converge_to_reference(sid, solver, form, floor):
+    """FEM P1 and MPS pairwise at 20, 40, 80 divisions against the reference at t = 1 s (an
+    independent cross-check: a wrong reference would stall them). FEM reaches ~2; MPS
+    pairwise only ~1.4: it samples the profile's jump at r_s point-wise (the smooth control
+    below converges at 2.1 on the same lattices)."""
+    e = _errors(_short(sid), solver, form, RES)
+    slope = -np.polyfit(np.log(RES), np.log(e), 1)[0]
+    assert slope > floor, f"{sid} {solver} {form}: errors {e}, order {slope:.2f}"
+
+
+def test_mps_smooth_control_order_two():
+    """Control: square-pulsed with the catalogue's 'gaussian' (cut at 4 r_s, r_s = 1 cm), the
+    reference at cut = 4 with odd images: MPS pairwise order 2 (measured 2.14)."""
+    sc = _short("square-pulsed-fourier", shape="gaussian")
+    s, m = sc.sources[0], sc.material
+    path = PiecewiseLinearPath.from_legs(s.position, s.path)
+    def ref(p):
+        return truncated_gaussian(p, 1.0, m.k, m.rho, m.c, sc.domain.thickness, s.power,
+                                  s.radius, path, s.on, plate=tuple(sc.domain.size), cold=True,
+                                  cut=4.0)
+    e = _errors(sc, "mps", "pairwise", RES, ref)
+    slope = -np.polyfit(np.log(RES), np.log(e), 1)[0]
+    assert slope > 1.9, f"smooth control: errors {e}, order {slope:.2f}"
+
+
+@pytest.mark.parametrize("sid,until", [
+    ("disc-source-fourier", None), ("square-pulsed-fourier", 15.0),
+    ("square-path-fourier", 4.0), ("two-sources-fourier", 2.0), ("resendiz-plate", 44.0),
+    ("fourier-edge-approach", "none"), ("square-pulsed-cattaneo", "none")])
+def test_wired_scenes(sid, until):
+    """The truncated-source scenes the reference fits (source inside the body; resendiz-plate
+    until 44 s, where the source reaches the right edge); the Fourier edge approach would
+    need ~500 images per node (alpha = 0.01 m^2/s) and is left out."""
+    from cfcore.catalogue import SceneCatalogue
+    from verification.references import reference_for
+
+    ref = reference_for(SceneCatalogue().get(sid))
+    if until == "none":
+        assert ref is None, sid
+        return
+    assert ref is not None, sid
+    got = getattr(ref, "valid_until", None)
+    assert (got is None) if until is None else abs(got - until) < 2e-3 * until, (sid, got)
