@@ -12,6 +12,7 @@ Modules (import the one you need; dpl pulls in mpmath, mms pulls in sympy):
     laplace           laplace_square, laplace_square_series              unit-square Laplace
     square_transient  square_step                                        square-case-a/b
     moving            PiecewiseLinearPath, moving_gaussian, rosenthal    moving Gaussian source
+    truncated         truncated_gaussian, disc_centred                   eq. (156) source
     mms               ManufacturedSolution, default_solution             manufactured forcing
 
 Every function takes point/x arrays, a time and parameters and returns arrays; 1D bar

@@ -31,10 +31,17 @@ Fourier-Bessel series (Carslaw & Jaeger 7.9) on top of the closed-form steady st
 
     T_s = Q r_s^2/(2k) [N ln(R_d/max(r, R)) + 1{r < R} (Ein(cut^2) - Ein(r^2/r_s^2))/2],
     T - T0 = T_s - sum_n b_n exp(-alpha j_n^2 tau/R_d^2) J0(j_n r/R_d),
-    b_n = 2 R_d^2/(k j_n^2) / (R_d^2 J1(j_n)^2) int_0^R Q g(r) J0(j_n r/R_d) r dr,
+    b_n = 2/(k j_n^2 J1(j_n)^2) int_0^R Q g(r) J0(j_n r/R_d) r dr,
 
 (Q the peak density, Ein(z) = E1(z) + ln z + gamma, tau the time since switch-on; a
-switch-off subtracts the same response delayed).
+switch-off subtracts the same response delayed; modes to exp(-40), the projection by
+64 x 16 Gauss-Legendre nodes on [0, R]).
+
+Power: the images give the body the whole P, the part of a disc outside an insulated side
+folded back in; a reading that gives the body only the part inside agrees while the disc is
+inside (`verification.references` wires only those times). Accuracy (tests): the defaults
+change by ~1e-10 under a doubled order, quartered panels and a 10x lower floor; the two
+derivations agree to 3e-12; cut = 4 equals the Gaussian up to its mass beyond 4 r_s (e^-16).
 """
 
 from __future__ import annotations
