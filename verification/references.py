@@ -17,6 +17,7 @@ from cfcore.scene import Scene
 Reference = Callable[[np.ndarray, float], np.ndarray]
 QUADRATURE_BUDGET = 500  # Baumeister-Hamill integrals: ~2 ms per time at 401 points
 CF_SERIES_BUDGET = 500  # 20000 modes: ~0.4 s per time at 401 points, ~30 ms batched
+IMAGE_LIMIT = 64  # truncated source: image discs per time node (resendiz-plate ~44)
 MOVING_BUDGET = 200  # the path quadrature grows with t: ~15-40 ms per time on 101 points
 
 
@@ -153,6 +154,75 @@ def _moving_gaussian(scene: Scene) -> Reference | None:
     return _with(ref, max_history=MOVING_BUDGET)
 
 
+def _truncated_source(scene: Scene) -> Reference | None:
+    """Truncated Gaussians (eq. (156)) on a Fourier plate, every source inside the body up
+    to the last output time before the end (then the body receives the whole power P under
+    any reading and the image sum is exact; `valid_until` says until when: beyond it, as in
+    resendiz-plate after 44 s, the images fold the outside part back in): a rectangle with
+    insulated sides (+ uniform side-flux slabs) or sides held at the initial temperature
+    (odd images), or one source fixed at the centre of a disc with its rim held at the
+    initial temperature (Fourier-Bessel)."""
+    from verification.exact.edge_flux import rectangle_all_sides
+    from verification.exact.moving import PiecewiseLinearPath
+    from verification.exact.truncated import disc_centred, truncated_gaussian
+
+    if scene.material.model != "fourier" or scene.dim != 2 or not scene.sources:
+        return None
+    if any(s.shape != "truncated-gaussian" for s in scene.sources) or scene.initial.bump_amplitude:
+        return None
+    m, d, dom, T_i = scene.material, scene.domain.thickness, scene.domain, scene.initial.T
+    if dom.shape == "disc":
+        s = scene.sources[0]
+        rim = scene.boundary_on(dom.sides[0])
+        if (len(scene.sources) != 1 or s.moving or rim.kind != "temperature"
+                or rim.value != T_i or rim.gradient
+                or dom.inner_radius or np.linalg.norm(s.position) > 1e-12 * dom.radius):
+            return None
+        return _with(lambda p, t: disc_centred(p, t, m.k, m.rho, m.c, d, s.power, s.radius,
+                                               dom.radius, s.on, T0=T_i),
+                     max_history=CF_SERIES_BUDGET)
+    if dom.shape != "rectangle":
+        return None
+    inside, end = _inside_until(scene), scene.time.end
+    if inside < max([t for t in scene.time.output_times if t < end], default=end):
+        return None  # the end time alone may see the source leave (resendiz-plate's 45 s)
+    side_flux = _uniform_sides(scene, "flux")
+    cold = _uniform_sides(scene, "temperature")
+    insulated = all(scene.boundary_on(side).kind == "insulated" for side in dom.sides)
+    if not (insulated or side_flux is not None or (cold is not None and cold == T_i)):
+        return None
+    plate = tuple(dom.size)
+    reach = np.sqrt(30.0 * 4.0 * m.alpha * scene.time.end)  # images down to e^-30
+    if 4.0 * (1.0 + reach / plate[0]) * (1.0 + reach / plate[1]) > IMAGE_LIMIT:
+        return None  # fourier-edge-approach: ~500 images per node, ~100 s per time
+    paths = [PiecewiseLinearPath.from_legs(s.position, s.path) for s in scene.sources]
+
+    def ref(p, t):
+        T = np.full(len(p), T_i)
+        for s, path in zip(scene.sources, paths, strict=True):
+            T += truncated_gaussian(p, t, m.k, m.rho, m.c, d, s.power, s.radius, path, s.on,
+                                    plate=plate, cold=cold is not None)
+        if side_flux:
+            T += rectangle_all_sides(p, t, m.k, m.rho, m.c, side_flux, plate)
+        return T
+
+    return _with(ref, max_history=MOVING_BUDGET, valid_until=inside)
+
+
+def _inside_until(scene: Scene, samples: int = 20001) -> float:
+    """The last time (on a grid of end/20000) up to which every source's disc of radius r_s
+    lies within the rectangle; the end time when it never leaves."""
+    size = np.asarray(scene.domain.size, dtype=float)
+    times = np.linspace(0.0, scene.time.end, samples)
+    last = scene.time.end
+    for s in scene.sources:
+        c = np.array([s.position_at(t)[:2] for t in times])
+        out = np.flatnonzero(np.any((c - s.radius < 0.0) | (c + s.radius > size), axis=1))
+        if out.size:
+            last = min(last, times[max(out[0] - 1, 0)] if out[0] else -1.0)
+    return float(last)
+
+
 def _square_transient(scene: Scene) -> Reference | None:
     """square-case-a/b: a C/F rectangle from rest at T_i with T_b on every side, or on three
     with the fourth insulated (double series, `verification.exact.square_transient`)."""
@@ -226,9 +296,10 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "laplace-square": _laplace,
     "moving-gaussian": _moving_gaussian,
     "square-transient": _square_transient,
+    "truncated-gaussian": _truncated_source,
 }
 # tried after the listed ones (the catalogue cannot list them yet): they check every setting
-IMPLIED = ("square-transient", "moving-gaussian", "box-images")
+IMPLIED = ("square-transient", "moving-gaussian", "truncated-gaussian", "box-images")
 
 
 def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
@@ -248,7 +319,8 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
-             "steady-generation", "laplace-square", "moving-gaussian", "box-images"]
+             "steady-generation", "laplace-square", "moving-gaussian", "truncated-gaussian",
+             "box-images"]
     listed = [name for name in order if name in scene.references]
     for name in listed + [name for name in IMPLIED if name not in listed]:
         ref = BUILDERS[name](scene)
