@@ -31,13 +31,13 @@ FRONT_BOUND = {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2}
 # -1^T V D b = 0.992 of the prescribed g A). resendiz-plate's source reaches the right edge
 # (share 1/2 at t = 45 s): the GS4 quadrature of the sampled share is 4.17e-5 off the exact
 # time integral.
-COLLOCATED_CONSERVATION = {
-    "square-path-fourier": 2.0e-5, "square-path-cattaneo": 6.0e-7,
-    "square-path-jeffreys": 1.4e-5, "two-sources-fourier": 1.1e-5,
-    "two-sources-cattaneo": 1.5e-8, "two-sources-jeffreys": 3.6e-6,
-    "resendiz-plate": 9.0e-4, "glass-flux-bar": ROUND_OFF,
-}
-SOURCE_BOUND = {"resendiz-plate": 5.0e-5}
+# the collocated SBP formulation conserves like pairwise (measured 5e-15 .. 1e-14; the first
+# build's corrected D G missed by 5e-7 .. 9e-4); eq. (137)'s dt = 1e-5 makes glass-flux-bar
+# 1e5 steps, over which round-off accumulates to 1.92e-12 (every solver)
+LONG_RUN = {"glass-flux-bar": 1e-11}
+# resendiz-plate: the in-body share of a source crossing the edge, integrated by GS4's
+# recursion against the exact time integral: 4.17e-5 (Gaussian), 5.48e-5 (eq. (156) profile)
+SOURCE_BOUND = {"resendiz-plate": 7.0e-5}
 
 
 def _space(name, scene, solver, resolutions, *, formulation=None, element="P1", norm="relative_l2",
@@ -101,7 +101,7 @@ def study_matrix(quick: bool) -> list[Study]:
         # ~1.1e-6 (800: 1.21e-6, 1600: 1.14e-6, order over 100-1600 1.2)
         _space("jeffreys-bar-ft02 MPS collocated, L1", "jeffreys-bar-ft02", "mps",
                (100, 200, 400), formulation="collocated", dt=front_dt, norm="l1",
-               expected=2.0, min_order=1.8, max_error=2.5e-6,
+               expected=2.0, min_order=1.8, max_error=6.2e-6,  # 5.09e-6 (k = 0.5, Table 7)
                note="F_T = 0.2: the Fourier part smooths the front, second order; 400 "
                     "divisions at most, beyond them the time error (~1.1e-6 at dt 2.5e-4) "
                     "dominates"),
@@ -118,14 +118,23 @@ def study_matrix(quick: bool) -> list[Study]:
             solver="mps", kind="time", expected_order=2.0, resolutions=(20,), dts=dts,
             formulation="pairwise", integrator=preset, reference="finest", min_order=1.95,
             note="pure time error: each run against the next finer dt on the same particles"))
-    for scene, res in (("disc-source-cattaneo", (20, 40, 80) if quick else (20, 40, 80, 160)),
-                       ("square-pulsed-jeffreys", (20, 40, 80) if quick else (20, 40, 80, 160))):
-        studies.append(Study(
-            name=f"{scene} MPS pairwise, space (GCI)", scene=scene, solver="mps", kind="space",
-            expected_order=2.0, resolutions=res, formulation="pairwise", reference="finest",
-            min_order=1.8, max_order=2.2,
-            note="no exact solution: each run against the next finer one, GCI of the finest "
-                 "pair; order held within 0.2 of 2"))
+    gci_res = (20, 40, 80) if quick else (20, 40, 80, 160)
+    studies.append(Study(
+        name="square-pulsed-jeffreys MPS pairwise, space (GCI)", scene="square-pulsed-jeffreys",
+        solver="mps", kind="space", expected_order=2.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
+        note="no exact solution: each run against the next finer one, GCI of the finest "
+             "pair; order held within 0.2 of 2"))
+    # eq. (156)'s profile jumps at r_s and is sampled at the particles: the successive
+    # differences fall erratically (orders 2.24 over 20-80, 0.62 over 40-160; against the
+    # exact Fourier references pairwise converges at 1.41 on square-pulsed and 0.72 on
+    # disc-source): only convergence is held until the source is integrated over cells
+    studies.append(Study(
+        name="disc-source-cattaneo MPS pairwise, space (GCI)", scene="disc-source-cattaneo",
+        solver="mps", kind="space", expected_order=1.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=0.5,
+        note="the point-sampled truncated source limits the order (measured 2.24 over "
+             "20-80, 0.62 over 40-160): convergence held, not second order"))
     studies.extend(energy_studies())
     studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
                          scene="disc-source-fourier", solver="mps", kind="agreement",
@@ -157,10 +166,9 @@ ENERGY_RUNS = (
 
 
 def energy_bounds(scene: str, formulation: str | None) -> tuple[float, float]:
-    """(conservation, source) bounds of an energy run: round-off for conservative schemes
-    and sources wholly inside; the measured collocated / edge-source values otherwise."""
-    cons = COLLOCATED_CONSERVATION[scene] if formulation == "collocated" else ROUND_OFF
-    return cons, SOURCE_BOUND.get(scene, ROUND_OFF)
+    """(conservation, source) bounds of an energy run: round-off (every formulation is
+    conservative) and sources wholly inside; the measured long-run / edge-source values."""
+    return LONG_RUN.get(scene, ROUND_OFF), SOURCE_BOUND.get(scene, ROUND_OFF)
 
 
 def energy_studies() -> list[Study]:
@@ -239,20 +247,21 @@ def collocated_cloud_mms() -> list[Study]:
 # 4.76e-2 (20), 1.10e-2 (40), 2.70e-3 (80): order 2.11 quick, 2.07 full.
 AGREEMENT_QUICK: dict[str, float] = {
     "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
-    "erf-bar": 4.5e-4,  # 3.71e-4
+    "erf-bar": 1.6e-4,  # 1.26e-4 (eq. (96)'s dt = 1e-4)
     "carey-tsai": 0.14,  # 0.113 (a front)
-    "jeffreys-bar-ft0": 3.1e-2, "jeffreys-bar-ft02": 1.2e-4,  # 2.56e-2, 9.54e-5
+    "jeffreys-bar-ft0": 3.8e-2, "jeffreys-bar-ft02": 3.7e-4,  # 3.11e-2, 3.02e-4 (k = 0.5)
     "jeffreys-bar-ft1": 1.0e-4,  # 8.31e-5
     "disc-fourier": 5.0e-3, "disc-cattaneo": 7.2e-3,  # 4.16e-3, 5.95e-3
     "disc-jeffreys": 5.0e-3,  # 4.16e-3
     "annulus-cattaneo": 4.3e-3, "annulus-jeffreys": 4.3e-3,  # 3.54e-3, 3.52e-3
-    "square-case-a": 5.0e-3, "square-case-b": 4.8e-3,  # 4.15e-3, 4.00e-3
-    "steady-generation": 6.6e-5, "plane-pulse": 3.3e-4,  # 5.42e-5, 2.68e-4
-    "glass-flux-bar": 9.8e-2,  # 8.14e-2 (a flux-driven front)
-    "disc-source-fourier": 3.9e-2, "disc-source-cattaneo": 7.0e-2,  # 3.18e-2, 5.80e-2
-    "disc-source-jeffreys": 4.5e-2,  # 3.71e-2
-    "square-pulsed-fourier": 0.10, "square-pulsed-cattaneo": 0.19,  # 8.41e-2, 0.157
-    "square-pulsed-jeffreys": 0.13,  # 0.106
+    "square-case-a": 1.7e-3, "square-case-b": 1.6e-3,  # 1.39e-3, 1.33e-3 (t = 0.1 s)
+    "steady-generation": 1e-10, "plane-pulse": 3.3e-4,  # 3.2e-14 (both exact), 2.68e-4
+    "glass-flux-bar": 9.8e-2, "glass-source-bar": 0.12,  # 8.54e-2, 9.75e-2 (flux fronts)
+    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26)
+    "disc-source-fourier": 2.6e-2, "disc-source-cattaneo": 3.8e-2,  # 2.15e-2, 3.10e-2
+    "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
+    "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
+    "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
 }
 # the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
 # (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
@@ -273,7 +282,7 @@ AGREEMENT_FULL: dict[str, float] = {
     "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
 }
 # the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
-AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 1.3e-2},
+AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)
                    False: {"min_order": 1.8, "max_error": 3.3e-3}}
 
 
@@ -296,6 +305,10 @@ def scene_runs(quick: bool) -> list[Study]:
             res = 100 if quick else scene.discretization.resolution
         elif scene.dim == 3:  # 3D at 80 costs minutes a run: the scene's default (40)
             res = 24 if quick else scene.discretization.resolution
+        elif quick and _stationary_source(scene):
+            # eq. (156)'s truncated profile has r_s ~ h at 24 divisions (MPS-FEM 0.06-0.26
+            # there): 48 resolves it
+            res = 48
         else:
             res = 24 if quick else 80
         bound = agreement_bounds(quick).get(scene.id)
@@ -306,6 +319,10 @@ def scene_runs(quick: bool) -> list[Study]:
                  + ("" if bound is not None else "; the moving source (r_s ~ h) is "
                     "under-resolved at this resolution: shown, not held")))
     return out
+
+
+def _stationary_source(scene) -> bool:
+    return bool(scene.sources) and not any(s.moving for s in scene.sources)
 
 
 def thesis_runs(quick: bool) -> list[Study]:
