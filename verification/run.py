@@ -94,8 +94,13 @@ def _progress_callback(enabled: bool, steps: int, label: str):
 
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
               formulation=None, element: str = "P1", progress: bool = False,
-              start: str = "consistent", variant=None) -> RunResult:
-    """Run one scene with one solver; exact solver = the analytic reference on MPS points."""
+              start: str = "consistent", variant=None, observe=None,
+              discretisation: Discretisation | None = None) -> RunResult:
+    """Run one scene with one solver; exact solver = the analytic reference on MPS points.
+
+    observe(k, t, u): an extra per-step hook of `cfcore.march.integrate` (full state, a reused
+    buffer); discretisation: one already made of this scene by `discretise` (not rebuilt).
+    """
     from cfcore.presets import first_order_scheme
     from verification.oscillation import monitor_for
     from verification.references import reference_for
@@ -111,7 +116,7 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
     start = "zero" if chosen.E4 else start
     wall0 = _time.perf_counter()
-    d = discretise(scene, "mps" if solver == "exact" else solver, element)
+    d = discretisation or discretise(scene, "mps" if solver == "exact" else solver, element)
     system = d.system or build_cf_system(d.operators, scene.material)
     tset = scene.time
     if solver == "exact":
@@ -135,7 +140,7 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         try:
             traj = integrate(system, scheme, tset.dt, steps, d.initial_T,
                              output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                             on_step=callback, start=start, observe=monitor)
+                             on_step=callback, start=start, observe=_chain(monitor, observe))
         finally:
             if bar is not None:
                 bar.close()
@@ -169,6 +174,19 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
                 result.errors |= monitor.metrics(ref)
             _surface_flux_errors(scene, result)
     return result
+
+
+def _chain(*hooks):
+    """One `observe` hook calling each given (not None) hook in turn; None if there is none."""
+    hooks = tuple(h for h in hooks if h is not None)
+    if len(hooks) <= 1:
+        return hooks[0] if hooks else None
+
+    def observe(k: int, t: float, u: np.ndarray) -> None:
+        for h in hooks:
+            h(k, t, u)
+
+    return observe
 
 
 def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
