@@ -8,10 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cfcore.material import Material
+
+if TYPE_CHECKING:
+    from cfcore.timefunc import TimeFunction
 
 
 class SceneError(ValueError):
@@ -100,19 +104,26 @@ class Boundary:
     temperature: T = value [K]; flux: value [W/m^2] INTO the body; insulated: zero total
     normal flux; convection: outward flux h (T - T_inf). `gradient` (optional) makes the
     temperature or flux value linear in x: value + gradient . x (steady square: T(x, 0) = x).
+    `value` may be a `cfcore.timefunc.TimeFunction` of t: value(t) + gradient . x.
     """
 
     side: str
     kind: str
-    value: float = 0.0
+    value: float | TimeFunction = 0.0
     h: float = 0.0
     T_inf: float = 0.0
     gradient: tuple[float, ...] = ()
 
-    def value_at(self, points: np.ndarray) -> np.ndarray:
-        """Prescribed value at points (N x d): value + gradient . x (e.g. T = x on a side)."""
+    @property
+    def history(self) -> TimeFunction | None:
+        """The value's time function, None for a constant value."""
+        return self.value if not isinstance(self.value, int | float) else None
+
+    def value_at(self, points: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Prescribed value at points (N x d): value(t) + gradient . x (e.g. T = x on a side)."""
         points = np.atleast_2d(points)
-        out = np.full(points.shape[0], float(self.value))
+        v = self.value if self.history is None else self.value.at(t)
+        out = np.full(points.shape[0], float(v))
         if self.gradient:
             g = np.asarray(self.gradient, dtype=float)
             out += points[:, : len(g)] @ g
@@ -140,11 +151,15 @@ class Source:
     """
 
     shape: str
-    power: float
+    power: float | TimeFunction
     position: tuple[float, ...]
     radius: float = 0.0
     path: tuple[Leg, ...] = ()
     on: tuple[float, float] = (0.0, 1e30)
+
+    def power_at(self, t: float) -> float:
+        """The stated power at time t (a `TimeFunction` power is evaluated)."""
+        return float(self.power) if isinstance(self.power, int | float) else self.power.at(t)
 
     @property
     def moving(self) -> bool:
@@ -291,6 +306,12 @@ class Scene:
             if b.side == "all":
                 return b
         return Boundary(side, "insulated")
+
+    @property
+    def time_dependent(self) -> bool:
+        """True when a boundary value or a source power is a function of t."""
+        return any(b.history is not None for b in self.boundaries) or any(
+            not isinstance(s.power, int | float) for s in self.sources)
 
     @property
     def adiabatic(self) -> bool:

@@ -43,7 +43,7 @@ __all__ = ["REFERENCES", "KEYS", "load_scene", "scene_from_toml", "scene_from_di
 REFERENCES = (
     "erf-images", "erf-surface-flux", "bh-images", "cf-series", "dpl-laplace",
     "pulse-images", "steady-generation", "laplace-square", "moving-gaussian", "rosenthal",
-    "energy-balance", "glass-tamma", "mps-vs-fem",
+    "energy-balance", "glass-tamma", "mps-vs-fem", "duhamel-images",
 )
 ID_RE = re.compile(r"[a-z0-9-]+")
 TOP_KEYS = ("id", "title", "chapter", "thesis_ref", "notes", "references", "material",
@@ -193,8 +193,8 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
         seen.add(side)
         gradient = r.vector("gradient", domain.dim, default=())
         h = r.number("h", positive=True) if kind == "convection" else 0.0
-        out.append(Boundary(side, kind, r.number("value", 0.0), h, r.number("T_inf", 0.0),
-                            gradient))
+        value = r.time_value("value", 0.0) if kind != "insulated" else 0.0
+        out.append(Boundary(side, kind, value, h, r.number("T_inf", 0.0), gradient))
     return tuple(out)
 
 
@@ -203,7 +203,7 @@ def _source(r: Reader, domain: Domain, time: TimeSettings) -> Source:
     keys = {"gaussian": ("radius", "path", "on"), "truncated-gaussian": ("radius", "path", "on"),
             "uniform": ("radius", "path", "on"), "plane-pulse": ("on",)}[shape]
     r.expect(("shape", "power", "position") + keys, f"shape '{shape}'")
-    power = r.number("power")
+    power = r.number("power") if shape == "plane-pulse" else r.time_value("power")
     needs_radius = shape in ("gaussian", "truncated-gaussian")
     radius = r.number("radius", positive=True) if needs_radius else r.number(
         "radius", 0.0, minimum=0.0)

@@ -67,6 +67,19 @@ class Reader:
             return default
         return self.coerce(self._get(k, default), self.key(k), **limits)
 
+    def time_value(self, k: str, default=_REQUIRED):
+        """A number, an expression string of t or a table {t = [...], values = [...]}
+        (`cfcore.timefunc.TimeFunction`)."""
+        from cfcore.timefunc import TimeFunction
+
+        v = self._get(k, default)
+        if isinstance(v, str):
+            return TimeFunction.parse(v, self.key(k))
+        if isinstance(v, dict):
+            table = self.table(k, ("t", "values"))
+            return TimeFunction.table(table.numbers("t"), table.numbers("values"), self.key(k))
+        return self.coerce(v, self.key(k))
+
     def integer(self, k: str, default=_REQUIRED, minimum: int = 0) -> int:
         v = self._get(k, default)
         if isinstance(v, bool) or not isinstance(v, int):

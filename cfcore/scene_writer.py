@@ -43,7 +43,7 @@ def scene_to_dict(scene: Scene) -> dict:
 def _boundary_dict(b: Boundary) -> dict:
     out: dict = {"side": b.side, "kind": b.kind}
     if b.kind in ("temperature", "flux"):
-        out["value"] = b.value
+        out["value"] = _scalar(b.value)
         if b.gradient:
             out["gradient"] = list(b.gradient)
     elif b.kind == "convection":
@@ -52,13 +52,18 @@ def _boundary_dict(b: Boundary) -> dict:
 
 
 def _source_dict(s: Source) -> dict:
-    out: dict = {"shape": s.shape, "power": s.power, "position": list(s.position)}
+    out: dict = {"shape": s.shape, "power": _scalar(s.power), "position": list(s.position)}
     if s.shape != "plane-pulse":
         out["radius"] = s.radius
         if s.path:
             out["path"] = [[leg.until, *leg.velocity] for leg in s.path]
     out["on"] = list(s.on)
     return out
+
+
+def _scalar(x):
+    """A number, or a `TimeFunction`'s scene-file form (its text or its table)."""
+    return x if isinstance(x, int | float) else x.to_data()
 
 
 def scene_to_toml(scene: Scene) -> str:
@@ -93,4 +98,6 @@ def _toml_value(v) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
     if isinstance(v, list | tuple):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):  # an inline table (a time table {t = [...], values = [...]})
+        return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + "}"
     raise SceneError(f"cannot write {type(v).__name__} as a scene value")

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -79,7 +80,12 @@ class SourceEvaluator:
         if self.weights.shape[0] != self.points.shape[0]:
             raise ValueError(f"{self.points.shape[0]} points but {self.weights.shape[0]} weights")
         self.dim = self.points.shape[1]
-        self.sources = tuple(s for s in sources if s.shape != PULSE)
+        kept = tuple(s for s in sources if s.shape != PULSE)
+        # a power given as a function of t: the profile carries 1 W, scaled at each call
+        self.histories = tuple(None if isinstance(s.power, int | float) else s.power
+                               for s in kept)
+        self.sources = tuple(s if f is None else replace(s, power=1.0)
+                             for s, f in zip(kept, self.histories, strict=True))
         for k, s in enumerate(self.sources):  # scenes built in code skip the TOML checks
             if s.shape in ("gaussian", "truncated-gaussian") and not s.radius > 0.0:
                 raise SceneError(f"source[{k}].radius must be > 0 for a {s.shape} source, "
@@ -98,13 +104,15 @@ class SourceEvaluator:
             if not s.active(t):
                 continue
             idx, q = self._distribution(i, s, t)
-            out[idx] += q
+            out[idx] += q if self.histories[i] is None else q * self.histories[i].at(t)
             self.touched += idx.size
         return out
 
     def power(self, t: float) -> float:
         """Stated power of the active sources at t [W] (uniform generation: q times volume)."""
-        return float(sum(self._stated(s) for s in self.sources if s.active(t)))
+        return float(sum(self._stated(s) * (1.0 if f is None else f.at(t))
+                         for s, f in zip(self.sources, self.histories, strict=True)
+                         if s.active(t)))
 
     def _stated(self, s: Source) -> float:
         if s.shape == "uniform" and s.radius == 0.0:

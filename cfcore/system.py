@@ -61,6 +61,17 @@ class Constraint:
         zeros = np.zeros_like(vals)
         return cls(dofs, lambda t: vals, lambda t: zeros)
 
+    @classmethod
+    def timed(cls, dofs: np.ndarray, base: np.ndarray, terms) -> Constraint:
+        """values(t) = base + sum_j f_j(t) w_j, rates sum_j f_j'(t) w_j, for terms (f_j, w_j)
+        of time functions (`cfcore.timefunc.TimeFunction`) and weights over the dofs."""
+        if not terms:
+            return cls.constant(dofs, base)
+        dofs = np.asarray(dofs, dtype=np.int64)
+        base = np.asarray(base, dtype=float).copy()
+        return cls(dofs, lambda t: base + sum(f.at(t) * w for f, w in terms),
+                   lambda t: sum(f.rate(t) * w for f, w in terms) + np.zeros_like(base))
+
     def rate(self, t: float) -> np.ndarray:
         return (self.rates or _zero_rates(self.values))(t)
 

@@ -131,6 +131,9 @@ def dual_operators(scene: Scene, mesh: Mesh) -> tuple[DualOperators, CellBasis, 
     mass_q = scale * forms.vector_mass.assemble(basis_q)
     D = scale * forms.divergence.assemble(basis_q, basis_T)  # (n_T, n_f)
     conds = side_conditions(scene, mesh)
+    if any(s.condition.history is not None for s in conds):
+        raise SceneError("formulation 'dual': boundary values as functions of t are not "
+                         "supported (use the primal FEM)")
     b = np.zeros(basis_q.N)
     robin = sp.csr_matrix((basis_q.N, basis_q.N))
     for s in of_kind(conds, "temperature") + of_kind(conds, "convection"):

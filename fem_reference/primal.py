@@ -16,7 +16,7 @@ the Cattaneo row condenses element by element.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -85,12 +85,22 @@ def temperature_constraint(conds: list[SideCondition], basis: CellBasis) -> Cons
         return Constraint.none()
     total = np.zeros(basis.N)
     count = np.zeros(basis.N)
+    timed = []  # (f, dofs) of sides whose value is f(t) + gradient . x
     for s in temp:
         dofs = basis.get_dofs(s.facets).all()
-        total[dofs] += evaluate(s.condition, basis.doflocs[:, dofs])
+        f = s.condition.history
+        cond = s.condition if f is None else replace(s.condition, value=0.0)
+        total[dofs] += evaluate(cond, basis.doflocs[:, dofs])
         count[dofs] += 1.0
+        if f is not None:
+            timed.append((f, dofs))
     dofs = np.flatnonzero(count)
-    return Constraint.constant(dofs, total[dofs] / count[dofs])
+    terms = []
+    for f, on in timed:
+        w = np.zeros(basis.N)
+        w[on] = 1.0
+        terms.append((f, (w / np.maximum(count, 1.0))[dofs]))
+    return Constraint.timed(dofs, total[dofs] / count[dofs], terms)
 
 
 def boundary_terms(

@@ -79,6 +79,10 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
     h = np.array([conds[s].h if conds[s].kind == "convection" else 0.0 for s in sides])
     T_inf = np.array([conds[s].T_inf if conds[s].kind == "convection" else 0.0 for s in sides])
     g = np.where(kind == "flux", value, 0.0)
+    for s in known:
+        if conds[s].kind == "flux" and conds[s].history is not None:
+            raise SceneError(f"boundary on side {s!r}: a flux value as a function of t is not "
+                             "supported by MPS yet (temperature values and source powers are)")
     # temperature faces: at a corner of two temperature sides the condition listed first in
     # the scene wins (a named side before 'all')
     listed = {id(b): k + (len(scene.boundaries) if b.side == "all" else 0)
@@ -87,10 +91,23 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
     temp = np.flatnonzero(kind == "temperature")
     temp = temp[np.lexsort((rank[temp], faces.index[temp]))]
     fixed, first = np.unique(faces.index[temp], return_index=True)
-    constraint = Constraint.constant(fixed, value[temp][first]) if fixed.size else \
+    constraint = _constraint(fixed, temp[first], value, sides, conds) if fixed.size else \
         Constraint.none()
     area = faces.measure * thickness
     return BoundaryData(kind, g, h, T_inf, area, constraint, fixed, faces.index)
+
+
+def _constraint(fixed, rows, value, sides, conds) -> Constraint:
+    """T = value(t) + gradient . x on the fixed particles (the face rows chosen for them);
+    a side whose value is a function of t contributes f(t) on its particles."""
+    base = value[rows].copy()
+    terms = []
+    for s, b in conds.items():
+        on = np.asarray(sides)[rows] == s
+        if b.history is not None and on.any():
+            base[on] -= b.history.at(0.0)  # value holds f(0) + gradient . x: keep the x part
+            terms.append((b.history, on.astype(float)))
+    return Constraint.timed(fixed, base, terms)
 
 
 def flux_projection(particles: ParticleSet, data: BoundaryData

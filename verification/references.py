@@ -177,6 +177,33 @@ def _square_transient(scene: Scene) -> Reference | None:
     return lambda p, t: square_step(p, t, **args).T
 
 
+def _wall_history(scene: Scene) -> Reference | None:
+    """A Fourier bar from rest whose wall temperature at x = 0 is a table of t (Duhamel's
+    superposition of ramp responses, `verification.exact.duhamel`), far end insulated/cold."""
+    from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
+
+    left, right = scene.boundary_on("left"), scene.boundary_on("right")
+    m = scene.material
+    f = left.history
+    if (scene.domain.shape != "interval" or m.model != "fourier" or scene.sources
+            or left.kind != "temperature" or f is None or left.gradient
+            or scene.initial.bump_amplitude):
+        return None
+    T_i = scene.initial.T
+    if right.kind == "insulated":
+        far = "insulated"
+    elif right.kind == "temperature" and right.history is None and right.value == T_i:
+        far = "cold"
+    else:
+        return None
+    L = scene.domain.size[0]
+    if f.text:  # an expression: the Duhamel integral by quadrature
+        return _with(lambda p, t: bar_wall_history_quad(p[:, 0], t, m.alpha, L, T_i,
+                                                        f.at(0.0), f.rate, far),
+                     max_history=20)  # ~0.1-0.7 s a time at 161 points
+    return lambda p, t: bar_wall_history(p[:, 0], t, m.alpha, L, T_i, f.times, f.values, far)
+
+
 BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "erf-images": _bar_step,
     "bh-images": _bar_step,
@@ -187,7 +214,10 @@ BUILDERS: dict[str, Callable[[Scene], Reference | None]] = {
     "laplace-square": _laplace,
     "moving-gaussian": _moving_gaussian,
     "square-transient": _square_transient,
+    "duhamel-images": _wall_history,
 }
+# the builders that read boundary values and source powers as functions of t
+TIME_DEPENDENT = ("duhamel-images",)
 # tried after the listed ones (the catalogue cannot list them yet): they check every setting
 IMPLIED = ("square-transient", "moving-gaussian")
 
@@ -200,6 +230,7 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
     left, right = scene.boundary_on("left"), scene.boundary_on("right")
     m = scene.material
     if ("erf-surface-flux" not in scene.references or m.model != "fourier" or scene.sources
+            or scene.time_dependent
             or left.kind != "temperature" or right.kind != "insulated"):
         return None
     L, T_i, T_s = scene.domain.size[0], scene.initial.T, left.value
@@ -210,8 +241,12 @@ def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
              "steady-generation", "laplace-square", "moving-gaussian"]
+    if scene.time_dependent:  # the others read boundary values and powers as numbers
+        order, implied = list(TIME_DEPENDENT), ()
+    else:
+        implied = IMPLIED
     listed = [name for name in order if name in scene.references]
-    for name in listed + [name for name in IMPLIED if name not in listed]:
+    for name in listed + [name for name in implied if name not in listed]:
         ref = BUILDERS[name](scene)
         if ref is not None:
             return ref
