@@ -193,7 +193,8 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
         seen.add(side)
         gradient = r.vector("gradient", domain.dim, default=())
         h = r.number("h", positive=True) if kind == "convection" else 0.0
-        value = r.time_value("value", 0.0) if kind != "insulated" else 0.0
+        value = r.time_value("value", 0.0, rate=kind == "temperature") if kind != "insulated" \
+            else 0.0
         out.append(Boundary(side, kind, value, h, r.number("T_inf", 0.0), gradient))
     return tuple(out)
 

@@ -67,14 +67,14 @@ class Reader:
             return default
         return self.coerce(self._get(k, default), self.key(k), **limits)
 
-    def time_value(self, k: str, default=_REQUIRED):
+    def time_value(self, k: str, default=_REQUIRED, rate: bool = False):
         """A number, an expression string of t or a table {t = [...], values = [...]}
-        (`cfcore.timefunc.TimeFunction`)."""
+        (`cfcore.timefunc.TimeFunction`); rate: its d/dt must be finite at t = 0 too."""
         from cfcore.timefunc import TimeFunction
 
         v = self._get(k, default)
         if isinstance(v, str):
-            return TimeFunction.parse(v, self.key(k))
+            return TimeFunction.parse(v, self.key(k), rate)
         if isinstance(v, dict):
             table = self.table(k, ("t", "values"))
             return TimeFunction.table(table.numbers("t"), table.numbers("values"), self.key(k))

@@ -29,7 +29,15 @@ Node = Callable[[float], tuple[float, float]]  # t -> (f(t), f'(t))
 
 
 def _d1(f, df):  # a function of one argument (value, rate) with its derivative (chain rule)
-    return lambda p: (f(p[0]), df(p[0]) * p[1])
+    return lambda p: (f(p[0]), _safe(df, p[0]) * p[1] if p[1] else 0.0)
+
+
+def _safe(df, x: float) -> float:
+    """A derivative that is infinite at x (sqrt at 0): inf, so only a rate that is used fails."""
+    try:
+        return df(x)
+    except ZeroDivisionError:
+        return math.inf
 
 
 FUNCTIONS: dict[str, tuple[int, Callable]] = {
@@ -189,7 +197,12 @@ def _pow(a: Node, b: Node) -> Node:
         if isinstance(f, complex):
             raise ValueError("a negative number to a fractional power")
         dlog = dv * math.log(u) if dv != 0.0 else 0.0  # d/dt u^v = u^v (v' ln u + v u'/u)
-        df = v * u ** (v - 1.0) * du if dlog == 0.0 else f * (dlog + v * du / u)
+        if du == 0.0 and dlog == 0.0:
+            return f, 0.0
+        try:
+            df = v * u ** (v - 1.0) * du if dlog == 0.0 else f * (dlog + v * du / u)
+        except ZeroDivisionError:  # t^0.5 at t = 0
+            df = math.inf
         return f, df
     return node
 
@@ -207,10 +220,11 @@ class TimeFunction:
     _node: Node | None = field(default=None, compare=False, repr=False)
 
     @classmethod
-    def parse(cls, text: str, key: str) -> TimeFunction:
-        """Parse an expression of t and check it is finite at t = 0."""
+    def parse(cls, text: str, key: str, rate: bool = False) -> TimeFunction:
+        """Parse an expression of t and check it (and with rate=True its rate: a prescribed
+        temperature's g'(t) enters the load) is finite at t = 0."""
         f = cls(text=text, _node=_Parser(text, key).parse())
-        f.check(0.0, key)
+        f.check(0.0, key, rate)
         return f
 
     @classmethod
@@ -223,14 +237,17 @@ class TimeFunction:
             raise SceneError(f"{key}.t must be strictly increasing, got {list(times)}")
         return cls(times=tuple(float(x) for x in times), values=tuple(float(x) for x in values))
 
-    def check(self, t: float, key: str) -> None:
+    def check(self, t: float, key: str, rate: bool = False) -> None:
         try:
             f, df = self.evaluate(t)
         except (ZeroDivisionError, ValueError, OverflowError) as err:
             raise SceneError(f"{key}: {self.text!r} cannot be evaluated at t = {t:g} "
                              f"({_reason(err)})") from None
-        if not (math.isfinite(f) and math.isfinite(df)):
+        if not math.isfinite(f):
             raise SceneError(f"{key}: {self.text!r} is not finite at t = {t:g}")
+        if rate and not math.isfinite(df):
+            raise SceneError(f"{key}: the rate of {self.text!r} is not finite at t = {t:g} "
+                             "(a prescribed temperature needs a finite d/dt)")
 
     def evaluate(self, t: float) -> tuple[float, float]:
         """(f(t), f'(t)); tables: the segment's slope (0 beyond the ends; at a knot t > 0 the

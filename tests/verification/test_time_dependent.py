@@ -1,0 +1,113 @@
+"""Time-dependent data against exact references: a ramped wall temperature on a Fourier bar
+(Duhamel, `verification.exact.duhamel`) and a source whose power varies in time against
+the energy int_0^t P dt of the scene."""
+
+import math
+
+import numpy as np
+import pytest
+
+from cfcore.scene import SceneError
+from cfcore.timefunc import TimeFunction
+from verification.api import SceneBuilder, Simulation
+from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
+from verification.exact.erf import bar_step
+
+RAMP_TABLE = {"t": [0.0, 0.05], "values": [0.0, 100.0]}
+RAMP_TEXT = "100*min(t/0.05, 1)"
+END = 0.2
+
+
+def ramp_bar(value, n: int, far: str = "insulated"):
+    right = {"kind": "insulated"} if far == "insulated" else {"kind": "temperature", "value": 0.0}
+    return (SceneBuilder("ramp-bar", references=["duhamel-images"])
+            .material(k=1.0, rho=1.0, c=1.0).interval(1.0)
+            .boundary("left", "temperature", value=value).boundary("right", **right)
+            .time(end=END, dt=END / n, outputs=[0.05, 0.1]).build())
+
+
+@pytest.mark.parametrize("far", ["insulated", "cold"])
+@pytest.mark.parametrize("t", [0.03, 0.05, 0.2])
+def test_duhamel_closed_form_against_quadrature_of_the_step_response(far, t):
+    """The i2erfc closed form against int f'(s) U(x, t - s) ds over `bar_step` (erfc)."""
+    x = np.linspace(0.0, 1.0, 41)
+    ramp = TimeFunction.parse(RAMP_TEXT, "k")
+    closed = bar_wall_history(x, t, 1.0, 1.0, 0.0, RAMP_TABLE["t"], RAMP_TABLE["values"], far)
+    quad = bar_wall_history_quad(x, t, 1.0, 1.0, 0.0, 0.0, ramp.rate, far)
+    assert np.max(np.abs(closed - quad)) < 1e-9, np.max(np.abs(closed - quad))
+    # a step table (one knot at t = 0) is the erfc step response itself
+    step = bar_wall_history(x, t, 1.0, 1.0, 0.0, [0.0], [100.0], far)
+    assert np.max(np.abs(step - bar_step(x, t, 1.0, 1.0, 0.0, 100.0, far))) < 1e-12
+
+
+@pytest.mark.parametrize("solver, formulation", [("mps", None), ("mps", "pairwise"),
+                                                 ("fem", None)])
+def test_ramped_wall_converges_at_second_order(solver, formulation):
+    ns = [20, 40, 80]
+    errors = []
+    for n in ns:
+        r = Simulation(ramp_bar(RAMP_TABLE, n), solver, resolution=n,
+                       formulation=formulation).run()
+        errors.append(r.errors["max"])
+    slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
+    # measured: MPS collocated 2.00, pairwise 2.03, FEM P1 1.98 (h and dt halved together)
+    assert slope >= 1.9, (solver, formulation, errors, slope)
+    assert errors[-1] < 2e-2 * 100.0 / 8, errors
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_expression_and_table_give_the_same_run(solver):
+    """The expression and the table describe one history (with the same kink rates)."""
+    a = Simulation(ramp_bar(RAMP_TABLE, 20), solver, resolution=20).run()
+    b = Simulation(ramp_bar(RAMP_TEXT, 20), solver, resolution=20).run()
+    diff = np.max(np.abs(a.field() - b.field()))
+    assert diff < 1e-10, diff
+    assert b.errors["max"] == pytest.approx(a.errors["max"], rel=1e-6), (a.errors, b.errors)
+
+
+POWER = "50*(1 - cos(2*pi*t/0.02))"
+P_END = 0.045
+P_INTEGRAL = 50 * P_END - 50 * 0.02 / (2 * math.pi) * math.sin(2 * math.pi * P_END / 0.02)
+
+
+def pulsed_bar(power, steps: int):
+    return (SceneBuilder("pulsed-bar").material(k=1.0, rho=1.0, c=1.0).interval(1.0)
+            .boundary("all", "insulated")
+            .source("gaussian", power=power, position=[0.5], radius=0.1)
+            .time(end=P_END, dt=P_END / steps).build())
+
+
+@pytest.mark.parametrize("solver, formulation", [("mps", "pairwise"), ("fem", None)])
+def test_varying_source_power_injects_its_time_integral(solver, formulation):
+    ns = [72, 144, 288]
+    errors = []
+    for n in ns:
+        r = Simulation(pulsed_bar(POWER, n), solver, resolution=50,
+                       formulation=formulation).run()
+        e = r.energy
+        # the discrete balance: stored = the GS4 recursion of P_n, to round-off
+        assert e["relative_error"] < 1e-12, e
+        errors.append(abs(e["stored"] - P_INTEGRAL) / P_INTEGRAL)
+    slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
+    # measured 9.5e-4, 2.4e-4, 6.1e-5 (order 1.98; 1.5e-5 at 576 steps), both solvers
+    assert slope >= 1.9, (solver, errors, slope)
+    assert errors[-1] < 1e-4, errors
+
+
+def test_duty_cycle_table_power():
+    """A trapezoid pulse with its knots on the step grid: int P dt = 2 J. GS4's recursion of
+    a piecewise-linear P with knots on the grid is exact once the kinks' transients have
+    decayed: measured 8.7e-11 at 45 steps, 4e-15 at 90, 180, 360."""
+    table = {"t": [0.0, 0.01, 0.02, 0.03], "values": [0.0, 100.0, 100.0, 0.0]}
+    for n in (90, 180):
+        e = Simulation(pulsed_bar(table, n), "fem", resolution=50).run().energy
+        assert abs(e["stored"] - 2.0) / 2.0 < 1e-12, (n, e)
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_time_dependent_flux_is_refused(solver):
+    scene = (SceneBuilder("flux-ramp").material(k=1.0, rho=1.0, c=1.0).interval(1.0)
+             .boundary("left", "flux", value="10*t").boundary("right", "insulated")
+             .time(end=0.1, dt=0.01).build())
+    with pytest.raises(SceneError, match="flux value as a function of t is not supported"):
+        Simulation(scene, solver, resolution=10)
