@@ -237,7 +237,7 @@ def test_initial_bump_and_boundary_profile():
     assert scene.boundary_on("top").kind == "temperature"
 
 
-@pytest.mark.parametrize("name", ["square-path.toml", "erf-bar.toml"])
+@pytest.mark.parametrize("name", ["square-path.toml", "erf-bar.toml", "ramp-bar.toml"])
 def test_examples_load(name):
     scene = load_scene(EXAMPLES / name)
     assert scene_from_toml(scene_to_toml(scene)) == scene

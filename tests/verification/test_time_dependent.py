@@ -111,3 +111,18 @@ def test_time_dependent_flux_is_refused(solver):
              .time(end=0.1, dt=0.01).build())
     with pytest.raises(SceneError, match="flux value as a function of t is not supported"):
         Simulation(scene, solver, resolution=10)
+
+
+@pytest.mark.parametrize("solver, bound", [("mps", 1.1e-2), ("fem", 5.6e-3)])
+def test_ramp_example_file_runs_from_the_command_line(solver, bound, tmp_path):
+    """examples/ramp-bar.toml (expression data) through `run`: max error measured 1.036e-2
+    (MPS collocated) and 5.54e-3 (FEM P1) at 80 spacings, dt = 2.5e-3."""
+    import json
+    from pathlib import Path
+
+    from verification.cli import main
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "ramp-bar.toml"
+    assert main(["run", str(path), "--solver", solver, "--out", str(tmp_path)]) == 0
+    errors = json.loads((tmp_path / "result.json").read_text())["errors"]
+    assert errors["max"] < bound, errors["max"]
