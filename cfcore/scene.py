@@ -36,6 +36,13 @@ FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
 
 
+def _history(x) -> TimeFunction | None:
+    """x when it is a `cfcore.timefunc.TimeFunction` (scene data varying in t), else None."""
+    from cfcore.timefunc import TimeFunction
+
+    return x if isinstance(x, TimeFunction) else None
+
+
 @dataclass(frozen=True)
 class Domain:
     """Geometry: interval [0, L], rectangle [0, Lx] x [0, Ly], box, disc/annulus centred at 0."""
@@ -116,8 +123,9 @@ class Boundary:
 
     @property
     def history(self) -> TimeFunction | None:
-        """The value's time function, None for a constant value."""
-        return self.value if not isinstance(self.value, int | float) else None
+        """The value's time function, None for a constant value (or a callable of points,
+        which tests use for manufactured boundary data)."""
+        return _history(self.value)
 
     def value_at(self, points: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Prescribed value at points (N x d): value(t) + gradient . x (e.g. T = x on a side)."""
@@ -157,9 +165,15 @@ class Source:
     path: tuple[Leg, ...] = ()
     on: tuple[float, float] = (0.0, 1e30)
 
+    @property
+    def history(self) -> TimeFunction | None:
+        """The power's time function, None for a constant power."""
+        return _history(self.power)
+
     def power_at(self, t: float) -> float:
         """The stated power at time t (a `TimeFunction` power is evaluated)."""
-        return float(self.power) if isinstance(self.power, int | float) else self.power.at(t)
+        f = _history(self.power)
+        return float(self.power) if f is None else f.at(t)
 
     @property
     def moving(self) -> bool:
@@ -311,7 +325,7 @@ class Scene:
     def time_dependent(self) -> bool:
         """True when a boundary value or a source power is a function of t."""
         return any(b.history is not None for b in self.boundaries) or any(
-            not isinstance(s.power, int | float) for s in self.sources)
+            _history(s.power) is not None for s in self.sources)
 
     @property
     def adiabatic(self) -> bool:

@@ -82,8 +82,7 @@ class SourceEvaluator:
         self.dim = self.points.shape[1]
         kept = tuple(s for s in sources if s.shape != PULSE)
         # a power given as a function of t: the profile carries 1 W, scaled at each call
-        self.histories = tuple(None if isinstance(s.power, int | float) else s.power
-                               for s in kept)
+        self.histories = tuple(s.history for s in kept)
         self.sources = tuple(s if f is None else replace(s, power=1.0)
                              for s, f in zip(kept, self.histories, strict=True))
         for k, s in enumerate(self.sources):  # scenes built in code skip the TOML checks

@@ -51,11 +51,6 @@ def side_conditions(scene: Scene, mesh: Mesh) -> list[SideCondition]:
             raise SceneError(
                 f"boundary.side: {b.side!r} is not a side of this domain (sides: {sides})"
             )
-    for b in scene.boundaries:
-        if b.kind == "flux" and b.history is not None:
-            raise SceneError(f"boundary on side {b.side!r}: a flux value as a function of t is "
-                             "not supported by the FEM yet (temperature values and source "
-                             "powers are)")
     out = []
     covered = [np.zeros(0, dtype=np.int64)]
     for side in sides:

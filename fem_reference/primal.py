@@ -142,11 +142,19 @@ def primal_operators(
     div = sp.csr_matrix(-B.T)
 
     conds = side_conditions(scene, mesh)
-    bc_load, robin = boundary_terms(conds, bT, scale)
+    # a flux side with value f(t) + gradient . x: its gradient part in the fixed load, and
+    # the load of a unit value scaled by f(t) at each call (the load is linear in the value)
+    timed = [(s.condition.history, boundary_terms(
+        [replace(s, condition=replace(s.condition, value=1.0, gradient=()))], bT, scale)[0])
+        for s in of_kind(conds, "flux") if s.condition.history is not None]
+    fixed = [replace(s, condition=replace(s.condition, value=0.0))
+             if s.condition.kind == "flux" and s.condition.history is not None else s
+             for s in conds]
+    bc_load, robin = boundary_terms(fixed, bT, scale)
     source = QuadratureLoad(bT, scene.sources, scale)
 
     def load_T(t: float) -> np.ndarray:
-        return source(t) + bc_load
+        return source(t) + bc_load + sum(f.at(t) * unit for f, unit in timed)
 
     ops = Operators(
         mass_T=sp.csr_matrix(mass_T),

@@ -20,7 +20,7 @@ resp. h_s (T_i - T_inf) in the least-squares sense in that span.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -42,6 +42,12 @@ class BoundaryData:
     constraint: Constraint
     fixed: np.ndarray
     index: np.ndarray
+    g_terms: tuple = ()  # (f, face-row mask) of flux sides with value f(t) + gradient . x
+
+    def unit(self, rows: np.ndarray) -> BoundaryData:
+        """The same faces carrying only g = 1 on `rows` (no convection): a unit load."""
+        zero = np.zeros_like(self.g)
+        return replace(self, g=rows.astype(float), h=zero, T_inf=zero, g_terms=())
 
     def face_load(self, n: int) -> np.ndarray:
         """Energy-row load of flux and convection faces: sum_s (g_s + h_s T_inf,s) A_is [W]."""
@@ -79,10 +85,13 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
     h = np.array([conds[s].h if conds[s].kind == "convection" else 0.0 for s in sides])
     T_inf = np.array([conds[s].T_inf if conds[s].kind == "convection" else 0.0 for s in sides])
     g = np.where(kind == "flux", value, 0.0)
+    g_terms = []
     for s in known:
-        if conds[s].kind == "flux" and conds[s].history is not None:
-            raise SceneError(f"boundary on side {s!r}: a flux value as a function of t is not "
-                             "supported by MPS yet (temperature values and source powers are)")
+        f = conds[s].history
+        if conds[s].kind == "flux" and f is not None:
+            rows = np.asarray(sides) == s
+            g[rows] -= f.at(0.0)  # keep the gradient part; f(t) is added by the load
+            g_terms.append((f, rows))
     # temperature faces: at a corner of two temperature sides the condition listed first in
     # the scene wins (a named side before 'all')
     listed = {id(b): k + (len(scene.boundaries) if b.side == "all" else 0)
@@ -94,7 +103,8 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
     constraint = _constraint(fixed, temp[first], value, sides, conds) if fixed.size else \
         Constraint.none()
     area = faces.measure * thickness
-    return BoundaryData(kind, g, h, T_inf, area, constraint, fixed, faces.index)
+    return BoundaryData(kind, g, h, T_inf, area, constraint, fixed, faces.index,
+                        tuple(g_terms))
 
 
 def _constraint(fixed, rows, value, sides, conds) -> Constraint:

@@ -22,7 +22,7 @@ from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
 from cfcore.transfer import transfer_matrix
 from cfcore.variant import Variant, moving_source_velocity, rate_load
-from mps.boundary import boundary_data
+from mps.boundary import boundary_data, flux_projection
 from mps.checks import check_particles
 from mps.collocated import collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
@@ -89,6 +89,9 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         co = build(particles, nb, bc, thick)
         mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
         robin, bload = co.robin, co.boundary_load
+
+        def unit_load(data):  # the collocated boundary load -V D b of a unit flux
+            return -(co.div @ flux_projection(particles, data)[1])
         if not particles.is_lattice:
             notes.append("collocated on a gmsh cloud: corrected D G is not guaranteed stable "
                          "off lattices; pairwise is the conservative choice there")
@@ -111,6 +114,9 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         po = pairwise_operators(particles, edges, thick)
         mass_T, mass_q, grad, div, lap = po.mass_T, po.mass_q, po.grad, po.div, po.laplacian
         robin, bload = bc.robin(n), bc.face_load(n)
+
+        def unit_load(data):
+            return data.face_load(n)
         if v is not None:
             advect_T = (mass_T @ directional(corrected_gradient(nb, d), n, v)).tocsr()
             if mat.has_cattaneo_flux:
@@ -137,9 +143,17 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
                                 normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
+    if bc.g_terms and variant.raw:
+        raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
+                         "supported by the thesis's arrangement")
+    # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
+    timed = [(f, unit_load(bc.unit(rows))) for f, rows in bc.g_terms]
 
     def load_T(t: float) -> np.ndarray:
-        return evaluator(t) + bload if has_volumetric else bload.copy()
+        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        for f, unit in timed:
+            out += f.at(t) * unit
+        return out
 
     if variant.E1 and mat.has_cattaneo_flux:
         load_T = rate_load(load_T, scene)

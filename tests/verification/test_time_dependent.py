@@ -104,13 +104,48 @@ def test_duty_cycle_table_power():
         assert abs(e["stored"] - 2.0) / 2.0 < 1e-12, (n, e)
 
 
-@pytest.mark.parametrize("solver", ["mps", "fem"])
-def test_time_dependent_flux_is_refused(solver):
-    scene = (SceneBuilder("flux-ramp").material(k=1.0, rho=1.0, c=1.0).interval(1.0)
-             .boundary("left", "flux", value="10*t").boundary("right", "insulated")
-             .time(end=0.1, dt=0.01).build())
-    with pytest.raises(SceneError, match="flux value as a function of t is not supported"):
-        Simulation(scene, solver, resolution=10)
+def flux_bar(value, steps: int, dim: int):
+    b = SceneBuilder("flux-bar").material(k=1.0, rho=1.0, c=1.0)
+    b = b.interval(1.0) if dim == 1 else b.rectangle(1.0, 0.5)
+    return (b.boundary("left", "flux", value=value).boundary("all", "insulated")
+            .time(end=P_END, dt=P_END / steps).build())
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+@pytest.mark.parametrize("solver, formulation", [("mps", "pairwise"), ("fem", None)])
+def test_varying_wall_flux_injects_its_time_integral(solver, formulation, dim):
+    """q(t) = POWER W/m^2 into the left side: stored energy against int q dt times its area
+    (1 in 1D, 0.5 m in 2D). Measured 9.5e-4, 2.4e-4, 6.1e-5 in both dimensions (order 1.98);
+    the discrete balance at round-off (2e-16 to 1.5e-15)."""
+    ns, errors = [72, 144, 288], []
+    area = 1.0 if dim == 1 else 0.5
+    for n in ns:
+        e = Simulation(flux_bar(POWER, n, dim), solver, resolution=20,
+                       formulation=formulation).run().energy
+        assert e["relative_error"] < 1e-12, e
+        errors.append(abs(e["stored"] - P_INTEGRAL * area) / (P_INTEGRAL * area))
+    slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
+    assert slope >= 1.9, (errors, slope)
+    assert errors[-1] < 1e-4, errors
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+@pytest.mark.parametrize("solver, formulation", [("mps", None), ("mps", "pairwise"),
+                                                 ("fem", None)])
+def test_constant_expression_flux_is_the_number(solver, formulation, dim):
+    """The unit-load superposition puts a flux f(t) where the number puts it."""
+    a = Simulation(flux_bar(5.0, 20, dim), solver, resolution=20, formulation=formulation).run()
+    b = Simulation(flux_bar("5 + 0*t", 20, dim), solver, resolution=20,
+                   formulation=formulation).run()
+    diff = np.max(np.abs(a.field() - b.field()))
+    assert diff < 1e-12, diff
+
+
+def test_dual_fem_refuses_time_dependent_values():
+    scene = (SceneBuilder("ramp-plate").material(k=1.0, rho=1.0, c=1.0).rectangle(1.0, 1.0)
+             .boundary("left", "temperature", value=RAMP_TEXT).time(end=0.1, dt=0.01).build())
+    with pytest.raises(SceneError, match="formulation 'dual': boundary values as functions"):
+        Simulation(scene, "fem", resolution=8, formulation="dual")
 
 
 @pytest.mark.parametrize("solver, bound", [("mps", 1.1e-2), ("fem", 5.6e-3)])
