@@ -130,8 +130,8 @@ class Boundary:
     def value_at(self, points: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Prescribed value at points (N x d): value(t) + gradient . x (e.g. T = x on a side)."""
         points = np.atleast_2d(points)
-        v = self.value if self.history is None else self.value.at(t)
-        out = np.full(points.shape[0], float(v))
+        f = self.history
+        out = np.full(points.shape[0], float(self.value) if f is None else f.at(t))
         if self.gradient:
             g = np.asarray(self.gradient, dtype=float)
             out += points[:, : len(g)] @ g

@@ -103,7 +103,8 @@ class SourceEvaluator:
             if not s.active(t):
                 continue
             idx, q = self._distribution(i, s, t)
-            out[idx] += q if self.histories[i] is None else q * self.histories[i].at(t)
+            f = self.histories[i]
+            out[idx] += q if f is None else q * f.at(t)
             self.touched += idx.size
         return out
 
@@ -115,8 +116,8 @@ class SourceEvaluator:
 
     def _stated(self, s: Source) -> float:
         if s.shape == "uniform" and s.radius == 0.0:
-            return s.power * self.volume
-        return s.power
+            return float(s.power) * self.volume
+        return float(s.power)
 
     def _distribution(self, i: int, s: Source, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(indices, W per point) of one source; cached when the source does not move."""
@@ -139,7 +140,7 @@ class SourceEvaluator:
         gw = g * self.weights[idx]
         if not self.normalise:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
-            q_max = power_to_peak(s.power, s.shape, s.radius, self.dim, self.thickness)
+            q_max = power_to_peak(float(s.power), s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
         total = gw.sum()
         if total <= 0.0:

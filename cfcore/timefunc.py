@@ -20,6 +20,7 @@ import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import NoReturn
 
 import numpy as np
 
@@ -73,7 +74,7 @@ def _tokens(text: str, key: str) -> list[str]:
             if text[pos:].strip() == "":
                 break
             raise SceneError(f"{key}: unexpected {text[pos:].strip()[0]!r} in {text!r}")
-        out.append(m.group(m.lastindex))
+        out.append(m.group(m.lastindex or 0))
         pos = m.end()
     return out
 
@@ -83,7 +84,7 @@ class _Parser:
         self.text, self.key = text, key
         self.toks, self.i = _tokens(text, key), 0
 
-    def fail(self, what: str):
+    def fail(self, what: str) -> NoReturn:
         raise SceneError(f"{self.key}: {what} in {self.text!r}")
 
     def peek(self) -> str | None:
@@ -92,7 +93,7 @@ class _Parser:
     def take(self, expected: str | None = None) -> str:
         tok = self.peek()
         if tok is None:
-            self.fail("unexpected end" + (f" (expected {expected!r})" if expected else ""))
+            return self.fail("unexpected end" + (f" (expected {expected!r})" if expected else ""))
         if expected is not None and tok != expected:
             self.fail(f"expected {expected!r}, got {tok!r}")
         self.i += 1
@@ -121,7 +122,7 @@ class _Parser:
     def unary(self) -> Node:
         if self.peek() in ("+", "-"):
             op, arg = self.take(), self.unary()
-            return arg if op == "+" else (lambda t: tuple(-x for x in arg(t)))
+            return arg if op == "+" else _neg(arg)
         return self.power()
 
     def power(self) -> Node:
@@ -150,7 +151,7 @@ class _Parser:
         if tok[0].isalpha() or tok[0] == "_":
             names = ", ".join(["t", *CONSTANTS, *FUNCTIONS])
             self.fail(f"unknown name {tok!r} (allowed: {names})")
-        self.fail(f"unexpected {tok!r}")
+        return self.fail(f"unexpected {tok!r}")
 
     def call(self, name: str) -> Node:
         arity, fn = FUNCTIONS[name]
@@ -168,12 +169,25 @@ class _Parser:
         return lambda t: fn(*(a(t) for a in args))
 
 
+def _neg(a: Node) -> Node:
+    def node(t):
+        u, du = a(t)
+        return -u, -du
+    return node
+
+
 def _add(a: Node, b: Node) -> Node:
-    return lambda t: tuple(x + y for x, y in zip(a(t), b(t), strict=True))
+    def node(t):
+        (u, du), (v, dv) = a(t), b(t)
+        return u + v, du + dv
+    return node
 
 
 def _sub(a: Node, b: Node) -> Node:
-    return lambda t: tuple(x - y for x, y in zip(a(t), b(t), strict=True))
+    def node(t):
+        (u, du), (v, dv) = a(t), b(t)
+        return u - v, du - dv
+    return node
 
 
 def _mul(a: Node, b: Node) -> Node:
@@ -281,6 +295,9 @@ class TimeFunction:
             return self.evaluate(t)[1]
         except (ZeroDivisionError, ValueError, OverflowError):
             return math.nan
+
+    def __float__(self) -> float:
+        raise TypeError("a value varying in time has no single number: use at(t)")
 
     def to_data(self) -> str | dict:
         """The scene-file form: the expression text or {t = [...], values = [...]}."""
