@@ -296,6 +296,21 @@ class TimeFunction:
         except (ZeroDivisionError, ValueError, OverflowError):
             return math.nan
 
+    def integral(self, a: float, b: float) -> float:
+        """int_a^b f dt: exact for a table (linear pieces, constant ends), adaptive quadrature
+        (scipy quad, breaks at nothing known) for an expression."""
+        if b <= a:
+            return 0.0
+        if self.text:
+            from scipy.integrate import quad
+
+            value, _ = quad(self.at, a, b, limit=400, epsabs=1e-13 * (b - a), epsrel=1e-11)
+            return float(value)
+        knots = [a] + [x for x in self.times if a < x < b] + [b]
+        vals = [self.at(x) for x in knots]
+        return float(sum(0.5 * (v0 + v1) * (t1 - t0) for t0, t1, v0, v1
+                         in zip(knots[:-1], knots[1:], vals[:-1], vals[1:], strict=True)))
+
     def __float__(self) -> float:
         raise TypeError("a value varying in time has no single number: use at(t)")
 
@@ -320,3 +335,10 @@ def value_at(x: Scalar, t: float) -> float:
 
 def rate_at(x: Scalar, t: float) -> float:
     return x.rate(t) if isinstance(x, TimeFunction) else 0.0
+
+
+def integral(x: Scalar, a: float, b: float) -> float:
+    """int_a^b x dt of a scene number or time function (0 for b <= a)."""
+    if b <= a:
+        return 0.0
+    return x.integral(a, b) if isinstance(x, TimeFunction) else float(x) * (b - a)

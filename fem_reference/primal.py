@@ -151,7 +151,7 @@ def primal_operators(
              if s.condition.kind == "flux" and s.condition.history is not None else s
              for s in conds]
     bc_load, robin = boundary_terms(fixed, bT, scale)
-    source = QuadratureLoad(bT, scene.sources, scale)
+    source = QuadratureLoad(bT, scene.sources, scale, scene.domain)
 
     def load_T(t: float) -> np.ndarray:
         return source(t) + bc_load + sum(f.at(t) * unit for f, unit in timed)

@@ -1,8 +1,8 @@
 """Scene -> MPS particle discretisation (operators for `cfcore.system.build_cf_system`).
 
 Particles (`mps.particles`, `mps.cloud`) with volumes V_i, then one formulation
-(DESIGN section 4): `collocated` (corrected MPS grad/div, total normal flux essential at
-walls, `mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
+(DESIGN section 4): `collocated` (summation-by-parts pairs with SAT walls,
+`mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
 `pairwise-upwind` (plus characteristic dissipation nu = c_T h / 2 on both rows, c_T the
 C-part wave speed sqrt((1 - F_T) k / (rho c tau))). Sources: `cfcore.sources.SourceEvaluator`
 on the particles; plane pulses via `pulse_deposit` in initial_T. In 2D every integrated
@@ -22,9 +22,9 @@ from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
 from cfcore.transfer import transfer_matrix
 from cfcore.variant import Variant, moving_source_velocity, rate_load
-from mps.boundary import boundary_data, flux_projection
+from mps.boundary import boundary_data
 from mps.checks import check_particles
-from mps.collocated import collocated_operators
+from mps.collocated import DEFAULT, collocated_operators
 from mps.frame import directional, edge_advection, frame_sources, frame_velocity
 from mps.geometry import particles_for
 from mps.neighbours import find_neighbours
@@ -36,6 +36,10 @@ from mps.pairwise import (
     upwind_dissipation,
 )
 from mps.raw import raw_collocated_operators
+
+# the collocated construction (a key of mps.collocated.CONSTRUCTIONS); the comparison
+# runs of docs/collocated-on-clouds.md switch it
+COLLOCATED_CONSTRUCTION = DEFAULT
 
 
 def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
@@ -84,17 +88,25 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
 
     advect_T = advect_q = None
     n_edges = 0
+    wall_prescribed = wall_applied = None
     if form == "collocated":
-        build = raw_collocated_operators if variant.raw else collocated_operators
-        co = build(particles, nb, bc, thick)
-        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, None
+        if variant.raw:
+            co = raw_collocated_operators(particles, nb, bc, thick)
+        else:
+            co = collocated_operators(particles, nb, bc, thick, COLLOCATED_CONSTRUCTION)
+        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, co.laplacian
         robin, bload = co.robin, co.boundary_load
+        notes.extend(co.notes)
+        if co.damping is not None and mat.has_cattaneo_flux:
+            robin = _sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
+        # P_n carries the prescribed wall load sum g A (as pairwise); `info` keeps the load
+        # the scheme applies beside it (the SBP closure applies exactly that load)
+        wall_prescribed = float(bc.face_load(n).sum())
+        wall_applied = float(bload.sum())
 
-        def unit_load(data):  # the collocated boundary load -V D b of a unit flux
-            return -(co.div @ flux_projection(particles, data)[1])
-        if not particles.is_lattice:
-            notes.append("collocated on a gmsh cloud: corrected D G is not guaranteed stable "
-                         "off lattices; pairwise is the conservative choice there")
+        def unit_load(data):  # the collocated boundary load of a unit flux on some faces
+            return collocated_operators(particles, nb, data, thick,
+                                        COLLOCATED_CONSTRUCTION).boundary_load
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
@@ -141,7 +153,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
             return np.asarray(recon @ q).reshape(d, n).T
 
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
-                                normalise=not variant.E6)
+                                domain=scene.domain, normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
     if bc.g_terms and variant.raw:
         raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
@@ -160,7 +172,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
-        flux_dim=d,
+        flux_dim=d, power_offset=0.0 if wall_prescribed is None
+        else wall_prescribed - wall_applied,
     )
     initial = scene.initial.evaluate(particles.points) + pulse_deposit(
         scene.sources, particles.points, weights)
@@ -174,6 +187,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
         "variant": variant.name, "variant_flags": list(variant.flags),
     }
+    if wall_prescribed:
+        info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),

@@ -77,8 +77,9 @@ def _glass_tamma(scene: Scene) -> Reference | None:
 
 def _boundary_source(sources, L: float) -> bool:
     """One uniform source at x = 0 narrower than 1e-3 L: a surface flux put in as a source."""
-    return (len(sources) == 1 and sources[0].shape == "uniform" and sources[0].position[0] == 0.0
-            and 0.0 < sources[0].radius <= 1e-3 * L and sources[0].on[0] == 0.0)
+    s = sources[0] if len(sources) == 1 else None
+    return (s is not None and s.shape == "uniform" and 0.0 < s.radius <= 1e-3 * L
+            and 0.0 <= s.position[0] <= s.radius and s.on[0] == 0.0)
 
 
 def _pulse(scene: Scene) -> Reference | None:

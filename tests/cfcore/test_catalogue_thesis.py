@@ -170,7 +170,9 @@ def _rows():
     add("glass-flux-bar", "side:left", ("flux", 1.0), "q_BC = 1 (ch. 6 text)")
     add("glass-source-bar", "side:left", ("insulated",), "eqs. (134)-(135)")
     add("glass-source-bar", "sources.0.power", 1.0, "eq. (135): q_BC/dx times dx")
-    add("glass-source-bar", "sources.0.position", (0.0,), "eq. (135): at the boundary")
+    # eq. (135) puts it at the boundary; centred one radius (1e-6 m) inside, the whole support
+    # lies in the bar, so the body receives all of q_BC (a source delivers its inside part)
+    add("glass-source-bar", "sources.0.position", (1e-6,), "eq. (135): at the boundary")
     for m, (dt_, sq_), eqs in (("fourier", ("Table 18", "Table 19"), ("139", "141")),
                                ("cattaneo", ("Table 20", "Table 21"), ("143", "146")),
                                ("jeffreys", ("Table 22", "Table 23"), ("149", "152"))):

@@ -126,43 +126,33 @@ def test_steady_square_field(formulation):
     assert 0.9 <= order <= 1.2, f"{formulation}: order {order:.3f} from {errs}"
 
 
-@pytest.mark.parametrize("formulation", ["pairwise", "pairwise-upwind"])
+@pytest.mark.parametrize("formulation", ["pairwise", "pairwise-upwind", "collocated"])
 def test_steady_generation_exact(formulation):
-    """The compact three-point stencil is exact for the quadratic: max error 1e-10."""
+    """The compact three-point stencil (the collocated Fourier part too) is exact for the
+    quadratic: max error 1e-10."""
     r = run_scene(CATALOGUE.get("steady-generation"), "mps", formulation=formulation)
     assert r.errors["max"] < 1e-10, r.errors["max"]
 
 
-def test_steady_generation_collocated_order_two():
-    """The collocated D G is wide and one-sided at the held walls, so not exact: the error
-    converges at order 2 (measured max error q h^2 / (2 k): 7.7e-4, 2.0e-4, 5.0e-5)."""
-    res = np.array([25, 50, 100])
-    err = [run_scene(CATALOGUE.get("steady-generation"), "mps", resolution=int(n),
-                     formulation="collocated").errors["max"] for n in res]
-    slope = np.polyfit(np.log(1.0 / res), np.log(err), 1)[0]
-    assert 1.9 < slope < 2.1, (slope, err)
-
-
 ADIABATIC = ["square-path-fourier", "square-path-cattaneo", "square-path-jeffreys",
              "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys"]
-# collocated energy-balance error at resolution 40 (full end time, Gear, dt 0.005) as measured
-# with the eq. (156) truncated source (issue 11): 4.41e-5, 2.51e-7, 2.19e-5, 1.58e-5, 1.88e-9,
-# 3.84e-6 (untruncated Gaussian before: 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6);
-# asserted with a x2 margin
-COLLOCATED_BOUND = dict(zip(ADIABATIC, [8.8e-5, 5.0e-7, 4.4e-5, 3.2e-5, 3.8e-9, 7.7e-6]))
 
 
 @pytest.mark.parametrize("formulation", ["pairwise", "collocated"])
 @pytest.mark.parametrize("scene_id", ADIABATIC)
 def test_moving_source_energy_balance(scene_id, formulation):
-    """Stored energy change = GS4-integrated discrete power: pairwise to 1e-9 (measured
-    4-5e-15), collocated (not conservative, 1^T V D != 0) within the measured bound x2."""
+    """Stored energy change = GS4-integrated discrete power within the matrix's bound (both
+    formulations conservative: pairwise 1^T div = 0; collocated SBP 1^T Q^T = (Q 1)^T = 0);
+    injected = P t_end (the source stays 6 radii inside the plate) for both."""
+    from verification.matrix import energy_bounds
+
     r = run_scene(CATALOGUE.get(scene_id), "mps", resolution=40, formulation=formulation)
-    err = r.energy["relative_error"]
+    e = r.energy
     power = sum(s.power for s in r.scene.sources)
-    assert abs(r.energy["injected"] - power * r.scene.time.end) < 1e-9 * power
-    bound = 1e-9 if formulation == "pairwise" else COLLOCATED_BOUND[scene_id]
-    assert err < bound, err
+    assert abs(e["injected"] - power * r.scene.time.end) < 1e-12 * power * r.scene.time.end
+    cons, src = energy_bounds(scene_id, formulation)
+    assert e["conservation_error"] < cons, e
+    assert e["source_error"] < src, e
 
 
 def _straight_line(mat, formulation, frame):
@@ -248,18 +238,19 @@ def test_glass_boundary_source_is_the_flux_bc():
     """Eqs. (134)-(135): the flux q_BC put in as q_BC/dx on the boundary particle
     (glass-source-bar). Pairwise gives the flux-BC field of glass-flux-bar exactly (measured
     difference 0.0 at h = 0.01, dt = 1e-4; L1 4.07e-2 against Glass-Tamma at t = 1). The
-    collocated D G, a 2h-wide stencil, sends that particle's heat to every other particle:
-    T(0, 1) = 2.80 against the exact 1.45 (pairwise 1.41), so the scene's default is
-    pairwise."""
+    collocated D G of the first build, a 2h-wide stencil, sent that particle's heat to every
+    other particle (T(0, 1) = 2.80 against the exact 1.45); the SBP collocated with its
+    compact Fourier part reads 1.427 (pairwise 1.41)."""
     flux, source = CATALOGUE.get("glass-flux-bar"), CATALOGUE.get("glass-source-bar")
     assert source.discretization.formulation == "pairwise"
     a = run_scene(flux, "mps", resolution=100, dt=1e-4, formulation="pairwise")
     b = run_scene(source, "mps", resolution=100, dt=1e-4)
     assert np.abs(a.T - b.T).max() < 1e-12 * np.abs(a.T).max(), np.abs(a.T - b.T).max()
     assert b.errors["t=1"]["l1"] < 5e-2, b.errors["t=1"]
-    assert abs(b.energy["relative_error"]) < 1e-9, b.energy
+    assert b.energy["conservation_error"] < 1e-9, b.energy
+    assert b.energy["source_error"] < 1e-9, b.energy
     c = run_scene(source, "mps", resolution=100, dt=1e-4, formulation="collocated")
     from verification.references import reference_for
 
     exact = float(reference_for(source)(np.zeros((1, 1)), 1.0)[0])
-    assert c.T[-1][0] > 1.8 * exact, (c.T[-1][0], exact)
+    assert abs(c.T[-1][0] - exact) < 0.03 * exact, (c.T[-1][0], exact)

@@ -86,7 +86,8 @@ def test_varying_source_power_injects_its_time_integral(solver, formulation):
                        formulation=formulation).run()
         e = r.energy
         # the discrete balance: stored = the GS4 recursion of P_n, to round-off
-        assert e["relative_error"] < 1e-12, e
+        assert e["conservation_error"] < 1e-12, e
+        assert e["nominal"] == pytest.approx(P_INTEGRAL, rel=1e-10), e  # the scene's int P dt
         errors.append(abs(e["stored"] - P_INTEGRAL) / P_INTEGRAL)
     slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
     # measured 9.5e-4, 2.4e-4, 6.1e-5 (order 1.98; 1.5e-5 at 576 steps), both solvers
@@ -97,11 +98,14 @@ def test_varying_source_power_injects_its_time_integral(solver, formulation):
 def test_duty_cycle_table_power():
     """A trapezoid pulse with its knots on the step grid: int P dt = 2 J. GS4's recursion of
     a piecewise-linear P with knots on the grid is exact once the kinks' transients have
-    decayed: measured 8.7e-11 at 45 steps, 4e-15 at 90, 180, 360."""
+    decayed: measured 8.7e-11 at 45 steps, ~5e-15 at 90, 180, 360."""
     table = {"t": [0.0, 0.01, 0.02, 0.03], "values": [0.0, 100.0, 100.0, 0.0]}
     for n in (90, 180):
         e = Simulation(pulsed_bar(table, n), "fem", resolution=50).run().energy
-        assert abs(e["stored"] - 2.0) / 2.0 < 1e-12, (n, e)
+        # nominal: the table's exact integral times the profile's share inside the bar,
+        # erf(0.5 / 0.1) = 1 - 1.5e-12 (the body receives that part, verification.energy)
+        assert e["nominal"] == pytest.approx(2.0 * math.erf(5.0), rel=1e-13), e
+        assert abs(e["stored"] - e["nominal"]) / e["nominal"] < 1e-12, (n, e)
 
 
 def flux_bar(value, steps: int, dim: int):
@@ -122,7 +126,8 @@ def test_varying_wall_flux_injects_its_time_integral(solver, formulation, dim):
     for n in ns:
         e = Simulation(flux_bar(POWER, n, dim), solver, resolution=20,
                        formulation=formulation).run().energy
-        assert e["relative_error"] < 1e-12, e
+        assert e["conservation_error"] < 1e-12, e
+        assert e["nominal"] == pytest.approx(P_INTEGRAL * area, rel=1e-10), e
         errors.append(abs(e["stored"] - P_INTEGRAL * area) / (P_INTEGRAL * area))
     slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
     assert slope >= 1.9, (errors, slope)
