@@ -116,7 +116,8 @@ def flux_bar(value, steps: int, dim: int):
 
 
 @pytest.mark.parametrize("dim", [1, 2])
-@pytest.mark.parametrize("solver, formulation", [("mps", "pairwise"), ("fem", None)])
+@pytest.mark.parametrize("solver, formulation", [("mps", None), ("mps", "pairwise"),
+                                                 ("fem", None)])
 def test_varying_wall_flux_injects_its_time_integral(solver, formulation, dim):
     """q(t) = POWER W/m^2 into the left side: stored energy against int q dt times its area
     (1 in 1D, 0.5 m in 2D). Measured 9.5e-4, 2.4e-4, 6.1e-5 in both dimensions (order 1.98);
