@@ -105,9 +105,9 @@ def test_example_script_runs_as_written(tmp_path):
 def test_example_numbers(tmp_path):
     report = runpy.run_path(str(EXAMPLE))["main"](tmp_path)
     for solver, r in report.items():
-        # erf-bar at h = 0.005, dt = 1e-4: measured 6.6e-5 (MPS), 8.9e-5 (FEM)
+        # erf-bar at h = 0.005, dt = 1e-4: measured 6.4e-5 (MPS), 8.9e-5 (FEM)
         assert r["relative_l2"] < 2e-4, (solver, r)
-        # heat through the wall against 2 k T_s sqrt(t / (pi alpha)): 2.0e-5, 7.8e-5
+        # heat through the wall against 2 k T_s sqrt(t / (pi alpha)): 5.7e-5, 7.8e-5
         assert r["heat_error"] < 2e-4, (solver, r)
         assert r["callbacks"] == 6, (solver, r)
 

@@ -50,7 +50,7 @@ def test_ramped_wall_converges_at_second_order(solver, formulation):
                        formulation=formulation).run()
         errors.append(r.errors["max"])
     slope = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
-    # measured: MPS collocated 2.00, pairwise 2.03, FEM P1 1.98 (h and dt halved together)
+    # measured: MPS collocated and pairwise 2.04, FEM P1 2.02 (h and dt halved together)
     assert slope >= 1.9, (solver, formulation, errors, slope)
     assert errors[-1] < 2e-2 * 100.0 / 8, errors
 
@@ -154,9 +154,9 @@ def test_dual_fem_refuses_time_dependent_values():
         Simulation(scene, "fem", resolution=8, formulation="dual")
 
 
-@pytest.mark.parametrize("solver, bound", [("mps", 1.1e-2), ("fem", 5.6e-3)])
+@pytest.mark.parametrize("solver, bound", [("mps", 1.4e-3), ("fem", 5.6e-3)])
 def test_ramp_example_file_runs_from_the_command_line(solver, bound, tmp_path):
-    """examples/ramp-bar.toml (expression data) through `run`: max error measured 1.036e-2
+    """examples/ramp-bar.toml (expression data) through `run`: max error measured 1.29e-3
     (MPS collocated) and 5.54e-3 (FEM P1) at 80 spacings, dt = 2.5e-3."""
     import json
     from pathlib import Path
