@@ -9,6 +9,7 @@ SAFETY times that bound.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -50,9 +51,13 @@ class GrowthBound:
         self._sw = 0.5 * self.s * self.w
         self._w_max = float(self.w.max(initial=0.0))
 
+    def rate_weights(self) -> np.ndarray:
+        """The weights of `energy_rate`: s_i / sqrt(2 e_i) (0 on rows without a mass)."""
+        return self._sw
+
     def energy_rate(self, R: np.ndarray) -> float:
-        """sum s_i |R_i| / sqrt(2 e_i) over rows with a mass."""
-        return float(self._sw @ np.abs(R))
+        """sum s_i |R_i| / sqrt(2 e_i) over rows with a mass (einsum: no threaded BLAS dot)."""
+        return float(np.einsum("i,i->", self._sw, np.abs(R)))
 
     def global_limit(self) -> float:
         """A bound above every per-dof limit: one max|u| against it clears a step."""
@@ -60,8 +65,12 @@ class GrowthBound:
 
     def update(self, dt: float, R_old: np.ndarray, R_new: np.ndarray, g: np.ndarray) -> None:
         old = self.energy_rate(R_old) if self.rate is None else self.rate
-        self.rate = self.energy_rate(R_new)
-        self.sqrt_E += dt * max(old, self.rate)
+        self.advance(dt, old, self.energy_rate(R_new), g)
+
+    def advance(self, dt: float, old_rate: float, new_rate: float, g: np.ndarray) -> None:
+        """sqrt(E) grows by dt max(rate_n, rate_{n+1}); g: the essential values at t_{n+1}."""
+        self.rate = new_rate
+        self.sqrt_E += dt * max(old_rate, new_rate)
         if len(g):
             self.g = max(self.g, float(np.abs(g).max()))
 
@@ -71,7 +80,7 @@ class GrowthBound:
         return np.where(self.e > 0.0, lim, np.inf)  # algebraic rows: NaN/Inf check only
 
 
-def likely_cause(u_hist: list[np.ndarray], field_name: str) -> str:
+def likely_cause(u_hist: Sequence[np.ndarray | float], field_name: str) -> str:
     """A one-phrase guess from the growth per step of the last states."""
     if len(u_hist) >= 3:
         a, b = np.abs(u_hist[-2]).max(), np.abs(u_hist[-1]).max()

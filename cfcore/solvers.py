@@ -1,0 +1,271 @@
+"""The inner solvers of S y = b (the condensed GS4 effective matrix) and the cost model.
+
+Three candidates, each prepared once and applied every step:
+
+- `superlu`: scipy's SuperLU after reverse Cuthill-McKee, order MMD_AT_PLUS_A on symmetric
+  patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench_scaling`).
+- `cholmod`: CHOLMOD's supernodal Cholesky (scikit-sparse) for symmetric positive definite S
+  (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
+  factorisation fails.
+- `cg`: diagonal-preconditioned CG, warm-started, where S is strongly diagonally dominant.
+- `amg`: pyamg smoothed-aggregation CG (GMRES when S is not symmetric), set up once and
+  warm-started from the predictor dv_n of dv_{n+1}. It stops at ||b - S y|| <= AMG_RTOL ||b||:
+  b is the right-hand side of the increment dv, so the solver error in u_{n+1} is
+  lam5 dt AMG_RTOL |dv|, a 1e-8 fraction of the step's own change, far below its truncation
+  error. A solve that does not reach it raises `SolverError`.
+
+`choose_method` predicts set-up + steps x per-solve cost of each from (unknowns, dimension,
+nonzeros per row, steps) with constants fitted to `verification.bench_solvers`, and picks
+the cheapest; the bench prints each candidate's measured set-up and per-step cost.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+AMG_RTOL = 1e-8
+AMG_MAXITER = 300
+
+
+class SolverError(RuntimeError):
+    """An iterative solve did not reach its tolerance."""
+
+
+def structurally_symmetric(A: sp.spmatrix) -> bool:
+    P = sp.csr_matrix(A, copy=True)
+    P.data[:] = 1.0
+    return (P - P.T).count_nonzero() == 0
+
+
+def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
+    A = sp.csr_matrix(A)
+    if not A.nnz:
+        return True
+    scale = float(np.abs(A.data).max())
+    A = A.sorted_indices()
+    T = A.T.tocsr().sorted_indices()
+    if np.array_equal(A.indptr, T.indptr) and np.array_equal(A.indices, T.indices):
+        # same pattern: compare the values entry by entry (no sparse subtraction)
+        return bool(np.abs(A.data - T.data).max() <= rtol * scale)
+    return bool(abs(A - T).max() <= rtol * scale)
+
+
+def cholmod_available() -> bool:
+    try:
+        import sksparse.cholmod  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class DirectSolve:
+    """SuperLU factor of A; permc_spec None picks the order by the pattern (see module doc).
+
+    Solves in the RCM-permuted space: solve_permuted(b) with b = r[perm] returns y, x[perm] = y.
+    """
+
+    kind = "superlu"
+
+    def __init__(self, A: sp.spmatrix, permc_spec: str | None = None):
+        A = sp.csr_matrix(A)
+        if permc_spec is None:
+            permc_spec = "MMD_AT_PLUS_A" if structurally_symmetric(A) else "COLAMD"
+        self.permc_spec = permc_spec
+        # Reverse Cuthill-McKee first: SuperLU's MMD_AT_PLUS_A on gmsh node numbering took
+        # 2.5 s (9k unknowns) and 141 s (36k) to factor, 0.08 s and 0.35 s after RCM; on
+        # lattices RCM changes little (0.35 s either way at 90k, solve 9.3 -> 11 ms).
+        self.perm = csgraph.reverse_cuthill_mckee(A, symmetric_mode=permc_spec != "COLAMD")
+        self.perm = self.perm.astype(np.int64)
+        A = A[self.perm][:, self.perm].tocsc()
+        # a small pivot threshold keeps the fill-reducing order (full partial pivoting
+        # destroyed it on the dual mixed saddle-point matrix: 12 s vs 0.02 s at 8k unknowns)
+        self.lu = spla.splu(A, permc_spec=permc_spec, diag_pivot_thresh=0.01)
+        self.factor_nnz = int(self.lu.L.nnz + self.lu.U.nnz)
+        self.solve_permuted = self.lu.solve
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        x = np.empty_like(r)
+        x[self.perm] = self.lu.solve(r[self.perm])
+        return x
+
+
+class CholmodSolve:
+    """CHOLMOD Cholesky of a symmetric positive definite A (its own fill-reducing order)."""
+
+    kind = "cholmod"
+    perm = None
+
+    def __init__(self, A: sp.spmatrix):
+        from sksparse.cholmod import cholesky
+
+        self.factor = cholesky(sp.csc_matrix(A))  # raises CholmodNotPositiveDefiniteError
+        L = self.factor.L()
+        self.factor_nnz = int(L.nnz)
+        self.solve_permuted = self.factor.solve_A
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        return self.factor.solve_A(r)
+
+
+class AMGSolve:
+    """pyamg smoothed-aggregation preconditioned CG (symmetric A) or GMRES, warm-started."""
+
+    kind = "amg"
+    perm = None
+
+    def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        import pyamg
+
+        self.A = sp.csr_matrix(A)
+        self.symmetric = is_symmetric(self.A)
+        self.ml = pyamg.smoothed_aggregation_solver(
+            self.A, symmetry="symmetric" if self.symmetric else "nonsymmetric", max_coarse=500)
+        self.accel = "cg" if self.symmetric else "gmres"
+        self.rtol = rtol
+        self.factor_nnz = int(sum(level.A.nnz for level in self.ml.levels))
+        self.last: np.ndarray | None = None
+        self.iterations: list[int] = []
+        self.solve_permuted = self.__call__
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        residuals: list[float] = []
+        norm_b = float(np.linalg.norm(r))
+        if norm_b == 0.0:
+            self.last = np.zeros_like(r)
+            return self.last.copy()
+        x = self.ml.solve(r, x0=self.last, tol=self.rtol, accel=self.accel,
+                          maxiter=AMG_MAXITER, residuals=residuals)
+        self.iterations.append(max(len(residuals) - 1, 0))
+        achieved = float(np.linalg.norm(r - self.A @ x)) / norm_b
+        if not achieved <= 10.0 * self.rtol:  # pyamg's stopping test is on its own norm
+            raise SolverError(f"AMG-{self.accel.upper()} reached relative residual "
+                              f"{achieved:.3g} > {self.rtol:.3g} in {self.iterations[-1]} "
+                              "iterations")
+        self.last = x
+        return x.copy()
+
+
+class JacobiCGSolve:
+    """Conjugate gradients preconditioned by the diagonal, warm-started, for symmetric S whose
+    rows are strongly diagonally dominant (small alpha dt / h^2): kappa(D^-1 S) <= (1 + r) /
+    (1 - r) with r the largest off-diagonal row sum over the diagonal (Gershgorin), so a few
+    iterations reach AMG_RTOL without the multigrid set-up or its smoothers (3D, 1e6)."""
+
+    kind = "cg"
+    perm = None
+
+    def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        self.A = sp.csr_matrix(A)
+        self.inv_diag = 1.0 / self.A.diagonal()
+        self.rtol = rtol
+        self.factor_nnz = int(self.A.shape[0])
+        self.last: np.ndarray | None = None
+        self.iterations: list[int] = []
+        self.solve_permuted = self.__call__
+        n = self.A.shape[0]
+        self.precond = spla.LinearOperator((n, n), matvec=lambda x: self.inv_diag * x,
+                                           dtype=float)
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        norm_b = float(np.linalg.norm(r))
+        if norm_b == 0.0:
+            self.last = np.zeros_like(r)
+            return self.last.copy()
+        count = [0]
+
+        def tick(_):
+            count[0] += 1
+
+        x, _ = spla.cg(self.A, r, x0=self.last, rtol=self.rtol, atol=0.0, M=self.precond,
+                       maxiter=AMG_MAXITER, callback=tick)
+        self.iterations.append(count[0])
+        achieved = float(np.linalg.norm(r - self.A @ x)) / norm_b
+        if not achieved <= 10.0 * self.rtol:
+            raise SolverError(f"Jacobi-CG reached relative residual {achieved:.3g} > "
+                              f"{self.rtol:.3g} in {count[0]} iterations")
+        self.last = x
+        return x.copy()
+
+
+def dominance(A: sp.spmatrix) -> float:
+    """max_i sum_{j != i} |A_ij| / A_ii (inf if a diagonal entry is not positive)."""
+    A = sp.csr_matrix(A)
+    d = A.diagonal()
+    if A.shape[0] == 0 or np.any(d <= 0.0):
+        return math.inf
+    off = np.asarray(abs(A).sum(axis=1)).ravel() - d
+    return float(np.max(off / d))
+
+
+# Cost model, seconds (single core, pairwise lattice Laplacians; fitted to the quick run of
+# `verification.bench_solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
+# 27k in 3D; CHOLMOD 1.2-1.5x faster to factor in 2D, 3.1x in 3D; SA-AMG CG 2.4-3.1 us per
+# unknown and step warm-started, set-up ~1e-5 s per unknown): factor ~ a n^p, solve ~ b n^s.
+_DIRECT = {  # dim: (factor a, p, solve b, s)
+    1: (2e-7, 1.0, 5e-8, 1.0),
+    2: (2.2e-6, 1.2, 3e-8, 1.15),
+    3: (1.4e-8, 2.0, 2.7e-8, 1.45),
+}
+_CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 3.0}  # factor time SuperLU / CHOLMOD (solve ~1x)
+_AMG = (1e-5, 2.5e-6)  # set-up and warm-started solve per unknown (x stencil width)
+_CG_ITERATION = 3e-8  # one Jacobi-CG iteration per unknown (matvec + five vector updates)
+CG_WARM = 0.3
+
+
+def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric: bool,
+                    dominance_ratio: float = math.inf) -> dict[str, tuple[float, float]]:
+    """{method: (set-up s, per-step s)} predicted for each candidate that applies."""
+    dim = min(max(int(dim), 1), 3)
+    a, p, b, s = _DIRECT[dim]
+    width = max(nnz_per_row / (2 * dim + 1), 1.0)  # wider stencils: more fill
+    factor = a * n**p * width**1.5
+    solve = b * n**s * width
+    out = {"superlu": (factor, solve)}
+    if symmetric and cholmod_available():
+        out["cholmod"] = (factor / _CHOLMOD_SPEEDUP[dim], solve)
+    c, d = _AMG
+    if symmetric and math.isfinite(dominance_ratio):  # SPD-like: iterative methods apply
+        out["amg"] = (c * n * width, d * n * width)
+    if symmetric and dominance_ratio < 0.9:
+        kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
+        rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
+        # iterations from zero, times the measured warm-start saving (5-18 iterations seen
+        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench_scaling`)
+        its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
+        out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
+    return out
+
+
+def effective_dimension(A: sp.spmatrix) -> int:
+    """1, 2 or 3 from the bandwidth b after reverse Cuthill-McKee: b ~ n^(1 - 1/d) on a
+    d-dimensional grid or mesh (a long strip counts as 1D, as its factor cost does)."""
+    A = sp.csr_matrix(A)
+    n = A.shape[0]
+    if n < 64:
+        return 1
+    perm = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
+    inv = np.empty(n, dtype=np.int64)
+    inv[perm] = np.arange(n)
+    rows = np.repeat(np.arange(n), np.diff(A.indptr))
+    band = int(np.abs(inv[rows] - inv[A.indices]).max(initial=1))
+    frac = math.log(max(band, 1)) / math.log(n)
+    return min(max(int(round(1.0 / max(1.0 - frac, 1e-9))), 1), 3)
+
+
+def choose_method(A: sp.spmatrix, steps: int, symmetric: bool) -> str:
+    """The candidate with the least predicted set-up + steps x per-step cost."""
+    n = A.shape[0]
+    if n < 5000:  # small systems: a factor is always cheap and exact
+        return "superlu"
+    dim, nnz_per_row = effective_dimension(A), A.nnz / n
+    # iterative candidates need a symmetric matrix with a positive diagonal: SA-AMG GMRES on
+    # the dual mixed FEM's saddle point stalled at residual 1e-2 (measured)
+    costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,
+                            dominance(A) if symmetric else math.inf)
+    return min(costs, key=lambda k: costs[k][0] + steps * costs[k][1] if math.isfinite(
+        costs[k][0]) else math.inf)
