@@ -8,10 +8,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cfcore.material import Material
+
+if TYPE_CHECKING:
+    from cfcore.timefunc import TimeFunction
 
 
 class SceneError(ValueError):
@@ -30,6 +34,13 @@ BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection")
 SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
+
+
+def _history(x) -> TimeFunction | None:
+    """x when it is a `cfcore.timefunc.TimeFunction` (scene data varying in t), else None."""
+    from cfcore.timefunc import TimeFunction
+
+    return x if isinstance(x, TimeFunction) else None
 
 
 @dataclass(frozen=True)
@@ -100,19 +111,27 @@ class Boundary:
     temperature: T = value [K]; flux: value [W/m^2] INTO the body; insulated: zero total
     normal flux; convection: outward flux h (T - T_inf). `gradient` (optional) makes the
     temperature or flux value linear in x: value + gradient . x (steady square: T(x, 0) = x).
+    `value` may be a `cfcore.timefunc.TimeFunction` of t: value(t) + gradient . x.
     """
 
     side: str
     kind: str
-    value: float = 0.0
+    value: float | TimeFunction = 0.0
     h: float = 0.0
     T_inf: float = 0.0
     gradient: tuple[float, ...] = ()
 
-    def value_at(self, points: np.ndarray) -> np.ndarray:
-        """Prescribed value at points (N x d): value + gradient . x (e.g. T = x on a side)."""
+    @property
+    def history(self) -> TimeFunction | None:
+        """The value's time function, None for a constant value (or a callable of points,
+        which tests use for manufactured boundary data)."""
+        return _history(self.value)
+
+    def value_at(self, points: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Prescribed value at points (N x d): value(t) + gradient . x (e.g. T = x on a side)."""
         points = np.atleast_2d(points)
-        out = np.full(points.shape[0], float(self.value))
+        f = self.history
+        out = np.full(points.shape[0], float(self.value) if f is None else f.at(t))
         if self.gradient:
             g = np.asarray(self.gradient, dtype=float)
             out += points[:, : len(g)] @ g
@@ -141,7 +160,7 @@ class Source:
     """
 
     shape: str
-    power: float
+    power: float | TimeFunction
     position: tuple[float, ...]
     radius: float = 0.0
     path: tuple[Leg, ...] = ()
@@ -151,6 +170,16 @@ class Source:
     front: float = 0.0
     rear: float = 0.0
     fractions: tuple[float, ...] = ()
+
+    @property
+    def history(self) -> TimeFunction | None:
+        """The power's time function, None for a constant power."""
+        return _history(self.power)
+
+    def power_at(self, t: float) -> float:
+        """The stated power at time t (a `TimeFunction` power is evaluated)."""
+        f = _history(self.power)
+        return float(self.power) if f is None else f.at(t)
 
     @property
     def moving(self) -> bool:
@@ -301,6 +330,12 @@ class Scene:
             if b.side == "all":
                 return b
         return Boundary(side, "insulated")
+
+    @property
+    def time_dependent(self) -> bool:
+        """True when a boundary value or a source power is a function of t."""
+        return any(b.history is not None for b in self.boundaries) or any(
+            _history(s.power) is not None for s in self.sources)
 
     @property
     def adiabatic(self) -> bool:

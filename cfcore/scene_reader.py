@@ -67,6 +67,19 @@ class Reader:
             return default
         return self.coerce(self._get(k, default), self.key(k), **limits)
 
+    def time_value(self, k: str, default=_REQUIRED, rate: bool = False):
+        """A number, an expression string of t or a table {t = [...], values = [...]}
+        (`cfcore.timefunc.TimeFunction`); rate: its d/dt must be finite at t = 0 too."""
+        from cfcore.timefunc import TimeFunction
+
+        v = self._get(k, default)
+        if isinstance(v, str):
+            return TimeFunction.parse(v, self.key(k), rate)
+        if isinstance(v, dict):
+            table = self.table(k, ("t", "values"))
+            return TimeFunction.table(table.numbers("t"), table.numbers("values"), self.key(k))
+        return self.coerce(v, self.key(k))
+
     def integer(self, k: str, default=_REQUIRED, minimum: int = 0) -> int:
         v = self._get(k, default)
         if isinstance(v, bool) or not isinstance(v, int):

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -86,7 +87,11 @@ class SourceEvaluator:
         if self.weights.shape[0] != self.points.shape[0]:
             raise ValueError(f"{self.points.shape[0]} points but {self.weights.shape[0]} weights")
         self.dim = self.points.shape[1]
-        self.sources = tuple(s for s in sources if s.shape != PULSE)
+        kept = tuple(s for s in sources if s.shape != PULSE)
+        # a power given as a function of t: the profile carries 1 W, scaled at each call
+        self.histories = tuple(s.history for s in kept)
+        self.sources = tuple(s if f is None else replace(s, power=1.0)
+                             for s, f in zip(kept, self.histories, strict=True))
         for k, s in enumerate(self.sources):  # scenes built in code skip the TOML checks
             if s.shape in ("gaussian", "truncated-gaussian") and not s.radius > 0.0:
                 raise SceneError(f"source[{k}].radius must be > 0 for a {s.shape} source, "
@@ -115,24 +120,27 @@ class SourceEvaluator:
             if not s.active(t):
                 continue
             idx, q = self._distribution(i, s, t)
-            out[idx] += q
+            f = self.histories[i]
+            out[idx] += q if f is None else q * f.at(t)
             self.touched += idx.size
         return out
 
     def power(self, t: float) -> float:
         """Power the body receives from the active sources at t [W] (uniform generation: q
         times the volume; a profile: the share inside the body, `body_power`)."""
-        return float(sum(self._stated(s, t) for s in self.sources if s.active(t)))
+        return float(sum(self._stated(s, t) * (1.0 if f is None else f.at(t))
+                         for s, f in zip(self.sources, self.histories, strict=True)
+                         if s.active(t)))
 
     def _stated(self, s: Source, t: float) -> float:
         if s.shape == "uniform" and s.radius == 0.0:
-            return s.power * self.volume
+            return float(s.power) * self.volume
         return self.body_power(s, s.position_at(t)[: self.dim])
 
     def body_power(self, s: Source, centre: np.ndarray) -> float:
         """P int_D g / int g with the profile centred at `centre`; P without a domain."""
         share = inside_share(s.shape, s.radius, centre, self.domain)
-        return s.power if share is None else s.power * share
+        return float(s.power) if share is None else float(s.power) * share
 
     def _distribution(self, i: int, s: Source, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(indices, W per point) of one source; cached when the source does not move."""
@@ -170,7 +178,7 @@ class SourceEvaluator:
         gw = g * self.weights[idx]
         if not self.normalise:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
-            q_max = power_to_peak(s.power, s.shape, s.radius, self.dim, self.thickness)
+            q_max = power_to_peak(float(s.power), s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
         return self._renormalised(s, idx, gw, centre)
 

@@ -106,6 +106,10 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         # the scheme applies beside it (the SBP closure applies exactly that load)
         wall_prescribed = float(bc.face_load(n).sum())
         wall_applied = float(bload.sum())
+
+        def unit_load(data):  # the collocated boundary load of a unit flux on some faces
+            return collocated_operators(particles, nb, data, thick,
+                                        COLLOCATED_CONSTRUCTION).boundary_load
         if v is not None:
             advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
             advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
@@ -125,6 +129,9 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         po = pairwise_operators(particles, edges, thick)
         mass_T, mass_q, grad, div, lap = po.mass_T, po.mass_q, po.grad, po.div, po.laplacian
         robin, bload = bc.robin(n), bc.face_load(n)
+
+        def unit_load(data):
+            return data.face_load(n)
         if v is not None:
             advect_T = (mass_T @ directional(corrected_gradient(nb, d), n, v)).tocsr()
             if mat.has_cattaneo_flux:
@@ -151,9 +158,17 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
                                 domain=scene.domain, normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
+    if bc.g_terms and variant.raw:
+        raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
+                         "supported by the thesis's arrangement")
+    # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
+    timed = [(f, unit_load(bc.unit(rows))) for f, rows in bc.g_terms]
 
     def load_T(t: float) -> np.ndarray:
-        return evaluator(t) + bload if has_volumetric else bload.copy()
+        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        for f, unit in timed:
+            out += f.at(t) * unit
+        return out
 
     if variant.E1 and mat.has_cattaneo_flux:
         load_T = rate_load(load_T, scene)

@@ -24,6 +24,7 @@ from scipy.integrate import quad
 
 from cfcore.scene import Scene
 from cfcore.source_support import inside_share
+from cfcore.timefunc import integral
 
 PULSE = "plane-pulse"
 
@@ -52,20 +53,23 @@ def _source_energy(scene: Scene, s, t_end: float) -> float | None:
     dom = scene.domain
     if s.shape == "uniform" and s.radius == 0.0:
         volume = dom.measure * (dom.thickness if dom.dim == 2 else 1.0)
-        return s.power * volume * (b - a) if volume > 0.0 else None
+        return integral(s.power, a, b) * volume if volume > 0.0 else None
     if not s.moving:  # `power` is the body's W: the thickness is in it already
         share = inside_share(s.shape, s.radius, s.position_at(a)[: dom.dim], dom)
-        return None if share is None else s.power * share * (b - a)
+        return None if share is None else integral(s.power, a, b) * share
     if inside_share(s.shape, s.radius, s.position_at(a)[: dom.dim], dom) is None:
         return None
     legs = sorted({leg.until for leg in s.path if a < leg.until < b})
 
+    f = s.history  # a power varying in time goes inside the integral
+
     def share(t: float) -> float:
-        return inside_share(s.shape, s.radius, s.position_at(t)[: dom.dim], dom)
+        w = inside_share(s.shape, s.radius, s.position_at(t)[: dom.dim], dom)
+        return w if f is None else w * f.at(t)
 
     value, _ = quad(share, a, b, points=legs or None, limit=400, epsabs=1e-13 * (b - a),
                     epsrel=1e-11)
-    return s.power * value
+    return float(s.power) * value if f is None else value
 
 
 def nominal_energy(scene: Scene, t_end: float) -> tuple[float | None, str]:
@@ -91,7 +95,11 @@ def nominal_energy(scene: Scene, t_end: float) -> tuple[float | None, str]:
             return None, f"flux side {side}: no analytic outline"
         length, mid = geo
         g = float(b.value_at(mid[None, :])[0])  # linear in x: exact at the centroid
-        total += g * length * thick * t_end
+        if b.history is not None:  # f(t) + gradient . x: the x part, then int f dt
+            g_x = g - b.history.at(0.0)
+            total += (g_x * t_end + b.history.integral(0.0, t_end)) * length * thick
+        else:
+            total += g * length * thick * t_end
         parts.append(f"flux {side}")
     return total, ", ".join(dict.fromkeys(parts)) or "no input"
 
