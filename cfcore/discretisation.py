@@ -2,8 +2,8 @@
 
 Both `mps.discretise` and `fem_reference.discretise` return a `Discretisation`; the
 verification runner builds the C/F system from `operators`, integrates it with GS4 and
-writes fields at `points` with `weights` (DESIGN section 9). In 2D every integrated
-quantity (masses, divergence, loads, weights) includes the plate thickness d, so
+writes fields at `points` with `weights` (docs/output-contract.md#fields-npz). In 2D every
+integrated quantity (masses, divergence, loads, weights) includes the plate thickness d, so
 sum(rho c weights T) is an energy in J and the loads are in W.
 """
 

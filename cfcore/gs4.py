@@ -1,6 +1,6 @@
 """GS4-1 coefficients (generalized single step single solve, first-order systems).
 
-For M u' + K u = F, v = u', dv = v_{n+1} - v_n (DESIGN section 3; thesis eqs. (30)-(35)):
+For M u' + K u = F, v = u', dv = v_{n+1} - v_n (docs/gs4.md#gs4-1; thesis eqs. (18)-(26)):
 
     M (v_n + L6W1 dv) + K (u_n + L4W1 dt v_n + L5W2 dt dv) = (1 - W1) F_n + W1 F_{n+1}
     u_{n+1} = u_n + lam4 dt v_n + lam5 dt dv,   v_{n+1} = v_n + dv

@@ -1,8 +1,8 @@
 """Prepared solves of the GS4 effective matrix, condensing a block-diagonal flux block.
 
 For A = [[A_TT, A_Tq], [A_qT, A_qq]] with A_qq block diagonal in small blocks (collocated and
-pairwise MPS in the lab frame, FEM with discontinuous fluxes; DESIGN section 10) the Schur
-complement S = A_TT - A_Tq A_qq^-1 A_qT is prepared once and every solve is
+pairwise MPS in the lab frame, FEM with discontinuous fluxes; docs/performance.md#condensation) the
+Schur complement S = A_TT - A_Tq A_qq^-1 A_qT is prepared once and every solve is
 
     y = A_qq^-1 r_q,  x_T = S^-1 (r_T - A_Tq y),  x_q = A_qq^-1 (r_q - A_qT x_T).
 

@@ -1,6 +1,6 @@
-"""GS4-1 time marching of M u' + K u = F(t): the one stepping routine (DESIGN section 3).
+"""GS4-1 time marching of M u' + K u = F(t): the one stepping routine (docs/gs4.md#gs4-1).
 
-Each step solves the effective system (thesis eq. (33); Zhou & Tamma 2004)
+Each step solves the effective system (thesis eq. (22); Zhou & Tamma 2004)
 
     (L6W1 M + L5W2 dt K) dv = (1-W1) F_n + W1 F_{n+1} - M v_n - K (u_n + L4W1 dt v_n)
     u_{n+1} = u_n + lam4 dt v_n + lam5 dt dv,    v_{n+1} = v_n + dv
@@ -71,8 +71,8 @@ class Trajectory:
     """Fields at the output steps, probe histories every step, and the energy bookkeeping.
 
     power[n] = P(t_n), the discrete heat input; injected_energy[n] = I_n, the same GS4
-    recursion applied to E' = P (DESIGN section 6), so stored - stored_0 = I_N to round-off
-    for a conservative discretisation of an adiabatic body.
+    recursion applied to E' = P (docs/references.md#energy-balance), so stored - stored_0 = I_N to
+    round-off for a conservative discretisation of an adiabatic body.
     """
 
     times: np.ndarray
@@ -223,7 +223,7 @@ class GS4Stepper:
 
 
 def injected_energy(power: np.ndarray, scheme: GS4FirstOrder, dt: float) -> np.ndarray:
-    """I_n: the GS4 recursion of E' = P(t), E_0 = 0, v_0 = P_0 (DESIGN section 6)."""
+    """I_n: the GS4 recursion of E' = P(t), E_0 = 0, v_0 = P_0 (docs/references.md)."""
     s = scheme
     E = np.zeros(len(power))
     v = power[0] if len(power) else 0.0

@@ -1,7 +1,7 @@
 """GS4-2 time marching of M a + C v + K u = F(t), and the explicit variant's critical step.
 
-Each step solves, with the effective matrix factorised once (DESIGN sections 3, 10;
-Zhou & Tamma 2004):
+Each step solves, with the effective matrix factorised once (docs/gs4.md#gs4-2,
+docs/performance.md#cost-of-a-step; Zhou & Tamma 2004):
 
     (L6W1 M + L5W2 dt C + L3W3 dt^2 K) da = (1-W1) F_n + W1 F_{n+1} - M a_n
         - C (v_n + L4W1 dt a_n) - K (u_n + L1W1 dt v_n + L2W2 dt^2 a_n)

@@ -1,6 +1,6 @@
 """C/F material parameters: conductivity, heat capacity, relaxation time, Fourier fraction.
 
-The C- and F-processes model (Zhou, Tamma & Anderson 2001; thesis eqs. (9)-(12)):
+The C- and F-processes model (Zhou, Tamma & Anderson 2001; thesis eqs. (50)-(52), (78)-(80)):
 
     q = qF + qC,   qF = -F_T k grad T,   qC + tau dqC/dt = -(1 - F_T) k grad T.
 

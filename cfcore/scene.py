@@ -1,7 +1,8 @@
 """Scene (case) dataclasses: geometry, material, boundaries, initial state, sources, time.
 
-A scene is data only (DESIGN section 9). Discretisations (MPS particles, FEM meshes) read it;
-`cfcore.scene_file` loads it from TOML and `cfcore.catalogue` holds the thesis scenes.
+A scene is data only (docs/output-contract.md#scene-file). Discretisations (MPS particles, FEM
+meshes) read it; `cfcore.scene_file` loads it from TOML and `cfcore.catalogue` holds the thesis
+scenes.
 """
 
 from __future__ import annotations
@@ -347,5 +348,5 @@ class Scene:
         )
 
     def mach_numbers(self) -> tuple[float, ...]:
-        """Thermal Mach number of each moving source at its top speed (DESIGN section 2)."""
+        """Thermal Mach number of each moving source at its top speed (docs/model.md)."""
         return tuple(self.material.mach(s.max_speed) for s in self.sources if s.moving)

@@ -1,11 +1,11 @@
-"""Scene files: TOML (DESIGN section 9) -> validated `Scene`, and `Scene` -> dict / TOML.
+"""Scene files: TOML (docs/output-contract.md) -> validated `Scene`, and `Scene` -> dict / TOML.
 
 Data only, never executed. Every rejection is a `SceneError` with a one-line message that
 names the offending key, e.g. "material.k must be > 0, got -1" or
 "unknown key 'boundary[1].sid'" (array entries are counted from 0). Validation follows the
 model's limits: tau_T <= tau_q (beyond it is the dual-phase-lag regime, not C/F), GS4-1
 needs 0 <= rho_s <= rho_inf <= 1, and the moving frame is for one straight subsonic leg
-(thermal Mach v / c_T < 1, DESIGN section 2).
+(thermal Mach v / c_T < 1, docs/model.md#moving-frame).
 """
 
 from __future__ import annotations
@@ -180,7 +180,7 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
              "insulated": ("value",), "convection": ("h", "T_inf")}
     for r in rows:
         kind = r.choice("kind", BOUNDARY_KINDS)
-        if kind == "insulated" and r.number("value", 0.0) != 0.0:  # DESIGN's example has 0
+        if kind == "insulated" and r.number("value", 0.0) != 0.0:  # the documented example has 0
             raise SceneError(f"{r.key('value')} must be 0 for kind 'insulated' (zero flux), "
                              f"got {fmt(r.number('value', 0.0))}; use kind = 'flux'")
         r.expect(("side", "kind") + extra[kind], f"kind '{kind}'")

@@ -1,10 +1,10 @@
 """Volumetric heat sources sampled at points: P_i(t) = P g(x_i - c(t)) w_i / sum_j g w_j.
 
-Shapes g (DESIGN sections 7, 9): gaussian exp(-r^2/r_s^2) evaluated within 4 r_s,
-truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius r_s, uniform
-with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i), and goldak the
-double ellipsoid of `cfcore.goldak` (3D; its formula integrates to P in the body when its
-centre is on the top face). `power` is the source's power in free space; the body receives
+Shapes g (docs/scenes.md#gaps, docs/output-contract.md#scene-file): gaussian exp(-r^2/r_s^2)
+evaluated within 4 r_s, truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius
+r_s, uniform with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i), and
+goldak the double ellipsoid of `cfcore.goldak` (3D; its formula integrates to P in the body when
+its centre is on the top face). `power` is the source's power in free space; the body receives
 the part of the profile inside it, P_body = P int_D g / int g
 (`cfcore.source_support.inside_share`: P/2 for a gaussian centred on a straight edge). Each
 active source is renormalised at every call so that sum_i P_i equals P_body exactly at every
@@ -194,7 +194,7 @@ class SourceEvaluator:
 
 
 def power_profile(evaluator: SourceEvaluator, times: Sequence[float]) -> np.ndarray:
-    """Discrete injected power sum_i P_i(t) at each time [W] (P_n of DESIGN section 6)."""
+    """Discrete injected power sum_i P_i(t) at each time [W] (P_n of docs/references.md)."""
     return np.array([evaluator(t).sum() for t in times])
 
 

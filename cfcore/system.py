@@ -1,13 +1,14 @@
 """The C/F two-field block system M u' + K u = F built from a discretisation's operators.
 
-A discretisation (MPS particles, FEM mesh) supplies only matrices (DESIGN sections 2, 10):
+A discretisation (MPS particles, FEM mesh) supplies only matrices (docs/model.md#two-field-system,
+docs/performance.md#condensation):
 
     mass_T  (nT x nT)  temperature weights: particle volumes or the P1 mass matrix
     mass_q  (nq x nq)  flux-space weights: particle volumes per component, pair or element weights
     grad    (nq x nT)  gradient from the temperature space to the flux space
     div     (nT x nq)  integrated divergence, so the energy row reads rho c mass_T T' + div q = S
 
-and the builder returns, for u = [T, qC] (thesis eqs. (80)-(84), errata E1, E2 fixed):
+and the builder returns, for u = [T, qC] (thesis eqs. (80)-(87), errata E1, E2 fixed):
 
     rho c mass_T T'                - F_T k L T     + div qC = S           (energy row, S only)
     tau mass_q qC' + (1 - F_T) k mass_q grad T    + mass_q qC = 0          (Cattaneo row)

@@ -1,4 +1,5 @@
-"""Scene boundary conditions on mesh facets, grouped by kind (DESIGN sections 2, 9).
+"""Scene boundary conditions on mesh facets, grouped by kind (docs/model.md#total-flux-walls,
+docs/output-contract.md#scene-file).
 
 Each named side (left/right/..., outer/inner, gmsh physical names) gets
 `scene.boundary_on(side)`; boundary facets no side names fall under the 'all' entry.

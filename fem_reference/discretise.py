@@ -1,4 +1,5 @@
-"""`discretise(scene)`: the scikit-fem reference discretisation of a scene (DESIGN sections 5, 9).
+"""`discretise(scene)`: the scikit-fem reference discretisation of a scene (docs/fem.md,
+docs/output-contract.md#fields-npz).
 
 Primal mixed (default): T in P1/P2 with q in discontinuous vector P0/P1 (`primal`); dual
 mixed: q in RT0 with T in P0 (`dual`, its own block system with qF kept as a field). Fields

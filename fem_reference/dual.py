@@ -8,10 +8,10 @@ boundary data b = d <T_D, r.n>_Gamma_D + d <T_inf, r.n>_Gamma_R (d the 2D thickn
     - (1-F_T) k D^T T + (1-F_T) k R q + tau Mr qC' + Mr qC         = -(1-F_T) k b
 
 the weak forms (qF, r) - F_T k (T, div r) = -F_T k <T_b, r.n> and its relaxing twin
-(thesis eqs. (9)-(12), DESIGN sections 2, 5). The q rows have no time derivative (M rows
-zero: algebraic, enforced at t_{n+1} by cfcore.march). Temperature BCs are natural, flux
-BCs essential on the TOTAL normal flux dofs, q_b = <g_out, 1>_f / <phi_b.n, 1>_f, and there
-qC follows the boundary ODE tau F_T qC_b' + qC_b = (1 - F_T) q_b, which is
+(thesis eqs. (50)-(52), (78)-(81), docs/model.md#qf-elimination, docs/fem.md#dual). The q rows have
+no time derivative (M rows zero: algebraic, enforced at t_{n+1} by cfcore.march). Temperature BCs
+are natural, flux BCs essential on the TOTAL normal flux dofs, q_b = <g_out, 1>_f / <phi_b.n, 1>_f,
+and there qC follows the boundary ODE tau F_T qC_b' + qC_b = (1 - F_T) q_b, which is
 qC + tau qC' = -(1 - F_T) k dT/dn with F_T k dT/dn = -(q - qC).n. Fourier (no qC field):
 u = [T, q]; otherwise u = [T, q, qC]. `boundary_data` may also be a function of t (time-
 dependent temperature data), and `load_q` (t) -> d (S_q, r) forces the interior qC rows.

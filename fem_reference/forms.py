@@ -1,4 +1,4 @@
-"""Bilinear and linear forms of the mixed C/F heat problem (weak forms, DESIGN section 5).
+"""Bilinear and linear forms of the mixed C/F heat problem (weak forms, docs/fem.md).
 
 Primal mixed (T in P1/P2, q in discontinuous vector P0/P1):
     (rho c T', phi) - (q, grad phi) = (S, phi) + <g, phi>_Gamma_N - <h (T - T_inf), phi>_Gamma_R

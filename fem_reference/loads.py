@@ -2,9 +2,10 @@
 
 P_q = S(x_q, t) w_q |J_q| d is the heat (W) the source puts into quadrature point q, from
 `cfcore.sources.SourceEvaluator`, renormalised there so sum_q P_q equals the share of the
-active sources' power inside the body exactly (DESIGN sections 5, 6). The Lagrange (and P0)
-basis is a partition of unity, sum_i phi_i(x_q) = 1, so sum_i F_i = sum_q P_q: the nodal load
-keeps the power to round-off. Moving sources touch only the quadrature points within their reach.
+active sources' power inside the body exactly (docs/fem.md#loads,
+docs/references.md#energy-balance). The Lagrange (and P0) basis is a partition of unity, sum_i
+phi_i(x_q) = 1, so sum_i F_i = sum_q P_q: the nodal load keeps the power to round-off. Moving
+sources touch only the quadrature points within their reach.
 
 `density_load(target, f)` is the general load of a density f: F_i = d sum_q f(x_q) . phi_i(x_q)
 w_q |J_q| = d (f, phi_i), scalar f on the temperature rows, vector f on the flux rows (the qC

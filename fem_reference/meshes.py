@@ -1,8 +1,8 @@
 """Meshes for the scene domains: scikit-fem built-ins, gmsh discs, annuli and user files.
 
-resolution = elements along the longest extent, h = extent / resolution (DESIGN section 9),
-a disc's extent being its diameter. Boundaries carry the scene's side names
-(left/right/bottom/top/front/back, outer/inner, or a gmsh file's physical names); gmsh
+resolution = elements along the longest extent, h = extent / resolution
+(docs/output-contract.md#cli), a disc's extent being its diameter. Boundaries carry the scene's
+side names (left/right/bottom/top/front/back, outer/inner, or a gmsh file's physical names); gmsh
 meshes come from `cfcore.meshing.gmsh_mesh`, shared with the MPS clouds.
 """
 

@@ -1,8 +1,8 @@
 """Output maps of a FEM discretisation: vertex values, lumped weights, probes, vertex fluxes.
 
 fields.npz holds P1 vertex values with lumped P1 weights m_i = sum_j (phi_i, phi_j) d
-(DESIGN sections 5, 9); element quantities reach the vertices as volume-weighted means
-T_i = sum_{e ∋ i} |e| T_e / sum_{e ∋ i} |e|.
+(docs/fem.md#outputs, docs/output-contract.md#fields-npz); element quantities reach the vertices as
+volume-weighted means T_i = sum_{e ∋ i} |e| T_e / sum_{e ∋ i} |e|.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ With B_ji = d (grad phi_i, p_j) (d the plate thickness in 2D, 1 otherwise):
 
 the last identity exact because grad of P1 (P2) lies in vector P0 (P1). The energy row
 rho c mass_T T' + div q = S then is the weak form (rho c T', phi) - (q, grad phi) =
-(S, phi) + <g, phi> with g = -q.n the flux INTO the body (DESIGN section 5). Temperature
+(S, phi) + <g, phi> with g = -q.n the flux INTO the body (docs/fem.md#primal). Temperature
 BCs are essential, flux BCs the natural load <g, phi>, convection the Robin pair
 robin = <h phi_i, phi_j>, load <h T_inf, phi>. mass_q is element-local (diagonal for P0), so
 the Cattaneo row condenses element by element.

@@ -12,8 +12,8 @@ with value(x) = value + gradient . x (`cfcore.scene.Boundary.value_at`).
 
 The face loads are what the pairwise formulation adds to the energy row. The collocated
 formulation instead makes the TOTAL flux at a boundary particle essential in its normal
-directions (DESIGN section 2, erratum E10): q_i = P_i q_model + b_i + r_i T_i, where P_i
-projects out the span of the particle's flux-side normals (S_i = sum_s n_s n_s^T, its
+directions (docs/model.md#total-flux-walls, erratum E10): q_i = P_i q_model + b_i + r_i T_i, where
+P_i projects out the span of the particle's flux-side normals (S_i = sum_s n_s n_s^T, its
 eigenvectors with eigenvalue > 1/4 of the largest) and b_i, r_i solve n_s . q_i = -g_s
 resp. h_s (T_i - T_inf) in the least-squares sense in that span.
 """

@@ -1,7 +1,7 @@
 """Scene -> MPS particle discretisation (operators for `cfcore.system.build_cf_system`).
 
 Particles (`mps.particles`, `mps.cloud`) with volumes V_i, then one formulation
-(DESIGN section 4): `collocated` (summation-by-parts pairs with SAT walls,
+(docs/mps.md#formulations): `collocated` (summation-by-parts pairs with SAT walls,
 `mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
 `pairwise-upwind` (plus characteristic dissipation nu = c_T h / 2 on both rows, c_T the
 C-part wave speed sqrt((1 - F_T) k / (rho c tau))). Sources: `cfcore.sources.SourceEvaluator`

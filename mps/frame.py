@@ -1,7 +1,7 @@
 """Source frame: advection matrices for a source moving on one straight leg (subsonic).
 
 In the frame of a source with velocity v the material moves with -v, and the builder
-adds -rho c advect_T and -tau advect_q (d/dt|frame - v . grad, DESIGN section 2):
+adds -rho c advect_T and -tau advect_q (d/dt|frame - v . grad, docs/model.md#moving-frame):
 
     advect_T = V (v . G)        advect_q = mass_q (v . G_q)
 

@@ -5,7 +5,7 @@ alternative      w(r) = (1 - r / r_e)^2              ('quadratic', finite at r =
 
 Number density n_i = sum_j w(|r_ij|); n0 and the Laplacian's
 lambda = sum |r_j|^2 w_j / sum w_j are taken from the infinite interior lattice of
-spacing h in d dimensions (DESIGN section 4), never from a boundary-truncated set.
+spacing h in d dimensions (docs/mps.md#kernel), never from a boundary-truncated set.
 """
 
 from __future__ import annotations

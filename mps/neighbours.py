@@ -1,7 +1,7 @@
 """Neighbour pairs within the kernel radius r_e by KD-tree search (never all pairs).
 
 Both directions of every pair are returned, so sums over neighbours j != i of the MPS
-operators (DESIGN section 4) are vectorised scatter-adds over (i, j) rows.
+operators (docs/mps.md#operators) are vectorised scatter-adds over (i, j) rows.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MPS differential operators as sparse matrices, assembled from neighbour pair lists.
 
-Sums over neighbours j != i within r_e (DESIGN section 4; thesis eqs. (5)-(8)):
+Sums over neighbours j != i within r_e (docs/mps.md#operators; thesis eqs. (3)-(13)):
 
     raw gradient        grad phi_i = (d/n0) sum_j (phi_j - phi_i) r_ij w_ij / |r_ij|^2
     corrected gradient  grad phi_i = C_i (1/n0) sum_j (phi_j - phi_i) r_ij w_ij / |r_ij|^2,

@@ -1,6 +1,6 @@
 """Pairwise (edge) fluxes with Voronoi two-point coefficients: a conservative C/F form.
 
-The C-flux lives on particle pairs e = (i, j), i < j, antisymmetric (DESIGN section 4):
+The C-flux lives on particle pairs e = (i, j), i < j, antisymmetric (docs/mps.md#pairwise):
 
     tau dq_e/dt + q_e = -(1 - F_T) k (T_j - T_i) / l_e,     l_e = |x_j - x_i|
     V_i rho c dT_i/dt = -sum_e +-a_e q_e  + F_T k sum_j a_ij (T_j - T_i) / l_ij + S_i
@@ -124,7 +124,7 @@ def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
 
 def upwind_dissipation(ops: PairwiseOperators, edges: Edges, rc: float, nu: float,
                        fixed: np.ndarray) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Characteristic dissipation nu = c_T h / 2 on both rows (pairwise-upwind, DESIGN 4).
+    """Characteristic dissipation nu = c_T h / 2 on both rows (pairwise-upwind, docs/mps.md).
 
     In 1D with Q = q / (rho c c_T) this is the Rusanov flux of T_t + c_T Q_x = 0,
     Q_t + c_T T_x = -Q / tau on the staggered pair (T on particles, q on edges):

@@ -1,7 +1,8 @@
 """Offscreen pyvista snapshots of 2D fields, used when this machine can render.
 
-pyvista segfaults instead of raising when neither EGL nor OSMesa is present (DESIGN section
-11), so rendering is probed once in a subprocess; without it the matplotlib figures are used.
+pyvista segfaults instead of raising when neither EGL nor OSMesa is present
+(docs/environment.md#library-facts), so rendering is probed once in a subprocess; without it the
+matplotlib figures are used.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`python -m verification bench`: every benchmark of DESIGN section 10 / issue 6 in one run.
+"""`python -m verification bench`: every benchmark of docs/performance.md in one run.
 
 Each benchmark returns a dict with a printable table under "text"; all are written as JSON to
 `out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),

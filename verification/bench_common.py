@@ -1,6 +1,6 @@
 """Shared pieces of the benchmarks: scene variants, timing, fits and plain-text tables.
 
-Every benchmark reports error or cost ratios measured in the same run (DESIGN section 10):
+Every benchmark reports error or cost ratios measured in the same run (docs/performance.md):
 a bare wall time is never a result on its own.
 """
 

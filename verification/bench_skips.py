@@ -1,4 +1,4 @@
-"""Savings of the skips (DESIGN section 10): unknowns and time per step with and without each.
+"""Savings of the skips (docs/performance.md): unknowns and time per step with and without each.
 
 qC drop at F_T = 1 (a decoupled tau qC' + qC = 0 kept vs dropped), condensation (the same
 Cattaneo matrix solved coupled vs condensed to T), 1D vs 2D strip (erf bar as an interval vs

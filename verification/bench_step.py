@@ -1,6 +1,6 @@
 """Step cost against its floor: per-step time / (one solve with the reused factor + one matvec).
 
-The floor is what a linear GS4 step cannot avoid (DESIGN section 10): the solve of
+The floor is what a linear GS4 step cannot avoid (docs/performance.md#cost-of-a-step): the solve of
 (L6W1 M + L5W2 dt K) dv = r with the prepared (condensed) factor, `stepper.solve(r)`, and one
 product K u. Everything else (loads, source evaluation, vector updates, guard, probes) is
 overhead. `strict` divides by the bare inner solve (the triangular solves of the factor of

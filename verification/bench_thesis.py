@@ -6,8 +6,8 @@ Thesis: a two-row "quasi-1D" strip of 2(N+1) particles, all five fields u = [T, 
     r(dv) = M (v_n + L6W1 dv) + K (u_n + L4W1 dt v_n + L5W2 dt dv) - (1-W1) F_n - W1 F_{n+1},
 
 with the Jacobian J = L6W1 M + L5W2 dt K rebuilt and Newton iterated (three dense solves a
-step, DESIGN section 11: 57 solves for 19 steps) every step, from v0 = 0 (erratum E4), and
-round(end/dt) - 1 steps (erratum E9). Ours: the 1D scene, sparse, qF eliminated, condensed,
+step, docs/performance.md#measured: 57 solves for 19 steps) every step, from v0 = 0 (erratum E4),
+and round(end/dt) - 1 steps (erratum E9). Ours: the 1D scene, sparse, qF eliminated, condensed,
 factorised once, consistent start. Both errors are relative L2 against the analytic
 reference at the time each run actually reaches.
 """

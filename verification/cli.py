@@ -1,4 +1,4 @@
-"""Command-line interface: list, show, run, all, stability, bench (DESIGN section 9).
+"""Command-line interface: list, show, run, all, stability, bench (docs/output-contract.md#cli).
 
 Bad input exits 1 with a one-line message, never a traceback; Ctrl-C exits 130 with one line.
 """

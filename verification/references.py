@@ -1,4 +1,4 @@
-"""Which analytic solution a scene has, as ref(points, t) -> T (DESIGN section 6).
+"""Which analytic solution a scene has, as ref(points, t) -> T (docs/references.md).
 
 A reference may also carry `history(points, times)` (many times at once) and
 `max_history` (an evaluation budget for metrics taken every step,

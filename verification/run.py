@@ -18,7 +18,7 @@ SOLVERS = ("mps", "fem", "exact")
 
 @dataclass
 class RunResult:
-    """Everything `verification.results.write_run` writes (DESIGN section 9)."""
+    """Everything `verification.results.write_run` writes (docs/output-contract.md#result-json)."""
 
     scene: Scene
     solver: str

@@ -1,6 +1,7 @@
-"""Stability stress: long insulated runs must not gain quadratic energy (DESIGN sections 2, 3).
+"""Stability stress: long insulated runs must not gain quadratic energy
+(docs/model.md#qf-elimination, docs/gs4.md#gs4-1).
 
-For M u' + K u = 0 with u = [T, qC] and the energy inner product (issue 7)
+For M u' + K u = 0 with u = [T, qC] and the energy inner product
 
     E = 1/2 (rho c T^T mass_T T + tau / ((1 - F_T) k) qC^T mass_q qC)
 

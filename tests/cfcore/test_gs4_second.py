@@ -197,7 +197,7 @@ def test_explicit_stable_below_unstable_above_critical_step(scheme):
     assert amp[1.02] > 1e3, amp
 
 
-# ---------------------------------------------------------------- the DESIGN caveat
+# ---------------------------------------------------------------- the caveat of docs/gs4.md
 
 
 @pytest.mark.parametrize("triple", [(1.0, 0.5, 0.2), (1.0, 0.0, 0.0), (1.0, 1.0, 1.0)])

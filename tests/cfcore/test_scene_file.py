@@ -258,7 +258,8 @@ def test_square_path_example_mentions_every_key():
 
 
 def test_insulated_value_zero_accepted():
-    """DESIGN section 9's example writes value = 0.0 on an insulated side: that is accepted."""
+    """The example of docs/output-contract.md#scene-file writes value = 0.0 on an insulated side:
+    that is accepted."""
     from cfcore.scene_file import scene_from_toml
 
     text = """id = "ok"

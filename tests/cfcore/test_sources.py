@@ -75,7 +75,7 @@ def test_thesis_peak_from_stated_power(shape, factor):
     i = int(np.argmin(np.sum((points - centre) ** 2, axis=1)))
     out = SourceEvaluator([Source(shape, 628.3, centre, RS)], points, w, normalise=False,
                           thickness=d)(0.0)
-    q_max = 628.3 / (math.pi * RS**2 * d * factor)  # DESIGN section 7 conversion
+    q_max = 628.3 / (math.pi * RS**2 * d * factor)  # docs/scenes.md#gaps conversion
     assert abs(out[i] / w[i] / q_max - 1.0) < 1e-12
     assert abs(power_to_peak(628.3, shape, RS, 2, d) / q_max - 1.0) < 1e-12
 

@@ -24,7 +24,7 @@ from cfcore.system import build_cf_system
 
 
 def _erf_bar_exact(x, t, L=1.0, alpha=10.0, Ts=100.0):
-    """Finite bar, T(0) = Ts, insulated at L: image sum of erfc (DESIGN section 6)."""
+    """Finite bar, T(0) = Ts, insulated at L: image sum of erfc (docs/references.md#erf)."""
     s = 2.0 * np.sqrt(alpha * t)
     return Ts * sum((-1) ** k * (erfc((2 * k * L + x) / s) + erfc((2 * (k + 1) * L - x) / s))
                     for k in range(6))

@@ -10,7 +10,7 @@ import pytest
 from cfcore.catalogue import SceneCatalogue
 from verification.cli import main
 
-DESIGN_IDS = """steady-square steady-square-cattaneo erf-bar carey-tsai jeffreys-bar-ft0
+CATALOGUE_IDS = """steady-square steady-square-cattaneo erf-bar carey-tsai jeffreys-bar-ft0
 jeffreys-bar-ft02 jeffreys-bar-ft1 disc-fourier disc-cattaneo disc-jeffreys annulus-cattaneo
 annulus-jeffreys square-case-a square-case-b steady-generation plane-pulse glass-flux-bar
 glass-source-bar disc-source-fourier disc-source-cattaneo disc-source-jeffreys
@@ -25,7 +25,7 @@ def test_list_json_has_every_design_scene(capsys):
     assert main(["list", "--json"]) == 0
     entries = json.loads(capsys.readouterr().out)
     ids = [e["id"] for e in entries]
-    assert sorted(ids) == sorted(DESIGN_IDS)
+    assert sorted(ids) == sorted(CATALOGUE_IDS)
     for e in entries:
         assert e["model"] in ("fourier", "cattaneo", "jeffreys")
         assert e["dim"] in (1, 2, 3) and isinstance(e["references"], list)
@@ -127,4 +127,4 @@ def test_module_entry_point_exit_code():
     proc = subprocess.run([sys.executable, "-m", "verification", "run", "nope"],
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
-    assert len(SceneCatalogue().ids()) == len(DESIGN_IDS)
+    assert len(SceneCatalogue().ids()) == len(CATALOGUE_IDS)

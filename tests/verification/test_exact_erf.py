@@ -23,7 +23,7 @@ def test_images_reduce_to_erf_for_long_bar(far_end, t):
 
 
 def test_thesis_bar_is_not_semi_infinite():
-    # DESIGN section 6: plain erf has a ~9e-4 relative-L2 floor on the L = 1, t = 0.005 bar
+    # docs/references.md#erf: plain erf has a ~9e-4 relative-L2 floor on the L = 1, t = 0.005 bar
     x = np.linspace(0.0, L, 401)
     bar = bar_step(x, 0.005, ALPHA, L, 0.0, TS)
     rel = np.linalg.norm(bar - semi_infinite_step(x, 0.005, ALPHA, 0.0, TS)) / np.linalg.norm(bar)

@@ -8,7 +8,7 @@ from verification.exact._common import panel_quadrature
 from verification.exact.cf_series import cf_slab_step
 from verification.exact.hyperbolic import cattaneo_step_bar, phi_bh, theta_bh, theta_slab
 
-# Carey-Tsai bar (DESIGN section 7): L = 1, k = 0.5, rho = c = 1, tau = 0.5, c_T = 1
+# Carey-Tsai bar (docs/scenes.md#chapter-5): L = 1, k = 0.5, rho = c = 1, tau = 0.5, c_T = 1
 K, RHO, C, TAU, L = 0.5, 1.0, 1.0, 0.5, 1.0
 
 
@@ -39,7 +39,8 @@ def test_energy_balance(beta):
 
 
 def test_insulated_wall_overshoot():
-    # DESIGN section 6: peak theta at the insulated wall ~1.42 (l = 0.5), 1.153 (carey-tsai)
+    # docs/references.md#hyperbolic: peak theta at the insulated wall ~1.42 (l = 0.5), 1.153
+    # (carey-tsai)
     beta = np.linspace(0.01, 6.0, 6000)
     peak05 = theta_slab(np.full_like(beta, 0.5), beta, 0.5).max()
     peak1 = theta_slab(np.full_like(beta, 1.0), beta, 1.0).max()

@@ -26,7 +26,7 @@ def test_surface_image_doubles():
 
 
 def test_far_end_image_floor():
-    # DESIGN section 6: without the far-end image, a 7.6e-4 relative-L2 floor at t = 0.01
+    # docs/references.md#pulse: without the far-end image, a 7.6e-4 relative-L2 floor at t = 0.01
     x = np.linspace(0.0, L, 2001)
     bar = plane_pulse(x, 0.01, ALPHA, Q, L=L)
     rel = np.linalg.norm(bar - plane_pulse(x, 0.01, ALPHA, Q)) / np.linalg.norm(bar)

@@ -1,7 +1,8 @@
 """Issue-4 acceptance checks of the FEM reference through the verification pipeline.
 
 Every check runs a catalogue scene with `verification.run.run_scene(..., solver="fem")` and
-asserts the measured error or energy balance (DESIGN sections 5, 6, 9).
+asserts the measured error or energy balance (docs/fem.md, docs/references.md,
+docs/output-contract.md).
 """
 
 import dataclasses
@@ -97,7 +98,7 @@ def fem_vs_mps(resolution):
     """Relative L2 (FEM lumped weights) of MPS minus FEM at t = 15 s on the FEM vertices.
 
     MPS runs the pairwise formulation: the collocated one is unstable on gmsh clouds
-    (eigenvalues with positive real part, DESIGN section 2)."""
+    (eigenvalues with positive real part, docs/model.md#total-flux-walls)."""
     scene = gaussian_profile(CATALOGUE.get("disc-source-fourier"))
     f = run_scene(scene, solver="fem", resolution=resolution)
     m = run_scene(scene, solver="mps", resolution=resolution, formulation="pairwise")

@@ -2,9 +2,9 @@
 
 erf bar (relative L2, surface heat flow vs k (Ts - Ti) / sqrt(pi alpha t)), Carey-Tsai
 Cattaneo bar (L1, monotone upwind front), steady Laplace square (eq. (90) centre value),
-steady generation (exact), energy balance of the adiabatic moving-source scenes (DESIGN
-section 6), lab vs source frame for a subsonic straight-line source, and the thesis's
-unnormalised gaussian (erratum E6) against the renormalised one.
+steady generation (exact), energy balance of the adiabatic moving-source scenes
+(docs/references.md#energy-balance), lab vs source frame for a subsonic straight-line source, and
+the thesis's unnormalised gaussian (erratum E6) against the renormalised one.
 """
 
 import dataclasses

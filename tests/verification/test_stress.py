@@ -1,5 +1,5 @@
 """Stability stress: insulated source-free runs never gain quadratic energy; random scenes
-run with a closed energy balance or fail in one line (issue 7; full 1e5 steps from the CLI)."""
+run with a closed energy balance or fail in one line (full 1e5 steps from the CLI)."""
 
 import pytest
 from hypothesis import HealthCheck, given, settings

@@ -1,4 +1,4 @@
-"""Analytic reference solutions for the C/F scenes (DESIGN section 6), numpy/scipy/mpmath/sympy.
+"""Analytic reference solutions for the C/F scenes (docs/references.md), numpy/scipy/mpmath/sympy.
 
 Modules (import the one you need; dpl pulls in mpmath, mms pulls in sympy):
 

@@ -2,7 +2,8 @@
 
 Slab [0, L], T(0, t) = T_s, far end insulated (mu_n = (n - 1/2) pi/L) or cold (T = T_i,
 mu_n = n pi/L), T = T_i and qC = 0 at t = 0. With u = (T - T_i)/(T_s - T_i) = u_s(x) + w,
-u_s = 1 (insulated) or 1 - x/L (cold), w = sum_n a_n(t) sin(mu_n x) and (DESIGN section 6)
+u_s = 1 (insulated) or 1 - x/L (cold), w = sum_n a_n(t) sin(mu_n x) and
+(docs/references.md#cf-series)
 
     tau a'' + (1 + alpha tau F_T mu^2) a' + alpha mu^2 a = 0,
     a(0) = b_n = -2/(mu_n L),   a'(0) = -alpha F_T mu^2 a(0)   (qC = 0 at t = 0),

@@ -1,7 +1,8 @@
 """Jeffreys / dual-phase-lag (C/F, any F_T) slab after a wall step: Laplace-space solution.
 
 Lengths in sqrt(alpha tau), time in tau, B = F_T (= tau_T/tau_q), u = (T - T_i)/(T_s - T_i).
-The C/F equation s(s + 1) U = (1 + B s) U'' (zero initial data) on [0, l] gives (DESIGN 6)
+The C/F equation s(s + 1) U = (1 + B s) U'' (zero initial data) on [0, l] gives
+(docs/references.md#dpl)
 
     insulated x = l:  U = cosh(q(l - x))/(s cosh(q l)),
     cold x = l:       U = sinh(q(l - x))/(s sinh(q l)),

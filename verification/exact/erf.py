@@ -4,7 +4,7 @@ Carslaw & Jaeger (1959), sections 2.4 and 3.3 (thesis eqs. (94)-(95)):
 
     (T - T_s)/(T_i - T_s) = erf(x / (2 sqrt(alpha t))),   q_s = k (T_s - T_i)/sqrt(pi alpha t).
 
-A bar [0, L] heated at x = 0 is the image sum (DESIGN section 6), s = 2 sqrt(alpha t):
+A bar [0, L] heated at x = 0 is the image sum (docs/references.md#erf), s = 2 sqrt(alpha t):
 
     insulated x = L:  u = sum_k (-1)^k [erfc((2kL + x)/s) + erfc((2(k+1)L - x)/s)],
     cold x = L:       u = sum_k        [erfc((2kL + x)/s) - erfc((2(k+1)L - x)/s)],
@@ -61,7 +61,7 @@ def bar_step(x, t, alpha, L, T_i, T_s, far_end="insulated", tol=1e-16):
     """Finite bar [0, L], T(0, t) = T_s, far end insulated or cold (T = T_i): image sum.
 
     u = sum_k s_k [erfc((2kL + x)/s) + r erfc((2(k+1)L - x)/s)] with s = 2 sqrt(alpha t),
-    (s_k, r) = ((-1)^k, +1) insulated, (1, -1) cold (Carslaw & Jaeger 3.3; DESIGN section 6).
+    (s_k, r) = ((-1)^k, +1) insulated, (1, -1) cold (Carslaw & Jaeger 3.3; docs/references.md#erf).
     Terms are summed until they drop below `tol` (default 1e-16).
     """
     _check(L, far_end)

@@ -1,7 +1,7 @@
 """Cattaneo bar with a surface flux q0 switched on at t = 0 (Glass-Tamma type).
 
-Flux and temperature swap roles with the wall-temperature problem (DESIGN section 6; Glass,
-Ozisik & Vick 1985): q/q0 = theta_BH(eta, beta) and
+Flux and temperature swap roles with the wall-temperature problem (docs/references.md#flux-bar;
+Glass, Ozisik & Vick 1985): q/q0 = theta_BH(eta, beta) and
 
     T - T_i = q0/(rho c sqrt(alpha tau)) [tau phi + int_0^t phi dt'],
             = q0 sqrt(tau/alpha)/(rho c) [phi + 2 int_eta^beta e^-u I0(sqrt(u^2 - eta^2)) du],

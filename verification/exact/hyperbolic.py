@@ -1,7 +1,7 @@
 """Cattaneo (F_T = 0) conduction after a step in wall temperature: Baumeister-Hamill form.
 
 Baumeister & Hamill (1969, J. Heat Transfer 91:543), with beta = t/(2 tau),
-eta = x/(2 sqrt(alpha tau)) and theta = (T - T_i)/(T_s - T_i) (DESIGN section 6):
+eta = x/(2 sqrt(alpha tau)) and theta = (T - T_i)/(T_s - T_i) (docs/references.md#hyperbolic):
 
     theta = H(beta - eta) [e^-eta + eta int_eta^beta e^-u I1(r(u))/r(u) du],
     r(u) = sqrt(u^2 - eta^2),

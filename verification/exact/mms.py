@@ -1,6 +1,7 @@
 """Manufactured solutions for the two-field C/F system, forcing derived with sympy.
 
-Two-field form (DESIGN section 2; thesis eqs. (9)-(12) with the erratum-E1/E2 fixes):
+Two-field form (docs/model.md#two-field-system; thesis eqs. (78)-(87) with the erratum-E1/E2
+fixes):
 
     rho c T_t + div(qF + qC) = S_T,     qF = -F_T k grad T,
     tau qC_t + qC + (1 - F_T) k grad T = S_q.

@@ -6,7 +6,7 @@ Infinite medium, pulse at x0 at t = 0 (Carslaw & Jaeger 2.2), variance v = sigma
 
 so an initial Gaussian profile of standard deviation sigma stays Gaussian. An insulated surface
 at x = 0 adds the image G(x + x0): for x0 = 0 it doubles G (thesis eq. (130) omits the
-factor: erratum E5). A bar [0, L] adds images at 2nL (DESIGN section 6):
+factor: erratum E5). A bar [0, L] adds images at 2nL (docs/references.md#pulse):
 
     T = sum_n s_n [G(x - x0 - 2nL) + G(x + x0 - 2nL)],  s_n = 1 (insulated at L),
                                                          s_n = (-1)^n (T = 0 at x = L),

@@ -1,6 +1,7 @@
 """Steady 1D conduction with uniform generation between two fixed temperatures.
 
-k T'' + qdot = 0 on [0, L], T(0) = T0, T(L) = TL (thesis ch. 6, DESIGN section 6):
+k T'' + qdot = 0 on [0, L], T(0) = T0, T(L) = TL (thesis ch. 6,
+docs/references.md#steady-generation):
 
     T = -qdot x^2/(2k) + A x + T0,   A = (qdot L^2/(2k) - T0 + TL)/L,   q = -k T' = qdot x - k A.
 """
