@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import multiprocessing
 import signal
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -154,7 +155,10 @@ def run_specs(specs: Iterable[RunSpec], cache: Path, jobs: int = 2, executor: st
         for s, k in todo:
             finish(s, k, _cached_execute(s, str(cache), k))
     else:
-        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint)
+        # spawned, not forked: a child forked after the parent has used CHOLMOD (OpenMP) or
+        # threaded BLAS hung in its first factorisation (quick matrix under pytest, measured)
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
+                                   mp_context=multiprocessing.get_context("spawn"))
         try:
             futures = {pool.submit(_cached_execute, s, str(cache), k): (s, k) for s, k in todo}
             for fut in as_completed(futures):
