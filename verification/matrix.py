@@ -33,7 +33,8 @@ FRONT_BOUND = {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2}
 # time integral.
 # the collocated SBP formulation conserves like pairwise (measured 5e-15 .. 1e-14; the first
 # build's corrected D G missed by 5e-7 .. 9e-4); eq. (137)'s dt = 1e-5 makes glass-flux-bar
-# 1e5 steps, over which round-off accumulates to 1.92e-12 (every solver)
+# 1e5 steps, over which round-off accumulates to 1.92e-12 (every solver, in conservation and
+# in the injected-vs-nominal sum alike)
 LONG_RUN = {"glass-flux-bar": 1e-11}
 # resendiz-plate: the in-body share of a source crossing the edge, integrated by GS4's
 # recursion against the exact time integral: 4.17e-5 (Gaussian), 5.48e-5 (eq. (156) profile)
@@ -168,7 +169,8 @@ ENERGY_RUNS = (
 def energy_bounds(scene: str, formulation: str | None) -> tuple[float, float]:
     """(conservation, source) bounds of an energy run: round-off (every formulation is
     conservative) and sources wholly inside; the measured long-run / edge-source values."""
-    return LONG_RUN.get(scene, ROUND_OFF), SOURCE_BOUND.get(scene, ROUND_OFF)
+    long_run = LONG_RUN.get(scene, ROUND_OFF)
+    return long_run, SOURCE_BOUND.get(scene, long_run)
 
 
 def energy_studies() -> list[Study]:

@@ -14,6 +14,7 @@ from cfcore.system import build_cf_system
 from cfcore.variant import Variant, explicit_scheme
 
 SOLVERS = ("mps", "fem", "exact")
+MAX_STEPS = 1e9  # a run's per-step records alone would not fit in memory beyond this
 
 
 @dataclass
@@ -64,6 +65,9 @@ def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulati
     time = scene.time if dt is None else replace(scene.time, dt=float(dt))
     if not time.steady and time.dt > time.end:
         raise SceneError(f"dt = {time.dt:g} exceeds the end time {time.end:g}")
+    if not time.steady and time.end / time.dt > MAX_STEPS:
+        raise SceneError(f"dt = {time.dt:g} makes {time.end / time.dt:.3g} steps to t = "
+                         f"{time.end:g} (at most {MAX_STEPS:.0e}): choose a larger dt")
     if not time.steady:
         time.output_steps()  # raises SceneError for outputs that are not multiples of dt
     choice = scene.integrator if integrator is None else IntegratorChoice(preset=integrator)

@@ -185,7 +185,16 @@ def test_ctrl_c_prints_one_line_and_exits_130(command, tmp_path):
     err = _signal(p, signal.SIGINT)
     lines = [ln for ln in err.splitlines() if not ln.startswith("[")]  # `all`'s progress
     assert p.returncode == 130 and lines == ["interrupted"], (p.returncode, err[-3000:])
-    with pytest.raises(ProcessLookupError):  # no worker outlives the command
+    # no worker outlives the command: spawned pool workers and multiprocessing's resource
+    # tracker leave within moments of the parent (polled for up to 5 s)
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(p.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    with pytest.raises(ProcessLookupError):
         os.killpg(p.pid, 0)
     assert not (tmp_path / "out" / LOCK_NAME).exists()
 

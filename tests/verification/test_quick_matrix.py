@@ -60,8 +60,10 @@ def test_gates_come_from_the_matrix(quick_results):
             st.min_order, st.max_order, st.max_error), s["name"]
         if s["name"].startswith("MMS disc (gmsh cloud)") and "pairwise" in s["name"]:
             assert s["min_order"] >= 1.8 and s["observed_order"] >= 1.8, s["gate"]
-        if "(GCI)" in s["name"]:
+        if "(GCI)" in s["name"] and s["expected_order"] == 2.0:
             assert s["min_order"] >= 1.8 and s["max_order"] <= 2.2, s["name"]
+        elif "(GCI)" in s["name"]:  # the point-sampled eq. (156) source: convergence only
+            assert s["scene"] == "disc-source-cattaneo" and s["min_order"] == 0.5, s["name"]
         if s["norm"] == "l1" and s["expected_order"] == 0.5:
             assert s["min_order"] == 0.4 and s["max_error"] is not None, s["name"]
         if s["kind"] == "agreement" and s["name"].endswith(": MPS vs FEM"):
