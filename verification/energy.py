@@ -22,6 +22,7 @@ import math
 import numpy as np
 from scipy.integrate import quad
 
+from cfcore import goldak
 from cfcore.scene import Scene
 from cfcore.source_support import inside_share
 from cfcore.timefunc import integral
@@ -46,6 +47,13 @@ def side_measure(scene: Scene, side: str) -> tuple[float, np.ndarray] | None:
     return None
 
 
+def _share_at(s, dom, t: float) -> float | None:
+    """The in-body share of a source at t (Goldak in a box by its erf products)."""
+    if s.shape == goldak.GOLDAK and dom.shape == "box":
+        return goldak.box_share(s, s.position_at(t), dom.size, t)
+    return inside_share(s.shape, s.radius, s.position_at(t)[: dom.dim], dom)
+
+
 def _source_energy(scene: Scene, s, t_end: float) -> float | None:
     a, b = max(0.0, s.on[0]), min(t_end, s.on[1])
     if b <= a:
@@ -55,16 +63,17 @@ def _source_energy(scene: Scene, s, t_end: float) -> float | None:
         volume = dom.measure * (dom.thickness if dom.dim == 2 else 1.0)
         return integral(s.power, a, b) * volume if volume > 0.0 else None
     if not s.moving:  # `power` is the body's W: the thickness is in it already
-        share = inside_share(s.shape, s.radius, s.position_at(a)[: dom.dim], dom)
+        share = _share_at(s, dom, a)
         return None if share is None else integral(s.power, a, b) * share
-    if inside_share(s.shape, s.radius, s.position_at(a)[: dom.dim], dom) is None:
+    if _share_at(s, dom, a) is None:
         return None
     legs = sorted({leg.until for leg in s.path if a < leg.until < b})
 
     f = s.history  # a power varying in time goes inside the integral
 
     def share(t: float) -> float:
-        w = inside_share(s.shape, s.radius, s.position_at(t)[: dom.dim], dom)
+        w = _share_at(s, dom, t)
+        assert w is not None  # the share exists at a, so on the whole path
         return w if f is None else w * f.at(t)
 
     value, _ = quad(share, a, b, points=legs or None, limit=400, epsabs=1e-13 * (b - a),

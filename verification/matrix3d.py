@@ -56,5 +56,7 @@ def studies_3d(quick: bool) -> list[Study]:
                 name=f"goldak-weld-{model} energy balance, {solver.upper()}",
                 scene=f"goldak-weld-{model}", solver=solver, kind="energy", norm="energy",
                 resolutions=(20,), formulation="pairwise" if solver == "mps" else None,
-                max_error=ROUND_OFF))
+                # the solvers renormalise Goldak to P; its in-box share (erf products)
+                # misses the tail beyond the block: source_error 1.66e-10 measured (MPS, 20)
+                max_error=ROUND_OFF, max_source_error=1e-9))
     return [s for s in out if s.quick or not quick]
