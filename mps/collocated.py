@@ -138,9 +138,14 @@ def corrected_dg_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryD
     essential at flux-type walls (`mps.boundary.flux_projection`, erratum E10). On gmsh
     clouds D G has eigenvalues with positive real part (measured in docs).
     """
+    return gradient_operators(particles, bc, thickness, corrected_gradient(nb, particles.dim))
+
+
+def gradient_operators(particles: ParticleSet, bc: BoundaryData, thickness: float,
+                       G: sp.spmatrix) -> CollocatedOperators:
+    """The D G arrangement around a given gradient G (corrected, or the thesis's raw one)."""
     n, d = particles.n, particles.dim
     vol = particles.volumes * thickness
-    G = corrected_gradient(nb, d)
     div = (sp.diags(vol) @ divergence(G, n)).tocsr()
     P, b, R = flux_projection(particles, bc)
     robin = (div @ R).tocsr() if R.nnz else None

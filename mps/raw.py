@@ -12,26 +12,17 @@ walls and on clouds it is not exact for linear fields. Arranged as `mps.collocat
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
-from mps.boundary import BoundaryData, flux_projection
-from mps.collocated import CollocatedOperators
+from mps.boundary import BoundaryData
+from mps.collocated import CollocatedOperators, gradient_operators
 from mps.neighbours import Neighbours
-from mps.operators import divergence, raw_gradient
+from mps.operators import raw_gradient
 from mps.particles import ParticleSet
 
 
 def raw_collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData,
                              thickness: float) -> CollocatedOperators:
     """`mps.collocated.collocated_operators` with the raw gradient of eq. (6)."""
-    n, d = particles.n, particles.dim
-    vol = particles.volumes * thickness
+    d = particles.dim
     n0 = float(np.max(nb.density()))
-    G = raw_gradient(nb, n0, d)
-    div = (sp.diags(vol) @ divergence(G, n)).tocsr()
-    P, b, R = flux_projection(particles, bc)
-    robin = (div @ R).tocsr() if R.nnz else None
-    return CollocatedOperators(
-        sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), (P @ G).tocsr(), div,
-        robin, -(div @ b), G,
-    )
+    return gradient_operators(particles, bc, thickness, raw_gradient(nb, n0, d))
