@@ -31,7 +31,7 @@ SIDES = {
     "disc": ("outer",),
     "annulus": ("outer", "inner"),
 }
-BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection")
+BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection", "radiation")
 SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
@@ -110,7 +110,8 @@ class Boundary:
     """One boundary condition on a side ('all' = every side not named elsewhere).
 
     temperature: T = value [K]; flux: value [W/m^2] INTO the body; insulated: zero total
-    normal flux; convection: outward flux h (T - T_inf). `gradient` (optional) makes the
+    normal flux; convection: outward flux h (T - T_inf); radiation: outward flux
+    emissivity sigma (T^4 - T_inf^4) (nonlinear: `cfcore.newton`). `gradient` (optional) makes the
     temperature or flux value linear in x: value + gradient . x (steady square: T(x, 0) = x).
     `value` may be a `cfcore.timefunc.TimeFunction` of t: value(t) + gradient . x.
     """
@@ -121,6 +122,7 @@ class Boundary:
     h: float = 0.0
     T_inf: float = 0.0
     gradient: tuple[float, ...] = ()
+    emissivity: float = 0.0  # kind 'radiation' only (issue 16)
 
     @property
     def history(self) -> TimeFunction | None:

@@ -53,7 +53,7 @@ KEYS = {
     "material": ("k", "rho", "c", "tau", "F_T", "tau_q", "tau_T"),
     "domain": ("shape", "size", "radius", "inner_radius", "file", "thickness"),
     "initial": ("T", "bump_amplitude", "bump_center", "bump_width"),
-    "boundary": ("side", "kind", "value", "gradient", "h", "T_inf"),
+    "boundary": ("side", "kind", "value", "gradient", "h", "T_inf", "emissivity"),
     "source": ("shape", "power", "position", "radius", "path", "on", "width", "depth", "front",
                "rear", "fractions"),
     "time": ("end", "dt", "outputs", "probes", "steady"),
@@ -95,7 +95,7 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
     for i, ref in enumerate(references):
         if ref not in REFERENCES:
             raise SceneError(f"references[{i}] = {ref!r} is not one of {', '.join(REFERENCES)}")
-    material = _material(top.table("material", KEYS["material"]))
+    material = _material(top.table("material", KEYS["material"]), _initial_T(d))
     domain = _domain(top.table("domain", KEYS["domain"]), base_dir)
     time = _time(top.table("time", KEYS["time"]), domain)
     sources = tuple(_source(r, domain, time) for r in top.array("source", KEYS["source"]))
@@ -113,7 +113,18 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
     )
 
 
-def _material(r: Reader) -> Material:
+def _initial_T(d: dict) -> float:
+    """initial.T when it is a number (the reference temperature of k(T), c(T)), else 0."""
+    T = d.get("initial", {}).get("T", 0.0) if isinstance(d.get("initial", {}), dict) else 0.0
+    return float(T) if isinstance(T, int | float) and not isinstance(T, bool) else 0.0
+
+
+def _material(r: Reader, T_ref: float = 0.0) -> Material:
+    # issue 16: k or c as an expression of T or a table -> cfcore.scene_variable
+    if any(isinstance(r.data.get(key), str | dict) for key in ("k", "c")):
+        from cfcore.scene_variable import variable_material
+
+        return variable_material(r, T_ref)
     k, rho, c = (r.number(key, positive=True) for key in ("k", "rho", "c"))
     try:
         if r.has("tau_q") or r.has("tau_T"):
@@ -177,7 +188,8 @@ def _initial(r: Reader, domain: Domain) -> Initial:
 def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
     out, seen = [], set()
     extra = {"temperature": ("value", "gradient"), "flux": ("value", "gradient"),
-             "insulated": ("value",), "convection": ("h", "T_inf")}
+             "insulated": ("value",), "convection": ("h", "T_inf"),
+             "radiation": ("emissivity", "T_inf")}
     for r in rows:
         kind = r.choice("kind", BOUNDARY_KINDS)
         if kind == "insulated" and r.number("value", 0.0) != 0.0:  # the documented example has 0
@@ -196,7 +208,12 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
         h = r.number("h", positive=True) if kind == "convection" else 0.0
         value = r.time_value("value", 0.0, rate=kind == "temperature") if kind != "insulated" \
             else 0.0
-        out.append(Boundary(side, kind, value, h, r.number("T_inf", 0.0), gradient))
+        emissivity = r.number("emissivity", minimum=0.0, maximum=1.0) \
+            if kind == "radiation" else 0.0  # issue 16: radiating side
+        if kind == "radiation" and emissivity == 0.0:
+            raise SceneError(f"{r.key('emissivity')} must be > 0 for kind 'radiation'")
+        T_inf = r.number("T_inf", 0.0, minimum=0.0 if kind == "radiation" else None)
+        out.append(Boundary(side, kind, value, h, T_inf, gradient, emissivity))
     return tuple(out)
 
 

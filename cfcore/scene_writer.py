@@ -18,7 +18,8 @@ def scene_to_dict(scene: Scene) -> dict:
     d: dict = {"id": scene.id, "title": scene.title, "chapter": scene.chapter,
                "thesis_ref": scene.thesis_ref, "notes": list(scene.notes),
                "references": list(scene.references),
-               "material": {"k": m.k, "rho": m.rho, "c": m.c, "tau": m.tau, "F_T": m.F_T}}
+               "material": {"k": _property(m, "k"), "rho": m.rho, "c": _property(m, "c"),
+                            "tau": m.tau, "F_T": m.F_T}}
     keys = DOMAIN_KEYS.get(dom.shape, ())
     d["domain"] = {"shape": dom.shape} | {
         k: (list(getattr(dom, k)) if k == "size" else getattr(dom, k)) for k in keys}
@@ -48,7 +49,15 @@ def _boundary_dict(b: Boundary) -> dict:
             out["gradient"] = list(b.gradient)
     elif b.kind == "convection":
         out |= {"h": b.h, "T_inf": b.T_inf}
+    elif b.kind == "radiation":
+        out |= {"emissivity": b.emissivity, "T_inf": b.T_inf}
     return out
+
+
+def _property(m, key: str):
+    """k or c: the number, or a T-dependent property's scene form (`cfcore.properties`)."""
+    p = getattr(m, f"{key}_of_T", None)
+    return getattr(m, key) if p is None else p.to_data()
 
 
 def _source_dict(s: Source) -> dict:

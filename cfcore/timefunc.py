@@ -80,8 +80,15 @@ def _tokens(text: str, key: str) -> list[str]:
 
 
 class _Parser:
-    def __init__(self, text: str, key: str) -> None:
+    """The grammar above in one variable (`var`, t by default) over a function table
+    (`functions`) and power node (`power`): `cfcore.properties` parses expressions of T
+    with numpy versions of both."""
+
+    def __init__(self, text: str, key: str, var: str = "t", functions=None,
+                 power=None) -> None:
         self.text, self.key = text, key
+        self.var, self.functions = var, FUNCTIONS if functions is None else functions
+        self.pow = _pow if power is None else power
         self.toks, self.i = _tokens(text, key), 0
 
     def fail(self, what: str) -> NoReturn:
@@ -129,7 +136,7 @@ class _Parser:
         base = self.atom()
         if self.peek() in ("^", "**"):
             self.take()
-            return _pow(base, self.unary())
+            return self.pow(base, self.unary())
         return base
 
     def atom(self) -> Node:
@@ -141,20 +148,20 @@ class _Parser:
             node = self.expr()
             self.take(")")
             return node
-        if tok == "t":
+        if tok == self.var:
             return lambda t: (t, 1.0)
         if tok in CONSTANTS:
             x = CONSTANTS[tok]
             return lambda t: (x, 0.0)
-        if tok in FUNCTIONS:
+        if tok in self.functions:
             return self.call(tok)
         if tok[0].isalpha() or tok[0] == "_":
-            names = ", ".join(["t", *CONSTANTS, *FUNCTIONS])
+            names = ", ".join([self.var, *CONSTANTS, *self.functions])
             self.fail(f"unknown name {tok!r} (allowed: {names})")
         return self.fail(f"unexpected {tok!r}")
 
     def call(self, name: str) -> Node:
-        arity, fn = FUNCTIONS[name]
+        arity, fn = self.functions[name]
         self.take("(")
         args = [self.expr()]
         while self.peek() == ",":

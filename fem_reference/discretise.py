@@ -16,6 +16,7 @@ from skfem import CellBasis
 
 from cfcore.discretisation import Discretisation
 from cfcore.material import Material
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.protocols import FirstOrderSystem
 from cfcore.scene import Scene, SceneError
 from cfcore.system import build_cf_system
@@ -116,6 +117,14 @@ def discretise(
         "n_q": int(ops.n_q),
         "notes": notes,
     }
+    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
+    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
+        if formulation != "primal" or lumped:
+            raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
+        from fem_reference.variable import radiation_on_facets, variable_system
+
+        rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
+        system = variable_system(scene, ops, basis_T, scale, element, rad)
     return FEMDiscretisation(
         operators=ops,
         points=np.ascontiguousarray(mesh.p.T),
@@ -126,7 +135,7 @@ def discretise(
         flux_at_points=outputs.flux_to_vertices(basis_q),
         cells=outputs.meshio_cells(mesh, cell_type(mesh)),
         info=info,
-        system=dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None,
+        system=system,
         basis_T=basis_T,
         basis_q=basis_q,
         scale=scale,

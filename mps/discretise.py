@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.discretisation import Discretisation
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import FORMULATIONS, Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
@@ -193,8 +194,14 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     }
     if wall_prescribed:
         info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
+    system = None
+    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> mps.variable
+        from mps.variable import radiation_on_faces, variable_system
+
+        rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
+        system = variable_system(scene, ops, rad, form)
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),
-        flux_at_points=flux_at_points, cells=[], info=info,
+        flux_at_points=flux_at_points, cells=[], info=info, system=system,
     )

@@ -1,0 +1,120 @@
+"""The nonlinear Fourier system C(T) T' + K(T) T + r(T) = F(t) of T-dependent properties.
+
+A discretisation (`mps.variable`, `fem_reference.variable`) supplies the assembly callbacks
+
+    C(T)  capacity: rho c(T) mass (lumped particle volumes, or the P1 mass with c at the
+          quadrature points)
+    K(T)  conduction with k(T) (plus the constant Robin part of convection sides)
+    r(T)  radiation on the radiating nodes: a_i eps sigma (T_i^4 - T_inf^4), a_i the face
+          measure (lumped), with its diagonal tangent 4 a_i eps sigma T_i^3
+
+and `cfcore.newton` integrates it. The stored energy is the enthalpy form
+sum_i int rho H(T) (H = int_{T_ref}^T c), so with c(T) energy is checked against the
+scene's own definition rather than a linearised rho c T.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from cfcore.material import Material
+from cfcore.system import Constraint, Load
+
+SIGMA = 5.670374419e-8  # Stefan-Boltzmann constant [W m^-2 K^-4] (CODATA 2018, exact)
+
+
+@dataclass(frozen=True)
+class Radiation:
+    """Radiating nodes with weights a_i eps_i sigma [W/K^4] and ambient T_inf,i."""
+
+    nodes: np.ndarray
+    weights: np.ndarray
+    T_inf: np.ndarray
+
+    def loss(self, T: np.ndarray) -> np.ndarray:
+        """r(T) on the nodes [W] (outward)."""
+        x = T[self.nodes]
+        return self.weights * (x**4 - self.T_inf**4)
+
+    def tangent(self, T: np.ndarray) -> np.ndarray:
+        """dr/dT on the nodes."""
+        return 4.0 * self.weights * T[self.nodes] ** 3
+
+    def power(self, T: np.ndarray) -> float:
+        """Radiated power sum r_i(T) [W]."""
+        return float(np.sum(self.loss(T)))
+
+    def without(self, dofs: np.ndarray) -> Radiation:
+        """The same radiation minus the nodes held at a prescribed temperature."""
+        keep = ~np.isin(self.nodes, dofs)
+        return Radiation(self.nodes[keep], self.weights[keep], self.T_inf[keep])
+
+
+@dataclass(frozen=True)
+class NonlinearSystem:
+    """C(T) T' + K(T) T + r(T) = load(t) with T the only field (Fourier), `n_q` = 0."""
+
+    n_T: int
+    capacity: Callable[[np.ndarray], sp.csr_matrix]
+    conduction: Callable[[np.ndarray], sp.csr_matrix]
+    load: Load
+    constraint: Constraint
+    enthalpy: Callable[[np.ndarray], float]
+    material: Material
+    radiation: Radiation | None = None
+    flux: Callable[[np.ndarray], np.ndarray] | None = None
+    operators: object | None = None
+    notes: tuple[str, ...] = ()
+    n_q: int = 0
+    flux_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    nonlinear: bool = True
+
+    @property
+    def n(self) -> int:
+        return self.n_T
+
+    def temperature(self, u: np.ndarray) -> np.ndarray:
+        return u[..., : self.n_T]
+
+    def total_flux(self, u: np.ndarray) -> np.ndarray:
+        """q on the flux space with k(T) (the discretisation's `flux`), zeros without one."""
+        if self.flux is None:
+            return np.zeros(0)
+        return self.flux(self.temperature(u))
+
+    def residual_terms(self, u: np.ndarray) -> np.ndarray:
+        """N(T) = K(T) T + r(T), the state part of the residual."""
+        out = self.conduction(u) @ u
+        if self.radiation is not None:
+            np.add.at(out, self.radiation.nodes, self.radiation.loss(u))
+        return out
+
+    def stored_energy(self, u: np.ndarray) -> float:
+        """int rho H(T) dV [J] (enthalpy form)."""
+        return float(self.enthalpy(self.temperature(u)))
+
+    def radiated_power(self, u: np.ndarray) -> float:
+        return 0.0 if self.radiation is None else self.radiation.power(u)
+
+    def power(self, t: float) -> float:
+        """The prescribed heat input sum F(t) [W] (without the radiated loss)."""
+        return float(np.sum(self.load(t)))
+
+    def power_of_load(self, F: np.ndarray, t: float = 0.0) -> float:
+        return float(np.sum(F[: self.n_T]))
+
+
+def is_nonlinear(system) -> bool:
+    """True for a system `cfcore.newton` must integrate."""
+    return bool(getattr(system, "nonlinear", False))
+
+
+def nonlinear_scene(scene) -> bool:
+    """True when a scene needs the nonlinear step: k(T) or c(T), or a radiating side."""
+    from cfcore.properties import variable
+
+    return variable(scene.material) or any(b.kind == "radiation" for b in scene.boundaries)
