@@ -10,8 +10,9 @@ For C(T) T' + N(T) = F(t), N(T) = K(T) T + r(T) (`cfcore.nonlinear`), a step sol
 which is the linear GS4-1 step when C, N are linear. Iteration: dv <- dv - A^-1 G(dv) with
 A = L6W1 C + L5W2 dt (K + diag r') at the state of the last factorisation (the derivative
 of C and K in T is left out: modified Newton). The factor is reused across iterations and
-steps while the updates contract by at least `CONTRACTION` per iteration; otherwise it is
-rebuilt at the current iterate (once per step). Converged when the update of u is below
+steps while the updates contract by at least `CONTRACTION` per iteration (and for at most
+8 iterations); otherwise it is rebuilt at the current iterate, once per step, and updates
+that then grow fail the step. Converged when the update of u is below
 `RTOL` times the step's change of u (plus `ATOL` times max |u|): the tolerance follows the
 step. Non-convergence is a one-line `NewtonError`. With 1^T K(T) T = 0 (conservative
 conduction) and constant C, 1^T of G is the GS4 recursion of E' = P with
@@ -33,7 +34,7 @@ from cfcore.march import Trajectory, injected_energy
 from cfcore.nonlinear import NonlinearSystem
 
 RTOL = 1e-9  # update / step change: far below GS4's O(dt^3) local error
-ATOL = 1e-13  # times max |u|: the floor for steps that barely change u
+ATOL = 1e-11  # times max |u|: the round-off floor (1e-13 stalled at 2e-13 K, measured)
 CONTRACTION = 0.5  # slower than this: rebuild the factor
 MAX_ITERATIONS = 30
 
@@ -120,12 +121,11 @@ class NewtonStepper:
                 self._fail(k, t1, size, tol, it, "the update became NaN/Inf")
             if size <= tol:
                 break
-            slow = size > CONTRACTION * previous
-            if slow and rebuilt:
-                self._fail(k, t1, size, tol, it, "the updates stopped contracting")
+            if rebuilt and size > previous:
+                self._fail(k, t1, size, tol, it, "the updates grew with a fresh tangent")
             if it >= MAX_ITERATIONS:
                 self._fail(k, t1, size, tol, it, "too many iterations")
-            if slow or (it >= 8 and not rebuilt):
+            if not rebuilt and (size > CONTRACTION * previous or it >= 8):
                 self.factorise(u_W, u1)
                 rebuilt = True
             previous = size
@@ -205,7 +205,8 @@ def solve_steady_nonlinear(system: NonlinearSystem, u0: np.ndarray, t: float = 0
     u = np.array(u0, dtype=float, copy=True)
     u[c] = con.values(t)
     F = system.load(t)
-    for it in range(1, 51):
+    size = np.inf
+    for _ in range(50):
         K = sp.csr_matrix(system.conduction(u))
         if system.radiation is not None:
             rad = system.radiation
@@ -218,5 +219,5 @@ def solve_steady_nonlinear(system: NonlinearSystem, u0: np.ndarray, t: float = 0
             return u
         if not np.isfinite(size):
             break
-    raise NewtonError(f"steady Newton did not converge: update {size:.3g} after {it} "
+    raise NewtonError(f"steady Newton did not converge: update {size:.3g} after 50 "
                       "iterations (T-dependent data too steep for the frozen tangent)")

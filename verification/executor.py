@@ -68,6 +68,10 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
         from verification.mms_study import execute_mms
 
         return execute_mms(spec)
+    if spec.scene.startswith("var-"):  # issue 16: k(T), c(T), radiation studies
+        from verification.variable_study import execute_variable
+
+        return execute_variable(spec)
     from cfcore.catalogue import SceneCatalogue
     from verification.run import run_scene
 

@@ -9,6 +9,9 @@ import numpy as np
 
 from cfcore.discretisation import Discretisation
 from cfcore.march import Trajectory, integrate, solve_steady
+from cfcore.newton import integrate_nonlinear
+from cfcore.newton import solve_steady_nonlinear as steady_nonlinear
+from cfcore.nonlinear import is_nonlinear
 from cfcore.scene import IntegratorChoice, Scene, SceneError
 from cfcore.system import build_cf_system
 from cfcore.variant import Variant, explicit_scheme
@@ -132,7 +135,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         traj = monitor = None
     elif tset.steady:
         monitor = None
-        u = solve_steady(system)
+        u = steady_nonlinear(system, d.initial_T) if is_nonlinear(system) \
+            else solve_steady(system)  # issue 16: k(T) -> cfcore.newton
         times, traj = np.array([0.0]), None
         T = (d.point_values @ system.temperature(u))[None, :]
         states = u[None, :]
@@ -142,7 +146,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         callback, bar = _progress_callback(progress, steps, scene.id)
         monitor = monitor_for(scene, d, reference_for(scene), steps)
         try:
-            traj = integrate(system, scheme, tset.dt, steps, d.initial_T,
+            march = integrate_nonlinear if is_nonlinear(system) else integrate  # issue 16
+            traj = march(system, scheme, tset.dt, steps, d.initial_T,
                              output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
                              on_step=callback, start=start, observe=_chain(monitor, observe))
         finally:
@@ -214,7 +219,8 @@ def closed_energy_balance(scene: Scene) -> bool:
     """True when every side is insulated or carries a prescribed flux: then all heat that
     enters is in the discrete power P_n (sources + boundary fluxes)."""
     sides = scene.domain.sides or ("all",)
-    return all(scene.boundary_on(s).kind in ("insulated", "flux") for s in sides)
+    # radiation: the nonlinear step's P_n carries the radiated power (cfcore.newton)
+    return all(scene.boundary_on(s).kind in ("insulated", "flux", "radiation") for s in sides)
 
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:
