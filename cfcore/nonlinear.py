@@ -75,9 +75,11 @@ class NonlinearSystem:
 
     @property
     def n(self) -> int:
+        """Number of unknowns (the temperatures)."""
         return self.n_T
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
+        """The temperature block of u (all of it)."""
         return u[..., : self.n_T]
 
     def total_flux(self, u: np.ndarray) -> np.ndarray:
@@ -98,6 +100,7 @@ class NonlinearSystem:
         return float(self.enthalpy(self.temperature(u)))
 
     def radiated_power(self, u: np.ndarray) -> float:
+        """sum r_i(T) [W], 0 without radiation."""
         return 0.0 if self.radiation is None else self.radiation.power(u)
 
     def power(self, t: float) -> float:
@@ -105,6 +108,7 @@ class NonlinearSystem:
         return float(np.sum(self.load(t)))
 
     def power_of_load(self, F: np.ndarray, t: float = 0.0) -> float:
+        """sum F [W] of an evaluated load."""
         return float(np.sum(F[: self.n_T]))
 
 

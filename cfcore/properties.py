@@ -10,7 +10,8 @@ A property p(T) (k or c in the scene file, docs/output-contract.md#scene-file) i
 evaluated on arrays of nodal or quadrature temperatures with its exact derivative dp/dT
 (the Newton step's tangent, `cfcore.newton`). The enthalpy H(T) = int_{T_ref}^T c(s) ds
 gives the stored energy int rho H(T) dV of a body with c(T) (the enthalpy form): exact for
-a table (piecewise quadratic), Gauss-Legendre (16 points on [T_ref, T]) for an expression.
+a table (piecewise quadratic), composite Gauss-Legendre (8 panels of 8 points on
+[T_ref, T]) for an expression.
 No Python eval: the parser is `cfcore.timefunc._Parser` with numpy functions.
 """
 
@@ -70,7 +71,8 @@ def _pow(a, b):
     return node
 
 
-GAUSS = np.polynomial.legendre.leggauss(16)
+GAUSS = np.polynomial.legendre.leggauss(8)
+PANELS = 8  # 64 points: smooth c to round-off; a kink (min, max) inside: 1.3e-5 measured
 
 
 @dataclass(frozen=True)
@@ -112,6 +114,7 @@ class Property:
 
     @property
     def is_constant(self) -> bool:
+        """True for a plain number."""
         return self.constant is not None
 
     def evaluate(self, T) -> tuple[np.ndarray, np.ndarray]:
@@ -132,6 +135,7 @@ class Property:
         return np.interp(T, ts, vs), slopes[np.searchsorted(ts, T, side="right")]
 
     def __call__(self, T) -> np.ndarray:
+        """p(T)."""
         return self.evaluate(T)[0]
 
     def check(self, T, key: str) -> None:
@@ -157,10 +161,10 @@ class Property:
         if not self.text:
             return _table_integral(np.asarray(self.temperatures), np.asarray(self.values),
                                    T_ref, T)
-        x, w = GAUSS
-        half = 0.5 * (T - T_ref)
-        s = T_ref + half[..., None] * (1.0 + x)
-        return half * (self(s) @ w)
+        x, w = GAUSS  # on PANELS equal panels of [T_ref, T]
+        width = (T - T_ref) / PANELS
+        s = T_ref + width[..., None] * (np.arange(PANELS)[:, None] + 0.5 * (1.0 + x)).ravel()
+        return 0.5 * width * (self(s) @ np.tile(w, PANELS))
 
     def to_data(self):
         """The scene-file form."""
@@ -196,9 +200,11 @@ class VariableMaterial(Material):
     T_ref: float = 0.0
 
     def conductivity(self) -> Property:
+        """k(T) (a constant property when only c varies)."""
         return self.k_of_T or Property(constant=self.k)
 
     def capacity(self) -> Property:
+        """c(T) (a constant property when only k varies)."""
         return self.c_of_T or Property(constant=self.c)
 
 

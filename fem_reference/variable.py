@@ -68,7 +68,7 @@ def variable_system(scene: Scene, ops: Operators, basis, scale: float, element: 
     robin = ops.robin
 
     def at_points(T: np.ndarray) -> np.ndarray:
-        return basis.interpolate(T).value
+        return np.asarray(basis.interpolate(T))
 
     def stiffness(T: np.ndarray) -> sp.csr_matrix:
         K = scale * _weighted_stiffness.assemble(basis, coef=k_p(at_points(T)))

@@ -148,6 +148,7 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(scene_runs(quick))
     studies.extend(studies_3d(quick))  # issue 15: verification.matrix3d, its own gates
     studies.extend(thesis_runs(quick))
+    studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
     return [s for s in studies if s.quick or not quick]
 
 
@@ -338,3 +339,48 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
                         "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
                         "back")]
+
+
+# issue 16: T-dependent k, c and radiation (verification.variable_study). Measured (quick =
+# full): Kirchhoff max error 10-80 divisions: MPS pairwise 4.62e-4 ... 7.37e-6 (order 1.99),
+# FEM P1 2.43e-8 ... 6.31e-12 (3.97: P1 nodal superconvergence in 1D); MMS k(T), c(T)
+# relative L2 at 10, 20, 40 (dt 5e-3): MPS 5.00e-4, 1.25e-4, 3.12e-5 (2.00), FEM 2.01e-3,
+# 5.15e-4, 1.29e-4 (1.98); time at 4000 divisions, dt 0.04 ... 0.005: MPS 2.65e-5 ...
+# 1.66e-7 (about 2.4, pre-asymptotic from above); radiation bar (50 divisions, dt 1 s):
+# stored - injected 4e-13 (MPS), 2.5e-13 (FEM), against the trapezoid rule of the radiated
+# power 6.73e-7 (both; 2.7e-6 at dt 2, 1.09e-5 at dt 4: second order)
+VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_trapezoid": 1e-6}
+
+
+def variable_studies() -> list[Study]:
+    """k(T) Kirchhoff bar, k(T) c(T) MMS space and time orders, radiation energy balance."""
+    from verification import variable_study as vs
+
+    order = VARIABLE_BOUNDS["order"]
+    out = []
+    for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):
+        form = "pairwise" if solver == "mps" else None
+        out += [
+            Study(name=f"k(T) Kirchhoff bar {label}, max error", scene="var-kirchhoff",
+                  solver=solver, kind="space", norm="max", expected_order=2.0,
+                  resolutions=vs.KIRCHHOFF_RES, formulation=form, min_order=order,
+                  note="steady, k = exp(T/2), uniform generation: verification.exact."
+                       "kirchhoff"),
+            Study(name=f"MMS k(T), c(T) {label}, space", scene="var-mms-space",
+                  solver=solver, kind="space", expected_order=2.0,
+                  resolutions=vs.MMS_SPACE_RES, dts=(vs.MMS_SPACE_DT,), formulation=form,
+                  min_order=order, note="unit square, sympy forcing, nonlinear GS4 step"),
+            Study(name=f"MMS k(T), c(T) {label}, time", scene="var-mms-time", solver=solver,
+                  kind="time", expected_order=2.0, resolutions=(vs.MMS_TIME_RES,),
+                  dts=vs.MMS_TIME_DTS, formulation=form, min_order=order,
+                  note="bar at 4000 divisions: GS4 (gear) stays second order with Newton"),
+            Study(name=f"radiation bar energy balance, {label}", scene="var-radiation",
+                  solver=solver, kind="energy", norm="energy",
+                  resolutions=(vs.RADIATION_RES,), dts=(vs.RADIATION_DT,), formulation=form,
+                  max_error=VARIABLE_BOUNDS["radiation_conservation"],
+                  max_source_error=VARIABLE_BOUNDS["radiation_trapezoid"],
+                  note="conservation: stored - injected (GS4 recursion of P_n with the "
+                       "radiated power); source: against the trapezoid rule of P_n"),
+        ]
+    return out
+

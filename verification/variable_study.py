@@ -40,6 +40,11 @@ KIRCHHOFF = {"k0": 1.0, "b": 0.5, "S": 4.0, "L": 1.0, "T0": 0.0, "TL": 1.0}
 MMS_K, MMS_C = "1 + 0.5*T**2", "1 + 0.2*T"
 MMS_T = {2: "1 + (1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)/2",
          1: "1 + cos(pi*x)*(1 + sin(4*t))/2"}
+# the study sizes (tests and verification.matrix read them)
+KIRCHHOFF_RES = (10, 20, 40, 80)
+MMS_SPACE_RES, MMS_SPACE_DT = (10, 20, 40), 0.005
+MMS_TIME_RES, MMS_TIME_DTS = 4000, (0.04, 0.02, 0.01, 0.005)  # space error ~3e-8 at 4000
+RADIATION_RES, RADIATION_DT = 50, 1.0
 RADIATION = {"k": "20*(1 + 5e-4*(T - 1000))", "rho": 7800.0, "c": 500.0, "L": 0.1,
              "T0": 1000.0, "eps": 0.8, "T_inf": 300.0, "end": 200.0}
 
@@ -140,6 +145,21 @@ def radiation_energy(solver: str, resolution: int, dt: float) -> dict:
             "trapezoid_error": abs(change - trapezoid) / abs(change),
             "newton_iterations": tr.iterations / tr.steps, "factorisations": tr.factorisations,
             "T_end": tr.states[-1]}
+
+
+def enthalpy_defect(solver: str, resolution: int, dt: float) -> float:
+    """|stored enthalpy change - injected| / |stored change| of the radiating bar with
+    c(T) = 450 + 0.15 (T - 300) as well (the enthalpy form of the energy check)."""
+    scene = radiation_scene(resolution, dt)
+    c = Property.parse("450 + 0.15*(T - 300)", "material.c")
+    mat = make_material(scene.material.k_of_T, c, scene.material.rho, 0.0, 1.0,
+                        RADIATION["T0"])
+    d = discretise(replace(scene, material=mat), solver)
+    steps = int(round(scene.time.end / dt))
+    tr = integrate_nonlinear(d.system, first_order_scheme(IntegratorChoice("gear")), dt, steps,
+                             d.initial_T, output_steps=[0, steps])
+    change = d.system.stored_energy(tr.states[-1]) - d.system.stored_energy(tr.states[0])
+    return float(abs(change - tr.injected_energy[-1]) / abs(change))
 
 
 def radiation_time_errors(solver: str, resolution: int, dts, ref_factor: int = 64) -> list:
