@@ -144,8 +144,9 @@ class Property:
         try:
             p, dp = self.evaluate(T)
         except (FloatingPointError, ZeroDivisionError, ValueError, OverflowError) as err:
+            why = "division by zero" if "divide by zero" in str(err) else _reason(err)
             raise SceneError(f"{key}: {what!r} cannot be evaluated at the initial "
-                             f"temperature ({_reason(err)})") from None
+                             f"temperature ({why})") from None
         if not (np.all(np.isfinite(p)) and np.all(np.isfinite(dp))):
             raise SceneError(f"{key}: {what!r} is not finite at the initial temperature")
         if np.any(p <= 0.0):
