@@ -14,6 +14,8 @@ Modules (import the one you need; dpl pulls in mpmath, mms pulls in sympy):
     moving            PiecewiseLinearPath, moving_gaussian, rosenthal    moving Gaussian source
     truncated         truncated_gaussian, disc_centred                   eq. (156) source
     mms               ManufacturedSolution, default_solution             manufactured forcing
+    kirchhoff         kirchhoff_exp(_flux)                               steady k(T) bar
+    mms_variable      VariableMMS                                        k(T), c(T) forcing
 
 Every function takes point/x arrays, a time and parameters and returns arrays; 1D bar
 references return Field(T, q) with q the total heat flux.

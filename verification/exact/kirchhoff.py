@@ -1,4 +1,4 @@
-"""Steady 1D conduction with k(T) by the Kirchhoff transform (docs/references.md).
+"""Steady 1D conduction with k(T) by the Kirchhoff transform (docs/references.md#kirchhoff-bar).
 
 -(k(T) T')' = S on [0, L], T(0) = T0, T(L) = TL. With Phi(T) = int_0^T k(s) ds the
 equation is linear, -Phi'' = S, so
