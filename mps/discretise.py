@@ -49,6 +49,16 @@ def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
     return a if b is None else (a + b).tocsr()
 
 
+def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
+    """The nonlinear system of k(T), c(T) or radiation (`mps.variable`), else None."""
+    if not nonlinear_scene(scene):
+        return None
+    from mps.variable import radiation_on_faces, variable_system
+
+    rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
+    return variable_system(scene, ops, rad, form)
+
+
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
                kernel_radius: float | None = None) -> Discretisation:
     """MPS discretisation of `scene` (arguments override scene.discretization)."""
@@ -194,12 +204,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     }
     if wall_prescribed:
         info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
-    system = None
-    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> mps.variable
-        from mps.variable import radiation_on_faces, variable_system
-
-        rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
-        system = variable_system(scene, ops, rad, form)
+    system = _nonlinear_system(scene, ops, particles, bc, form)  # issue 16: mps.variable
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),

@@ -9,6 +9,8 @@
                 field against a dt/64 run of itself, and stored - stored_0 against the heat
                 input with the radiated power (the GS4 recursion of the step's P_n, and the
                 trapezoid rule of P_n, independent of the scheme's weights)
+    enthalpy    the radiating bar with c(T) too: the stored enthalpy against the injected
+                energy, an O(dt^2) defect (`cfcore.newton`'s capacity term)
 
 `execute_variable(spec)` runs one `RunSpec` whose scene id is `var-<study>-...` for the
 study matrix (`verification.matrix`).
@@ -45,6 +47,7 @@ KIRCHHOFF_RES = (10, 20, 40, 80)
 MMS_SPACE_RES, MMS_SPACE_DT = (10, 20, 40), 0.005
 MMS_TIME_RES, MMS_TIME_DTS = 4000, (0.04, 0.02, 0.01, 0.005)  # space error ~3e-8 at 4000
 RADIATION_RES, RADIATION_DT = 50, 1.0
+ENTHALPY_RES, ENTHALPY_DTS = 20, (1.0, 0.5, 0.25)
 RADIATION = {"k": "20*(1 + 5e-4*(T - 1000))", "rho": 7800.0, "c": 500.0, "L": 0.1,
              "T0": 1000.0, "eps": 0.8, "T_inf": 300.0, "end": 200.0}
 
@@ -184,6 +187,9 @@ def execute_variable(spec) -> tuple[dict, dict]:
         end = 0.4 if dim == 1 else 0.1
         r = mms_error(spec.solver, dim, spec.resolution, spec.dt, end)
         errors, h, dt = {"relative_l2": r["relative_l2"], "max": r["max"]}, r["h"], spec.dt
+    elif kind == "var-enthalpy":
+        r = {"defect": enthalpy_defect(spec.solver, spec.resolution, spec.dt)}
+        errors, h, dt = r, RADIATION["L"] / spec.resolution, spec.dt
     else:  # var-radiation: the energy balance
         r = radiation_energy(spec.solver, spec.resolution, spec.dt)
         errors, h, dt = {}, r["h"], spec.dt

@@ -75,7 +75,7 @@ BAD = [
     (edit("material.k", -1), "material.k must be > 0, got -1"),
     (edit("material.rho", 0.0), "material.rho must be > 0"),
     (edit("material.c", True), "material.c must be a number"),
-    (edit("material.k", "25"), "material.k must be a number"),
+    (edit("material.k", [25]), "material.k must be a number"),  # a string: k(T) (issue 16)
     (edit("material.k", math.nan), "material.k must be finite"),
     (edit("material.tau", -0.1), "material.tau must be >= 0"),
     (edit("material.F_T", 1.5), "material.F_T must be <= 1"),

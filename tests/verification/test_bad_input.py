@@ -99,7 +99,7 @@ TOML_CASES = [
     ("unknown-top-key", scene(colour="red"), [], ["unknown key", "colour"]),
     ("unknown-material-key", scene(material__kk=2.0), [], ["unknown key", "material.kk"]),
     ("missing-k", scene(material__k=None), [], ["material.k", "required"]),
-    ("wrong-type-k", scene(material__k="one"), [], ["material.k", "number"]),
+    ("wrong-type-k", scene(material__k="one"), [], ["material.k", "unknown name 'one'"]),
     ("wrong-type-resolution", scene(discretization__resolution=2.5), [],
      ["discretization.resolution", "integer"]),
     ("k-zero", scene(material__k=0.0), [], ["material.k", "> 0"]),

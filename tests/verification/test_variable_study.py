@@ -53,14 +53,16 @@ def test_radiation_against_a_fine_dt_reference(solver):
     assert slope >= VARIABLE_BOUNDS["order"], f"{solver}: time order {slope:.3f}, {e}"
 
 
-def test_enthalpy_energy_defect_falls_at_second_order():
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_enthalpy_energy_defect_falls_at_second_order(solver):
     """With c(T) the GS4 capacity term C(u_W) v_W is not an exact enthalpy difference: the
     stored enthalpy misses the injected energy by O(dt^2) (measured, not round-off: 1.38e-6,
-    3.71e-7, 9.67e-8 at dt 1, 0.5, 0.25; pairwise orders 1.76 ... 1.94 from dt 4 down)."""
-    dts = (1.0, 0.5, 0.25)
-    e = [vs.enthalpy_defect("mps", 20, dt) for dt in dts]
+    3.71e-7, 9.67e-8 at dt 1, 0.5, 0.25 (MPS); pairwise orders 1.76 ... 1.94 from dt 4
+    down; FEM 2.02e-6, 5.79e-7, 1.58e-7)."""
+    dts = vs.ENTHALPY_DTS
+    e = [vs.enthalpy_defect(solver, vs.ENTHALPY_RES, dt) for dt in dts]
     slope = _slope(dts, e)
-    assert slope >= VARIABLE_BOUNDS["order"] and e[-1] < 1e-6, f"order {slope:.3f}, {e}"
+    assert slope >= VARIABLE_BOUNDS["enthalpy_order"] and e[-1] < 1e-6, f"order {slope:.3f}, {e}"
 
 
 def test_matrix_rows_are_gated():
@@ -68,5 +70,5 @@ def test_matrix_rows_are_gated():
 
     rows = [s for s in study_matrix(quick=True) if s.scene.startswith("var-")]
     names = {s.name for s in rows}
-    assert len(rows) == 8, names
+    assert len(rows) == 10, names
     assert all(s.min_order or s.max_error for s in rows), names
