@@ -348,9 +348,11 @@ def thesis_runs(quick: bool) -> list[Study]:
 # 5.15e-4, 1.29e-4 (1.98); time at 4000 divisions, dt 0.04 ... 0.005: MPS 2.65e-5 ...
 # 1.66e-7 (about 2.4, pre-asymptotic from above); radiation bar (50 divisions, dt 1 s):
 # stored - injected 4e-13 (MPS), 2.5e-13 (FEM), against the trapezoid rule of the radiated
-# power 6.73e-7 (both; 2.7e-6 at dt 2, 1.09e-5 at dt 4: second order); with c(T) as well
-# the enthalpy defect at 20 divisions, dt 1, 0.5, 0.25: MPS 1.38e-6, 3.71e-7, 9.67e-8
-# (fit 1.92), FEM 2.02e-6, 5.79e-7, 1.58e-7 (fit 1.84; pairwise 1.80, 1.87: still rising)
+# power 6.73e-7 (both; 2.7e-6 at dt 2, 1.09e-5 at dt 4: second order); relative L2 of
+# successive dt (8 ... 1 s) on the end field: 3.77e-6, 9.28e-7, 2.31e-7 (2.01, both
+# solvers); with c(T) as well, the enthalpy defect at 20 divisions, dt 1, 0.5, 0.25: MPS
+# 1.38e-6, 3.71e-7, 9.67e-8 (fit 1.92), FEM 2.02e-6, 5.79e-7, 1.58e-7 (fit 1.84; pairwise
+# 1.80, 1.87: still rising)
 VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_trapezoid": 1e-6,
                    "enthalpy_order": 1.8}
 
@@ -384,6 +386,13 @@ def variable_studies() -> list[Study]:
                   max_source_error=VARIABLE_BOUNDS["radiation_trapezoid"],
                   note="conservation: stored - injected (GS4 recursion of P_n with the "
                        "radiated power); source: against the trapezoid rule of P_n"),
+            Study(name=f"radiation bar {label}, time (successive dt)",
+                  scene="var-radiation-time", solver=solver, kind="time",
+                  expected_order=2.0, resolutions=(vs.RADIATION_RES,),
+                  dts=vs.RADIATION_TIME_DTS, formulation=form, reference="finest",
+                  min_order=order,
+                  note="the end field against the run at dt / 2 (the fine-dt reference of "
+                       "itself)"),
             Study(name=f"radiation bar with c(T) enthalpy balance {label}, time",
                   scene="var-enthalpy", solver=solver, kind="time", norm="defect",
                   expected_order=2.0, resolutions=(vs.ENTHALPY_RES,), dts=vs.ENTHALPY_DTS,

@@ -48,6 +48,7 @@ MMS_SPACE_RES, MMS_SPACE_DT = (10, 20, 40), 0.005
 MMS_TIME_RES, MMS_TIME_DTS = 4000, (0.04, 0.02, 0.01, 0.005)  # space error ~3e-8 at 4000
 RADIATION_RES, RADIATION_DT = 50, 1.0
 ENTHALPY_RES, ENTHALPY_DTS = 20, (1.0, 0.5, 0.25)
+RADIATION_TIME_DTS = (8.0, 4.0, 2.0, 1.0)
 RADIATION = {"k": "20*(1 + 5e-4*(T - 1000))", "rho": 7800.0, "c": 500.0, "L": 0.1,
              "T0": 1000.0, "eps": 0.8, "T_inf": 300.0, "end": 200.0}
 
@@ -179,6 +180,7 @@ def execute_variable(spec) -> tuple[dict, dict]:
     """Run one `var-*` spec of the study matrix: numbers and fields like the executor."""
     wall0 = _time.perf_counter()
     kind = spec.scene
+    field = {"points": np.zeros((0, 1)), "weights": np.zeros(0), "T": np.zeros((0, 0))}
     if kind == "var-kirchhoff":
         r = kirchhoff_error(spec.solver, spec.resolution)
         errors, h, dt = {"max": r["max"]}, r["h"], 0.0
@@ -187,6 +189,10 @@ def execute_variable(spec) -> tuple[dict, dict]:
         end = 0.4 if dim == 1 else 0.1
         r = mms_error(spec.solver, dim, spec.resolution, spec.dt, end)
         errors, h, dt = {"relative_l2": r["relative_l2"], "max": r["max"]}, r["h"], spec.dt
+    elif kind == "var-radiation-time":  # the end field; errors by successive differences
+        tr, d = radiation_run(spec.solver, spec.resolution, spec.dt)
+        r, errors, h, dt = {"steps": tr.steps}, {}, RADIATION["L"] / spec.resolution, spec.dt
+        field = {"points": d.points, "weights": d.weights, "T": tr.states[-1:]}
     elif kind == "var-enthalpy":
         r = {"defect": enthalpy_defect(spec.solver, spec.resolution, spec.dt)}
         errors, h, dt = r, RADIATION["L"] / spec.resolution, spec.dt
@@ -200,6 +206,6 @@ def execute_variable(spec) -> tuple[dict, dict]:
                "unknowns": r.get("unknowns", spec.resolution + 1),
                "steps": r.get("steps", 0), "wall_time": _time.perf_counter() - wall0,
                "errors": errors, "energy": r.get("energy", {}), "mach": []}
-    fields = {"points": np.zeros((0, 1)), "weights": np.zeros(0), "times": np.zeros(0),
-              "T": np.zeros((0, 0)), "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
+    fields = field | {"times": np.zeros(len(field["T"])), "probe_times": np.zeros(0),
+                      "probes": np.zeros((0, 0))}
     return numbers, fields

@@ -70,5 +70,5 @@ def test_matrix_rows_are_gated():
 
     rows = [s for s in study_matrix(quick=True) if s.scene.startswith("var-")]
     names = {s.name for s in rows}
-    assert len(rows) == 10, names
+    assert len(rows) == 12, names
     assert all(s.min_order or s.max_error for s in rows), names
