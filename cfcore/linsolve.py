@@ -141,7 +141,7 @@ class FactorisedSolve:
             self.inner = _inner(A, self.method, permc_spec)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
-        self.reduced = A  # for the cost model's report (`verification.bench_solvers`)
+        self.reduced = A  # for the cost model's report (`verification.bench.solvers`)
         self._parts: KernelParts | None = None
 
     @property

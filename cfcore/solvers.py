@@ -3,7 +3,7 @@
 Three candidates, each prepared once and applied every step:
 
 - `superlu`: scipy's SuperLU after reverse Cuthill-McKee, order MMD_AT_PLUS_A on symmetric
-  patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench_scaling`).
+  patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench.scaling`).
 - `cholmod`: CHOLMOD's supernodal Cholesky (scikit-sparse) for symmetric positive definite S
   (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
   factorisation fails.
@@ -15,7 +15,7 @@ Three candidates, each prepared once and applied every step:
   error. A solve that does not reach it raises `SolverError`.
 
 `choose_method` predicts set-up + steps x per-solve cost of each from (unknowns, dimension,
-nonzeros per row, steps) with constants fitted to `verification.bench_solvers`, and picks
+nonzeros per row, steps) with constants fitted to `verification.bench.solvers`, and picks
 the cheapest; the bench prints each candidate's measured set-up and per-step cost.
 """
 
@@ -203,7 +203,7 @@ def dominance(A: sp.spmatrix) -> float:
 
 
 # Cost model, seconds (single core, pairwise lattice Laplacians; fitted to the quick run of
-# `verification.bench_solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
+# `verification.bench.solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
 # 27k in 3D; CHOLMOD 1.2-1.5x faster to factor in 2D, 3.1x in 3D; SA-AMG CG 2.4-3.1 us per
 # unknown and step warm-started, set-up ~1e-5 s per unknown): factor ~ a n^p, solve ~ b n^s.
 _DIRECT = {  # dim: (factor a, p, solve b, s)
@@ -235,7 +235,7 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
         # iterations from zero, times the measured warm-start saving (5-18 iterations seen
-        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench_scaling`)
+        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench.scaling`)
         its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
         out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
     return out

@@ -11,7 +11,7 @@ With the effective matrix prepared (`cfcore.linsolve`), a step of `cfcore.march`
 (the growth guard's energy rate, NaN when the load is not finite); `back_update` scatters y,
 completes the fluxes, updates u and v in place and returns max |u| (inf when not finite).
 numpy makes ~20 passes and allocations for the same step: at 401 unknowns (carey-tsai) that
-Python overhead was 4x the floor (one solve + one matvec), measured by `verification.bench_step`.
+Python overhead was 4x the floor (one solve + one matvec), measured by `verification.bench.step`.
 Set CFHEAT_NUMBA=0 to force the numpy path. Compiled kernels are cached on disk (cache=True).
 """
 

@@ -1,7 +1,7 @@
 """The thesis's way as data: one flag per erratum that its own runs carry (default: ours).
 
 A `Variant` is read by the discretisers (`mps.discretise`, `fem_reference.discretise`) and by
-the runner (`verification.run`); the scene names it by `[discretization] variant`, the
+the runner (`verification.driver.run`); the scene names it by `[discretization] variant`, the
 command line by `run --variant`. Names: "ours" (no flag), "thesis" (every flag that applies
 to the scene, `Variant.for_scene`), or a comma list of flag ids, e.g. "E1,E6":
 

@@ -12,7 +12,7 @@ import math
 import tempfile
 from pathlib import Path
 
-from verification.api import SceneBuilder, Simulation
+from verification.driver.api import SceneBuilder, Simulation
 
 
 def build_scene():

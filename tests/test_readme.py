@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from cfcore.scene_file import scene_from_toml
-from verification.cli import main
+from verification.driver.cli import main
 
 README = (Path(__file__).resolve().parent.parent / "README.md").read_text()
 

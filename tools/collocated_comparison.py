@@ -60,8 +60,8 @@ def spectra(args) -> None:
 
 
 def mms(args) -> None:
-    from verification.executor import RunSpec
-    from verification.mms_study import execute_mms, mms_id
+    from verification.studies.executor import RunSpec
+    from verification.studies.mms_study import execute_mms, mms_id
 
     res = [int(r) for r in args.res.split(",")]
     for name in args.constructions.split(","):
@@ -90,7 +90,7 @@ def agree(args) -> None:
     """Relative weighted L2 of MPS - FEM at the end time on the shared gmsh nodes."""
     from scipy.spatial import cKDTree
 
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     cat = SceneCatalogue()
     for sid in args.scenes.split(","):
@@ -114,7 +114,7 @@ def agree(args) -> None:
 def cost(args) -> None:
     from cfcore.march import GS4Stepper, integrate
     from cfcore.presets import first_order_scheme
-    from verification.run import configure
+    from verification.driver.run import configure
 
     sc0 = SceneCatalogue().get(args.scene)
     for name in ["pairwise"] + args.constructions.split(","):

@@ -10,8 +10,8 @@ from cfcore.gs4_second import GS4SecondOrder
 from cfcore.scene import IntegratorChoice, SceneError
 from cfcore.scene_file import scene_from_toml, scene_to_toml
 from cfcore.variant import FLAGS, Variant, explicit_scheme
-from verification.cli import main
-from verification.run import run_scene
+from verification.driver.cli import main
+from verification.driver.run import run_scene
 
 CATALOGUE = list(SceneCatalogue())
 

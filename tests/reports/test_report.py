@@ -7,7 +7,7 @@ import pytest
 
 from reports.report import render_report
 from reports.tables import fmt, markdown_table, text_table
-from verification.studies import gci, observed_orders
+from verification.studies.study import gci, observed_orders
 
 
 def synthetic_results():

@@ -1,5 +1,5 @@
-"""The Python API (verification.api): builder errors as the TOML reader's, the step callback,
-the result accessors, and the example script run as written."""
+"""The Python API (verification.driver.api): builder errors as the TOML reader's, the step
+callback, the result accessors, and the example script run as written."""
 
 import os
 import re
@@ -13,7 +13,7 @@ import pytest
 
 from cfcore.scene import SceneError
 from cfcore.scene_file import scene_from_toml
-from verification.api import SceneBuilder, Simulation
+from verification.driver.api import SceneBuilder, Simulation
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "python_api.py"

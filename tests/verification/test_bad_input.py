@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from verification.cli import main
+from verification.driver.cli import main
 
 BASE = {
     "id": "bar",

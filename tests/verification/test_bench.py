@@ -5,9 +5,9 @@ import math
 
 import pytest
 
-from verification.bench import run_bench
-from verification.bench_solvers import measure
-from verification.bench_step import step_cost
+from verification.bench.registry import run_bench
+from verification.bench.solvers import measure
+from verification.bench.step import step_cost
 
 KEYS = ("step_cost_ratio", "speedup_vs_solve_ivp", "speedup_vs_thesis", "step_growth_exponent",
         "step_cost_ratio_max", "speedup_vs_solve_ivp_min", "speedup_vs_thesis_min",

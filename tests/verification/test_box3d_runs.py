@@ -13,7 +13,7 @@ import pytest
 
 from cfcore.catalogue import SceneCatalogue
 from cfcore.norms import observed_order
-from verification.run import run_scene
+from verification.driver.run import run_scene
 
 CAT = SceneCatalogue()
 P_T = 200.0 * 1.0  # every 3D scene: 200 W for 1 s

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
-from verification.cli import main
+from verification.driver.cli import main
 
 CATALOGUE_IDS = """steady-square steady-square-cattaneo erf-bar carey-tsai jeffreys-bar-ft0
 jeffreys-bar-ft02 jeffreys-bar-ft1 disc-fourier disc-cattaneo disc-jeffreys annulus-cattaneo

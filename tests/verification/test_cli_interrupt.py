@@ -17,8 +17,8 @@ import meshio
 import numpy as np
 import pytest
 
-from verification.cli import main
-from verification.safe_io import LOCK_NAME, folder_lock
+from verification.driver.cli import main
+from verification.driver.safe_io import LOCK_NAME, folder_lock
 
 ROOT = Path(__file__).resolve().parents[2]
 SET = ["fields.h5", "fields.npz", "fields.xdmf", "result.json"]
@@ -28,7 +28,8 @@ OLD, NEW = 20, 40  # resolutions of the previous and the new set: 21 and 41 part
 # set replaced the old one but before the old one is removed, "start" = the command began.
 HARNESS = """
 import sys, time
-import verification.cli as cli, verification.results as results, verification.safe_io as io
+import verification.driver.cli as cli, verification.driver.results as results
+import verification.driver.safe_io as io
 where = sys.argv.pop(1)
 def pause(f):
     def wrapped(*a, **k):

@@ -19,7 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cfcore.catalogue import SceneCatalogue
-from verification.cli import main
+from verification.driver.cli import main
 
 EXAMPLES = int(os.environ.get("CF_HEAT_PROPERTY_EXAMPLES", "60"))
 SETTINGS = settings(max_examples=EXAMPLES, deadline=None, database=None,

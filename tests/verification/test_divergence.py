@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-import verification.run as run_module
+import verification.driver.run as run_module
 from cfcore.gs4 import GS4FirstOrder, IntegratorError
 from cfcore.march import DivergenceError, GrowthBound, LinearSystem, integrate
 from cfcore.scene_file import scene_from_dict, scene_to_toml
-from verification.cli import main
-from verification.stress import explicit_runs, random_scene_dict
+from verification.diagnostics.stress import explicit_runs, random_scene_dict
+from verification.driver.cli import main
 
 
 def _unstable(n=5, lam=100.0):

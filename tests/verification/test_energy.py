@@ -19,9 +19,9 @@ from cfcore.scene import (
     TimeSettings,
 )
 from cfcore.system import build_cf_system
-from verification.energy import energy_block, nominal_energy
-from verification.matrix import ROUND_OFF, SOURCE_BOUND
-from verification.run import _energy, discretise, run_scene
+from verification.driver.energy import energy_block, nominal_energy
+from verification.driver.run import _energy, discretise, run_scene
+from verification.studies.matrix import ROUND_OFF, SOURCE_BOUND
 
 CATTANEO = Material(20.0, 2000.0, 500.0, tau=0.5, F_T=0.3)
 PLATE = Domain("rectangle", (0.1, 0.05), thickness=0.002)

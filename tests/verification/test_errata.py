@@ -2,8 +2,8 @@
 
 import pytest
 
-from verification.errata_gs4 import e11_eq25, e12_ca_formula, e13_eq36
-from verification.errata_variants import variant_columns
+from verification.diagnostics.errata_gs4 import e11_eq25, e12_ca_formula, e13_eq36
+from verification.diagnostics.errata_variants import variant_columns
 
 
 def test_e11_printed_eq25_is_first_order():

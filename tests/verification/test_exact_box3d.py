@@ -95,7 +95,7 @@ def test_references_wire_the_box_images_for_the_symmetric_check_only():
     from dataclasses import replace
 
     from cfcore.catalogue import SceneCatalogue
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     cat = SceneCatalogue()
     check = cat.get("goldak-check")

@@ -126,7 +126,7 @@ def _short(sid, shape=None):
 
 
 def _errors(scene, solver, formulation, res, ref=None):
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     out = []
     for n in res:
@@ -181,7 +181,7 @@ def test_wired_scenes(sid, until):
     until 44 s, where the source reaches the right edge); the Fourier edge approach would
     need ~500 images per node (alpha = 0.01 m^2/s) and is left out."""
     from cfcore.catalogue import SceneCatalogue
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     ref = reference_for(SceneCatalogue().get(sid))
     if until == "none":

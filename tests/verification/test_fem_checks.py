@@ -1,6 +1,6 @@
 """Issue-4 acceptance checks of the FEM reference through the verification pipeline.
 
-Every check runs a catalogue scene with `verification.run.run_scene(..., solver="fem")` and
+Every check runs a catalogue scene with `verification.driver.run.run_scene(..., solver="fem")` and
 asserts the measured error or energy balance (docs/fem.md, docs/references.md,
 docs/output-contract.md).
 """
@@ -12,9 +12,9 @@ import pytest
 from scipy.interpolate import griddata
 
 from cfcore.catalogue import SceneCatalogue
+from verification.driver.run import run_scene
 from verification.exact.laplace import laplace_square
-from verification.matrix import ROUND_OFF
-from verification.run import run_scene
+from verification.studies.matrix import ROUND_OFF
 
 CATALOGUE = SceneCatalogue()
 

@@ -2,8 +2,8 @@
 
 import pytest
 
-from verification.matrix import study_matrix
-from verification.matrix3d import studies_3d
+from verification.studies.matrix import study_matrix
+from verification.studies.matrix3d import studies_3d
 
 
 @pytest.mark.parametrize("quick", [True, False])

@@ -32,8 +32,8 @@ from cfcore.scene import (
 from cfcore.sources import SourceEvaluator
 from cfcore.system import build_cf_system
 from mps.geometry import particles_for
+from verification.driver.run import run_scene
 from verification.exact.laplace import laplace_square
-from verification.run import run_scene
 
 CATALOGUE = SceneCatalogue()
 
@@ -144,7 +144,7 @@ def test_moving_source_energy_balance(scene_id, formulation):
     """Stored energy change = GS4-integrated discrete power within the matrix's bound (both
     formulations conservative: pairwise 1^T div = 0; collocated SBP 1^T Q^T = (Q 1)^T = 0);
     injected = P t_end (the source stays 6 radii inside the plate) for both."""
-    from verification.matrix import energy_bounds
+    from verification.studies.matrix import energy_bounds
 
     r = run_scene(CATALOGUE.get(scene_id), "mps", resolution=40, formulation=formulation)
     e = r.energy
@@ -250,7 +250,7 @@ def test_glass_boundary_source_is_the_flux_bc():
     assert b.energy["conservation_error"] < 1e-9, b.energy
     assert b.energy["source_error"] < 1e-9, b.energy
     c = run_scene(source, "mps", resolution=100, dt=1e-4, formulation="collocated")
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     exact = float(reference_for(source)(np.zeros((1, 1)), 1.0)[0])
     assert abs(c.T[-1][0] - exact) < 0.03 * exact, (c.T[-1][0], exact)

@@ -5,8 +5,8 @@ import pytest
 import scipy.sparse as sp
 
 from cfcore.catalogue import SceneCatalogue
-from verification.oscillation import OscillationMonitor
-from verification.run import run_scene
+from verification.driver.oscillation import OscillationMonitor
+from verification.driver.run import run_scene
 
 CATALOGUE = SceneCatalogue()
 

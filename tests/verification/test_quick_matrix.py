@@ -1,7 +1,7 @@
 """The quick study matrix as a CI gate: every study has a verdict and none fails.
 
-The gates themselves live in `verification.matrix` (the single source of truth); these tests
-read them from there and check what the report claims about them.
+The gates themselves live in `verification.studies.matrix` (the single source of truth); these
+tests read them from there and check what the report claims about them.
 """
 
 import json
@@ -10,8 +10,8 @@ from html.parser import HTMLParser
 
 import pytest
 
-from verification.executor import RunSpec, run_specs
-from verification.study_runner import run_all
+from verification.studies.executor import RunSpec, run_specs
+from verification.studies.runner import run_all
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +51,7 @@ def test_every_study_has_a_verdict_and_none_fails(quick_results):
 def test_gates_come_from_the_matrix(quick_results):
     """The results carry the matrix's gates unchanged, and the claims are held at their
     level: the gmsh-disc MMS at second order, fronts in L1 at >= 0.4, GCI within 0.2 of 2."""
-    from verification.matrix import agreement_bounds, study_matrix
+    from verification.studies.matrix import agreement_bounds, study_matrix
 
     matrix = {st.name: st for st in study_matrix(quick=True)}
     for s in quick_results[1]["studies"]:
@@ -73,7 +73,7 @@ def test_gates_come_from_the_matrix(quick_results):
 @pytest.mark.parametrize("name", ["erf-bar MPS collocated, space", "erf-bar MPS pairwise, space",
                                   "erf-bar FEM P1, space"])
 def test_erf_space_order_and_bound(quick_results, name):
-    from verification.matrix import ERF_BOUND
+    from verification.studies.matrix import ERF_BOUND
 
     s = by_name(quick_results[1], name)
     assert s["min_order"] >= 1.9 and s["max_error"] in ERF_BOUND.values(), s["gate"]

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
+from verification.driver.run import run_scene
 from verification.exact.pulse import infinite_pulse
-from verification.references import reference_for, surface_flux_for
-from verification.run import run_scene
+from verification.exact.references import reference_for, surface_flux_for
 
 CATALOGUE = SceneCatalogue()
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from verification.safe_io import (
+from verification.driver.safe_io import (
     LOCK_NAME,
     FolderBusy,
     dumps,

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from verification.stress import GEOMETRIES, MODELS, SOLVERS, energy_run, random_run
+from verification.diagnostics.stress import GEOMETRIES, MODELS, SOLVERS, energy_run, random_run
 
 CASES = [(m, g, s, r) for m in MODELS for g in GEOMETRIES for s in SOLVERS for r in (1.0, 0.0)]
 

@@ -4,9 +4,9 @@ fields by interpolation (identity, injection, the FE basis), never by a smoothin
 import numpy as np
 import pytest
 
-from verification.executor import run_specs
-from verification.studies import Study
-from verification.study_runner import _successive_differences, analyse
+from verification.studies.executor import run_specs
+from verification.studies.runner import _successive_differences, analyse
+from verification.studies.study import Study
 
 
 def test_disc_source_agreement_is_the_nodal_difference(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 
 from cfcore.scene import SceneError
 from cfcore.timefunc import TimeFunction
-from verification.api import SceneBuilder, Simulation
+from verification.driver.api import SceneBuilder, Simulation
 from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
 from verification.exact.erf import bar_step
 
@@ -103,7 +103,7 @@ def test_duty_cycle_table_power():
     for n in (90, 180):
         e = Simulation(pulsed_bar(table, n), "fem", resolution=50).run().energy
         # nominal: the table's exact integral times the profile's share inside the bar,
-        # erf(0.5 / 0.1) = 1 - 1.5e-12 (the body receives that part, verification.energy)
+        # erf(0.5 / 0.1) = 1 - 1.5e-12 (the body receives that part, verification.driver.energy)
         assert e["nominal"] == pytest.approx(2.0 * math.erf(5.0), rel=1e-13), e
         assert abs(e["stored"] - e["nominal"]) / e["nominal"] < 1e-12, (n, e)
 
@@ -161,7 +161,7 @@ def test_ramp_example_file_runs_from_the_command_line(solver, bound, tmp_path):
     import json
     from pathlib import Path
 
-    from verification.cli import main
+    from verification.driver.cli import main
 
     path = Path(__file__).resolve().parents[2] / "examples" / "ramp-bar.toml"
     assert main(["run", str(path), "--solver", solver, "--out", str(tmp_path)]) == 0

@@ -39,7 +39,7 @@ switch-off subtracts the same response delayed; modes to exp(-40), the projectio
 
 Power: the images give the body the whole P, the part of a disc outside an insulated side
 folded back in; a reading that gives the body only the part inside agrees while the disc is
-inside (`verification.references` wires only those times). Accuracy (tests): the defaults
+inside (`verification.exact.references` wires only those times). Accuracy (tests): the defaults
 change by ~1e-10 under a doubled order, quartered panels and a 10x lower floor; the two
 derivations agree to 3e-12; cut = 4 equals the Gaussian up to its mass beyond 4 r_s (e^-16).
 """

@@ -1,6 +1,6 @@
 """Each thesis variant flag on one scene: ours, the thesis's variant and the exact solution.
 
-Every row runs the same scene twice through `verification.run.run_scene` (variant "ours"
+Every row runs the same scene twice through `verification.driver.run.run_scene` (variant "ours"
 and the single flag of `cfcore.variant`, or "thesis" for all of them) and reads one
 quantity from both runs and from the scene's analytic reference: the columns `ours_value`,
 `thesis_value`, `exact_value` of the errata table; `effect` adds the relative L2 errors.
@@ -21,8 +21,8 @@ def _at(points: np.ndarray, x) -> int:
 
 def _compare(scene_id: str, variant: str, x, resolution=None, solver="mps") -> dict:
     """T at the particle nearest x at the end time: ours, variant, exact; relative L2 errors."""
-    from verification.references import reference_for
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
+    from verification.exact.references import reference_for
 
     scene = SceneCatalogue().get(scene_id) if isinstance(scene_id, str) else scene_id
     scene_id = scene.id

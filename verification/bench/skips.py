@@ -19,7 +19,7 @@ from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.sources import SourceEvaluator
 from cfcore.system import build_cf_system
-from verification.bench_common import best_time, scene_variant, table
+from verification.bench.common import best_time, scene_variant, table
 
 
 def _per_step(system, scheme, dt, u0, steps=20) -> tuple[int, float]:

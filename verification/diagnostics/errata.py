@@ -7,10 +7,10 @@ Each measurement runs our formulation and the thesis's variant of the same scene
 reports the difference: E1 (energy row S + (1-F_T) tau dS/dt), E2 (qC row without its
 identity), E3 (moving source plus frame terms), E4 (start from v0 = 0), E5 (pulse without
 the image factor 2), E6 (unnormalised source weight), E8 (second source start), E9 (one
-step short), E11-E14 (`verification.errata_gs4`). Rows of the `cfcore.variant` flags also
+step short), E11-E14 (`diagnostics.errata_gs4`). Rows of the `cfcore.variant` flags also
 carry `scene`, `quantity`, `ours_value`, `thesis_value`, `exact_value`: one quantity of the
 same scene from ours, the thesis's variant and the exact solution
-(`verification.errata_variants`).
+(`diagnostics.errata_variants`).
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, Domain, IntegratorChoice, Scene, Source, TimeSettings
 from cfcore.system import build_cf_system
 from cfcore.variant import rate_load
-from verification.errata_gs4 import gs4_errata
-from verification.errata_variants import variant_columns, variant_rows
+from verification.diagnostics.errata_gs4 import gs4_errata
+from verification.diagnostics.errata_variants import variant_columns, variant_rows
 
 
 def _rel_l2(a, b, w) -> float:
@@ -72,7 +72,7 @@ def e1_energy_row() -> dict:
 
 def _e1_edge(resolution: int = 50) -> str:
     """Eq. (85) on the supersonic edge approach (tau = 10 s): T range, ours vs E1."""
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     T = {v: run_scene(scene, "mps", resolution=resolution, variant=v).T[-1]
@@ -85,8 +85,8 @@ def _e1_edge(resolution: int = 50) -> str:
 
 def e2_cattaneo_row() -> dict:
     """carey-tsai with the qC row missing its identity: tau qC' = -(1-F_T) k grad T."""
-    from verification.references import reference_for
-    from verification.run import discretise
+    from verification.driver.run import discretise
+    from verification.exact.references import reference_for
 
     scene = SceneCatalogue().get("carey-tsai")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=400,
@@ -132,13 +132,13 @@ def e4_zero_start() -> dict:
 
 
 def e5_pulse_image() -> dict:
+    from verification.driver.run import run_scene
     from verification.exact.pulse import infinite_pulse
-    from verification.run import run_scene
 
     scene = SceneCatalogue().get("plane-pulse")
     r = run_scene(scene, "mps", formulation="pairwise")
     x, T, w = r.points[:, 0], r.T[-1], r.weights
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     ours = _rel_l2(T, reference_for(scene)(r.points, 0.01), w)
     thesis = _rel_l2(T, infinite_pulse(x, 0.01, 1.0, 1.0), w)

@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from verification.bench_common import (
+from verification.bench.common import (
     rel_l2,
     scene_variant,
     table,
@@ -102,7 +102,7 @@ print(json.dumps({"wall_s": wall, "u": [Ts] + u.getArray().tolist(), "t": ts.get
 
 
 def _erf_setup():
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     scene = scene_variant("erf-bar")
     m = scene.material

@@ -14,7 +14,7 @@ from cfcore.gs4 import IntegratorError
 from cfcore.march import DivergenceError
 from cfcore.material import MaterialError
 from cfcore.scene import SceneError
-from verification.safe_io import FolderBusy, dumps, folder_lock
+from verification.driver.safe_io import FolderBusy, dumps, folder_lock
 
 
 class UserError(Exception):
@@ -163,11 +163,11 @@ def cmd_show(args) -> int:
 def cmd_stability(args) -> int:
     from dataclasses import asdict
 
-    from cfcore.stability import stability_table
+    from verification.diagnostics.stability import stability_table
 
     rows = stability_table()
     if args.stress:
-        from verification.stress import stress_summary
+        from verification.diagnostics.stress import stress_summary
 
         stress = stress_summary()
     else:
@@ -187,8 +187,8 @@ def cmd_stability(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from verification.results import write_run
-    from verification.run import run_scene
+    from verification.driver.results import write_run
+    from verification.driver.run import run_scene
 
     check_out_dir(args.out)
     scene = resolve_scene(args.scene)
@@ -207,13 +207,13 @@ def cmd_run(args) -> int:
 
 
 def cmd_all(args) -> int:
-    from verification.study_runner import run_all
+    from verification.studies.runner import run_all
 
     check_out_dir(args.out)
     if args.executor == "dask" and args.scheduler is None and args.jobs < 1:
         raise UserError("--jobs must be >= 1")
     if args.studies:
-        from verification.matrix import study_matrix
+        from verification.studies.matrix import study_matrix
 
         if not any(args.studies in st.name for st in study_matrix(args.quick)):
             raise UserError(f"--studies {args.studies!r} matches no study name")
@@ -230,7 +230,7 @@ def cmd_all(args) -> int:
 
 def cmd_bench(args) -> int:
     check_out_dir(args.out)
-    from verification.bench import run_bench
+    from verification.bench.registry import run_bench
 
     try:
         summary = run_bench(quick=args.quick, out=args.out)

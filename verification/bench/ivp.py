@@ -22,7 +22,7 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice
 from cfcore.system import build_cf_system
-from verification.bench_common import (
+from verification.bench.common import (
     rel_l2,
     scene_variant,
     table,
@@ -74,7 +74,7 @@ def _error(T, exact, w, norm):
 
 def _resolution_runs(name: str, res: int, quick: bool) -> list[dict]:
     from mps import discretise
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     sid, end, _, presets, norm, _ = CASES[name]
     scene = scene_variant(sid, resolution=res, end=end, formulation="pairwise")

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from verification.bench_common import fit_exponent, table
+from verification.bench.common import fit_exponent, table
 
 
 def peak_rss_gb() -> float:
@@ -41,7 +41,7 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     from cfcore.presets import first_order_scheme
     from cfcore.system import build_cf_system
     from mps import discretise
-    from verification.bench_step import _scene
+    from verification.bench.step import _scene
 
     clear_cache()
     t0 = time.perf_counter()
@@ -67,7 +67,7 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
 
 
 def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0) -> dict:
-    code = ("import json, sys; from verification.bench_scaling import size_point; "
+    code = ("import json, sys; from verification.bench.scaling import size_point; "
             f"print(json.dumps(size_point({dim}, {n!r}, {steps})))")
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     try:

@@ -8,7 +8,7 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]  # the checkout holding the packages
 
 
 def _version(dist: str) -> str:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from verification.executor import RunSpec, load_fields
-from verification.studies import Study
+from verification.studies.executor import RunSpec, load_fields
+from verification.studies.study import Study
 
 MAX_PANEL_POINTS = 6000
 
@@ -65,7 +65,7 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
     output time, or the 2D snapshots at the last output time and the centreline; then the
     probe time histories of both solvers. Every figure records its scene."""
     from cfcore.catalogue import SceneCatalogue
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     cat = SceneCatalogue()
     groups = []
@@ -175,7 +175,7 @@ def report_extras(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
                   out: Path) -> dict:
     """Everything the report shows besides studies and the stability table; the figures'
     arrays go to out/figures.npz (results.json keeps numbers, not fields)."""
-    from verification.errata import errata_table
+    from verification.diagnostics.errata import errata_table
 
     data = FigureData()
     groups = scene_figures(studies, numbers, cache, data)

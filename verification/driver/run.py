@@ -19,7 +19,10 @@ MAX_STEPS = 1e9  # a run's per-step records alone would not fit in memory beyond
 
 @dataclass
 class RunResult:
-    """Everything `verification.results.write_run` writes (docs/output-contract.md#result-json)."""
+    """Everything `verification.driver.results.write_run` writes.
+
+    The files: docs/output-contract.md#result-json.
+    """
 
     scene: Scene
     solver: str
@@ -106,8 +109,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     buffer); discretisation: one already made of this scene by `discretise` (not rebuilt).
     """
     from cfcore.presets import first_order_scheme
-    from verification.oscillation import monitor_for
-    from verification.references import reference_for
+    from verification.driver.oscillation import monitor_for
+    from verification.exact.references import reference_for
 
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
@@ -196,7 +199,7 @@ def _chain(*hooks):
 def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
     """Heat flux into the bar at x = 0 against the exact one at every output time (erf-bar:
     the thesis states 7979, 5642, 2523 W/m^2 at 0.0005, 0.001, 0.005 s)."""
-    from verification.references import surface_flux_for
+    from verification.exact.references import surface_flux_for
 
     exact = surface_flux_for(scene)
     if exact is None or r.q is None:
@@ -218,8 +221,8 @@ def closed_energy_balance(scene: Scene) -> bool:
 
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:
-    """stored, injected, nominal and their relative errors (`verification.energy`)."""
-    from verification.energy import energy_block, nominal_energy
+    """stored, injected, nominal and their relative errors (`verification.driver.energy`)."""
+    from verification.driver.energy import energy_block, nominal_energy
 
     if traj is None or states is None:
         return {}

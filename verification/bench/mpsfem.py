@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from verification.bench_common import table, time_at_error
+from verification.bench.common import table, time_at_error
 
 
 def run(quick: bool) -> dict:
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     resolutions = (50, 100, 200) if quick else (50, 100, 200, 400, 800)
     rows, curves = [], {}

@@ -21,7 +21,7 @@ from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.system import build_cf_system
-from verification.bench_common import box_variant, cpu_best, scene_variant, table
+from verification.bench.common import box_variant, cpu_best, scene_variant, table
 
 SCENES = {"fourier": "square-path-fourier", "cattaneo": "square-path-cattaneo"}
 ONE_D = {"fourier": "erf-bar", "cattaneo": "carey-tsai"}

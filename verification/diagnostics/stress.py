@@ -160,7 +160,7 @@ def random_parameters(rng: np.random.Generator) -> dict:
 def random_run(params: dict, solver: str, tol: float = 1e-8) -> dict:
     """Run a random scene: closed energy balance within tol, or a one-line failure."""
     from cfcore.scene_file import scene_from_dict
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     try:
         scene = scene_from_dict(random_scene_dict(params))

@@ -1,6 +1,6 @@
 """Write a run's result.json, fields.npz and fields.xdmf (+ .h5) as one set.
 
-The four files are written together (verification.safe_io.write_set): an interrupted or
+The four files are written together (verification.driver.safe_io.write_set): an interrupted or
 killed run leaves the previous complete set in the folder, never a mixture.
 """
 
@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from verification.run import RunResult
-from verification.safe_io import dumps, write_json_atomic, write_set
+from verification.driver.run import RunResult
+from verification.driver.safe_io import dumps, write_json_atomic, write_set
 
 MAX_POWER_ENTRIES = 2000
 OUTPUTS = ("fields.npz", "fields.xdmf", "fields.h5", "result.json")

@@ -24,7 +24,7 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.system import build_cf_system
-from verification.bench_common import rel_l2, scene_variant, table
+from verification.bench.common import rel_l2, scene_variant, table
 
 NEWTON_ITERATIONS = 3
 
@@ -102,7 +102,7 @@ def ours_run(scene, steps: int) -> dict:
 
 
 def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
-    from verification.references import reference_for
+    from verification.exact.references import reference_for
 
     scene = scene_variant(sid, resolution=resolution)
     ref = reference_for(scene)

@@ -5,7 +5,12 @@ import time
 import pytest
 
 from cfcore.presets import get_preset, list_presets
-from cfcore.stability import STUDY_PRESETS, StabilityRow, stability_row, stability_table
+from verification.diagnostics.stability import (
+    STUDY_PRESETS,
+    StabilityRow,
+    stability_row,
+    stability_table,
+)
 
 
 @pytest.fixture(scope="module")

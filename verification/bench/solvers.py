@@ -18,8 +18,8 @@ from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.solvers import cholmod_available, dominance, effective_dimension, predicted_costs
 from cfcore.system import build_cf_system
-from verification.bench_common import table, warm_up
-from verification.bench_step import _scene
+from verification.bench.common import table, warm_up
+from verification.bench.step import _scene
 
 STEPS = 100
 

@@ -87,8 +87,8 @@ def flux_geometry(d, dim: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def execute_mms(spec) -> tuple[dict, dict]:
-    """Run one manufactured-solution spec: numbers and fields like verification.executor."""
-    from verification.run import discretise
+    """Run one manufactured-solution spec: numbers and fields, as `studies.executor` does."""
+    from verification.driver.run import discretise
 
     shape, F_T = parse_mms_id(spec.scene)
     scene = mms_scene(shape, F_T, spec.resolution, spec.formulation)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from verification.safe_io import atomic_write, write_json_atomic
+from verification.driver.safe_io import atomic_write, write_json_atomic
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
@@ -48,7 +48,7 @@ class RunSpec:
 
 def code_version() -> str:
     """Hash of the solver and verification sources: a code change invalidates the cache."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]  # the tree holding the packages
     h = hashlib.sha256()
     for pkg in PACKAGES:
         for f in sorted((root / pkg).rglob("*.py")):
@@ -65,11 +65,11 @@ def spec_key(spec: RunSpec, version: str) -> str:
 def execute(spec: RunSpec) -> tuple[dict, dict]:
     """Run one spec; return (numbers for results.json, fields for figures)."""
     if spec.scene.startswith("mms-"):
-        from verification.mms_study import execute_mms
+        from verification.studies.mms_study import execute_mms
 
         return execute_mms(spec)
     from cfcore.catalogue import SceneCatalogue
-    from verification.run import run_scene
+    from verification.driver.run import run_scene
 
     scene = SceneCatalogue().get(spec.scene)
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,

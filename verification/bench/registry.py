@@ -11,18 +11,14 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from verification.safe_io import jsonable, write_json_atomic
+from verification.bench import ivp, mpsfem, peers, scaling, skips, solvers, step, thesis
+from verification.driver.safe_io import jsonable, write_json_atomic
 
-BENCHMARKS = ("step_cost", "solvers", "ivp", "peers", "thesis", "scaling", "mps_fem", "skips")
-
-
-def _module(name: str):
-    import importlib
-
-    mod = {"step_cost": "bench_step", "solvers": "bench_solvers", "ivp": "bench_ivp",
-           "peers": "bench_peers", "thesis": "bench_thesis", "scaling": "bench_scaling",
-           "mps_fem": "bench_mpsfem", "skips": "bench_skips"}[name]
-    return importlib.import_module(f"verification.{mod}")
+# The registry: each benchmark's name (its JSON file and summary key) and its module, whose
+# run(quick) returns the benchmark's dict; `run_bench` runs them in this order.
+REGISTRY = {"step_cost": step, "solvers": solvers, "ivp": ivp, "peers": peers,
+            "thesis": thesis, "scaling": scaling, "mps_fem": mpsfem, "skips": skips}
+BENCHMARKS = tuple(REGISTRY)
 
 
 NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the JSON
@@ -35,7 +31,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
     results, texts = {}, []
     for name in only or BENCHMARKS:
         t0 = time.perf_counter()
-        res = _module(name).run(quick)
+        res = REGISTRY[name].run(quick)
         res["bench_wall_s"] = time.perf_counter() - t0
         results[name] = res
         texts.append(res["text"])

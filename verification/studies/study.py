@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from cfcore.norms import observed_orders as observed_orders  # the fit lives in cfcore.norms
-from verification.executor import RunSpec
+from verification.studies.executor import RunSpec
 
 
 @dataclass(frozen=True)

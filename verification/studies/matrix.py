@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from verification.matrix3d import studies_3d
-from verification.studies import Study
+from verification.studies.matrix3d import studies_3d
+from verification.studies.study import Study
 
 GEAR = "gear"
 ROUND_OFF = 1e-12  # discrete conservation / exact source integral: measured 4e-16 - 6e-15
@@ -146,7 +146,7 @@ def study_matrix(quick: bool) -> list[Study]:
                               "resolution (both solvers are second order)"))
     studies.extend(mms_studies(quick))
     studies.extend(scene_runs(quick))
-    studies.extend(studies_3d(quick))  # issue 15: verification.matrix3d, its own gates
+    studies.extend(studies_3d(quick))  # issue 15: verification.studies.matrix3d, its own gates
     studies.extend(thesis_runs(quick))
     return [s for s in studies if s.quick or not quick]
 
@@ -189,7 +189,7 @@ def energy_studies() -> list[Study]:
 
 
 def _mms(name, shape, F_T, solver, formulation, resolutions, min_order, note="", quick=True):
-    from verification.mms_study import mms_id
+    from verification.studies.mms_study import mms_id
 
     return Study(name=name, scene=mms_id(shape, F_T), solver=solver, kind="space",
                  expected_order=2.0 if min_order and min_order > 1.5 else 1.0,

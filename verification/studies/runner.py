@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from verification.executor import RunSpec, load_fields, run_specs
-from verification.results import write_json_atomic
-from verification.studies import Study, gate, gci, observed_orders, run_error
+from verification.driver.results import write_json_atomic
+from verification.studies.executor import RunSpec, load_fields, run_specs
+from verification.studies.study import Study, gate, gci, observed_orders, run_error
 
 
 def field_transfer(source: dict, target_points: np.ndarray):
@@ -99,7 +99,7 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
 
 def bench_summary(out: Path) -> dict:
     """Headline ratios, tables and the GS4-vs-solve_ivp work-precision curves."""
-    from verification.bench import run_bench
+    from verification.bench.registry import run_bench
 
     summary = run_bench(quick=True, out=out)
     curves = {}
@@ -124,9 +124,9 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
             select: str | None = None) -> Path:
     """Run the matrix (only studies whose name contains `select`, if given), write
     out/results.json, out/summary.md, out/index.html."""
-    from cfcore.stability import stability_table
     from reports.report import render_report
-    from verification.matrix import study_matrix
+    from verification.diagnostics.stability import stability_table
+    from verification.studies.matrix import study_matrix
 
     t0 = _time.perf_counter()
     out = Path(out)
@@ -141,7 +141,7 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
     numbers = run_specs(specs, cache, jobs=jobs, executor=executor, scheduler=scheduler,
                         progress=_stderr_progress if progress else None)
     analysed = [analyse(st, numbers, cache) for st in studies]
-    from verification.provenance import provenance
+    from verification.driver.provenance import provenance
 
     results = {
         "quick": quick, "generated": _time.strftime("%Y-%m-%d %H:%M:%S"),
@@ -149,7 +149,7 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
         "stability": [asdict(r) for r in stability_table()],
         "runs": [numbers[s] for s in dict.fromkeys(specs)],
     }
-    from verification.extras import report_extras
+    from verification.studies.extras import report_extras
 
     results |= report_extras(studies, numbers, cache, out)
     if not quick:  # the full report carries the (quick-sized) benchmarks too

@@ -2,7 +2,7 @@
 
 A reference may also carry `history(points, times)` (many times at once) and
 `max_history` (an evaluation budget for metrics taken every step,
-`verification.oscillation`). Besides the scene's listed references, the IMPLIED ones are
+`verification.driver.oscillation`). Besides the scene's listed references, the IMPLIED ones are
 tried: they apply only when the scene's settings are exactly their problem.
 """
 

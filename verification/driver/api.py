@@ -5,9 +5,9 @@ It lives in `verification` because it runs the solvers (`cfcore` never imports `
 `python -m verification run` produce the same numbers:
 
     SceneBuilder --build--> Scene --Simulation--> Discretisation, FirstOrderSystem
-        --Simulation.run(callback)--> `verification.run.run_scene` (GS4-1 via
+        --Simulation.run(callback)--> `verification.driver.run.run_scene` (GS4-1 via
         `cfcore.march.integrate` and its `observe(k, t, u)` hook) --> Result
-        --Result.write--> `verification.results.write_run` (result.json, fields.npz, XDMF)
+        --Result.write--> `verification.driver.results.write_run` (result.json, fields.npz, XDMF)
 
 `SceneBuilder.build` validates through `cfcore.scene_file.scene_from_dict`, so a scene built
 in code is refused with the same one-line `SceneError` as the same keys in a TOML file
@@ -27,7 +27,7 @@ from cfcore.scene import Scene, SceneError
 from cfcore.scene_file import KEYS, TOP_KEYS, scene_from_dict, scene_to_toml
 from cfcore.scene_reader import Reader
 from cfcore.system import build_cf_system
-from verification.run import RunResult, configure, discretise, run_scene
+from verification.driver.run import RunResult, configure, discretise, run_scene
 
 __all__ = ["SceneBuilder", "Simulation", "Result", "SceneError"]
 
@@ -177,7 +177,7 @@ class Simulation:
 
 @dataclass
 class Result:
-    """The fields, probes, errors and energy of one run (`verification.run.RunResult`)."""
+    """The fields, probes, errors and energy of one run (`verification.driver.run.RunResult`)."""
 
     run: RunResult
 
@@ -223,6 +223,6 @@ class Result:
 
     def write(self, out: str | Path) -> str:
         """result.json, fields.npz and fields.xdmf (+ .h5) into `out`; a short summary."""
-        from verification.results import write_run
+        from verification.driver.results import write_run
 
         return write_run(self.run, Path(out))

@@ -3,7 +3,7 @@
 E11 eq. (25) prints L6W1 = (3 + rho_inf + rho_s - rho_inf rho_s) / (2 (1 + rho_inf)),
 without the (1 + rho_s) of the denominator: measured order on u' + 2 u = f through
 `cfcore.march.integrate`. E12 Table 2's CA formula. E13 eq. (36) prints lam5 dda dt^2:
-measured order on the forced spring of `cfcore.stability` with lam5 -> lam5 dt.
+measured order on the forced spring of `verification.diagnostics.stability` with lam5 -> lam5 dt.
 E14 table numbering and the unit slips of Tables 25-28 (described; see the scenes' notes).
 """
 
@@ -16,7 +16,12 @@ import numpy as np
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.gs4_second import GS4SecondOrder, ca_spurious_root
 from cfcore.presets import get_preset
-from cfcore.stability import STEPS, first_order_errors, second_order_errors, slope
+from verification.diagnostics.stability import (
+    STEPS,
+    first_order_errors,
+    second_order_errors,
+    slope,
+)
 
 
 def printed_eq25(rho_inf: float, rho_s: float) -> GS4FirstOrder:

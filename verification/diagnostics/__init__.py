@@ -1,0 +1,1 @@
+"""Errata measurements, the stress battery and the GS4 preset stability table."""
