@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from cfcore.scene_file import load_scene, scene_from_dict
+from verification.driver.run import run_scene
 from verification.exact.kirchhoff import kirchhoff_exp
-from verification.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 
