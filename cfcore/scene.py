@@ -16,6 +16,7 @@ import numpy as np
 from cfcore.material import Material
 
 if TYPE_CHECKING:
+    from cfcore.regions import Region
     from cfcore.timefunc import TimeFunction
 
 
@@ -313,6 +314,7 @@ class Scene:
     thesis_ref: str = ""
     notes: tuple[str, ...] = ()
     references: tuple[str, ...] = ()
+    regions: tuple[Region, ...] = ()  # several materials (cfcore.regions); () = homogeneous
 
     @property
     def dim(self) -> int:

@@ -17,6 +17,7 @@ from pathlib import Path
 from cfcore.gs4 import IntegratorError
 from cfcore.material import Material, MaterialError
 from cfcore.presets import get_preset
+from cfcore.regions import REGION_KEYS, parse_regions
 from cfcore.scene import (
     BOUNDARY_KINDS,
     FORMULATIONS,
@@ -47,7 +48,8 @@ REFERENCES = (
 )
 ID_RE = re.compile(r"[a-z0-9-]+")
 TOP_KEYS = ("id", "title", "chapter", "thesis_ref", "notes", "references", "material",
-            "domain", "initial", "boundary", "source", "time", "integrator", "discretization")
+            "domain", "initial", "boundary", "source", "time", "integrator", "discretization",
+            "regions")
 SIZE_LEN = {"interval": 1, "rectangle": 2, "box": 3}
 KEYS = {
     "material": ("k", "rho", "c", "tau", "F_T", "tau_q", "tau_T"),
@@ -97,6 +99,8 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
             raise SceneError(f"references[{i}] = {ref!r} is not one of {', '.join(REFERENCES)}")
     material = _material(top.table("material", KEYS["material"]))
     domain = _domain(top.table("domain", KEYS["domain"]), base_dir)
+    # several materials: [[regions]] overriding the base material (cfcore.regions)
+    regions = parse_regions(top.array("regions", REGION_KEYS), domain, material)
     time = _time(top.table("time", KEYS["time"]), domain)
     sources = tuple(_source(r, domain, time) for r in top.array("source", KEYS["source"]))
     discretization = _discretization(
@@ -109,7 +113,7 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
         integrator=_integrator(top.table("integrator", KEYS["integrator"], {})),
         discretization=discretization,
         chapter=top.integer("chapter", 0, minimum=0), thesis_ref=top.string("thesis_ref", ""),
-        notes=top.strings("notes", ()), references=references,
+        notes=top.strings("notes", ()), references=references, regions=regions,
     )
 
 

@@ -37,6 +37,10 @@ def scene_to_dict(scene: Scene) -> dict:
                        else {"rho_inf": ig.rho_inf, "rho_s": ig.rho_s})
     d["discretization"] = {f.name: getattr(scene.discretization, f.name)
                            for f in fields(DiscretizationChoice)}
+    if scene.regions:  # several materials (cfcore.regions)
+        from cfcore.regions import region_to_dict
+
+        d["regions"] = [region_to_dict(r) for r in scene.regions]
     return d
 
 
@@ -79,7 +83,8 @@ def scene_to_toml(scene: Scene) -> str:
         if isinstance(v, list) and len(v) > 1 and all(isinstance(x, str) for x in v):
             lines += [f"{k} = ["] + [f"    {_toml_value(x)}," for x in v] + ["]"]
         elif not isinstance(v, dict) and not (isinstance(v, list) and k in ("boundary",
-                                                                             "source")):
+                                                                             "source",
+                                                                             "regions")):
             lines.append(f"{k} = {_toml_value(v)}")
     for k, v in d.items():
         if isinstance(v, dict):

@@ -73,6 +73,9 @@ def discretise(
                          f"thesis's own runs are MPS (--solver mps)")
     if variant.E1 and formulation == "dual":
         raise SceneError("variant E1 is not available for the dual FEM formulation")
+    if scene.regions and formulation == "dual":
+        raise SceneError("regions (several materials) need the primal FEM formulation: the "
+                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
     weights = outputs.lumped_vertex_weights(mesh, scale)
@@ -104,6 +107,10 @@ def discretise(
     )
     if scene.domain.shape in ("disc", "annulus") and element == "P2":
         notes.append("straight-sided P2 on a curved boundary: geometry error O(h^2)")
+    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
+    if scene.regions:  # several materials: per-element coefficients (fem_reference.regions)
+        system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
+        notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
         "h_max": mesh_size(mesh),
@@ -126,11 +133,20 @@ def discretise(
         flux_at_points=outputs.flux_to_vertices(basis_q),
         cells=outputs.meshio_cells(mesh, cell_type(mesh)),
         info=info,
-        system=dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None,
+        system=system,
         basis_T=basis_T,
         basis_q=basis_q,
         scale=scale,
     )
+
+
+def _region_system(scene, ops, basis_T, basis_q, scale, lumped):
+    """The per-element system of several materials and its facts (fem_reference.regions)."""
+    from cfcore.region_system import build_region_system
+    from fem_reference.regions import primal_coefficients
+
+    co, facts = primal_coefficients(scene, basis_T, basis_q, scale, lumped)
+    return build_region_system(ops, scene.material, co), facts
 
 
 def build_system(disc: Discretisation, material: Material) -> FirstOrderSystem:

@@ -68,6 +68,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     if not r_e > 0.0:
         raise SceneError(f"discretization.kernel_radius must be > 0, got {r_e}")
     mat = scene.material
+    if scene.regions:  # several materials: pairwise only (mps.regions)
+        _check_regions(scene, form)
     try:
         particles = particles_for(scene.domain, res)
     except (ValueError, KeyError) as exc:  # the generators' complaints about a geometry file
@@ -193,8 +195,26 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     }
     if wall_prescribed:
         info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
+    system = None
+    if scene.regions:  # several materials: per-dof coefficients (mps.regions)
+        from cfcore.region_system import build_region_system
+        from mps.regions import pairwise_coefficients
+
+        co, facts = pairwise_coefficients(scene, particles, edges, thick)
+        system = build_region_system(ops, mat, co)
+        info |= facts
     return Discretisation(
         operators=ops, points=particles.points, weights=weights, initial_T=initial,
         probe_matrix=probes, point_values=sp.identity(n, format="csr"),
-        flux_at_points=flux_at_points, cells=[], info=info,
+        flux_at_points=flux_at_points, cells=[], info=info, system=system,
     )
+
+
+def _check_regions(scene: Scene, form: str) -> None:
+    """Several materials run with the pairwise formulation in the lab frame (mps.regions)."""
+    if form != "pairwise":
+        raise SceneError(f"regions (several materials) need discretization.formulation = "
+                         f"'pairwise' for MPS, got {form!r} (collocated pairs have no "
+                         "interface flux; use pairwise or --solver fem)")
+    if scene.discretization.frame != "lab":
+        raise SceneError("regions (several materials) need discretization.frame = 'lab'")

@@ -1,0 +1,106 @@
+"""Pairwise MPS with several materials: series (harmonic) edge conductances, cell-share heat
+capacities (`cfcore.regions`, docs/mps.md#regions).
+
+An edge e = (i, j) of length l crossing materials with fractions f_m of its length carries
+the series conductance of the segment (the two-point flux of the exact 1D steady profile):
+
+    k_e = l / integral ds / k(s) = 1 / sum_m f_m / k_m,
+
+which is the plain harmonic mean 2 k_i k_j / (k_i + k_j) for an interface at the edge's
+midpoint (on the Voronoi face between two particles) and k of one material for an edge
+inside it. A particle's heat capacity is the volume average of rho c over its cell:
+rho c_i V_i = sum_m |cell_i cap Omega_m| rho c_m (on a lattice the clipped box cell, on a
+cloud the mesh-dual shares |K| / (d + 1) of the cells K, each in the material of its
+centroid). On a cloud the edge coefficient is the P1 stiffness with k per cell,
+a_e k_e / l_e = -sum_K k_K K^K_ij, so k_e is that over the unweighted a_e / l_e.
+Interfaces off the lattice's faces keep both rules (fractions of segments and cells); the
+convergence study measures what that costs (`verification.layered_study`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from cfcore.region_system import Coefficients
+from cfcore.regions import RegionMap
+from cfcore.scene import Scene, SceneError
+from mps.pairwise import Edges
+from mps.particles import ParticleSet
+
+
+def lattice_cells(particles: ParticleSet, size) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (N, d) of each particle's box cell clipped to the domain."""
+    half = 0.5 * np.asarray(particles.spacing)
+    lo = np.maximum(particles.points - half, 0.0)
+    hi = np.minimum(particles.points + half, np.asarray(size, dtype=float))
+    return lo, hi
+
+
+def _cell_index(rmap: RegionMap, particles: ParticleSet) -> np.ndarray:
+    """Material of each cloud cell by its centroid (box regions)."""
+    if not rmap.has_boxes_only:
+        raise SceneError("regions: a gmsh physical group needs the FEM solver or a box "
+                         "region for MPS (cell groups of particle clouds are not read)")
+    centroid = particles.points[particles.simplices].mean(axis=1)
+    return rmap.index_of(centroid)
+
+
+def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """(rho c V per particle, conductance per edge, material per edge, {}) on a cloud."""
+    x, cells = particles.points, particles.simplices
+    d = x.shape[1]
+    idx = _cell_index(rmap, particles)
+    k_cell, rc_cell = rmap.values("k")[idx], rmap.values("rc")[idx]
+    E = np.transpose(x[cells[:, 1:]] - x[cells[:, :1]], (0, 2, 1))
+    inv = np.linalg.inv(E)
+    grads = np.concatenate([-inv.sum(axis=1, keepdims=True), inv], axis=1)
+    vol = np.abs(np.linalg.det(E)) / np.prod(np.arange(1, d + 1))
+    a_loc, b_loc = np.triu_indices(d + 1, k=1)
+    kij = vol[:, None] * np.einsum("kpd,kpd->kp", grads[:, a_loc], grads[:, b_loc])
+    lo = np.minimum(cells[:, a_loc], cells[:, b_loc]).ravel()
+    hi = np.maximum(cells[:, a_loc], cells[:, b_loc]).ravel()
+    n = particles.n
+    weighted = sp.csr_matrix((-(k_cell[:, None] * kij).ravel(), (lo, hi)), shape=(n, n))
+    plain = sp.csr_matrix((-kij.ravel(), (lo, hi)), shape=(n, n))
+    num = np.asarray(weighted[edges.i, edges.j]).ravel()
+    den = np.asarray(plain[edges.i, edges.j]).ravel()
+    k_e = num / den
+    if np.any(k_e <= 0.0):
+        raise SceneError(f"regions: {int(np.sum(k_e <= 0))} cloud edge(s) get a non-positive "
+                         "conductance at an interface (obtuse cells); refine the mesh there")
+    share = np.repeat(vol / (d + 1), d + 1)
+    rcV = np.bincount(cells.ravel(), (np.repeat(rc_cell, d + 1) * share), minlength=n)
+    # an edge's relaxation data: the material of a cell touching its first end
+    mat_p = np.zeros(n, dtype=np.int64)
+    mat_p[cells.ravel()] = np.repeat(idx, d + 1)
+    return rcV, k_e, mat_p[edges.i], {}
+
+
+def _lattice(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """(rho c V per particle, series conductance per edge, majority material per edge,
+    counts of cells split and edges cut by an interface)."""
+    if not rmap.has_boxes_only:
+        raise SceneError("regions: a gmsh physical group needs a gmsh domain")
+    lo, hi = lattice_cells(particles, size)
+    cell = rmap.cell_fractions(lo, hi)
+    rcV = cell @ rmap.values("rc") * particles.volumes
+    frac = rmap.segment_fractions(particles.points[edges.i], particles.points[edges.j])
+    k_e = 1.0 / (frac @ (1.0 / rmap.values("k")))
+    counts = {"split_cells": int(np.sum(cell.max(axis=1) < 1.0 - 1e-12)),
+              "cut_edges": int(np.sum(frac.max(axis=1) < 1.0 - 1e-12))}
+    return rcV, k_e, np.argmax(frac, axis=1), counts
+
+
+def pairwise_coefficients(scene: Scene, particles: ParticleSet, edges: Edges,
+                          thickness: float) -> tuple[Coefficients, dict]:
+    """Per-dof coefficients of the pairwise formulation and facts for result.json."""
+    rmap = RegionMap(scene.material, scene.regions)
+    if particles.is_lattice:
+        rcV, k_e, mat_e, counts = _lattice(rmap, particles, edges, scene.domain.size)
+    else:
+        rcV, k_e, mat_e, counts = _cloud(rmap, particles, edges)
+    co = Coefficients.from_materials(sp.diags(rcV * thickness), rmap.materials, mat_e, k_e)
+    return co, {"regions": [r.name for r in scene.regions]} | counts
