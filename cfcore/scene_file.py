@@ -45,6 +45,7 @@ REFERENCES = (
     "erf-images", "erf-surface-flux", "bh-images", "cf-series", "dpl-laplace",
     "pulse-images", "steady-generation", "laplace-square", "moving-gaussian", "rosenthal",
     "energy-balance", "glass-tamma", "mps-vs-fem", "box-images", "duhamel-images",
+    "layered-slab",
 )
 ID_RE = re.compile(r"[a-z0-9-]+")
 TOP_KEYS = ("id", "title", "chapter", "thesis_ref", "notes", "references", "material",

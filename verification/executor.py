@@ -71,7 +71,12 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
     from cfcore.catalogue import SceneCatalogue
     from verification.run import run_scene
 
-    scene = SceneCatalogue().get(spec.scene)
+    if spec.scene.startswith("regions-"):  # several materials (verification.layered_study)
+        from verification.layered_study import region_scene
+
+        scene = region_scene(spec.scene)
+    else:
+        scene = SceneCatalogue().get(spec.scene)
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
                   integrator=spec.integrator, formulation=spec.formulation,
                   element=spec.element, start=spec.start)

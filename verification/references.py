@@ -347,6 +347,10 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
 
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
+    if scene.regions:  # several materials: only the references that read the regions
+        from verification.layered_study import layered_reference
+
+        return layered_reference(scene) if "layered-slab" in scene.references else None
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",
              "steady-generation", "laplace-square", "moving-gaussian", "truncated-gaussian",
              "box-images"]

@@ -121,14 +121,17 @@ class LayeredSlab:
     def __call__(self, x, t: float) -> np.ndarray:
         """T(x, t) for t > 0 (modes with lambda_n t > 40 are below 4e-18 and dropped)."""
         x = np.asarray(x, dtype=float)
-        if t * self.lambda_max < 40.0 * (1.0 - 1e-12):
-            raise ValueError(f"t = {t:g} needs modes beyond lambda_max = {self.lambda_max:g}")
-        keep = self.lambdas * t <= 40.0
-        amp = self.coefficients[keep] * np.exp(-self.lambdas[keep] * t)
-        out = self.steady(x.ravel())
-        for a, w in zip(amp, self.omegas[keep]):
-            out = out + a * _propagate(x.ravel(), w, self.edges, self.k, self.rc)[0]
-        return out.reshape(x.shape)
+        return self.history(x.ravel(), [t])[0].reshape(x.shape)
+
+    def history(self, x, times) -> np.ndarray:
+        """(len(times), len(x)) of T: the modes evaluated once at x for every time."""
+        times = np.asarray(times, dtype=float)
+        if times.size and times.min() * self.lambda_max < 40.0 * (1.0 - 1e-12):
+            raise ValueError(f"t = {times.min():g} needs modes beyond lambda_max = "
+                             f"{self.lambda_max:g}")
+        x = np.asarray(x, dtype=float).ravel()
+        amp = self.coefficients[None, :] * np.exp(-np.outer(times, self.lambdas))
+        return self.steady(x)[None, :] + amp @ self.modes(x)
 
 
 def two_layer_slab(x, t, a, L, k, rc, T_i, T_0, T_L, t_min=None) -> np.ndarray:

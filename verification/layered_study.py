@@ -1,0 +1,162 @@
+"""Scenes, reference and studies of several materials (`cfcore.regions`, issue 16 item 2).
+
+Scenes (ids `regions-*`, built from scene-file text so the `[[regions]]` parsing is in
+every run):
+
+- regions-slab-node: two layers [0, 0.4] (k 1, rho c 1) and [0.4, 1] (k 5, rho c 0.25),
+  T(0) = 1, T(1) = 0, T = 0 at t = 0, to t = 0.05. The interface x = 0.4 is a lattice
+  node / mesh vertex at 20, 40, 80, 160 divisions: FEM element faces align with it, the
+  MPS particle on it carries the cell average of rho c, every edge lies in one layer.
+- regions-slab-face: the interface at x = 0.45, half-way between particles at 10, 30, 90,
+  270 divisions (tripling keeps it on a Voronoi face): MPS cells are pure and the edge
+  across carries the harmonic mean 2 k1 k2 / (k1 + k2).
+- regions-slab-off: the interface at x = 0.4123, in general position at 20 ... 160: MPS
+  edges take the series conductance of their cut segment and the split cell the average
+  rho c; FEM elements take the material of their centroid (the interface moves by < h/2).
+- regions-bead-plate: a weld bead (a box with its own k, rho, c) in an insulated plate with
+  a Gaussian source inside it: stored energy (per-region rho c) against the injected and
+  the scene's nominal P t.
+
+Reference: `verification.exact.layered_slab.LayeredSlab` (eigenfunction series).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from cfcore.scene import Scene, SceneError
+
+SLAB_TOML = """
+id = "{sid}"
+title = "two-layer slab, interface at x = {a}"
+references = ["layered-slab"]
+[material]
+k = 1.0
+rho = 1.0
+c = 1.0
+[domain]
+shape = "interval"
+size = [1.0]
+[[boundary]]
+side = "left"
+kind = "temperature"
+value = 1.0
+[[boundary]]
+side = "right"
+kind = "temperature"
+value = 0.0
+[time]
+end = 0.05
+dt = 5e-5
+[discretization]
+resolution = 40
+formulation = "pairwise"
+[[regions]]
+name = "layer-2"
+box = [[{a}], [1.0]]
+k = 5.0
+rho = 0.5
+c = 0.5
+"""
+
+BEAD_TOML = """
+id = "regions-bead-plate"
+title = "weld bead in a plate: a box of its own material around a Gaussian source"
+[material]
+k = 1.0
+rho = 1.0
+c = 1.0
+[domain]
+shape = "rectangle"
+size = [1.0, 0.5]
+thickness = 0.01
+[[boundary]]
+side = "all"
+kind = "insulated"
+[[source]]
+shape = "gaussian"
+power = 1.0
+position = [0.5, 0.4]
+radius = 0.02
+[time]
+end = 0.02
+dt = 1e-3
+[discretization]
+resolution = 40
+formulation = "pairwise"
+[[regions]]
+name = "bead"
+box = [[0.3, 0.3], [0.7, 0.5]]
+k = 4.0
+rho = 3.0
+c = 2.0
+"""
+
+INTERFACES = {"regions-slab-node": 0.4, "regions-slab-face": 0.45, "regions-slab-off": 0.4123}
+
+
+@lru_cache(maxsize=None)
+def region_scene(sid: str) -> Scene:
+    """The scene of a `regions-*` id (module docstring)."""
+    from cfcore.scene_file import scene_from_toml
+
+    if sid in INTERFACES:
+        return scene_from_toml(SLAB_TOML.format(sid=sid, a=INTERFACES[sid]), name=sid)
+    if sid == "regions-bead-plate":
+        return scene_from_toml(BEAD_TOML, name=sid)
+    raise SceneError(f"unknown scene {sid!r}; regions scenes: "
+                     f"{', '.join(list(INTERFACES) + ['regions-bead-plate'])}")
+
+
+def layered_reference(scene: Scene):
+    """ref(points, t) of a 1D layered slab with both ends held (None if not that problem)."""
+    from verification.exact.layered_slab import LayeredSlab
+
+    if scene.dim != 1 or scene.sources or not scene.regions:
+        return None
+    left, right = scene.boundary_on("left"), scene.boundary_on("right")
+    if left.kind != "temperature" or right.kind != "temperature" or \
+            left.history is not None or right.history is not None or left.gradient or \
+            right.gradient or scene.initial.bump_amplitude or \
+            any(r.material(scene.material).has_cattaneo_flux for r in scene.regions) or \
+            scene.material.has_cattaneo_flux:
+        return None
+    edges, k, rc = _layers(scene)
+    slabs: dict[int, LayeredSlab] = {}
+
+    def slab_for(t_min: float) -> LayeredSlab:
+        # lambda_max = 800 * 4^m >= 40 / t_min: one series per level, reused
+        m = max(0, int(np.ceil(np.log(40.0 / (800.0 * t_min)) / np.log(4.0))))
+        if m not in slabs:
+            slabs[m] = LayeredSlab(edges, k, rc, scene.initial.T, left.value, right.value,
+                                   800.0 * 4.0**m)
+        return slabs[m]
+
+    def history(p, times):
+        times = np.asarray(times, dtype=float)
+        return slab_for(float(times.min())).history(np.asarray(p)[:, 0], times)
+
+    def ref(p, t):
+        return history(p, [t])[0]
+
+    ref.history = history
+    ref.max_history = 200  # the oscillation monitor's budget of times
+    return ref
+
+
+def _layers(scene: Scene):
+    """Layer edges, k and rho c of a 1D scene from its box regions and base material."""
+    L = scene.domain.size[0]
+    cuts = sorted({0.0, L} | {b for r in scene.regions for b in (r.box[0][0], r.box[1][0])})
+    mids = 0.5 * (np.array(cuts[1:]) + np.array(cuts[:-1]))
+    materials = [scene.material]
+    for r in scene.regions:
+        materials.append(r.material(scene.material))
+    idx = np.zeros(len(mids), dtype=int)
+    for i, r in enumerate(scene.regions):
+        idx[(mids >= r.box[0][0]) & (mids <= r.box[1][0])] = i + 1
+    k = [materials[i].k for i in idx]
+    rc = [materials[i].rho * materials[i].c for i in idx]
+    return cuts, k, rc
