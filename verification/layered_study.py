@@ -22,7 +22,7 @@ Reference: `verification.exact.layered_slab.LayeredSlab` (eigenfunction series).
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -97,7 +97,7 @@ c = 2.0
 INTERFACES = {"regions-slab-node": 0.4, "regions-slab-face": 0.45, "regions-slab-off": 0.4123}
 
 
-@lru_cache(maxsize=None)
+@cache
 def region_scene(sid: str) -> Scene:
     """The scene of a `regions-*` id (module docstring)."""
     from cfcore.scene_file import scene_from_toml

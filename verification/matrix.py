@@ -148,6 +148,7 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(scene_runs(quick))
     studies.extend(studies_3d(quick))  # issue 15: verification.matrix3d, its own gates
     studies.extend(thesis_runs(quick))
+    studies.extend(region_studies())  # issue 16 item 2: several materials
     return [s for s in studies if s.quick or not quick]
 
 
@@ -338,3 +339,45 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
                         "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
                         "back")]
+
+
+# several materials (issue 16 item 2, verification.layered_study): two-layer slab against
+# its eigenfunction series at t = 0.05, dt 5e-5. Relative L2 at 20, 40, 80, 160 (face: 10,
+# 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007); FEM node 3.23e-3 .. 5.11e-5
+# (1.993); MPS face 3.90e-3 .. 5.50e-6 (1.993); MPS off 5.95e-4, 2.83e-4, 4.24e-5, 1.023e-5
+# (2.033); FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (interface shifts 0.0123 .. 2e-4).
+REGION_SLAB_DT = 5e-5
+REGION_SPACE = (
+    ("regions-slab-node", "mps", (20, 40, 80, 160), 1.8, 1.3e-5,
+     "interface on a particle: that cell averages rho c, every edge lies in one layer"),
+    ("regions-slab-node", "fem", (20, 40, 80, 160), 1.9, 6.2e-5,
+     "interface on a mesh vertex: per-element k, rho c exact"),
+    ("regions-slab-face", "mps", (10, 30, 90, 270), 1.8, 6.6e-6,
+     "interface on a Voronoi face (tripling keeps it there): harmonic-mean edge"),
+    ("regions-slab-off", "mps", (20, 40, 80, 160), 1.8, 1.3e-5,
+     "interface anywhere: series conductance of the cut edge, cell-averaged rho c "
+     "(pairwise orders 1.07, 2.74, 2.05)"),
+    ("regions-slab-off", "fem", (20, 40, 80, 160), None, None,
+     "interface inside elements: the centroid rule moves it by up to h/2 and the error "
+     "follows the shift: first order at worst, shown, not held"),
+)
+
+
+def region_studies() -> list[Study]:
+    """Two-layer slab orders (FEM >= 1.9, MPS >= 1.8) by interface placement, and the weld
+    bead's energy with per-region rho c (stored vs injected vs the scene's P t)."""
+    out = []
+    for scene, solver, res, order, bound, note in REGION_SPACE:
+        label = "MPS pairwise" if solver == "mps" else "FEM P1"
+        out.append(_space(f"{scene} {label}, space", scene, solver, res,
+                          formulation="pairwise" if solver == "mps" else None,
+                          dt=REGION_SLAB_DT, min_order=order, max_error=bound, note=note))
+    for solver, form in (("mps", "pairwise"), ("fem", None)):
+        label = "MPS pairwise" if solver == "mps" else "FEM P1"
+        out.append(Study(name=f"regions-bead-plate energy balance, {label}",
+                         scene="regions-bead-plate", solver=solver, kind="energy",
+                         norm="energy", resolutions=(40,), formulation=form,
+                         max_error=ROUND_OFF, max_source_error=ROUND_OFF,
+                         note="stored energy with the bead's own rho c against the injected "
+                              "and the nominal P t"))
+    return out

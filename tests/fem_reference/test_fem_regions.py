@@ -1,0 +1,72 @@
+"""Primal FEM with per-element properties (fem_reference.regions): exact steady layers on
+aligned meshes, the centroid rule off them, energy with per-region rho c, dual refused."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from cfcore.scene import SceneError
+from cfcore.system import build_cf_system
+from fem_reference.discretise import discretise
+from verification.layered_study import region_scene
+from verification.run import run_scene, solve_steady
+
+
+def slab(a: float):
+    scene = region_scene("regions-slab-node")
+    return replace(scene, regions=(replace(scene.regions[0], box=((a,), (1.0,))),),
+                   time=replace(scene.time, steady=True))
+
+
+def steady_exact(x, a, k1=1.0, k2=5.0):
+    q = 1.0 / (a / k1 + (1.0 - a) / k2)
+    return np.where(x <= a, 1.0 - q * x / k1, q * (1.0 - x) / k2)
+
+
+@pytest.mark.parametrize("lumped", [False, True])
+def test_steady_layers_exact_on_an_aligned_mesh(lumped):
+    d = discretise(slab(0.4), resolution=20, lumped=lumped)
+    T = d.system.temperature(solve_steady(d.system))
+    err = np.abs(T - steady_exact(d.points[:, 0], 0.4)).max()
+    assert err < 1e-12, f"max error {err:.3e}"
+
+
+def test_off_mesh_interface_moves_to_the_centroid_face():
+    """a = 0.4123 at 20 elements: the element [0.40, 0.45] has its centroid in layer 2, so
+    the discrete interface is x = 0.40 and the steady solution is that slab's, exactly."""
+    d = discretise(slab(0.4123), resolution=20)
+    T = d.system.temperature(solve_steady(d.system))
+    x = d.points[:, 0]
+    assert np.abs(T - steady_exact(x, 0.40)).max() < 1e-12
+    assert np.abs(T - steady_exact(x, 0.4123)).max() > 1e-3
+
+
+def test_dual_refused_in_one_line():
+    with pytest.raises(SceneError) as err:
+        discretise(slab(0.4), resolution=10, formulation="dual")
+    assert "primal" in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("element", ["P1", "P2"])
+def test_regions_without_overrides_reproduce_the_homogeneous_system(element):
+    scene = region_scene("regions-bead-plate")
+    scene = replace(scene, material=replace(scene.material, tau=0.05, F_T=0.3),
+                    regions=(replace(scene.regions[0], k=None, rho=None, c=None),))
+    d = discretise(scene, resolution=10, element=element)
+    ref = build_cf_system(d.operators, scene.material)
+    for name in ("M", "K"):
+        diff = abs(getattr(d.system, name) - getattr(ref, name)).max()
+        assert diff < 1e-12, f"{name} differs by {diff:.3e}"
+
+
+def test_bead_energy_and_element_counts():
+    scene = region_scene("regions-bead-plate")
+    r = run_scene(scene, solver="fem")
+    e = r.energy
+    assert e["conservation_error"] < 1e-12 and e["source_error"] < 1e-12, e
+    d = discretise(scene, resolution=20)
+    # bead [0.3, 0.7] x [0.3, 0.5] on a 20 x 10 grid of squares, two triangles each
+    assert "elements [64]" in " ".join(d.info["notes"]), d.info["notes"]
