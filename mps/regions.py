@@ -8,13 +8,16 @@ the series conductance of the segment (the two-point flux of the exact 1D steady
 
 which is the plain harmonic mean 2 k_i k_j / (k_i + k_j) for an interface at the edge's
 midpoint (on the Voronoi face between two particles) and k of one material for an edge
-inside it. A particle's heat capacity is the volume average of rho c over its cell:
-rho c_i V_i = sum_m |cell_i cap Omega_m| rho c_m (on a lattice the clipped box cell, on a
-cloud the mesh-dual shares |K| / (d + 1) of the cells K, each in the material of its
-centroid). On a cloud the edge coefficient is the P1 stiffness with k per cell,
-a_e k_e / l_e = -sum_K k_K K^K_ij, so k_e is that over the unweighted a_e / l_e.
+inside it. In 2D and 3D that series value is averaged over the edge's Voronoi face (in
+parallel across it): an edge running along an interface that halves its face gets
+(k_1 + k_2) / 2 (measured: taking the edge's own line instead, k of one side, dropped the
+rectangle MMS order to 1.40). A particle's heat capacity is the volume average of rho c
+over its cell, rho c_i V_i = sum_m |cell_i cap Omega_m| rho c_m: on a lattice the clipped
+box cell, on a cloud the mesh-dual shares |K| / (d + 1) of the cells K, each in the
+material of its centroid. On a cloud the edge coefficient is the P1 stiffness with k per
+cell, a_e k_e / l_e = -sum_K k_K K^K_ij, so k_e is that over the unweighted a_e / l_e.
 Interfaces off the lattice's faces keep both rules (fractions of segments and cells); the
-convergence study measures what that costs (`verification.layered_study`).
+convergence studies measure what that costs (`verification.matrix.region_studies`).
 """
 
 from __future__ import annotations
@@ -29,11 +32,12 @@ from mps.pairwise import Edges
 from mps.particles import ParticleSet
 
 
-def lattice_cells(particles: ParticleSet, size) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper corners (N, d) of each particle's box cell clipped to the domain."""
-    half = 0.5 * np.asarray(particles.spacing)
-    lo = np.maximum(particles.points - half, 0.0)
-    hi = np.minimum(particles.points + half, np.asarray(size, dtype=float))
+def lattice_cells(points: np.ndarray, spacing, size) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners (N, d) of each lattice particle's box cell clipped to the
+    domain [0, size]."""
+    half = 0.5 * np.asarray(spacing, dtype=float)
+    lo = np.maximum(points - half, 0.0)
+    hi = np.minimum(points + half, np.asarray(size, dtype=float))
     return lo, hi
 
 
@@ -78,19 +82,49 @@ def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges
     return rcV, k_e, mat_p[edges.i], {}
 
 
+def _edge_conductance(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Series conductance along each lattice edge, averaged over its (clipped) Voronoi face
+    by the midpoint rule on M equal strips per transverse axis (M = 8 in 2D, 4 in 3D: a
+    face split at its middle, an interface on a lattice line, is averaged exactly); and the
+    fractions of the edge itself in each material."""
+    x, d = particles.points, particles.dim
+    a, b = x[edges.i], x[edges.j]
+    frac = rmap.segment_fractions(a, b)
+    inv_k = 1.0 / rmap.values("k")
+    if d == 1:
+        return 1.0 / (frac @ inv_k), frac
+    axis = np.argmax(np.abs(b - a), axis=1)
+    half, size = 0.5 * np.asarray(particles.spacing), np.asarray(size, dtype=float)
+    lo, hi = np.maximum(a - half, 0.0), np.minimum(a + half, size)
+    M = 8 if d == 2 else 4
+    mids = (np.arange(M) + 0.5) / M
+    total = np.zeros(edges.n)
+    for offsets in np.stack(np.meshgrid(*[mids] * (d - 1), indexing="ij"), -1).reshape(-1,
+                                                                                        d - 1):
+        shift = np.zeros_like(a)
+        for e_axis in range(d):
+            others = [m for m in range(d) if m != e_axis]
+            on = axis == e_axis
+            for m, o in zip(others, offsets):
+                shift[on, m] = lo[on, m] + o * (hi[on, m] - lo[on, m]) - a[on, m]
+        total += 1.0 / (rmap.segment_fractions(a + shift, b + shift) @ inv_k)
+    return total / len(mids) ** (d - 1), frac
+
+
 def _lattice(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """(rho c V per particle, series conductance per edge, majority material per edge,
-    counts of cells split and edges cut by an interface)."""
+    """(rho c V per particle, face-averaged series conductance per edge, majority material
+    per edge, counts of cells split and edges cut by an interface)."""
     if not rmap.has_boxes_only:
         raise SceneError("regions: a gmsh physical group needs a gmsh domain")
-    lo, hi = lattice_cells(particles, size)
+    lo, hi = lattice_cells(particles.points, particles.spacing, size)
     cell = rmap.cell_fractions(lo, hi)
     rcV = cell @ rmap.values("rc") * particles.volumes
-    frac = rmap.segment_fractions(particles.points[edges.i], particles.points[edges.j])
-    k_e = 1.0 / (frac @ (1.0 / rmap.values("k")))
+    k_e, frac = _edge_conductance(rmap, particles, edges, size)
     counts = {"split_cells": int(np.sum(cell.max(axis=1) < 1.0 - 1e-12)),
-              "cut_edges": int(np.sum(frac.max(axis=1) < 1.0 - 1e-12))}
+              "cut_edges": int(np.sum(frac.max(axis=1) < 1.0 - 1e-12)),
+              "spacing": [float(s) for s in particles.spacing]}
     return rcV, k_e, np.argmax(frac, axis=1), counts
 
 

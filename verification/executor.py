@@ -71,6 +71,10 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
     from cfcore.catalogue import SceneCatalogue
     from verification.run import run_scene
 
+    if spec.scene.startswith("regions-mms-"):  # material jump (verification.mms_regions)
+        from verification.mms_regions import execute_region_mms
+
+        return execute_region_mms(spec)
     if spec.scene.startswith("regions-"):  # several materials (verification.layered_study)
         from verification.layered_study import region_scene
 

@@ -94,6 +94,25 @@ rho = 3.0
 c = 2.0
 """
 
+# the notes of the studies in verification.matrix.region_studies
+NOTES = {
+    ("regions-slab-node", "mps"): "interface on a particle: its cell averages rho c, every "
+                                  "edge lies in one layer",
+    ("regions-slab-node", "fem"): "interface on a mesh vertex: per-element k, rho c exact",
+    ("regions-slab-face", "mps"): "interface on a Voronoi face (tripling keeps it there): "
+                                  "the edge across takes the harmonic mean",
+    ("regions-slab-off", "mps"): "interface anywhere: series conductance of the cut edge, "
+                                 "cell-averaged rho c (pairwise orders 1.07, 2.74, 2.05)",
+    ("regions-slab-off", "fem"): "interface inside elements: the centroid rule moves it by "
+                                 "up to h/2, the error follows that shift (first order at "
+                                 "worst): shown, not held",
+    ("regions-mms-interval", "mps"): "material jump: T and k dT/dx continuous, forcing by side",
+    ("regions-mms-interval", "fem"): "material jump: T and k dT/dx continuous, forcing by side",
+    ("regions-mms-rectangle", "mps"): "material jump along x = 0.4: edges along it take the "
+                                      "face average (k1 + k2) / 2",
+    ("regions-mms-rectangle", "fem"): "material jump along x = 0.4 (element faces)",
+}
+
 INTERFACES = {"regions-slab-node": 0.4, "regions-slab-face": 0.45, "regions-slab-off": 0.4123}
 
 

@@ -164,6 +164,7 @@ ENERGY_RUNS = (
     ("resendiz-plate", "fem", None, 40),
     ("glass-flux-bar", "mps", "collocated", 100), ("glass-flux-bar", "mps", "pairwise", 100),
     ("glass-flux-bar", "fem", None, 100),
+    ("regions-bead-plate", "mps", "pairwise", 40), ("regions-bead-plate", "fem", None, 40),
 )
 
 
@@ -341,43 +342,32 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "back")]
 
 
-# several materials (issue 16 item 2, verification.layered_study): two-layer slab against
-# its eigenfunction series at t = 0.05, dt 5e-5. Relative L2 at 20, 40, 80, 160 (face: 10,
-# 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007); FEM node 3.23e-3 .. 5.11e-5
-# (1.993); MPS face 3.90e-3 .. 5.50e-6 (1.993); MPS off 5.95e-4, 2.83e-4, 4.24e-5, 1.023e-5
-# (2.033); FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (interface shifts 0.0123 .. 2e-4).
-REGION_SLAB_DT = 5e-5
-REGION_SPACE = (
-    ("regions-slab-node", "mps", (20, 40, 80, 160), 1.8, 1.3e-5,
-     "interface on a particle: that cell averages rho c, every edge lies in one layer"),
-    ("regions-slab-node", "fem", (20, 40, 80, 160), 1.9, 6.2e-5,
-     "interface on a mesh vertex: per-element k, rho c exact"),
-    ("regions-slab-face", "mps", (10, 30, 90, 270), 1.8, 6.6e-6,
-     "interface on a Voronoi face (tripling keeps it there): harmonic-mean edge"),
-    ("regions-slab-off", "mps", (20, 40, 80, 160), 1.8, 1.3e-5,
-     "interface anywhere: series conductance of the cut edge, cell-averaged rho c "
-     "(pairwise orders 1.07, 2.74, 2.05)"),
-    ("regions-slab-off", "fem", (20, 40, 80, 160), None, None,
-     "interface inside elements: the centroid rule moves it by up to h/2 and the error "
-     "follows the shift: first order at worst, shown, not held"),
+# several materials (issue 16 item 2; scenes: verification.layered_study, mms_regions).
+# Two-layer slab vs its eigenfunction series at t = 0.05, dt 5e-5; relative L2 at 20 .. 160
+# (face: 10, 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007), FEM node 3.23e-3 ..
+# 5.11e-5 (1.993), MPS face 3.90e-3 .. 5.50e-6 (1.993), MPS off 5.95e-4, 2.83e-4, 4.24e-5,
+# 1.023e-5 (2.033), FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (the centroid rule moves the
+# interface by 0.0123, 0.0123, 2e-4, 2e-4: shown, not held). Material-jump MMS, dt 0.005:
+# interval MPS 1.830e-4 at 160 (2.001), FEM 1.773e-6 (2.034); rectangle at 80 MPS 3.708e-4
+# (2.000), FEM 5.690e-5 (1.998). (scene, solver, resolutions, dt, min order, max error)
+REGION_GATES = (
+    ("regions-slab-node", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-node", "fem", (20, 40, 80, 160), 5e-5, 1.9, 6.2e-5),
+    ("regions-slab-face", "mps", (10, 30, 90, 270), 5e-5, 1.8, 6.6e-6),
+    ("regions-slab-off", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-off", "fem", (20, 40, 80, 160), 5e-5, None, None),
+    ("regions-mms-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 2.2e-4),
+    ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
+    ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
+    ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
 )
 
 
 def region_studies() -> list[Study]:
-    """Two-layer slab orders (FEM >= 1.9, MPS >= 1.8) by interface placement, and the weld
-    bead's energy with per-region rho c (stored vs injected vs the scene's P t)."""
-    out = []
-    for scene, solver, res, order, bound, note in REGION_SPACE:
-        label = "MPS pairwise" if solver == "mps" else "FEM P1"
-        out.append(_space(f"{scene} {label}, space", scene, solver, res,
-                          formulation="pairwise" if solver == "mps" else None,
-                          dt=REGION_SLAB_DT, min_order=order, max_error=bound, note=note))
-    for solver, form in (("mps", "pairwise"), ("fem", None)):
-        label = "MPS pairwise" if solver == "mps" else "FEM P1"
-        out.append(Study(name=f"regions-bead-plate energy balance, {label}",
-                         scene="regions-bead-plate", solver=solver, kind="energy",
-                         norm="energy", resolutions=(40,), formulation=form,
-                         max_error=ROUND_OFF, max_source_error=ROUND_OFF,
-                         note="stored energy with the bead's own rho c against the injected "
-                              "and the nominal P t"))
-    return out
+    """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
+    from verification.layered_study import NOTES
+
+    return [_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so, res,
+                   formulation="pairwise" if so == "mps" else None, dt=dt, min_order=order,
+                   max_error=bound, note=NOTES[sc, so]) for sc, so, res, dt, order, bound
+            in REGION_GATES]

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from verification.executor import execute
-from verification.matrix import region_studies
+from verification.matrix import energy_studies, region_studies
 from verification.studies import run_error
 
-SPACE = [s for s in region_studies() if s.kind == "space"]
-ENERGY = [s for s in region_studies() if s.kind == "energy"]
+SPACE = region_studies()
+ENERGY = [s for s in energy_studies() if s.scene.startswith("regions-")]
 
 
 @pytest.mark.parametrize("study", SPACE, ids=lambda s: s.name)
