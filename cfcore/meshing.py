@@ -18,7 +18,7 @@ gmsh is imported when a mesh is made, so cfcore still imports without it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,8 @@ class SimplexMesh:
     cells: np.ndarray
     facets: dict[str, np.ndarray]
     h: float
+    # {physical group name of dimension d: row indices into cells} (several materials)
+    cell_groups: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def dim(self) -> int:
@@ -97,7 +99,7 @@ def _open_file(gmsh: Any, domain: Domain) -> float:
 def _extract(gmsh: Any, dim: int, h: float) -> SimplexMesh:
     """Nodes, simplices and named facet groups of the current gmsh model."""
     tags, coords, _ = gmsh.model.mesh.getNodes()
-    types, _, conn = gmsh.model.mesh.getElements(dim)
+    types, elem_tags, conn = gmsh.model.mesh.getElements(dim)
     if _SIMPLEX[dim] not in list(types):
         raise SceneError("domain.file: the gmsh mesh has no triangles/tetrahedra "
                          "(simplices only)")
@@ -120,7 +122,27 @@ def _extract(gmsh: Any, dim: int, h: float) -> SimplexMesh:
                 found.append(f[(f >= 0).all(axis=1)])
         facets[name] = np.concatenate(found)
     points = coords.reshape(-1, 3)[used, :dim].copy()
-    return SimplexMesh(points, renum[cells], facets, float(h))
+    groups = _cell_groups(gmsh, dim, np.asarray(elem_tags[list(types).index(_SIMPLEX[dim])],
+                                                dtype=np.int64))
+    return SimplexMesh(points, renum[cells], facets, float(h), groups)
+
+
+def _cell_groups(gmsh: Any, dim: int, tags: np.ndarray) -> dict[str, np.ndarray]:
+    """{name: cell rows} of the physical groups of dimension dim (`domain-<tag>` unnamed);
+    tags are the simplices' gmsh element tags in the order of the cells."""
+    row = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    row[tags] = np.arange(tags.size)
+    out: dict[str, np.ndarray] = {}
+    for gdim, gtag in gmsh.model.getPhysicalGroups(dim):
+        name = gmsh.model.getPhysicalName(gdim, gtag) or f"domain-{gtag}"
+        found = [np.zeros(0, dtype=np.int64)]
+        for entity in gmsh.model.getEntitiesForPhysicalGroup(gdim, gtag):
+            etypes, etags, _ = gmsh.model.mesh.getElements(gdim, entity)
+            for etype, et in zip(etypes, etags, strict=True):
+                if etype == _SIMPLEX[dim]:
+                    found.append(row[np.asarray(et, dtype=np.int64)])
+        out[name] = np.unique(np.concatenate(found))
+    return out
 
 
 def gmsh_mesh(domain: Domain, resolution: int) -> SimplexMesh:

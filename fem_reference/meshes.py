@@ -66,7 +66,9 @@ def _gmsh_mesh(domain: Domain, resolution: int) -> Mesh:
             fkeys = fkeys * n + row
         pos = order[np.searchsorted(keys, fkeys, sorter=order)]
         boundaries[name] = np.unique(pos)
-    return mesh.with_boundaries(boundaries)
+    mesh = mesh.with_boundaries(boundaries)
+    # physical groups of cells: element rows (same order as sm.cells), for material regions
+    return mesh.with_subdomains(sm.cell_groups) if sm.cell_groups else mesh
 
 
 def _orient(mesh: Mesh) -> Mesh:

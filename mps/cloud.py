@@ -91,4 +91,5 @@ def gmsh_cloud(domain: Domain, resolution: int) -> ParticleSet:
     nvec /= np.linalg.norm(nvec, axis=1)[:, None]
     faces = BoundaryFaces(idx, key[1].astype(str), nvec, meas)
     notes = (f"gmsh cloud: {n} nodes, {len(cells)} simplices, mesh size h = {h:g}",)
-    return ParticleSet(points, volumes, h, faces, None, None, cells, notes)
+    return ParticleSet(points, volumes, h, faces, None, None, cells, notes,
+                       mesh.cell_groups or None)

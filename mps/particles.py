@@ -54,6 +54,7 @@ class ParticleSet:
     spacing: tuple[float, ...] | None = None
     simplices: np.ndarray | None = None
     notes: tuple[str, ...] = ()
+    cell_groups: dict | None = None  # {gmsh physical group: rows of simplices} (regions)
 
     @property
     def n(self) -> int:

@@ -42,12 +42,20 @@ def lattice_cells(points: np.ndarray, spacing, size) -> tuple[np.ndarray, np.nda
 
 
 def _cell_index(rmap: RegionMap, particles: ParticleSet) -> np.ndarray:
-    """Material of each cloud cell by its centroid (box regions)."""
-    if not rmap.has_boxes_only:
-        raise SceneError("regions: a gmsh physical group needs the FEM solver or a box "
-                         "region for MPS (cell groups of particle clouds are not read)")
+    """Material of each cloud cell: box regions by its centroid, gmsh groups by its tag."""
+    groups = particles.cell_groups or {}
+    n_cells = len(particles.simplices)
+
+    def group_of(name: str) -> np.ndarray:
+        if name not in groups:
+            raise SceneError(f"regions: no physical group {name!r} of cells in the mesh "
+                             f"(groups: {', '.join(sorted(groups)) or 'none'})")
+        mask = np.zeros(n_cells, dtype=bool)
+        mask[groups[name]] = True
+        return mask
+
     centroid = particles.points[particles.simplices].mean(axis=1)
-    return rmap.index_of(centroid)
+    return rmap.index_of(centroid, group_of)
 
 
 def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges

@@ -70,3 +70,24 @@ def test_bead_energy_and_element_counts():
     d = discretise(scene, resolution=20)
     # bead [0.3, 0.7] x [0.3, 0.5] on a 20 x 10 grid of squares, two triangles each
     assert "elements [64]" in " ".join(d.info["notes"]), d.info["notes"]
+
+
+def test_gmsh_physical_group_region(tmp_path):
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate, steady_exact
+
+    scene = scene_from_dict(coated_plate(tmp_path), base_dir=tmp_path)
+    d = discretise(scene)
+    T = d.system.temperature(solve_steady(d.system))
+    err = np.abs(T - steady_exact(d.points[:, 1])).max()
+    assert err < 1e-10, f"coated plate (group 'coating'): max error {err:.3e}"
+
+
+def test_unknown_group_is_a_one_line_error(tmp_path):
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate
+
+    scene = scene_from_dict(coated_plate(tmp_path, group="paint"), base_dir=tmp_path)
+    with pytest.raises(SceneError) as err:
+        discretise(scene)
+    assert "no physical group 'paint'" in str(err.value) and "\n" not in str(err.value)

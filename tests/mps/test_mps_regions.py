@@ -80,3 +80,41 @@ def test_bead_energy_uses_the_region_heat_capacity():
     assert scene.initial.T == 0.0 and scene.material.rho * scene.material.c == 1.0
     naive = float(np.sum(r.weights * r.T[-1]))
     assert abs(naive - e["stored"]) / e["stored"] > 0.1, (naive, e["stored"])
+
+
+def test_gmsh_physical_group_region_on_a_cloud(tmp_path):
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate, steady_exact
+
+    scene = scene_from_dict(coated_plate(tmp_path), base_dir=tmp_path)
+    d = discretise(scene)
+    T = d.system.temperature(solve_steady(d.system))
+    err = np.abs(T - steady_exact(d.points[:, 1])).max()
+    assert err < 1e-10, f"coated plate cloud (group 'coating'): max error {err:.3e}"
+
+
+def test_unknown_group_is_a_one_line_error(tmp_path):
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate
+
+    scene = scene_from_dict(coated_plate(tmp_path, group="paint"), base_dir=tmp_path)
+    with pytest.raises(SceneError) as err:
+        discretise(scene)
+    assert "no physical group 'paint'" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_edge_along_an_interface_takes_the_face_average():
+    """An interface on the lattice line x = 0.4 halves the faces of the edges along it."""
+    scene = region_scene("regions-bead-plate")
+    scene = replace(scene, regions=(replace(scene.regions[0], box=((0.4, 0.0), (1.0, 0.5))),))
+    d = discretise(scene, resolution=10)
+    x = d.points
+    edges = d.operators.grad.tocoo()
+    on_line = np.zeros(d.operators.grad.shape[0], dtype=bool)
+    rows = {}
+    for r, c in zip(edges.row, edges.col):
+        rows.setdefault(r, []).append(c)
+    for r, (i, j) in rows.items():
+        on_line[r] = abs(x[i, 0] - 0.4) < 1e-12 and abs(x[j, 0] - 0.4) < 1e-12
+    assert on_line.sum() == 5
+    assert np.allclose(d.system.k_F[on_line], 0.5 * (1.0 + 4.0)), d.system.k_F[on_line]
