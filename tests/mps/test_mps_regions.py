@@ -118,3 +118,15 @@ def test_edge_along_an_interface_takes_the_face_average():
         on_line[r] = abs(x[i, 0] - 0.4) < 1e-12 and abs(x[j, 0] - 0.4) < 1e-12
     assert on_line.sum() == 5
     assert np.allclose(d.system.k_F[on_line], 0.5 * (1.0 + 4.0)), d.system.k_F[on_line]
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_weld_bead_example_runs_and_closes_its_energy(solver):
+    from pathlib import Path
+
+    from cfcore.scene_file import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[2] / "examples" / "weld-bead.toml")
+    r = run_scene(scene, solver=solver)
+    e = r.energy
+    assert e["conservation_error"] < 1e-12 and e["source_error"] < 1e-9, e
