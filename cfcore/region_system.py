@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.material import Material
+from cfcore.scene import SceneError
 from cfcore.system import CFSystem, Constraint, Operators
 
 
@@ -69,7 +70,7 @@ class RegionCFSystem(CFSystem):
 def build_region_system(ops: Operators, base: Material, co: Coefficients) -> RegionCFSystem:
     """Assemble M, K, load with per-dof coefficients (module docstring); no source frame."""
     if ops.advect_T is not None or ops.advect_q is not None:
-        raise ValueError("regions: the source frame's advection is not supported")
+        raise SceneError("regions (several materials): the source frame is not supported")
     rc0 = base.rho * base.c
     kF = sp.diags(co.k_F)
     K_TT = -(ops.div @ kF @ ops.grad)

@@ -76,6 +76,9 @@ def discretise(
     if scene.regions and formulation == "dual":
         raise SceneError("regions (several materials) need the primal FEM formulation: the "
                          "dual mixed method's 1/k-weighted RT0 mass is not implemented")
+    if scene.regions and variant.flags:
+        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
+                         "variants assume one material)")
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
     weights = outputs.lumped_vertex_weights(mesh, scale)

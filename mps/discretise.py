@@ -218,3 +218,6 @@ def _check_regions(scene: Scene, form: str) -> None:
                          "interface flux; use pairwise or --solver fem)")
     if scene.discretization.frame != "lab":
         raise SceneError("regions (several materials) need discretization.frame = 'lab'")
+    if scene.discretization.variant != "ours":
+        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
+                         "variants assume one material)")
