@@ -35,3 +35,28 @@ def test_bead_energy_against_the_scene(study):
     assert e["conservation_error"] <= study.max_error, e
     assert e["source_error"] <= study.max_source_error, e
     assert e["nominal"] == pytest.approx(1.0 * 0.02, rel=1e-12)  # P t (W through the plate)
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_coated_plate_on_gmsh_groups_against_the_layered_series(solver, tmp_path):
+    """The coated plate (gmsh physical groups, insulated sides) is a layered slab in y:
+    relative L2 at t = 0.02 against the series, 10-80 divisions. Measured: MPS cloud
+    5.35e-3, 4.16e-3, 6.89e-4, 1.63e-4 (finest pairs 2.59, 2.08); FEM 1.70e-2, 5.45e-3,
+    1.30e-3, 3.25e-4 (2.07, 2.00)."""
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate
+    from verification.exact.layered_slab import LayeredSlab
+    from verification.run import run_scene
+
+    d = coated_plate(tmp_path)
+    d["time"] = {"end": 0.02, "dt": 1e-4}
+    scene = scene_from_dict(d, base_dir=tmp_path)
+    slab = LayeredSlab((0.0, 0.4, 0.5), (1.0, 0.2), (1.0, 2.0), 0.0, 1.0, 0.0, 40.0 / 0.02)
+    errs = []
+    for n in (20, 40, 80):
+        r = run_scene(scene, solver=solver, resolution=n)
+        exact = slab(r.points[:, 1], 0.02)
+        e = r.T[-1] - exact
+        errs.append(np.sqrt(np.sum(r.weights * e**2) / np.sum(r.weights * exact**2)))
+    order = np.log(errs[-2] / errs[-1]) / np.log(2.0)
+    assert order >= 1.8, f"{solver}: errors {errs}, finest-pair order {order:.3f}"
