@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.discretisation import Discretisation
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import FORMULATIONS, Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
@@ -46,6 +47,16 @@ def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
     if a is None:
         return b
     return a if b is None else (a + b).tocsr()
+
+
+def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
+    """The nonlinear system of k(T), c(T) or radiation (`mps.variable`), else None."""
+    if not nonlinear_scene(scene):
+        return None
+    from mps.variable import radiation_on_faces, variable_system
+
+    rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
+    return variable_system(scene, ops, rad, form)
 
 
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
@@ -195,8 +206,11 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     }
     if wall_prescribed:
         info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
-    system = None
+    system = _nonlinear_system(scene, ops, particles, bc, form)  # issue 16: mps.variable
     if scene.regions:  # several materials: per-dof coefficients (mps.regions)
+        if system is not None:
+            raise SceneError("regions with temperature-dependent properties are not "
+                             "supported yet: give each region constant properties")
         from cfcore.region_system import build_region_system
         from mps.regions import pairwise_coefficients
 
