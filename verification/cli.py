@@ -65,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--solver", choices=("mps", "fem", "exact"), default="mps")
     s.add_argument("--resolution", type=_positive_int)
     s.add_argument("--dt", type=_positive_float)
+    s.add_argument("--rtol", type=_positive_float, help="adaptive steps (cfcore.adaptive) to "
+                   "this relative local error, from --dt or the scene's dt")
+    s.add_argument("--atol", type=_positive_float, help="adaptive steps: absolute local error [K]")
     s.add_argument("--integrator")
     s.add_argument("--formulation")
     s.add_argument("--element", choices=("P1", "P2"), default="P1", help="FEM temperature element")
@@ -195,7 +198,7 @@ def cmd_run(args) -> int:
     result = run_scene(
         scene, solver=args.solver, resolution=args.resolution, dt=args.dt,
         integrator=args.integrator, formulation=args.formulation, element=args.element,
-        progress=sys.stderr.isatty(), variant=args.variant,
+        progress=sys.stderr.isatty(), variant=args.variant, rtol=args.rtol, atol=args.atol,
     )
     out = args.out or Path("build") / "runs" / f"{scene.id}-{args.solver}"
     try:

@@ -35,7 +35,7 @@ def result_dict(r: RunResult) -> dict:
         "probes": {"points": [list(p) for p in scene.time.probes], "times": r.probe_times,
                    "T": r.probes.T if r.probes.size else []},
         "info": r.info, "notes": r.notes,
-    }
+    } | ({"adaptive": r.adaptive} if r.adaptive else {})
 
 
 def write_fields_npz(r: RunResult, path: Path) -> None:

@@ -44,10 +44,11 @@ class RunResult:
     cells: list = field(default_factory=list)
     info: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    adaptive: dict = field(default_factory=dict)  # --rtol/--atol runs (cfcore.adaptive)
 
 
 def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulation=None,
-              variant=None) -> Scene:
+              variant=None, adaptive: bool = False) -> Scene:
     """Apply command-line overrides to a scene and re-check its time settings."""
     disc = scene.discretization
     if variant is not None:
@@ -68,7 +69,7 @@ def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulati
     if not time.steady and time.end / time.dt > MAX_STEPS:
         raise SceneError(f"dt = {time.dt:g} makes {time.end / time.dt:.3g} steps to t = "
                          f"{time.end:g} (at most {MAX_STEPS:.0e}): choose a larger dt")
-    if not time.steady:
+    if not time.steady and not adaptive:  # adaptive runs land on any output time
         time.output_steps()  # raises SceneError for outputs that are not multiples of dt
     choice = scene.integrator if integrator is None else IntegratorChoice(preset=integrator)
     return replace(scene, discretization=disc, time=time, integrator=choice)
@@ -99,11 +100,13 @@ def _progress_callback(enabled: bool, steps: int, label: str):
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
               formulation=None, element: str = "P1", progress: bool = False,
               start: str = "consistent", variant=None, observe=None,
-              discretisation: Discretisation | None = None) -> RunResult:
+              discretisation: Discretisation | None = None, rtol=None,
+              atol=None) -> RunResult:
     """Run one scene with one solver; exact solver = the analytic reference on MPS points.
 
     observe(k, t, u): an extra per-step hook of `cfcore.march.integrate` (full state, a reused
-    buffer); discretisation: one already made of this scene by `discretise` (not rebuilt).
+    buffer); discretisation: one already made of this scene by `discretise` (not rebuilt);
+    rtol/atol: adaptive steps (`cfcore.adaptive`) from the scene's dt instead of fixed dt.
     """
     from cfcore.presets import first_order_scheme
     from verification.oscillation import monitor_for
@@ -111,7 +114,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
 
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
-    scene = configure(scene, resolution, dt, integrator, formulation, variant)
+    adaptive = rtol is not None or atol is not None
+    scene = configure(scene, resolution, dt, integrator, formulation, variant, adaptive)
     chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
     chosen.check(scene, solver)  # the thesis's way (cfcore.variant); default: ours
     if chosen.explicit and integrator is not None:
@@ -137,6 +141,11 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         T = (d.point_values @ system.temperature(u))[None, :]
         states = u[None, :]
         steady_probes = (d.probe_matrix @ system.temperature(u))[None, :]
+    elif adaptive:  # --- adaptive hook: cfcore.adaptive instead of the fixed-dt march ---
+        monitor = None
+        traj = _adaptive_run(system, scheme, scene, d, start, rtol, atol, observe)
+        times, states = traj.times, traj.states
+        T = np.array([d.point_values @ system.temperature(u) for u in states])
     else:
         steps = tset.steps
         callback, bar = _progress_callback(progress, steps, scene.id)
@@ -170,6 +179,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         notes=list(scene.notes) + list(getattr(system, "notes", ()))
         + ([] if chosen.is_ours else [f"variant {chosen.name}: {', '.join(chosen.flags)}"]),
     )
+    if adaptive and traj is not None:
+        result.adaptive = adaptive_block(traj)
     if solver != "exact":
         ref = reference_for(scene)
         if ref is not None:
@@ -178,6 +189,32 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
                 result.errors |= monitor.metrics(ref)
             _surface_flux_errors(scene, result)
     return result
+
+
+def _adaptive_run(system, scheme, scene: Scene, d: Discretisation, start, rtol, atol, observe):
+    """The adaptive march of a scene: from its dt, landing on its outputs and data breaks."""
+    from cfcore.adaptive import break_times, integrate_adaptive
+
+    for name, x in (("rtol", rtol), ("atol", atol)):
+        if x is not None and not (np.isfinite(x) and x >= 0.0):
+            raise SceneError(f"--{name} must be a finite number >= 0, got {x}")
+    if not ((rtol or 0.0) > 0.0 or (atol or 0.0) > 0.0):
+        raise SceneError("adaptive steps need --rtol > 0 or --atol > 0")
+    tset = scene.time
+    return integrate_adaptive(
+        system, scheme, tset.end, d.initial_T, rtol=float(rtol or 0.0), atol=float(atol or 0.0),
+        dt0=tset.dt, output_times=tset.output_times, breaks=break_times(scene), start=start,
+        probe_matrix=d.probe_matrix, observe=observe)
+
+
+def adaptive_block(traj) -> dict:
+    """The result keys of an adaptive run (docs/output-contract.md#adaptive)."""
+    return {"rtol": traj.rtol, "atol": traj.atol, "estimator": traj.estimator,
+            "accepted": int(len(traj.dt_history)), "rejected": int(traj.rejected),
+            "forced": int(traj.forced), "factorisations": int(traj.factorisations),
+            "levels": [traj.dt_max * 2.0**-k for k in traj.levels],
+            "dt_min": float(traj.dt_history.min()), "dt_max": float(traj.dt_history.max()),
+            "dt_history": {"t": traj.step_times, "dt": traj.dt_history}}
 
 
 def _chain(*hooks):

@@ -1,0 +1,195 @@
+"""Adaptive against fixed dt: wall time to the same time-discretisation error.
+
+Two scenes from square-pulsed (steel square, T = 0 edges, the eq. (156) source): `pulsed`,
+the source on in three 1 s windows (0-1, 4-5, 8-9 s) to t = 20 s, and `steady`, the source
+always on to t = 1500 s (ten decay times of the slowest mode, L^2 / (2 pi^2 alpha) = 149 s).
+Error: max over the output times of max |T - T_ref| / max |T_ref|, T_ref from scipy's BDF
+at rtol 1e-10 on the same semi-discrete system, restarted at every window edge (so only
+the time error counts, and the reference is not GS4). Fixed dt: dt0 2^-j, j = 0, 1, ...;
+adaptive (`cfcore.adaptive`): an rtol sweep. For each adaptive run the best fixed dt is the
+largest reaching its error; the ratio of wall times (min of REPEAT runs each, factor caches
+cleared before every run, so factorisations count) is the result. PETSc TS (adaptive BDF)
+is compared where petsc4py imports; it is not installed in the project venv.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from cfcore.adaptive import break_times, integrate_adaptive
+from cfcore.linsolve import clear_cache
+from cfcore.march import integrate
+from cfcore.presets import first_order_scheme
+from cfcore.scene import Scene
+from cfcore.system import build_cf_system
+from verification.bench_common import scene_variant, table
+
+WINDOWS = ((0.0, 1.0), (50.0, 51.0), (100.0, 101.0))
+REPEAT = 3
+SCENES = {  # name: (end, outputs, adaptive dt0, largest fixed dt, fixed levels (quick, full),
+    #               rtols (quick, full))
+    "pulsed": (150.0, (1.0, 25.0, 51.0, 75.0, 101.0, 150.0), 0.05, 0.5, (6, 8),
+               ((1e-4,), (1e-3, 1e-4, 1e-5))),
+    "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (6, 10),
+               ((1e-4,), (1e-3, 1e-4, 1e-5))),
+}
+
+
+def pulsed_scene(name: str = "pulsed", model: str = "fourier", resolution: int = 20) -> Scene:
+    """square-pulsed-<model> with three on/off windows (pulsed) or always on (steady)."""
+    end, outs, dt0, _, _, _ = SCENES[name]
+    sc = scene_variant(f"square-pulsed-{model}", resolution=resolution)
+    src = sc.sources[0]
+    srcs = tuple(replace(src, on=w) for w in WINDOWS) if name == "pulsed" else (
+        replace(src, on=(0.0, 1e30)),)
+    return replace(sc, id=f"{name}-square-{model}", sources=srcs,
+                   time=replace(sc.time, end=end, dt=dt0, outputs=outs))
+
+
+def _parts(scene: Scene):
+    from verification.run import discretise
+
+    d = discretise(scene, "mps")
+    system = d.system or build_cf_system(d.operators, scene.material)
+    return d, system, first_order_scheme(scene.integrator)
+
+
+def ode_reference(scene: Scene, system, u0: np.ndarray) -> np.ndarray:
+    """T at the output times by solve_ivp BDF (rtol 1e-10), restarted at the data breaks;
+    the load is read strictly inside each segment (a window edge belongs to neither side)."""
+    from verification.bench_ivp import _ode
+
+    rhs, J, f = _ode(system)
+    outs = scene.time.output_times
+    edges = sorted({0.0, *break_times(scene), *outs})
+    u = np.asarray(u0, dtype=float)[f]
+    full, states = np.array(u0, dtype=float), []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        lo, hi = a + 1e-12 * b, b - 1e-12 * b
+
+        def seg(t, y, lo=lo, hi=hi):
+            return rhs(min(max(t, lo), hi), y)
+
+        sol = solve_ivp(seg, (a, b), u, method="BDF", jac=J, rtol=1e-10,
+                        atol=1e-14 * max(1.0, float(np.abs(u).max(initial=0.0))))
+        u = sol.y[:, -1]
+        if b in outs:
+            full[f] = u
+            states.append(full[: system.n_T].copy())
+    return np.array(states)
+
+
+class _Window:
+    """The system with its load read inside [lo, hi] (a window edge counts for the segment)."""
+
+    def __init__(self, system, lo: float, hi: float):
+        self._system, self._lo, self._hi = system, lo, hi
+
+    def __getattr__(self, name):
+        return getattr(self._system, name)
+
+    def load(self, t: float) -> np.ndarray:
+        """F(t) with t clamped into the segment."""
+        return self._system.load(min(max(t, self._lo), self._hi))
+
+
+def fixed_segmented(scene: Scene, system, scheme, dt: float, u0: np.ndarray) -> np.ndarray:
+    """Fixed dt, restarted consistently at every break (the fair fixed-dt baseline: no
+    step straddles a window edge); T at the output times."""
+    outs = scene.time.output_times
+    edges = sorted({0.0, *break_times(scene), *outs})
+    u, states = np.array(u0, dtype=float), []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        eps = 1e-12 * b
+        tr = integrate(_Window(system, a + eps, b - eps), scheme, dt, round((b - a) / dt), u,
+                       output_steps=[round((b - a) / dt)], t0=a)
+        u = tr.states[-1]
+        if b in outs:
+            states.append(u[: system.n_T].copy())
+    return np.array(states)
+
+
+def _timed(fn):
+    best, out = math.inf, None
+    for _ in range(REPEAT):
+        clear_cache()
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return out, best
+
+
+def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doubling") -> dict:
+    """Errors and wall times of the fixed-dt ladder and of the adaptive rtol sweep."""
+    end, _, dt0, top, levels, sweep = SCENES[name]
+    scene = pulsed_scene(name)
+    d, system, scheme = _parts(scene)
+    outs, n_T = scene.time.output_times, system.n_T
+    ref = ode_reference(scene, system, d.initial_T)
+    size = float(np.abs(ref).max())
+
+    def err(states):
+        return float(np.abs(np.asarray(states)[:, :n_T] - ref).max() / size)
+
+    fixed, plain = [], []
+    for j in range(levels[0 if quick else 1]):
+        dt = top * 2.0**-j
+        states, wall = _timed(lambda dt=dt: fixed_segmented(scene, system, scheme, dt,
+                                                              d.initial_T))
+        fixed.append({"dt": dt, "steps": round(end / dt), "error": err(states),
+                      "wall_s": wall})
+        if not quick and name == "pulsed":  # the plain march: steps straddle no edge, but
+            # F_n at an edge is the closed window's value on both sides
+            tr, wall = _timed(lambda dt=dt: integrate(
+                system, scheme, dt, round(end / dt), d.initial_T,
+                output_steps=[round(t / dt) for t in outs]))
+            plain.append({"dt": dt, "error": err(tr.states), "wall_s": wall})
+    runs = []
+    for rtol in rtols or sweep[0 if quick else 1]:
+        tr, wall = _timed(lambda rtol=rtol: integrate_adaptive(
+            system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0, output_times=outs,
+            breaks=break_times(scene), estimator=estimator))
+        e = err(tr.states)
+        ok = [f for f in fixed if f["error"] <= e]
+        best = max(ok, key=lambda f: f["dt"]) if ok else None
+        runs.append({"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
+                     "steps": len(tr.dt_history),
+                     "rejected": tr.rejected, "factorisations": tr.factorisations,
+                     "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
+                     "dt_max": float(tr.dt_history.max()),
+                     "best_fixed_dt": None if best is None else best["dt"],
+                     "best_fixed_wall_s": None if best is None else best["wall_s"],
+                     "wall_ratio": None if best is None else wall / best["wall_s"]})
+    return {"scene": name, "unknowns": int(system.M.shape[0]), "fixed": fixed,
+            "fixed_plain": plain, "adaptive": runs, "petsc": petsc_note()}
+
+
+def petsc_note() -> str:
+    """PETSc TS adaptive BDF: compared only where petsc4py imports."""
+    try:
+        import petsc4py  # noqa: F401
+    except ImportError:
+        return "skipped: petsc4py is not installed (not in the project venv)"
+    return "petsc4py present: TS BDF comparison not implemented in this bench"
+
+
+def run(quick: bool = False) -> dict:
+    """Both scenes; headline: the worst (largest) adaptive / best-fixed wall ratio."""
+    res = {name: measure(name, quick) for name in SCENES}
+    rows, ratios = [], []
+    for name, r in res.items():
+        for a in r["adaptive"]:
+            ratios.append(a["wall_ratio"] if a["wall_ratio"] is not None else math.inf)
+            rows.append([name, a["rtol"], a["error"], a["steps"], a["rejected"],
+                         a["factorisations"], a["wall_s"], a["best_fixed_dt"],
+                         a["best_fixed_wall_s"], a["wall_ratio"]])
+    text = table("adaptive vs fixed dt (same error, min of 3 wall times)",
+                 ["scene", "rtol", "error", "steps", "rejected", "factors", "wall s",
+                  "fixed dt", "fixed wall s", "ratio"], rows)
+    text += "\nPETSc TS: " + res["pulsed"]["petsc"]
+    return {"scenes": res, "wall_ratio_max": max(ratios), "text": text}
