@@ -2,8 +2,9 @@
 
 Each benchmark returns a dict with a printable table under "text"; all are written as JSON to
 `out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),
-speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb
-and time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
+speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb,
+adaptive_wall_ratio_max (adaptive over the best fixed dt at the same error) and
+time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from pathlib import Path
 
 from verification.safe_io import jsonable, write_json_atomic
 
-BENCHMARKS = ("step_cost", "solvers", "ivp", "peers", "thesis", "scaling", "mps_fem", "skips")
+BENCHMARKS = ("step_cost", "solvers", "ivp", "peers", "thesis", "scaling", "mps_fem", "skips",
+              "adaptive")
 
 
 def _module(name: str):
@@ -21,7 +23,7 @@ def _module(name: str):
 
     mod = {"step_cost": "bench_step", "solvers": "bench_solvers", "ivp": "bench_ivp",
            "peers": "bench_peers", "thesis": "bench_thesis", "scaling": "bench_scaling",
-           "mps_fem": "bench_mpsfem", "skips": "bench_skips"}[name]
+           "mps_fem": "bench_mpsfem", "skips": "bench_skips", "adaptive": "bench_adaptive"}[name]
     return importlib.import_module(f"verification.{mod}")
 
 
@@ -57,6 +59,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "scale_2d_1e6_s": get("scaling", "scale_2d_1e6_s"),
         "scale_3d_1e6_s": get("scaling", "scale_3d_1e6_s"),
         "peak_rss_gb": get("scaling", "peak_rss_gb"),
+        "adaptive_wall_ratio_max": get("adaptive", "wall_ratio_max"),
         "time_to_error": [{k: a.get(k) for k in ("problem", "target", "ours_s", "peer",
                                                   "peer_s")} for a in tte],
         "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}
