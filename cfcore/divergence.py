@@ -48,6 +48,9 @@ class GrowthBound:
         self.sqrt_E = float(np.sqrt(0.5 * np.sum(self.e * u0_full[f] ** 2)))
         self.rate: float | None = None
         self.g = float(np.abs(u0_full[stepper.c]).max(initial=0.0))
+        # natural temperature data (the dual FEM's walls) enter rows without a mass, which
+        # the energy bound does not see: a hot wall from T = 0 read as growth at step 1
+        self.g = max(self.g, float(getattr(system, "temperature_bound", 0.0)))
         self._sw = 0.5 * self.s * self.w
         self._w_max = float(self.w.max(initial=0.0))
 

@@ -13,14 +13,16 @@ no time derivative (M rows zero: algebraic, enforced at t_{n+1} by cfcore.march)
 are natural, flux BCs essential on the TOTAL normal flux dofs, q_b = <g_out, 1>_f / <phi_b.n, 1>_f,
 and there qC follows the boundary ODE tau F_T qC_b' + qC_b = (1 - F_T) q_b, which is
 qC + tau qC' = -(1 - F_T) k dT/dn with F_T k dT/dn = -(q - qC).n. Fourier (no qC field):
-u = [T, q]; otherwise u = [T, q, qC]. `boundary_data` may also be a function of t (time-
-dependent temperature data), and `load_q` (t) -> d (S_q, r) forces the interior qC rows.
+u = [T, q]; otherwise u = [T, q, qC]. A temperature or flux value f(t) + gradient . x
+(`cfcore.timefunc`) enters by superposition, both being linear in the value: b(t) = b_x +
+f(t) b_1 and q_b(t) = q_x + f(t) q_1 with the unit-value data b_1, q_1 (exact rates f'(t)
+for the qC boundary ODE). `load_q` (t) -> d (S_q, r) forces the interior qC rows.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -49,13 +51,16 @@ class DualOperators:
     robin_q: sp.csr_matrix | None = None
     load_q: Load | None = None
     flux_dim: int = 2
+    temperature_bound: float = 0.0  # max |T_D|, |T_inf| over the run (divergence guard)
 
     @property
     def n_T(self) -> int:
+        """Temperature unknowns (P0 cells)."""
         return self.mass_T.shape[0]
 
     @property
     def n_q(self) -> int:
+        """Flux unknowns (RT0 facets)."""
         return self.mass_q.shape[0]
 
 
@@ -77,9 +82,17 @@ class DualSystem:
 
     @property
     def n(self) -> int:
+        """All unknowns."""
         return self.n_T + self.n_q
 
+    @property
+    def temperature_bound(self) -> float:
+        """max |T| of the natural temperature data (`cfcore.divergence.GrowthBound`: the
+        data enter algebraic rows, which the energy bound does not see)."""
+        return self.operators.temperature_bound
+
     def temperature(self, u: np.ndarray) -> np.ndarray:
+        """The T block of states u."""
         return u[..., : self.n_T]
 
     def total_flux(self, u: np.ndarray) -> np.ndarray:
@@ -88,6 +101,7 @@ class DualSystem:
         return u[..., self.n_T : self.n_T + n_f]
 
     def stored_energy(self, u: np.ndarray) -> float:
+        """rho c 1^T Mt T."""
         mat = self.material
         return float(mat.rho * mat.c * np.sum(self.operators.mass_T @ self.temperature(u)))
 
@@ -100,24 +114,86 @@ class DualSystem:
         return float(np.sum(F[: self.n_T])) + self.boundary_power(t)
 
 
-def _flux_constraint(conds: list[SideCondition], basis: CellBasis, scale: float) -> Constraint:
-    """q_b = int_f g_out / int_f phi_b.n on flux and insulated facets (g_out = -value)."""
+def _unit(condition):
+    """The condition with value 0 (its gradient part) and the one with value 1 alone."""
+    return replace(condition, value=0.0), replace(condition, value=1.0, gradient=())
+
+
+def _flux_constraint(conds: list[SideCondition], basis: CellBasis) -> Constraint:
+    """q_b = int_f g_out / int_f phi_b.n on flux and insulated facets (g_out = -value); a
+    side whose value is f(t) + gradient . x adds f(t) times its unit-value q_b."""
     sides = of_kind(conds, "flux") + of_kind(conds, "insulated")
     if not sides:
         return Constraint.none()
-    dofs, vals = [], []
+    dofs, vals, timed = [], [], []
     for s in sides:
         fb = FacetBasis(basis.mesh, basis.elem, facets=s.facets)
         x = np.asarray(fb.global_coordinates())
-        g_out = -evaluate(s.condition, x) if s.condition.kind == "flux" else np.zeros(x.shape[1:])
-        # phi_b.n is constant on its facet: G_b / C_b = int g_out / int phi_b.n
-        G = forms.normal_load.assemble(fb, g=g_out)
         C = forms.normal_mass.assemble(fb).diagonal()
         d = basis.get_dofs(s.facets).all()
+
+        def q_b(cond, fb=fb, x=x, C=C, d=d):  # phi_b.n is constant on its facet
+            g_out = -evaluate(cond, x) if cond.kind == "flux" else np.zeros(x.shape[1:])
+            return forms.normal_load.assemble(fb, g=g_out)[d] / C[d]
+
+        f = s.condition.history if s.condition.kind == "flux" else None
+        fixed, unit = _unit(s.condition) if f is not None else (s.condition, None)
         dofs.append(d)
-        vals.append(G[d] / C[d])
-    dofs, first = np.unique(np.concatenate(dofs), return_index=True)
-    return Constraint.constant(dofs, np.concatenate(vals)[first])
+        vals.append(q_b(fixed))
+        timed.append(None if f is None else (f, q_b(unit)))
+    listed = np.concatenate(dofs)
+    all_dofs, first = np.unique(listed, return_index=True)  # a shared dof: first side wins
+    offsets = np.cumsum([0] + [len(d) for d in dofs])
+    terms = []
+    for k, term in enumerate(timed):
+        if term is not None:
+            w = np.zeros(len(listed))
+            w[offsets[k]:offsets[k + 1]] = term[1]
+            terms.append((term[0], w[first]))
+    return Constraint.timed(all_dofs, np.concatenate(vals)[first], terms)
+
+
+def _largest(f, end: float) -> float:
+    """max |f| over [0, end]: a table's values, an expression sampled at 1001 times."""
+    values = f.values if not f.text else [f.at(t) for t in np.linspace(0.0, end, 1001)]
+    return float(np.nanmax(np.abs(values)))
+
+
+def _temperature_data(conds: list[SideCondition], basis_q: CellBasis, scale: float,
+                      end: float):
+    """b = d <T_D, r.n> + d <T_inf, r.n>_Robin, R = d <r.n / h, s.n> and max |T_D|, |T_inf|;
+    b is a function of t when a temperature value is f(t) + gradient . x (b is linear in
+    the value)."""
+    mesh = basis_q.mesh
+    b = np.zeros(basis_q.N)
+    robin = sp.csr_matrix((basis_q.N, basis_q.N))
+    timed, bound = [], 0.0
+    for s in of_kind(conds, "temperature") + of_kind(conds, "convection"):
+        fb = FacetBasis(mesh, basis_q.elem, facets=s.facets)
+        x = np.asarray(fb.global_coordinates())
+        c = s.condition
+        if c.kind == "temperature":
+            f = c.history
+            fixed, unit = _unit(c) if f is not None else (c, None)
+            T_x = evaluate(fixed, x)
+            b += scale * forms.normal_load.assemble(fb, g=T_x)
+            bound = max(bound, float(np.abs(T_x).max(initial=0.0)))
+            if f is not None:
+                timed.append((f, scale * forms.normal_load.assemble(fb, g=evaluate(unit, x))))
+                bound += _largest(f, end)
+        else:
+            if c.h <= 0.0:
+                raise SceneError(f"boundary {s.side!r}: convection needs h > 0")
+            b += scale * forms.normal_load.assemble(fb, g=ambient(c, x))
+            robin = robin + scale / c.h * forms.normal_mass.assemble(fb)
+            bound = max(bound, abs(float(c.T_inf)))
+    if not timed:
+        return b, robin, bound
+
+    def data(t: float) -> np.ndarray:
+        return b + sum(f.at(t) * unit for f, unit in timed)
+
+    return data, robin, bound
 
 
 def dual_operators(scene: Scene, mesh: Mesh) -> tuple[DualOperators, CellBasis, CellBasis]:
@@ -131,27 +207,13 @@ def dual_operators(scene: Scene, mesh: Mesh) -> tuple[DualOperators, CellBasis, 
     mass_q = scale * forms.vector_mass.assemble(basis_q)
     D = scale * forms.divergence.assemble(basis_q, basis_T)  # (n_T, n_f)
     conds = side_conditions(scene, mesh)
-    if any(s.condition.history is not None for s in conds):
-        raise SceneError("formulation 'dual': boundary values as functions of t are not "
-                         "supported (use the primal FEM)")
-    b = np.zeros(basis_q.N)
-    robin = sp.csr_matrix((basis_q.N, basis_q.N))
-    for s in of_kind(conds, "temperature") + of_kind(conds, "convection"):
-        fb = FacetBasis(mesh, basis_q.elem, facets=s.facets)
-        x = np.asarray(fb.global_coordinates())
-        c = s.condition
-        if c.kind == "temperature":
-            b += scale * forms.normal_load.assemble(fb, g=evaluate(c, x))
-        else:
-            if c.h <= 0.0:
-                raise SceneError(f"boundary {s.side!r}: convection needs h > 0")
-            b += scale * forms.normal_load.assemble(fb, g=ambient(c, x))
-            robin = robin + scale / c.h * forms.normal_mass.assemble(fb)
+    b, robin, bound = _temperature_data(conds, basis_q, scale, scene.time.end)
     source = QuadratureLoad(basis_T, scene.sources, scale, scene.domain)
     ops = DualOperators(
         mass_T=sp.csr_matrix(mass_T), mass_q=sp.csr_matrix(mass_q),
         div=sp.csr_matrix(D), load_T=source, flux_dim=2, boundary_data=b,
-        robin_q=sp.csr_matrix(robin), flux_boundary=_flux_constraint(conds, basis_q, scale),
+        robin_q=sp.csr_matrix(robin), flux_boundary=_flux_constraint(conds, basis_q),
+        temperature_bound=bound,
     )
     return ops, basis_T, basis_q
 

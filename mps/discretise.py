@@ -108,6 +108,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         wall_applied = float(bload.sum())
 
         def unit_load(data):  # the collocated boundary load of a unit flux on some faces
+            if variant.raw:  # the same (raw) gradient as the run's operators
+                return raw_collocated_operators(particles, nb, data, thick).boundary_load
             return collocated_operators(particles, nb, data, thick,
                                         COLLOCATED_CONSTRUCTION).boundary_load
         if v is not None:
@@ -158,20 +160,19 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
                                 domain=scene.domain, normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
-    if bc.g_terms and variant.raw:
-        raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
-                         "supported by the thesis's arrangement")
     # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
+    # (under `raw` too: its wall load -D b is linear in the face values as well)
     timed = [(f, unit_load(bc.unit(rows))) for f, rows in bc.g_terms]
+    source = evaluator
+    if variant.E1 and mat.has_cattaneo_flux:  # eq. (85)'s rate term: of the source S only
+        source = rate_load(evaluator, scene)
 
     def load_T(t: float) -> np.ndarray:
-        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        out = source(t) + bload if has_volumetric else bload.copy()
         for f, unit in timed:
             out += f.at(t) * unit
         return out
 
-    if variant.E1 and mat.has_cattaneo_flux:
-        load_T = rate_load(load_T, scene)
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,

@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from cfcore.scene import SceneError
 from cfcore.timefunc import TimeFunction
 from verification.api import SceneBuilder, Simulation
 from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
@@ -147,13 +146,6 @@ def test_constant_expression_flux_is_the_number(solver, formulation, dim):
     assert diff < 1e-12, diff
 
 
-def test_dual_fem_refuses_time_dependent_values():
-    scene = (SceneBuilder("ramp-plate").material(k=1.0, rho=1.0, c=1.0).rectangle(1.0, 1.0)
-             .boundary("left", "temperature", value=RAMP_TEXT).time(end=0.1, dt=0.01).build())
-    with pytest.raises(SceneError, match="formulation 'dual': boundary values as functions"):
-        Simulation(scene, "fem", resolution=8, formulation="dual")
-
-
 @pytest.mark.parametrize("solver, bound", [("mps", 1.4e-3), ("fem", 5.6e-3)])
 def test_ramp_example_file_runs_from_the_command_line(solver, bound, tmp_path):
     """examples/ramp-bar.toml (expression data) through `run`: max error measured 1.29e-3
@@ -167,3 +159,31 @@ def test_ramp_example_file_runs_from_the_command_line(solver, bound, tmp_path):
     assert main(["run", str(path), "--solver", solver, "--out", str(tmp_path)]) == 0
     errors = json.loads((tmp_path / "result.json").read_text())["errors"]
     assert errors["max"] < bound, errors["max"]
+
+
+def variant_plate(flux, power, variant: str, steps: int = 40):
+    """A Cattaneo plate with a left-side flux and a Gaussian source, under a variant."""
+    b = (SceneBuilder("flux-plate").material(k=1.0, rho=1.0, c=1.0, tau=0.01, F_T=0.5)
+         .rectangle(1.0, 0.5).boundary("left", "flux", value=flux).boundary("all", "insulated"))
+    if power is not None:
+        b = b.source("gaussian", power=power, position=[0.5, 0.25], radius=0.1)
+    return b.time(end=P_END, dt=P_END / steps).discretization(variant=variant).build()
+
+
+@pytest.mark.parametrize("variant", ["raw", "thesis"])
+def test_thesis_variant_takes_time_dependent_flux_and_power(variant):
+    """The unit wall load is built with the run's own (raw) gradient: a constant expression
+    is the number (measured difference 4.4e-16 raw, 6.7e-16 thesis)."""
+    a = Simulation(variant_plate(5.0, 2.0, variant), "mps", resolution=20).run()
+    b = Simulation(variant_plate("5 + 0*t", "2 + 0*t", variant), "mps", resolution=20).run()
+    diff = float(np.max(np.abs(a.field() - b.field())))
+    assert diff < 1e-12, diff
+
+
+def test_e1_differentiates_the_source_only():
+    """E1 is eq. (85)'s (1 - F_T) tau dS/dt of the source S: a wall flux varying in time
+    gets no rate term (raw,E1 equals raw without a source)."""
+    a = Simulation(variant_plate(POWER, None, "raw"), "mps", resolution=20).run()
+    b = Simulation(variant_plate(POWER, None, "raw,E1"), "mps", resolution=20).run()
+    diff = float(np.max(np.abs(a.field() - b.field())))
+    assert diff < 1e-12, diff
