@@ -44,8 +44,6 @@ GROW_AFTER = 2  # accepted steps in a row below GROW before the level rises (no 
 MAX_STEPS = 10**7
 ESTIMATORS = ("history", "doubling")
 FLOOR_STEPS = 100
-DYADIC = 3  # a stop on the grid of <= 3 levels below the step is reached on the ladder
-LAND = 1.25  # a stop within 1.25 h is landed on in one step (the estimate still checks it)
 
 
 class StepSizeError(RuntimeError):
@@ -187,15 +185,6 @@ class _End:
     h: float
 
 
-def _stepper(ladder: se.Ladder, h: float, half: bool = False):
-    """The stepper of h (or h/2): its level when h is one, else a one-off factor."""
-    j = round(math.log2(ladder.dt_max / h)) + int(half)
-    if 0 <= j < ladder.levels and math.isclose(ladder.dt(j), h / (1 + int(half)),
-                                               rel_tol=1e-12):
-        return ladder.at(j)
-    return ladder.one_off(h / (1 + int(half)))
-
-
 class _Controller:
     """Attempts, estimates and the ladder level of `integrate_adaptive` (module docstring)."""
 
@@ -216,7 +205,7 @@ class _Controller:
         self.attempts += 1
         R1, F1, g1 = run.load(np.nextafter(t1, -math.inf) if left else t1)
         if self.estimator == "history" and len(self.past) >= 3:
-            u1, v1, biggest, _ = _stepper(self.ladder, h).advance(
+            u1, v1, biggest, _ = se.stepper_for(self.ladder, h).advance(
                 run.u.copy(), run.v.copy(), run.R, R1, run.rate_w)
             ts = [p[0] for p in self.past[-3:]] + [t1]
             d3 = se.third_derivative(ts, [p[1] for p in self.past[-3:]] + [u1[rows]])
@@ -225,7 +214,7 @@ class _Controller:
         else:
             R_m, F_m, g_m = run.load(run.t + 0.5 * h)
             u1, (um, vm), (u2, v2), biggest = se.doubled_step(
-                _stepper(self.ladder, h), _stepper(self.ladder, h, half=True),
+                se.stepper_for(self.ladder, h), se.stepper_for(self.ladder, h, half=True),
                 run.u, run.v, run.R, R_m, R1, run.rate_w)
             est = se.RICHARDSON * float(np.abs(u2[rows] - u1[rows]).max(initial=0.0))
             ends = [_End(run.t + 0.5 * h, um, vm, g_m, F_m, 0.5 * h),
@@ -282,37 +271,32 @@ class _Controller:
         self.past = [(self.run.t, self.run.u[self.run.rows].copy())]
 
 
-def _multiple(x: float, h: float) -> bool:
-    """x is an integer multiple of h (to round-off)."""
-    q = x / h
-    return abs(q - round(q)) <= 1e-6 + 1e-12 * abs(q)
+class _Dense:
+    """Outputs between steps by GS4's dense output: the cubic Hermite of (u, v) at the ends
+    of the (half) step holding the time (`cfcore.step_error.hermite`)."""
+
+    def __init__(self, run: _Run, times: Sequence[float]):
+        self.run, self.pending = run, sorted(times)
+        self.out: dict[float, np.ndarray] = {}
+
+    def __call__(self, t0: float, u0: np.ndarray, v0: np.ndarray, ends: list[_End]) -> None:
+        """Fill the outputs in (t0, ends[-1].t]."""
+        a = (t0, u0, v0)
+        for x in ends:
+            while self.pending and self.pending[0] <= x.t:
+                t = self.pending.pop(0)
+                u = se.hermite(t, a[0], a[1], a[2], x.t, x.u, x.v)
+                g = self.run.system.constraint.values(t) if len(self.run.c) else x.g
+                self.out[t] = self.run.full(u, g).copy()
+            a = (x.t, x.u, x.v)
 
 
-def _plan(ladder: se.Ladder, t0: float, t: float, stop: float, k: int):
-    """(h, t1, landed; None: landed off the grid) at the first level j >= k on whose grid
-    t lies (t - t0 a multiple of dt_j); a stop on the grid DYADIC levels further down is
-    reached by levels alone, any other by one shortened (one-off) step within LAND h."""
-    last = ladder.levels - 2  # the finest level whose half step is still a level
-    j = k
-    while j < last and not _multiple(t - t0, ladder.dt(j)):
-        j += 1
-    h, gap = ladder.dt(j), stop - t
-    fine = min(last, j + DYADIC)
-    if _multiple(stop - t0, ladder.dt(fine)):
-        while j < fine and h > gap * (1.0 + 1e-9):
-            j, h = j + 1, ladder.dt(j + 1)
-        t1 = t0 + round((t - t0) / h + 1.0) * h
-        return (gap, stop, True) if abs(t1 - stop) <= 1e-9 * h else (h, t1, False)
-    if t + LAND * h >= stop:
-        return gap, stop, None  # off the grid: the grid restarts at the stop
-    return h, t + h, False
-
-
-def _march_to(ctl: _Controller, stop: float, is_break: bool, observe, hist: list) -> None:
+def _march_to(ctl: _Controller, stop: float, is_break: bool, observe, hist: list,
+              dense: _Dense | None = None) -> None:
     """Steps until run.t == stop, the last one shortened to land on it."""
     run, ladder = ctl.run, ctl.ladder
     while run.t < stop:
-        h, t1, land = _plan(ladder, ctl.t0, run.t, stop, ctl.k)
+        h, t1, land = se.plan_step(ladder, ctl.t0, run.t, stop, ctl.k)
         e, ends, biggest, R1, scale = ctl.attempt(h, t1, land is not False and is_break)
         if not e <= 1.0 and not ctl.start_transient(e):
             ctl.reject(e)
@@ -322,6 +306,8 @@ def _march_to(ctl: _Controller, stop: float, is_break: bool, observe, hist: list
             run.record(x.t, x.u, x.g, x.F, x.h)
             if observe is not None:
                 observe(len(run.times) - 1, x.t, run.full(x.u, x.g))
+        if dense is not None:
+            dense(run.t, run.u, run.v, ends)
         last = ends[-1]
         run.t, run.u, run.v, run.R, run.scale = t1, last.u, last.v, R1, scale
         hist.append((t1, h))
@@ -337,7 +323,7 @@ def integrate_adaptive(
     rtol: float, atol: float = 0.0, dt0: float, output_times: Sequence[float] = (),
     breaks: Sequence[float] = (), start: str = "consistent",
     probe_matrix: sp.spmatrix | None = None, t0: float = 0.0, solver: str = "auto",
-    levels: int = se.LEVELS, estimator: str = "doubling",
+    levels: int = se.LEVELS, estimator: str = "doubling", dense: bool = True,
     observe: Callable[[int, float, np.ndarray], None] | None = None,
 ) -> AdaptiveTrajectory:
     """March from t0 to t_end with adaptive GS4-1 on a dt ladder (module docstring).
@@ -345,7 +331,10 @@ def integrate_adaptive(
     dt0: the first step; the ladder's top is dt0 2^m, the largest not above a quarter of the
     run. estimator: "history" (the third divided difference, one solve a step) or
     "doubling" (one step against two half steps, three solves). Output states are kept at
-    `output_times` (t_end included). observe(k, t, u): at t0 and every accepted step end.
+    `output_times` (t_end included): interpolated by GS4's dense output (dense=True; at
+    off-grid outputs of the pulsed bench as accurate as landing, 1.1-1.4x faster, 6-8
+    factorisations instead of 14-26), or landed on; outputs at breaks are landed on.
+    observe(k, t, u): at t0 and every accepted step end.
     """
     if not (rtol > 0.0 or atol > 0.0) or rtol < 0.0 or atol < 0.0:
         raise ValueError(f"need rtol > 0 or atol > 0 (both >= 0), got {rtol}, {atol}")
@@ -366,8 +355,10 @@ def integrate_adaptive(
     if observe is not None:
         observe(0, t0, run.full(run.u, run.g))
     hist: list[tuple[float, float]] = []
-    for stop in sorted(brk | set(outs) - {t0}):
-        _march_to(ctl, stop, stop in brk, observe, hist)
+    between = [t for t in outs if t0 < t < t_end and t not in brk] if dense else []
+    filler = _Dense(run, between) if between else None
+    for stop in sorted(brk | set(outs) - {t0} - set(between)):
+        _march_to(ctl, stop, stop in brk, observe, hist, filler)
         if stop in brk and start == "consistent":  # the data jump: restart from the right
             run.R, run.F, run.g = run.load(np.nextafter(stop, math.inf))
             run.v = run.rate(stop, run.R)
@@ -376,6 +367,10 @@ def integrate_adaptive(
         if stop in outs:
             out_t.append(stop)
             out_u.append(run.full(run.u, run.g).copy())
+    if filler is not None:  # merge the interpolated outputs in time order
+        merged = sorted([*zip(out_t, out_u, strict=True), *filler.out.items()],
+                        key=lambda p: p[0])
+        out_t, out_u = [p[0] for p in merged], [p[1] for p in merged]
     n_probe = 0 if probe_matrix is None else probe_matrix.shape[0]
     steps = np.array(hist).reshape(len(hist), 2)
     return AdaptiveTrajectory(

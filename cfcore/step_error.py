@@ -27,6 +27,8 @@ from cfcore.protocols import FirstOrderSystem
 ORDER = 2  # GS4-1's global order: the local error is O(h^3)
 RICHARDSON = 1.0 / (2.0**ORDER - 1.0)
 LEVELS = 24  # dt_max / dt_min = 2^23 ~ 8e6 (a 15 s run down to ~2 us steps)
+DYADIC = 3  # a stop on the grid of <= 3 levels below the step is reached on the ladder
+LAND = 1.25  # a stop off the grid within 1.25 h is landed on in one step (still checked)
 ONE_OFF = 4  # off-ladder factors kept (equal output spacing reuses the same landing step)
 
 
@@ -82,6 +84,41 @@ class Ladder:
     def used_levels(self) -> list[int]:
         """The ladder levels factorised so far."""
         return sorted(self._level)
+
+
+def stepper_for(ladder: Ladder, h: float, half: bool = False):
+    """The stepper of h (or h/2): its level when h is one, else a one-off factor."""
+    j = round(math.log2(ladder.dt_max / h)) + int(half)
+    if 0 <= j < ladder.levels and math.isclose(ladder.dt(j), h / (1 + int(half)),
+                                               rel_tol=1e-12):
+        return ladder.at(j)
+    return ladder.one_off(h / (1 + int(half)))
+
+
+def on_grid(x: float, h: float) -> bool:
+    """x is an integer multiple of h (to round-off)."""
+    q = x / h
+    return abs(q - round(q)) <= 1e-6 + 1e-12 * abs(q)
+
+
+def plan_step(ladder: Ladder, t0: float, t: float, stop: float, k: int):
+    """(h, t1, landed; None: landed off the grid) at the first level j >= k on whose grid
+    t lies (t - t0 a multiple of dt_j); a stop on the grid DYADIC levels further down is
+    reached by levels alone, any other by one shortened (one-off) step within LAND h."""
+    last = ladder.levels - 2  # the finest level whose half step is still a level
+    j = k
+    while j < last and not on_grid(t - t0, ladder.dt(j)):
+        j += 1
+    h, gap = ladder.dt(j), stop - t
+    fine = min(last, j + DYADIC)
+    if on_grid(stop - t0, ladder.dt(fine)):
+        while j < fine and h > gap * (1.0 + 1e-9):
+            j, h = j + 1, ladder.dt(j + 1)
+        t1 = t0 + round((t - t0) / h + 1.0) * h
+        return (gap, stop, True) if abs(t1 - stop) <= 1e-9 * h else (h, t1, False)
+    if t + LAND * h >= stop:
+        return gap, stop, None  # off the grid: the grid restarts at the stop
+    return h, t + h, False
 
 
 def doubled_step(big: GS4Stepper, half: GS4Stepper, u, v, R0, R_mid, R1, rate_w):

@@ -169,6 +169,29 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
             "fixed_plain": plain, "adaptive": runs, "petsc": petsc_note()}
 
 
+OFF_GRID = (0.37, 13.3, 25.7, 50.55, 77.7, 100.61, 123.4)  # outputs on no ladder grid
+
+
+def measure_outputs(rtols=(1e-4, 1e-5, 1e-6)) -> list[dict]:
+    """Off-grid outputs on the pulsed scene: landed on (one-off factors) against GS4's
+    dense output (cubic Hermite of u, v): max error over the outputs and wall time."""
+    scene = pulsed_scene("pulsed")
+    scene = replace(scene, time=replace(scene.time, outputs=OFF_GRID))
+    d, system, scheme = _parts(scene)
+    ref = ode_reference(scene, system, d.initial_T)
+    size, n_T, rows = float(np.abs(ref).max()), system.n_T, []
+    for rtol in rtols:
+        for dense in (False, True):
+            tr, wall = _timed(lambda rtol=rtol, dense=dense: integrate_adaptive(
+                system, scheme, scene.time.end, d.initial_T, rtol=rtol, dt0=0.05,
+                output_times=scene.time.output_times, breaks=break_times(scene),
+                dense=dense))
+            rows.append({"rtol": rtol, "dense": dense, "wall_s": wall,
+                         "error": float(np.abs(tr.states[:, :n_T] - ref).max() / size),
+                         "factorisations": tr.factorisations})
+    return rows
+
+
 def petsc_note() -> str:
     """PETSc TS adaptive BDF: compared only where petsc4py imports."""
     try:
@@ -191,5 +214,11 @@ def run(quick: bool = False) -> dict:
     text = table("adaptive vs fixed dt (same error, min of 3 wall times)",
                  ["scene", "rtol", "error", "steps", "rejected", "factors", "wall s",
                   "fixed dt", "fixed wall s", "ratio"], rows)
+    outputs = [] if quick else measure_outputs()
+    if outputs:
+        text += "\n" + table("off-grid outputs: landed (one-off factors) or dense output",
+                              ["rtol", "dense", "error", "factors", "wall s"],
+                              [[o["rtol"], o["dense"], o["error"], o["factorisations"],
+                                o["wall_s"]] for o in outputs])
     text += "\nPETSc TS: " + res["pulsed"]["petsc"]
-    return {"scenes": res, "wall_ratio_max": max(ratios), "text": text}
+    return {"scenes": res, "outputs": outputs, "wall_ratio_max": max(ratios), "text": text}

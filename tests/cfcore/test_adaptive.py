@@ -86,14 +86,16 @@ def test_history_estimate_propagates_to_the_global_error(scheme):
     assert abs(ratios[-1] - 1.0) < 0.05, f"predicted / true global error {ratios}"
 
 
+@pytest.mark.parametrize("dense", [True, False])
 @pytest.mark.parametrize("estimator", ["history", "doubling"])
-def test_adaptive_run_meets_tolerance_and_hits_outputs(estimator):
-    """Output times off any ladder multiple are hit exactly; the global error falls with rtol."""
+def test_adaptive_run_meets_tolerance_and_hits_outputs(estimator, dense):
+    """Output times off any ladder multiple are hit exactly (landed on, or by the dense
+    output); the global error falls with rtol."""
     outs = (0.3, 1.0 / 3.0, 1.77)
     errs = []
     for rtol in (1e-3, 1e-5):
         tr = integrate_adaptive(system(), GEAR, 2.0, np.zeros(1), rtol=rtol, dt0=0.01,
-                                output_times=outs, estimator=estimator)
+                                output_times=outs, estimator=estimator, dense=dense)
         assert list(tr.times) == [*outs, 2.0]
         assert math.isclose(float(np.sum(tr.dt_history)), 2.0, rel_tol=1e-12)
         errs.append(max(abs(tr.states[i, 0] - exact(t)) for i, t in enumerate(tr.times)))
