@@ -332,7 +332,7 @@ def integrate_adaptive(
     run. estimator: "history" (the third divided difference, one solve a step) or
     "doubling" (one step against two half steps, three solves). Output states are kept at
     `output_times` (t_end included): interpolated by GS4's dense output (dense=True; at
-    off-grid outputs of the pulsed bench as accurate as landing, 1.1-1.4x faster, 6-8
+    off-grid outputs of the pulsed bench as accurate as landing, 1.2-1.7x faster, 6-8
     factorisations instead of 14-26), or landed on; outputs at breaks are landed on.
     observe(k, t, u): at t0 and every accepted step end.
     """

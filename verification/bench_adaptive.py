@@ -8,8 +8,9 @@ at rtol 1e-10 on the same semi-discrete system, restarted at every window edge (
 the time error counts, and the reference is not GS4). Fixed dt: dt0 2^-j, j = 0, 1, ...;
 adaptive (`cfcore.adaptive`): an rtol sweep. For each adaptive run the best fixed dt is the
 largest reaching its error; the ratio of wall times (min of REPEAT runs each, factor caches
-cleared before every run, so factorisations count) is the result. PETSc TS (adaptive BDF)
-is compared where petsc4py imports; it is not installed in the project venv.
+cleared before every run, so factorisations count) is the result; the plain fixed-dt march
+(no restart at the window edges) is reported beside it. PETSc TS adaptive BDF2 runs where
+the system python imports petsc4py (`bench_adaptive_petsc`; not in the project venv).
 """
 
 from __future__ import annotations
@@ -34,9 +35,9 @@ REPEAT = 3
 SCENES = {  # name: (end, outputs, adaptive dt0, largest fixed dt, fixed levels (quick, full),
     #               rtols (quick, full))
     "pulsed": (150.0, (1.0, 25.0, 51.0, 75.0, 101.0, 150.0), 0.05, 0.5, (6, 8),
-               ((1e-4,), (1e-3, 1e-4, 1e-5))),
+               ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
     "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (6, 10),
-               ((1e-4,), (1e-3, 1e-4, 1e-5))),
+               ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
 }
 
 
@@ -166,7 +167,7 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
                      "best_fixed_wall_s": None if best is None else best["wall_s"],
                      "wall_ratio": None if best is None else wall / best["wall_s"]})
     return {"scene": name, "unknowns": int(system.M.shape[0]), "fixed": fixed,
-            "fixed_plain": plain, "adaptive": runs, "petsc": petsc_note()}
+            "fixed_plain": plain, "adaptive": runs}
 
 
 OFF_GRID = (0.37, 13.3, 25.7, 50.55, 77.7, 100.61, 123.4)  # outputs on no ladder grid
@@ -192,13 +193,27 @@ def measure_outputs(rtols=(1e-4, 1e-5, 1e-6)) -> list[dict]:
     return rows
 
 
-def petsc_note() -> str:
-    """PETSc TS adaptive BDF: compared only where petsc4py imports."""
-    try:
-        import petsc4py  # noqa: F401
-    except ImportError:
-        return "skipped: petsc4py is not installed (not in the project venv)"
-    return "petsc4py present: TS BDF comparison not implemented in this bench"
+def petsc_compare(res: dict, quick: bool) -> tuple[list[dict], str]:
+    """PETSc TS adaptive BDF2 on the pulsed system (`bench_adaptive_petsc`), each run
+    against our fastest adaptive run reaching its error; skipped without petsc4py."""
+    from verification.bench_adaptive_petsc import petsc_rows
+
+    if quick:
+        return [], "skipped in --quick"
+    scene = pulsed_scene("pulsed")
+    d, system, _ = _parts(scene)
+    ref = ode_reference(scene, system, d.initial_T)
+    rows = petsc_rows(scene, system, d.initial_T, ref, float(np.abs(ref).max()),
+                      (1e-3, 1e-4, 1e-5, 1e-6), SCENES["pulsed"][2])
+    if not rows:
+        return [], "skipped: no system python with petsc4py (apt-get install python3-petsc4py)"
+    ours = res["pulsed"]["adaptive"]
+    for r in rows:
+        ok = [a for a in ours if a["error"] <= r["error"]]
+        best = min(ok, key=lambda a: a["wall_s"]) if ok else None
+        r["ours_wall_s"] = None if best is None else best["wall_s"]
+        r["ours_over_petsc"] = None if best is None else best["wall_s"] / r["wall_s"]
+    return rows, "TS BDF2, TSAdapt basic, LU, restarted at the window edges"
 
 
 def run(quick: bool = False) -> dict:
@@ -220,5 +235,13 @@ def run(quick: bool = False) -> dict:
                               ["rtol", "dense", "error", "factors", "wall s"],
                               [[o["rtol"], o["dense"], o["error"], o["factorisations"],
                                 o["wall_s"]] for o in outputs])
-    text += "\nPETSc TS: " + res["pulsed"]["petsc"]
-    return {"scenes": res, "outputs": outputs, "wall_ratio_max": max(ratios), "text": text}
+    petsc, how = petsc_compare(res, quick)
+    text += f"\nPETSc TS ({how})"
+    if petsc:
+        text += "\n" + table("PETSc TS adaptive BDF2 against ours at the same error",
+                              ["rtol", "error", "steps", "rejected", "wall s", "ours wall s",
+                               "ours / petsc"],
+                              [[r["rtol"], r["error"], r["steps"], r["rejected"], r["wall_s"],
+                                r["ours_wall_s"], r["ours_over_petsc"]] for r in petsc])
+    return {"scenes": res, "outputs": outputs, "petsc": petsc, "petsc_note": how,
+            "wall_ratio_max": max(ratios), "text": text}
