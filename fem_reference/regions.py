@@ -9,7 +9,7 @@ element the primal mixed forms of `fem_reference.primal` become
 (exact, since the flux space is element-local and grad of P1 lies in it), and the Cattaneo
 row takes tau_K, (1 - F_T) k_K of its element. An interface along element faces is then
 represented exactly; one that cuts elements is moved to the nearest faces by the centroid
-rule, an O(h) perturbation of the geometry (measured in `verification.layered_study`).
+rule, an O(h) perturbation of the geometry (measured in `verification.studies.layered_study`).
 The dual mixed method (RT0 x P0) would need the 1/k-weighted RT0 mass: not implemented.
 """
 

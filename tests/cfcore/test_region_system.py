@@ -11,8 +11,8 @@ import pytest
 from cfcore.material import Material
 from cfcore.region_system import Coefficients
 from cfcore.regions import Region
-from verification.layered_study import region_scene
-from verification.run import run_scene
+from verification.driver.run import run_scene
+from verification.studies.layered_study import region_scene
 
 
 def test_fourier_flux_dofs_carry_no_relaxing_flux():

@@ -11,8 +11,8 @@ import pytest
 from cfcore.scene import SceneError
 from cfcore.system import build_cf_system
 from mps.discretise import discretise
-from verification.layered_study import region_scene
-from verification.run import run_scene, solve_steady
+from verification.driver.run import run_scene, solve_steady
+from verification.studies.layered_study import region_scene
 
 
 def slab(a: float, steady: bool = True):

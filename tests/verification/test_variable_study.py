@@ -1,12 +1,12 @@
-"""Issue 16's checks for T-dependent k, c and radiation (values from verification.matrix)."""
+"""Issue 16's checks for T-dependent k, c and radiation (gates: verification.studies.matrix)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from verification import variable_study as vs
-from verification.matrix import VARIABLE_BOUNDS
+from verification.studies import variable_study as vs
+from verification.studies.matrix import VARIABLE_BOUNDS
 
 
 def _slope(x, e) -> float:
@@ -66,7 +66,7 @@ def test_enthalpy_energy_defect_falls_at_second_order(solver):
 
 
 def test_matrix_rows_are_gated():
-    from verification.matrix import study_matrix
+    from verification.studies.matrix import study_matrix
 
     rows = [s for s in study_matrix(quick=True) if s.scene.startswith("var-")]
     names = {s.name for s in rows}

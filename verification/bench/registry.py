@@ -2,8 +2,9 @@
 
 Each benchmark returns a dict with a printable table under "text"; all are written as JSON to
 `out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),
-speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb
-and time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
+speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb,
+adaptive_wall_ratio_max (adaptive over the best fixed dt at the same error) and
+time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
 """
 
 from __future__ import annotations
@@ -11,13 +12,24 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from verification.bench import ivp, mpsfem, peers, scaling, skips, solvers, step, thesis
+from verification.bench import (
+    adaptive,
+    ivp,
+    mpsfem,
+    peers,
+    scaling,
+    skips,
+    solvers,
+    step,
+    thesis,
+)
 from verification.driver.safe_io import jsonable, write_json_atomic
 
 # The registry: each benchmark's name (its JSON file and summary key) and its module, whose
 # run(quick) returns the benchmark's dict; `run_bench` runs them in this order.
 REGISTRY = {"step_cost": step, "solvers": solvers, "ivp": ivp, "peers": peers,
-            "thesis": thesis, "scaling": scaling, "mps_fem": mpsfem, "skips": skips}
+            "thesis": thesis, "scaling": scaling, "mps_fem": mpsfem, "skips": skips,
+            "adaptive": adaptive}
 BENCHMARKS = tuple(REGISTRY)
 
 
@@ -53,6 +65,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "scale_2d_1e6_s": get("scaling", "scale_2d_1e6_s"),
         "scale_3d_1e6_s": get("scaling", "scale_3d_1e6_s"),
         "peak_rss_gb": get("scaling", "peak_rss_gb"),
+        "adaptive_wall_ratio_max": get("adaptive", "wall_ratio_max"),
         "time_to_error": [{k: a.get(k) for k in ("problem", "target", "ours_s", "peer",
                                                   "peer_s")} for a in tte],
         "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}

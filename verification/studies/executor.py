@@ -69,18 +69,18 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
 
         return execute_mms(spec)
     if spec.scene.startswith("var-"):  # issue 16: k(T), c(T), radiation studies
-        from verification.variable_study import execute_variable
+        from verification.studies.variable_study import execute_variable
 
         return execute_variable(spec)
     from cfcore.catalogue import SceneCatalogue
     from verification.driver.run import run_scene
 
-    if spec.scene.startswith("regions-mms-"):  # material jump (verification.mms_regions)
-        from verification.mms_regions import execute_region_mms
+    if spec.scene.startswith("regions-mms-"):  # material jump (verification.studies.mms_regions)
+        from verification.studies.mms_regions import execute_region_mms
 
         return execute_region_mms(spec)
-    if spec.scene.startswith("regions-"):  # several materials (verification.layered_study)
-        from verification.layered_study import region_scene
+    if spec.scene.startswith("regions-"):  # several materials (verification.studies.layered_study)
+        from verification.studies.layered_study import region_scene
 
         scene = region_scene(spec.scene)
     else:

@@ -343,7 +343,7 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "back")]
 
 
-# several materials (issue 16 item 2; scenes: verification.layered_study, mms_regions).
+# several materials (issue 16 item 2; scenes: verification.studies.layered_study, mms_regions).
 # Two-layer slab vs its eigenfunction series at t = 0.05, dt 5e-5; relative L2 at 20 .. 160
 # (face: 10, 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007), FEM node 3.23e-3 ..
 # 5.11e-5 (1.993), MPS face 3.90e-3 .. 5.50e-6 (1.993), MPS off 5.95e-4, 2.83e-4, 4.24e-5,
@@ -366,7 +366,7 @@ REGION_GATES = (
 
 def region_studies() -> list[Study]:
     """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
-    from verification.layered_study import NOTES
+    from verification.studies.layered_study import NOTES
 
     return [_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so, res,
                    formulation="pairwise" if so == "mps" else None, dt=dt, min_order=order,
@@ -374,7 +374,7 @@ def region_studies() -> list[Study]:
             in REGION_GATES]
 
 
-# issue 16: T-dependent k, c and radiation (verification.variable_study). Measured (quick =
+# issue 16: T-dependent k, c and radiation (verification.studies.variable_study). Measured (quick =
 # full): Kirchhoff max error 10-80 divisions: MPS pairwise 4.62e-4 ... 7.37e-6 (order 1.99),
 # FEM P1 2.43e-8 ... 6.31e-12 (3.97: P1 nodal superconvergence in 1D); MMS k(T), c(T)
 # relative L2 at 10, 20, 40 (dt 5e-3): MPS 5.00e-4, 1.25e-4, 3.12e-5 (2.00), FEM 2.01e-3,
@@ -392,7 +392,7 @@ VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_tra
 
 def variable_studies() -> list[Study]:
     """k(T) Kirchhoff bar, k(T) c(T) MMS space and time orders, radiation energy balance."""
-    from verification import variable_study as vs
+    from verification.studies import variable_study as vs
 
     order = VARIABLE_BOUNDS["order"]
     out = []

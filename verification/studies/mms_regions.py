@@ -135,8 +135,8 @@ def _fem_load(scene, d, exact):
 
 
 def execute_region_mms(spec) -> tuple[dict, dict]:
-    """Run one `regions-mms-*` spec: numbers and fields like `verification.executor`."""
-    from verification.run import discretise
+    """Run one `regions-mms-*` spec: numbers and fields like `verification.studies.executor`."""
+    from verification.driver.run import discretise
 
     scene = mms_region_scene(spec.scene)
     wall0 = _time.perf_counter()

@@ -13,7 +13,7 @@
                 energy, an O(dt^2) defect (`cfcore.newton`'s capacity term)
 
 `execute_variable(spec)` runs one `RunSpec` whose scene id is `var-<study>-...` for the
-study matrix (`verification.matrix`).
+study matrix (`verification.studies.matrix`).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ KIRCHHOFF = {"k0": 1.0, "b": 0.5, "S": 4.0, "L": 1.0, "T0": 0.0, "TL": 1.0}
 MMS_K, MMS_C = "1 + 0.5*T**2", "1 + 0.2*T"
 MMS_T = {2: "1 + (1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)/2",
          1: "1 + cos(pi*x)*(1 + sin(4*t))/2"}
-# the study sizes (tests and verification.matrix read them)
+# the study sizes (tests and verification.studies.matrix read them)
 KIRCHHOFF_RES = (10, 20, 40, 80)
 MMS_SPACE_RES, MMS_SPACE_DT = (10, 20, 40), 0.005
 MMS_TIME_RES, MMS_TIME_DTS = 4000, (0.04, 0.02, 0.01, 0.005)  # space error ~3e-8 at 4000
@@ -55,7 +55,7 @@ RADIATION = {"k": "20*(1 + 5e-4*(T - 1000))", "rho": 7800.0, "c": 500.0, "L": 0.
 
 def discretise(scene: Scene, solver: str):
     """The solver's discretisation (MPS pairwise or FEM P1 primal)."""
-    from verification.run import discretise as run_discretise
+    from verification.driver.run import discretise as run_discretise
 
     return run_discretise(scene, solver)
 
