@@ -32,7 +32,8 @@ SIDES = {
     "annulus": ("outer", "inner"),
 }
 BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection")
-SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak")
+SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak",
+                 "gaussian-column", "laser", "expression")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
 
@@ -156,8 +157,12 @@ class Source:
     radius 0 a uniform generation `power` [W/m^3] in the whole body, else a disc of that
     radius carrying `power` [W]; plane-pulse: energy `power` [J/m^2 in 1D] released at
     `position` at time on[0]; goldak: the double ellipsoid of `cfcore.goldak` with semi-axes
-    width a, depth b, front c_f, rear c_r and optional fractions (f_front, f_rear).
-    Moving sources follow piecewise-constant velocity legs; after the last leg they rest.
+    width a, depth b, front c_f, rear c_r and optional fractions (f_front, f_rear);
+    gaussian-column, laser, expression: the profiles of `cfcore.profiles` (a Gaussian in x, y
+    uniform through a box's thickness; a surface Gaussian of 1/e^2 radius `radius` times
+    absorption exp(-alpha depth); a user's `profile` expression of (x, y, z, t), `radius` its
+    support). Moving sources follow piecewise-constant velocity legs (a polyline path is
+    stored as its legs); after the last leg they rest.
     """
 
     shape: str
@@ -171,6 +176,8 @@ class Source:
     front: float = 0.0
     rear: float = 0.0
     fractions: tuple[float, ...] = ()
+    absorption: float = 0.0
+    profile: str = ""
 
     @property
     def history(self) -> TimeFunction | None:
@@ -193,6 +200,10 @@ class Source:
             return 4.0 * self.radius
         if self.shape == "goldak":
             from cfcore.goldak import reach
+
+            return reach(self)
+        if self.shape in ("gaussian-column", "laser", "expression"):
+            from cfcore.profiles import reach
 
             return reach(self)
         return self.radius

@@ -22,19 +22,17 @@ from cfcore.scene import (
     FORMULATIONS,
     FRAMES,
     SHAPES,
-    SOURCE_SHAPES,
     Boundary,
     DiscretizationChoice,
     Domain,
     Initial,
     IntegratorChoice,
-    Leg,
     Scene,
     SceneError,
-    Source,
     TimeSettings,
 )
 from cfcore.scene_reader import Reader, fmt
+from cfcore.scene_sources import _source
 from cfcore.scene_writer import DOMAIN_KEYS, scene_to_dict, scene_to_toml
 
 __all__ = ["REFERENCES", "KEYS", "load_scene", "scene_from_toml", "scene_from_dict",
@@ -55,7 +53,7 @@ KEYS = {
     "initial": ("T", "bump_amplitude", "bump_center", "bump_width"),
     "boundary": ("side", "kind", "value", "gradient", "h", "T_inf"),
     "source": ("shape", "power", "position", "radius", "path", "on", "width", "depth", "front",
-               "rear", "fractions"),
+               "rear", "fractions", "absorption", "profile"),
     "time": ("end", "dt", "outputs", "probes", "steady"),
     "integrator": ("preset", "rho_inf", "rho_s"),
     "discretization": ("resolution", "kernel_radius", "formulation", "frame", "weight",
@@ -198,72 +196,6 @@ def _boundaries(rows: list[Reader], domain: Domain) -> tuple[Boundary, ...]:
             else 0.0
         out.append(Boundary(side, kind, value, h, r.number("T_inf", 0.0), gradient))
     return tuple(out)
-
-
-def _source(r: Reader, domain: Domain, time: TimeSettings) -> Source:
-    shape = r.choice("shape", SOURCE_SHAPES)
-    keys = {"gaussian": ("radius", "path", "on"), "truncated-gaussian": ("radius", "path", "on"),
-            "uniform": ("radius", "path", "on"), "plane-pulse": ("on",),
-            "goldak": ("width", "depth", "front", "rear", "fractions", "path", "on")}[shape]
-    r.expect(("shape", "power", "position") + keys, f"shape '{shape}'")
-    power = r.number("power") if shape == "plane-pulse" else r.time_value("power")
-    needs_radius = shape in ("gaussian", "truncated-gaussian")
-    radius = r.number("radius", positive=True) if needs_radius else r.number(
-        "radius", 0.0, minimum=0.0)
-    if shape == "uniform" and radius == 0.0 and not r.has("position"):
-        position = _centre(domain)
-    else:
-        position = r.vector("position", domain.dim)
-    on = r.vector("on", 2, default=(0.0, 1e30), minimum=0.0)
-    if on[1] < on[0]:
-        raise SceneError(f"{r.key('on')} must be [start, stop] with start <= stop, got {list(on)}")
-    if shape == "plane-pulse" and on[0] != 0.0:
-        raise SceneError(f"{r.key('on')}: a plane-pulse is released at t = 0, got {fmt(on[0])}")
-    legs, t_prev = [], 0.0
-    for j, row in enumerate(r.list("path", ())):
-        key = f"{r.key('path')}[{j}]"
-        if not isinstance(row, list) or len(row) != 1 + domain.dim:
-            names = ", ".join(("until", "vx", "vy", "vz")[: 1 + domain.dim])
-            got = len(row) if isinstance(row, list) else type(row).__name__
-            raise SceneError(f"{key} must be [{names}] ({1 + domain.dim} numbers), got {got}")
-        until, *velocity = (r.coerce(v, f"{key}[{i}]") for i, v in enumerate(row))
-        if until <= t_prev:
-            raise SceneError(f"{key}: until-times must increase, got {fmt(until)} after "
-                             f"{fmt(t_prev)}")
-        legs.append(Leg(until, tuple(velocity)))
-        t_prev = until
-    source = Source(shape, power, position, radius, tuple(legs), (on[0], on[1]))
-    if shape == "goldak":
-        source = _goldak(r, source, domain)
-    _inside(domain, position, r.key("position"))
-    for t in [min(leg.until, time.end) for leg in legs] + [time.end]:
-        x = tuple(float(v) for v in source.position_at(t))
-        if not domain.contains(x):
-            raise SceneError(f"{r.key('path')} takes the source outside the domain "
-                             f"(at t = {fmt(t)}, x = [{', '.join(fmt(v) for v in x)}])")
-    return source
-
-
-def _goldak(r: Reader, source: Source, domain: Domain) -> Source:
-    """The double-ellipsoid keys (`cfcore.goldak`): semi-axes > 0, fractions summing to 2."""
-    from dataclasses import replace
-
-    from cfcore.goldak import check
-
-    if domain.dim != 3:
-        raise SceneError(f"{r.key('shape')} = 'goldak' needs a box domain, got "
-                         f"{domain.shape!r}")
-    a, b, c_f, c_r = (r.number(k, positive=True) for k in ("width", "depth", "front", "rear"))
-    fractions = r.vector("fractions", 2, default=(), minimum=0.0)
-    source = replace(source, fractions=fractions, width=a, depth=b, front=c_f, rear=c_r)
-    check(source, r.where)
-    return source
-
-
-def _centre(domain: Domain) -> tuple[float, ...]:
-    if domain.shape in SIZE_LEN:
-        return tuple(0.5 * s for s in domain.size)
-    return (0.0,) * domain.dim
 
 
 def _time(r: Reader, domain: Domain) -> TimeSettings:

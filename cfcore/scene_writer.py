@@ -59,6 +59,10 @@ def _source_dict(s: Source) -> dict:
             out["fractions"] = list(s.fractions)
     elif s.shape != "plane-pulse":
         out["radius"] = s.radius
+    if s.shape == "laser":
+        out["absorption"] = s.absorption
+    if s.shape == "expression":
+        out["profile"] = s.profile
     if s.shape != "plane-pulse":
         if s.path:
             out["path"] = [[leg.until, *leg.velocity] for leg in s.path]

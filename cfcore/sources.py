@@ -4,8 +4,9 @@ Shapes g (docs/scenes.md#gaps, docs/output-contract.md#scene-file): gaussian exp
 evaluated within 4 r_s, truncated-gaussian the same cut at r_s, uniform 1 inside a disc of radius
 r_s, uniform with r_s = 0 a generation density [W/m^3] over the whole body (P_i = q w_i), and
 goldak the double ellipsoid of `cfcore.goldak` (3D; its formula integrates to P in the body when
-its centre is on the top face). `power` is the source's power in free space; the body receives
-the part of the profile inside it, P_body = P int_D g / int g
+its centre is on the top face); gaussian-column, laser and expression are the profiles of
+`cfcore.profiles` (their shares there). `power` is the source's power in free space; the body
+receives the part of the profile inside it, P_body = P int_D g / int g
 (`cfcore.source_support.inside_share`: P/2 for a gaussian centred on a straight edge). Each
 active source is renormalised at every call so that sum_i P_i equals P_body exactly at every
 resolution (thesis erratum E6: the discrete sum of the unnormalised profile depends on the
@@ -32,7 +33,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.special import erf
 
-from cfcore import goldak
+from cfcore import goldak, profiles
 from cfcore.scene import Domain, SceneError, Source
 from cfcore.source_support import inside_share
 
@@ -81,6 +82,7 @@ class SourceEvaluator:
     def __init__(self, sources: Sequence[Source], points: np.ndarray, weights: np.ndarray,
                  normalise: bool = True, thickness: float = 1.0,
                  domain: Domain | None = None) -> None:
+        """Check the sources against the points and build the KD-trees of their reach."""
         pts = np.asarray(points, dtype=float)
         self.points = pts.reshape(-1, 1) if pts.ndim == 1 else pts
         self.weights = np.asarray(weights, dtype=float).ravel()
@@ -104,16 +106,25 @@ class SourceEvaluator:
                                  f"body's extent ({extent:g} m): use a larger radius")
             if s.shape == goldak.GOLDAK:
                 goldak.check(s, f"source[{k}]")
+            if s.shape in (*profiles.CYLINDRICAL, profiles.EXPRESSION):
+                profiles.check(s, f"source[{k}]")
         self.normalise = bool(normalise)
         self.thickness = float(thickness)
         self.domain = domain
         self.tree = cKDTree(self.points)
+        # the column and the laser reach every depth: candidates by their plan distance
+        self.plan_tree = (cKDTree(self.points[:, :2]) if self.dim == 3 and any(
+            s.shape in profiles.CYLINDRICAL for s in self.sources) else None)
+        self.depth = float(np.ptp(self.points[:, -1])) if self.dim == 3 else 1.0
+        if domain is not None and domain.shape == "box":
+            self.depth = float(domain.size[2])
         self.volume = float(self.weights.sum())
         self.touched = 0
         self._static: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._near: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def __call__(self, t: float) -> np.ndarray:
+        """Heat input per point [W] at time t (the active sources summed)."""
         out = np.zeros(self.points.shape[0])
         self.touched = 0
         for i, s in enumerate(self.sources):
@@ -139,6 +150,11 @@ class SourceEvaluator:
 
     def body_power(self, s: Source, centre: np.ndarray) -> float:
         """P int_D g / int g with the profile centred at `centre`; P without a domain."""
+        if s.shape == profiles.EXPRESSION:  # the body receives `power` (cfcore.profiles)
+            return float(s.power)
+        if s.shape in profiles.CYLINDRICAL:
+            share = profiles.box_share(s, centre, self.domain)
+            return float(s.power) if share is None else float(s.power) * share
         share = inside_share(s.shape, s.radius, centre, self.domain)
         return float(s.power) if share is None else float(s.power) * share
 
@@ -155,20 +171,36 @@ class SourceEvaluator:
             self._static[i] = result
         return result
 
-    def _profile(self, s: Source, centre: np.ndarray,
-                 t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched;
+    def _within(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(indices, squared distances) of the points within the source's reach (the plan
+        distance for the column and the laser; every point for an unbounded expression)."""
+        if not math.isfinite(s.reach):
+            return (np.arange(self.points.shape[0]),
+                    np.sum((self.points - centre) ** 2, axis=1))
+        plan = s.shape in profiles.CYLINDRICAL
+        pts, tree = (self.points[:, :2], self.plan_tree) if plan else (self.points, self.tree)
+        c = centre[:2] if plan else centre
         # candidates within 1.5 reach of an anchor serve while the centre stays within 0.5
         # reach of it (the same point set; the tree query per step cost 0.6 ms at 1e4 points)
         anchor, cand = self._near.get(id(s), (None, None))
-        if anchor is None or cand is None or np.sum((centre - anchor) ** 2) > (0.5 * s.reach) ** 2:
-            anchor = np.array(centre, dtype=float)
-            cand = np.asarray(self.tree.query_ball_point(anchor, 1.5 * s.reach), dtype=np.intp)
+        if anchor is None or cand is None or np.sum((c - anchor) ** 2) > (0.5 * s.reach) ** 2:
+            anchor = np.array(c, dtype=float)
+            cand = np.asarray(tree.query_ball_point(anchor, 1.5 * s.reach), dtype=np.intp)
             cand.sort()
             self._near[id(s)] = (anchor, cand)
-        r2 = np.sum((self.points[cand] - centre) ** 2, axis=1)
+        r2 = np.sum((pts[cand] - c) ** 2, axis=1)
         inside = r2 <= s.reach**2
-        idx, r2 = cand[inside], r2[inside]
+        return cand[inside], r2[inside]
+
+    def _profile(self, s: Source, centre: np.ndarray,
+                 t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched
+        idx, r2 = self._within(s, centre)
+        if s.shape in (*profiles.CYLINDRICAL, profiles.EXPRESSION):
+            gw = profiles.profile(s, self.points[idx] - centre, t, self.depth) * self.weights[idx]
+            if not self.normalise:
+                return idx, s.power * gw
+            return self._renormalised(s, idx, gw, centre)
         if s.shape == goldak.GOLDAK:  # q / P of the double ellipsoid, its own normalisation
             gw = goldak.profile(s, self.points[idx], centre, t) * self.weights[idx]
             if not self.normalise:

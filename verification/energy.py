@@ -22,7 +22,7 @@ import math
 import numpy as np
 from scipy.integrate import quad
 
-from cfcore import goldak
+from cfcore import goldak, profiles
 from cfcore.scene import Scene
 from cfcore.source_support import inside_share
 from cfcore.timefunc import integral
@@ -51,6 +51,10 @@ def _share_at(s, dom, t: float) -> float | None:
     """The in-body share of a source at t (Goldak in a box by its erf products)."""
     if s.shape == goldak.GOLDAK and dom.shape == "box":
         return goldak.box_share(s, s.position_at(t), dom.size, t)
+    if s.shape in profiles.CYLINDRICAL:  # column, laser: erf products and the absorption
+        return profiles.box_share(s, s.position_at(t), dom)
+    if s.shape == profiles.EXPRESSION:  # a user's profile: the body receives `power`
+        return 1.0
     return inside_share(s.shape, s.radius, s.position_at(t)[: dom.dim], dom)
 
 

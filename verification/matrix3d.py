@@ -14,8 +14,12 @@ ROUND_OFF = 1e-9  # stored - injected: measured 1e-16 - 2e-14 on every 3D scene
 # cube MMS relative L2 at 8, 16, 24 (F_T = 1): MPS pairwise 5.78e-3, 1.46e-3, 6.52e-4
 # (fit 1.99), collocated 1.34e-1, 3.10e-2, 1.36e-2 (fit 2.09), FEM P1 3.13e-2, 8.34e-3,
 # 3.75e-3 (fit 1.93); F_T = 0 at 8, 16: MPS pairwise 7.82e-3, 1.96e-3 (1.99), FEM P1
-# 3.61e-2, 1.07e-2 (1.76, pre-asymptotic; 24 not measured: 260k mixed unknowns)
+# 3.61e-2, 1.07e-2 (1.76, pre-asymptotic). FEM P1 F_T = 0 full: 3.61e-2, 1.07e-2, 4.89e-3,
+# 2.78e-3 at 8, 16, 24, 32 (pairwise 1.76, 1.93, 1.97; fit 1.81 over 8-24, 1.94 over 16-32;
+# 32: 626k mixed unknowns, 45 s); dt halved at 24 moves the error by 1.1 % (4.89e-3 ->
+# 4.83e-3), so the low 8-16 slope is the space error's pre-asymptotic range, not time error
 CUBE = (8, 16, 24)
+CUBE_FT0_FEM = (16, 24, 32)
 # goldak-check relative L2 at t = 1 s at 20, 40, 80: MPS pairwise 1.24e-1, 2.02e-2, 5.85e-3;
 # FEM P1 7.34e-2, 2.05e-2, 5.46e-3 (dt 0.02 s Gear)
 GOLDAK_BOUND = {True: 2.5e-2, False: 2.0e-2}  # quick (finest 40) / full (finest 80, issue)
@@ -40,8 +44,8 @@ def studies_3d(quick: bool) -> list[Study]:
         _cube("MMS cube F_T=1, FEM P1", 1.0, "fem", None, CUBE),
         _cube("MMS cube F_T=0, MPS pairwise", 0.0, "mps", "pairwise", CUBE[:2] if quick
               else CUBE),
-        _cube("MMS cube F_T=0, FEM P1", 0.0, "fem", None, CUBE, quick=False,
-              note="measured 1.76 over 8-16 (pre-asymptotic); 24 costs 260k mixed unknowns"),
+        _cube("MMS cube F_T=0, FEM P1", 0.0, "fem", None, CUBE_FT0_FEM, quick=False,
+              note="16-24-32: 8 is pre-asymptotic (8-16 pairwise 1.76)"),
     ]
     for solver in ("mps", "fem"):
         out.append(Study(
@@ -59,4 +63,28 @@ def studies_3d(quick: bool) -> list[Study]:
                 # the solvers renormalise Goldak to P; its in-box share (erf products)
                 # misses the tail beyond the block: source_error 1.66e-10 measured (MPS, 20)
                 max_error=ROUND_OFF, max_source_error=1e-9))
+    out += thin_plate(quick)
     return [s for s in out if s.quick or not quick]
+
+
+# thin plate, d_23 = mid-plane of the 3D run minus the 2D run (relative L2) at 20, 40, 80:
+# MPS pairwise 1.38e-15, 5.40e-15, 2.45e-10 (the 7-point lattice stencil on a z-uniform
+# field is the 2D 5-point one; at 80 not round-off, cause not investigated); FEM P1
+# 1.40e-3, 1.37e-4, 9.47e-6 (pairwise 3.36, 3.85). The same runs against the exact image
+# sum: MPS 2D = 3D 1.72e-2, 4.38e-3, 1.85e-3; FEM 2D 1.80e-2, 3.91e-3, 1.14e-3, FEM 3D
+# 2.00e-2, 4.43e-3, 1.25e-3
+THIN_PLATE = {("mps", True): 1e-12, ("mps", False): 1e-9,
+              ("fem", True): 1.7e-4, ("fem", False): 1.2e-5}
+
+
+def thin_plate(quick: bool) -> list[Study]:
+    """The 2D/3D thin-plate consistency studies (`verification.consistency`)."""
+    res = (20, 40) if quick else (20, 40, 80)
+    return [Study(
+        name=f"thin plate 2D vs 3D mid-plane, {solver.upper()}", scene="thin-plate-3d",
+        partner="thin-plate-2d", solver=solver, kind="consistency", resolutions=res,
+        formulation="pairwise" if solver == "mps" else None,
+        min_order=1.9 if solver == "fem" else None, max_error=THIN_PLATE[solver, quick],
+        note="through-thickness Gaussian in a 1 mm box against the 2D plate; d_23 must stay "
+             "within the runs' own errors against the exact image sum")
+        for solver in ("mps", "fem")]

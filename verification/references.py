@@ -283,6 +283,8 @@ def _box_images(scene: Scene) -> Reference | None:
     if (dom.shape != "box" or m.model != "fourier" or not scene.sources
             or scene.initial.bump_amplitude or not scene.adiabatic):
         return None
+    if all(s.shape == "gaussian-column" for s in scene.sources):
+        return _columns(scene)
     radii = [_box_radii(s, dom.size[2]) for s in scene.sources]
     if any(r is None for r in radii):
         return None
@@ -292,6 +294,24 @@ def _box_images(scene: Scene) -> Reference | None:
         T = np.full(len(p), scene.initial.T)
         for s, r, path in zip(scene.sources, radii, paths):
             T += gaussian_box(p, t, m.k, m.rho, m.c, s.power, r, path, dom.size, s.on)
+        return T
+
+    return _with(ref, max_history=MOVING_BUDGET)
+
+
+def _columns(scene: Scene) -> Reference:
+    """Through-thickness Gaussians in an insulated box: uniform in z, so the 2D plate's image
+    sum in plan with thickness d = L_z (`verification.exact.moving.moving_gaussian`)."""
+    from verification.exact.moving import PiecewiseLinearPath, moving_gaussian
+
+    m, size = scene.material, scene.domain.size
+
+    def ref(p, t):
+        T = np.full(len(p), scene.initial.T)
+        for s in scene.sources:
+            path = PiecewiseLinearPath.from_legs(s.position[:2], s.path)
+            T += moving_gaussian(p[:, :2], t, m.k, m.rho, m.c, size[2], s.power, s.radius,
+                                 path, s.on, plate=tuple(size[:2]))
         return T
 
     return _with(ref, max_history=MOVING_BUDGET)

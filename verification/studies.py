@@ -26,7 +26,7 @@ class Study:
     name: str
     scene: str
     solver: str
-    kind: str  # space | time | energy | agreement
+    kind: str  # space | time | energy | agreement | consistency (2D/3D thin plate)
     norm: str = "relative_l2"
     expected_order: float | None = None
     resolutions: tuple[int, ...] = ()
@@ -41,14 +41,21 @@ class Study:
     max_source_error: float | None = None  # energy studies: |injected - nominal| / |nominal|
     quick: bool = True
     note: str = ""
+    partner: str = ""  # consistency: the 2D scene the 3D `scene` must reproduce
 
     def specs(self) -> list[RunSpec]:
+        """The runs the study needs (pairs for agreement and consistency studies)."""
         base = dict(scene=self.scene, solver=self.solver, formulation=self.formulation,
                     integrator=self.integrator, element=self.element)
         if self.kind == "time":
             res = self.resolutions[0] if self.resolutions else None
             return [RunSpec(resolution=res, dt=dt, **base) for dt in self.dts]
         dt = self.dts[0] if self.dts else None
+        if self.kind == "consistency":
+            from verification.consistency import specs
+
+            return specs(self.scene, self.partner, self.solver, self.resolutions,
+                         self.formulation, dt)
         if self.kind == "agreement":
             other = "fem" if self.solver == "mps" else "mps"
             return [RunSpec(resolution=r, dt=dt, **(base | {"solver": s}))
@@ -107,7 +114,12 @@ def gate(study: Study, observed: float | None, errors: list[float],
             good = good and worst <= bound
             ok &= _check(msgs, good, f"{label} {worst if worst is None else f'{worst:.3e}'} "
                                      f"{'<=' if good else '>'} {bound:.1e}")
-    elif study.max_error is not None:
+    if study.kind == "consistency":
+        from verification.consistency import within_discretisation
+
+        good, text = within_discretisation(runs or [])
+        ok &= _check(msgs, good, text)
+    if study.kind != "energy" and study.max_error is not None:
         worst = errors[-1] if errors else None
         good = worst is not None and worst <= study.max_error
         ok &= _check(msgs, good, f"error {worst if worst is None else f'{worst:.3e}'} "

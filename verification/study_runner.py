@@ -72,6 +72,10 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
     """One study's table: runs, observed order (slope and pairwise), GCI, gates."""
     if study.kind == "agreement":
         runs = _agreement(study, numbers, cache)
+    elif study.kind == "consistency":
+        from verification.consistency import rows
+
+        runs = rows(study, numbers, cache)
     else:
         runs = []
         for spec in study.specs():

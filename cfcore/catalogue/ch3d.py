@@ -6,6 +6,17 @@ its top face (z = 4 mm) travelling 10 mm/s along x for 1 s. The double ellipsoid
 Chakravarti & Bibby (1984), `cfcore.goldak`; the symmetric one (c_f = c_r, f = 1) is a
 product of Gaussians with the exact image solution `verification.exact.box3d`.
 
+The thin plate (20 x 10 x 1 mm) carries a Gaussian in plan, uniform through its thickness
+(`gaussian-column`): with insulated faces its field is uniform in z and equal to the 2D plate
+scene of thickness d = 1 mm, the 2D/3D consistency check. The laser film (2 x 1 x 0.1 mm)
+carries a surface Gaussian with Beer-Lambert absorption (`laser`, `cfcore.profiles`) moving
+at half the thermal wave speed: tau = 2 ms, v = 25 mm/s, c_T = sqrt(alpha / tau) = 50 mm/s,
+thermal Mach v / c_T = 0.5. Below Mach 1 no thermal shock forms, but the heat ahead of the
+beam travels at a finite speed comparable to the beam's, so the front of the Cattaneo field
+is steeper and its peak higher than Fourier's: the lag matters without a discontinuity to
+resolve. The run lasts 20 tau (40 ms; diffusion length sqrt(alpha t) = 0.45 mm ~ 2 w) and
+the beam crosses its own 1/e^2 radius in w / v = 4 tau.
+
 MPS runs pairwise on these lattices: conservative (stored energy = P t to round-off), a
 seven-point stencil whose 3D factorisation stays affordable (the collocated D G couples
 every particle within 2.1 h).
@@ -52,6 +63,56 @@ def _block(sid, title, material, source, refs, notes, formulation="pairwise") ->
                  references=refs, formulation=formulation)
 
 
+PLATE = (0.02, 0.01, 0.001)  # thin plate [m]: d = 1 mm, h = 0.5 mm at resolution 40
+PLATE_SOURCE = dict(power=100.0, position=(0.005, 0.005), radius=0.0015,
+                    path=(Leg(1.0, (V, 0.0)),))
+FILM = Domain("box", size=(0.002, 0.001, 0.0001))  # thin film [m]
+LASER_W, LASER_ALPHA, LASER_P = 0.0002, 2.0e4, 2.0  # 1/e^2 radius, 1/m (1/alpha = 50 um), W
+LASER_V, LASER_TAU, LASER_END, LASER_DT = 0.025, 0.002, 0.04, 2e-4  # dt = tau / 10
+
+
+def _thin_plates(steel: Material) -> list[Scene]:
+    src = PLATE_SOURCE
+    flat = Source("gaussian", src["power"], src["position"], src["radius"], src["path"])
+    column = Source("gaussian-column", src["power"], (*src["position"], 0.5 * PLATE[2]),
+                    src["radius"], (Leg(1.0, (V, 0.0, 0.0)),))
+    common = dict(boundaries=INSULATED, end=1.0, dt=DT, outputs=[0.5], resolution=RES,
+                  formulation="pairwise")
+    note = ("r_s = 1.5 mm, 100 W through the thickness, 10 mm/s along the centreline for 1 s; "
+            "the 2D/3D pair of the thin-plate consistency study")
+    return [
+        scene("thin-plate-2d", "thin steel plate, moving Gaussian (2D, d = 1 mm)", CHAPTER,
+              "beyond the thesis (3D)", steel, Domain("rectangle", size=PLATE[:2],
+                                                      thickness=PLATE[2]),
+              sources=[flat], references=("moving-gaussian", "energy-balance", "mps-vs-fem"),
+              notes=[note], **common),
+        scene("thin-plate-3d", "thin steel plate, through-thickness Gaussian (3D box)",
+              CHAPTER, "beyond the thesis (3D)", steel, Domain("box", size=PLATE),
+              sources=[column], references=("box-images", "energy-balance", "mps-vs-fem"),
+              notes=[note, "gaussian-column: uniform in z, so T is the 2D plate's (exact: the "
+                     "2D image sum)"], **common),
+    ]
+
+
+def _laser_films() -> list[Scene]:
+    out = []
+    for name, tau, F_T in (("fourier", 0.0, 1.0), ("cattaneo", LASER_TAU, 0.0)):
+        mat = Material(**STEEL_PLATE, tau=tau, F_T=F_T)
+        beam = Source("laser", LASER_P, (0.0005, 0.0005, FILM.size[2]), LASER_W,
+                      (Leg(LASER_END, (LASER_V, 0.0, 0.0)),), absorption=LASER_ALPHA)
+        mach = f"; thermal Mach {mat.mach(LASER_V):.3g}" if tau else ""
+        out.append(scene(
+            f"laser-film-{name}", f"laser spot crossing a thin film ({name})", CHAPTER,
+            "beyond the thesis (3D)", mat, FILM, boundaries=INSULATED, sources=[beam],
+            end=LASER_END, dt=LASER_DT, outputs=[0.5 * LASER_END], resolution=RES,
+            formulation="pairwise", references=("energy-balance", "mps-vs-fem"),
+            notes=[f"laser: w = {LASER_W * 1e3:g} mm, alpha = {LASER_ALPHA:g} 1/m on a "
+                   f"{FILM.size[2] * 1e3:g} mm film: the body absorbs 1 - e^-2 = 0.865 of "
+                   f"{LASER_P:g} W", f"tau = {tau:g} s, v = {LASER_V:g} m/s{mach}",
+                   "dt = tau / 10; 40 divisions: h = 50 um, 3 layers through the film"]))
+    return out
+
+
 def scenes() -> list[Scene]:
     steel = Material(**STEEL_PLATE)
     out = [
@@ -72,4 +133,4 @@ def scenes() -> list[Scene]:
             [WELD_NOTE, "c_f = 1 mm, c_r = 3 mm (a short front, a long tail), a = 1.5 mm, "
              "b = 1 mm; default fractions f = 2 c / (c_f + c_r): continuous at xi = 0",
              f"tau = {tau:g} s, F_T = {F_T:g}"]))
-    return out
+    return out + _thin_plates(steel) + _laser_films()

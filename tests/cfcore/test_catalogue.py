@@ -25,7 +25,8 @@ IDS = {
         "two-sources-fourier", "two-sources-cattaneo", "two-sources-jeffreys",
         "cattaneo-edge-approach", "fourier-edge-approach"],
     8: ["goldak-check", "gaussian-block", "goldak-weld-fourier", "goldak-weld-cattaneo",
-        "goldak-weld-jeffreys"],  # 3D, beyond the thesis (cfcore.catalogue.ch3d)
+        "goldak-weld-jeffreys", "thin-plate-2d", "thin-plate-3d", "laser-film-fourier",
+        "laser-film-cattaneo"],  # 3D, beyond the thesis (cfcore.catalogue.ch3d)
 }
 CHAPTER = {sid: ch for ch, ids in IDS.items() for sid in ids}
 CAT = SceneCatalogue()
