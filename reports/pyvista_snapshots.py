@@ -1,4 +1,4 @@
-"""Offscreen pyvista snapshots of 2D fields, used when this machine can render.
+"""Offscreen pyvista snapshots of 2D fields and 3D sections/isotherms, where this machine renders.
 
 pyvista segfaults instead of raising when neither EGL nor OSMesa is present
 (docs/environment.md#library-facts), so rendering is probed once in a subprocess; without it the
@@ -62,6 +62,46 @@ def snapshots(panels: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path
                          scalar_bar_args={"fmt": "%.3g", "title": "T"})
         plotter.add_text(label, font_size=9)
         plotter.view_xy()
+    plotter.add_text(title, position="lower_left", font_size=8)
+    plotter.screenshot(str(path))
+    plotter.close()
+    return path
+
+
+def volume(points: np.ndarray, T: np.ndarray, tets: np.ndarray, slice_y: float, iso: float,
+           title: str, path: Path) -> Path:
+    """A 3D field on tetrahedra: its section at y = slice_y (left) and the isotherm T = iso
+    inside the body's outline (right), one colour range, viewed obliquely from above."""
+    os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    import pyvista as pv
+
+    tets = np.asarray(tets, dtype=np.int64)
+    cells = np.column_stack([np.full(len(tets), 4), tets]).ravel()
+    grid = pv.UnstructuredGrid(cells, np.full(len(tets), pv.CellType.TETRA, dtype=np.uint8),
+                               np.asarray(points, dtype=float))
+    grid["T"] = np.asarray(T, dtype=float)
+    clim = (float(np.min(T)), float(np.max(T)))
+    bar = {"fmt": "%.3g", "title": "T", "vertical": True, "position_x": 0.86,
+           "position_y": 0.15, "height": 0.7}
+    plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(1100, 420))
+    plotter.subplot(0, 0)
+    section = grid.slice(normal="y", origin=(0.0, slice_y, 0.0))
+    plotter.add_mesh(section, scalars="T", clim=clim, cmap="inferno", show_scalar_bar=False)
+    plotter.add_mesh(grid.outline(), color="grey")
+    plotter.add_text(f"section y = {slice_y:g} m", font_size=9)
+    plotter.view_xz()
+    plotter.enable_parallel_projection()  # the section and the outline at one scale
+    width = float(np.ptp(np.asarray(points)[:, 0]))
+    plotter.camera.parallel_scale = 0.55 * width * 420 / 550  # the section's length fills it
+    plotter.subplot(0, 1)
+    surface = grid.contour([iso], scalars="T")
+    if surface.n_points:
+        plotter.add_mesh(surface, color="orange", smooth_shading=True)
+    plotter.add_mesh(grid.extract_surface(algorithm=None), scalars="T", clim=clim, cmap="inferno",
+                     opacity=0.35, scalar_bar_args=bar)
+    plotter.add_mesh(grid.outline(), color="grey")
+    plotter.add_text(f"isotherm T = {iso:.4g}", font_size=9)
+    plotter.view_isometric()
     plotter.add_text(title, position="lower_left", font_size=8)
     plotter.screenshot(str(path))
     plotter.close()

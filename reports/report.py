@@ -199,7 +199,9 @@ def _extras(doc: _Doc, results: dict) -> None:
         _scene_errors(doc, group)
         for fig in group["figures"]:
             path = doc.fig_dir / f"{_slug(fig['title'])}.png"
-            if fig["kind"] == "snapshot":
+            if fig["kind"] == "volume":
+                _volume_figure(fig, series, path)
+            elif fig["kind"] == "snapshot":
                 panels = {k: (series(v)[:, :2], series(v)[:, 2])
                           for k, v in fig["panels"].items()}
                 if use_pyvista:
@@ -210,6 +212,24 @@ def _extras(doc: _Doc, results: dict) -> None:
                 lines = {k: (series(v)[:, 0], series(v)[:, 1]) for k, v in fig["lines"].items()}
                 profile_plot(lines, fig["title"], fig.get("xlabel", "x"), path)
             doc.figure(path, fig["title"], scene=fig["scene"])
+
+
+def _volume_figure(fig: dict, series, path: Path) -> None:
+    """pyvista's section and isotherm where it renders (CF_HEAT_NO_PYVISTA=1 disables it),
+    else the section's points coloured by T (matplotlib)."""
+    import numpy as np
+
+    field = series(fig["field"])
+    points, T = field[:, :3], field[:, 3]
+    if pyvista_snapshots.can_render():
+        cells = series(fig["cells"]).astype(np.int64)
+        pyvista_snapshots.volume(points, T, cells, fig["slice_y"], fig["iso"], fig["title"],
+                                 path)
+        return
+    dist = np.abs(points[:, 1] - fig["slice_y"])  # the layer of nodes nearest the section
+    near = dist <= dist.min() + 1e-9 * fig["size"][1]
+    field_snapshots({f"section y = {fig['slice_y']:g} m": (points[near][:, [0, 2]], T[near])},
+                    fig["title"], path)
 
 
 def _scene_errors(doc: _Doc, group: dict) -> None:

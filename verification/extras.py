@@ -106,6 +106,9 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
             figures.append({"kind": "snapshot", "title": f"{scene.id}: T at the last output",
                             "panels": panels})
             figures.append(_centreline(scene, fields, ref, data))
+            if scene.dim == 3 and "fem" in fields and any(
+                    s.shape == "goldak" for s in scene.sources):
+                figures.append(_volume(scene, fields["fem"], data))
         hist = {}
         for solver, f in fields.items():
             if f["probes"].size:
@@ -131,6 +134,20 @@ def _top_face(scene, points: np.ndarray) -> np.ndarray:
     if scene.dim != 3:
         return np.ones(len(points), dtype=bool)
     return np.abs(points[:, 2] - scene.domain.size[2]) <= 1e-9 * scene.domain.extent
+
+
+def _volume(scene, f: dict, data: FigureData) -> dict:
+    """A weld pass's last FEM field on its tetrahedra, for the report's 3D snapshots: the
+    longitudinal section through the source's line and an isotherm at half the peak rise
+    (the melt-pool-like surface)."""
+    T = f["T"][-1]
+    T0 = float(scene.initial.T)
+    src = scene.sources[0].position_at(float(f["times"][-1]))
+    return {"kind": "volume", "title": f"{scene.id}: section y = {src[1]:g} m and the "
+                                       f"isotherm T0 + (T_max - T0) / 2 (FEM P1)",
+            "field": data.put(f["points"][:, 0], f["points"][:, 1], f["points"][:, 2], T),
+            "cells": data.put(*np.asarray(f["cells"]).T), "iso": T0 + 0.5 * (T.max() - T0),
+            "slice_y": float(src[1]), "size": [float(v) for v in scene.domain.size]}
 
 
 def _simplices(fields: dict):

@@ -264,6 +264,12 @@ AGREEMENT_QUICK: dict[str, float] = {
     "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
     "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
     "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
+    # 3D (issue 15) at 24: goldak-check 1.07e-1, gaussian-block 1.38e-1, goldak-weld-* 9.85e-2,
+    # 1.04e-1, 1.01e-1 (their difference falls at order 2.3 over 20-40: asymptotic already),
+    # thin-plate-2d / 3d 1.86e-2 / 2.01e-2, laser-film-* 2.36e-2, 2.76e-2
+    "goldak-check": 0.13, "gaussian-block": 0.17, "goldak-weld-fourier": 0.12,
+    "goldak-weld-cattaneo": 0.125, "goldak-weld-jeffreys": 0.12, "thin-plate-2d": 2.2e-2,
+    "thin-plate-3d": 2.4e-2, "laser-film-fourier": 2.8e-2, "laser-film-cattaneo": 3.3e-2,
 }
 # the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
 # (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
@@ -282,6 +288,12 @@ AGREEMENT_FULL: dict[str, float] = {
     "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
     "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
     "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
+    # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
+    # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
+    # laser-film-* 6.88e-3, 8.44e-3
+    "goldak-check": 4.2e-2, "gaussian-block": 5.5e-2, "goldak-weld-fourier": 3.7e-2,
+    "goldak-weld-cattaneo": 3.9e-2, "goldak-weld-jeffreys": 3.8e-2, "thin-plate-2d": 2.0e-3,
+    "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
 }
 # the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
 AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)

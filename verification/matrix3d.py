@@ -63,8 +63,54 @@ def studies_3d(quick: bool) -> list[Study]:
                 # the solvers renormalise Goldak to P; its in-box share (erf products)
                 # misses the tail beyond the block: source_error 1.66e-10 measured (MPS, 20)
                 max_error=ROUND_OFF, max_source_error=1e-9))
-    out += thin_plate(quick)
+    out += thin_plate(quick) + weld_agreement(quick) + laser_film(quick)
     return [s for s in out if s.quick or not quick]
+
+
+# goldak-weld-* MPS pairwise vs FEM P1, relative L2 difference at t = 1 s, at 20, 24, 32, 40:
+# fourier 1.54e-1, 9.85e-2, 5.62e-2, 3.07e-2 (fit 2.27); cattaneo 1.59e-1, 1.04e-1, 5.95e-2,
+# 3.28e-2 (2.23); jeffreys 1.56e-1, 1.01e-1, 5.77e-2, 3.17e-2 (2.25); wall at 40: MPS < 2 s,
+# FEM 8-15 s (30k / 123k unknowns, Cattaneo)
+WELD_AGREEMENT = {"fourier": 3.7e-2, "cattaneo": 3.9e-2, "jeffreys": 3.8e-2}  # at 40
+
+
+def weld_agreement(quick: bool) -> list[Study]:
+    """MPS vs FEM on the Goldak weld pass (the field carried by `cfcore.transfer`)."""
+    res = (20, 40) if quick else (20, 24, 32, 40)
+    return [Study(name=f"goldak-weld-{m} MPS vs FEM, space", scene=f"goldak-weld-{m}",
+                  solver="mps", kind="agreement", resolutions=res, formulation="pairwise",
+                  min_order=1.8, max_error=bound,
+                  note="the MPS-FEM difference converges at second order (both do)")
+            for m, bound in WELD_AGREEMENT.items()]
+
+
+# laser-film-*: stored - injected 1e-16 - 7e-13, injected - nominal 6.8e-13 (20-80, MPS and
+# FEM). MPS vs FEM at 20, 40: fourier 2.68e-2, 6.88e-3 (1.96); cattaneo 3.32e-2, 8.44e-3
+# (1.98). Successive differences at 20-40-80 (cattaneo): MPS 1.68e-2, 4.76e-3 (1.82), FEM
+# 1.01e-2, 2.75e-3 (1.88); 80 costs MPS 48 s, FEM 93 s. Fourier vs Cattaneo at 40: relative
+# L2 7.5e-2, peak 183 K vs 197 K (MPS): the lag's effect is 10x the discretisation error
+LASER_AGREEMENT = {"fourier": 8.3e-3, "cattaneo": 1.0e-2}
+LASER_FINEST = {"mps": 5.7e-3, "fem": 3.3e-3}
+
+
+def laser_film(quick: bool) -> list[Study]:
+    """Laser on a thin film: energy to 1e-10, MPS vs FEM, the Cattaneo run under refinement."""
+    out = [Study(name=f"laser-film-{m} energy balance, {solver.upper()}",
+                 scene=f"laser-film-{m}", solver=solver, kind="energy", norm="energy",
+                 resolutions=(20,), formulation="pairwise" if solver == "mps" else None,
+                 max_error=1e-10, max_source_error=1e-10)
+           for m in LASER_AGREEMENT for solver in ("mps", "fem")]
+    out += [Study(name=f"laser-film-{m} MPS vs FEM, space", scene=f"laser-film-{m}",
+                  solver="mps", kind="agreement", resolutions=(20, 40), formulation="pairwise",
+                  min_order=1.8, max_error=bound)
+            for m, bound in LASER_AGREEMENT.items()]
+    out += [Study(name=f"laser-film-cattaneo {solver.upper()} successive refinements",
+                  scene="laser-film-cattaneo", solver=solver, kind="space",
+                  reference="finest", expected_order=2.0, resolutions=(20, 40, 80),
+                  formulation="pairwise" if solver == "mps" else None, min_order=1.7,
+                  max_error=bound, quick=False)
+            for solver, bound in LASER_FINEST.items()]
+    return out
 
 
 # thin plate, d_23 = mid-plane of the 3D run minus the 2D run (relative L2) at 20, 40, 80:

@@ -12,10 +12,10 @@ scene of thickness d = 1 mm, the 2D/3D consistency check. The laser film (2 x 1 
 carries a surface Gaussian with Beer-Lambert absorption (`laser`, `cfcore.profiles`) moving
 at half the thermal wave speed: tau = 2 ms, v = 25 mm/s, c_T = sqrt(alpha / tau) = 50 mm/s,
 thermal Mach v / c_T = 0.5. Below Mach 1 no thermal shock forms, but the heat ahead of the
-beam travels at a finite speed comparable to the beam's, so the front of the Cattaneo field
-is steeper and its peak higher than Fourier's: the lag matters without a discontinuity to
-resolve. The run lasts 20 tau (40 ms; diffusion length sqrt(alpha t) = 0.45 mm ~ 2 w) and
-the beam crosses its own 1/e^2 radius in w / v = 4 tau.
+beam travels at a finite speed comparable to the beam's, so the Cattaneo field's peak is higher than Fourier's and its front steeper:
+the lag matters without a discontinuity to resolve. The run lasts 16 tau (32 ms; diffusion
+length sqrt(alpha t) = 0.4 mm = 2 w) and the beam crosses its own 1/e^2 radius in
+w / v = 4 tau.
 
 MPS runs pairwise on these lattices: conservative (stored energy = P t to round-off), a
 seven-point stencil whose 3D factorisation stays affordable (the collocated D G couples
@@ -68,7 +68,10 @@ PLATE_SOURCE = dict(power=100.0, position=(0.005, 0.005), radius=0.0015,
                     path=(Leg(1.0, (V, 0.0)),))
 FILM = Domain("box", size=(0.002, 0.001, 0.0001))  # thin film [m]
 LASER_W, LASER_ALPHA, LASER_P = 0.0002, 2.0e4, 2.0  # 1/e^2 radius, 1/m (1/alpha = 50 um), W
-LASER_V, LASER_TAU, LASER_END, LASER_DT = 0.025, 0.002, 0.04, 2e-4  # dt = tau / 10
+LASER_V, LASER_TAU, LASER_END, LASER_DT = 0.025, 0.002, 0.032, 2e-4  # dt = tau / 10
+# from x = 0.6 to 1.4 mm: 4.2 r_s = 0.6 mm from either end, so the in-film share is constant
+# to 1e-9 (from 0.5 mm, its variation made the injected energy's time error 1.4e-10)
+LASER_START = (0.0006, 0.0005, FILM.size[2])
 
 
 def _thin_plates(steel: Material) -> list[Scene]:
@@ -98,7 +101,7 @@ def _laser_films() -> list[Scene]:
     out = []
     for name, tau, F_T in (("fourier", 0.0, 1.0), ("cattaneo", LASER_TAU, 0.0)):
         mat = Material(**STEEL_PLATE, tau=tau, F_T=F_T)
-        beam = Source("laser", LASER_P, (0.0005, 0.0005, FILM.size[2]), LASER_W,
+        beam = Source("laser", LASER_P, LASER_START, LASER_W,
                       (Leg(LASER_END, (LASER_V, 0.0, 0.0)),), absorption=LASER_ALPHA)
         mach = f"; thermal Mach {mat.mach(LASER_V):.3g}" if tau else ""
         out.append(scene(

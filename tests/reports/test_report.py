@@ -99,3 +99,48 @@ def test_pyvista_probe_and_snapshot(tmp_path):
     out = pyvista_snapshots.snapshots({"a": (pts, pts[:, 0]), "b": (pts, pts[:, 1])}, "t",
                                       tmp_path / "s.png")
     assert out.stat().st_size > 1000
+
+
+def _cube_field(n: int = 6):
+    """A field on the tetrahedra of a unit cube (scipy's Delaunay) with a hot corner."""
+    from scipy.spatial import Delaunay
+
+    g = np.linspace(0.0, 1.0, n)
+    pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    T = np.exp(-np.sum((pts - [1.0, 0.5, 1.0]) ** 2, axis=1) / 0.1)
+    return pts, T, Delaunay(pts).simplices
+
+
+def test_pyvista_volume_section_and_isotherm(tmp_path):
+    """The weld-pass figure: the section's colours and the isotherm's orange reach the PNG."""
+    from PIL import Image
+
+    from reports import pyvista_snapshots
+
+    if not pyvista_snapshots.can_render():
+        pytest.skip("no offscreen OpenGL here: the matplotlib section is used")
+    pts, T, tets = _cube_field()
+    out = pyvista_snapshots.volume(pts, T, tets, 0.5, 0.5, "cube", tmp_path / "v.png")
+    rgb = np.asarray(Image.open(out).convert("RGB"), dtype=int)
+    left, right = rgb[:, : rgb.shape[1] // 2], rgb[:, rgb.shape[1] // 2:]
+    orange = (right[..., 0] > 180) & (right[..., 1] > 80) & (right[..., 1] < 200) & (
+        right[..., 2] < 90)
+    assert orange.sum() > 200, f"isotherm pixels {orange.sum()}"
+    assert (left.sum(axis=2) < 100).sum() > 1000, "the section's dark (cold) part is missing"
+
+
+@pytest.mark.parametrize("pyvista_off", [True, False])
+def test_volume_figures_render_with_or_without_pyvista(tmp_path, monkeypatch, pyvista_off):
+    from reports import pyvista_snapshots, report
+
+    pts, T, tets = _cube_field()
+    data = {"f": np.column_stack([pts, T]), "c": tets.astype(float)}
+    fig = {"field": "f", "cells": "c", "iso": 0.5, "slice_y": 0.5, "size": [1.0, 1.0, 1.0],
+           "title": "cube"}
+    monkeypatch.setattr(pyvista_snapshots, "can_render", lambda: not pyvista_off)
+    called = []
+    monkeypatch.setattr(pyvista_snapshots, "volume", lambda *a: called.append(a) or a[-1])
+    report._volume_figure(fig, lambda k: np.asarray(data[k], dtype=float), tmp_path / "v.png")
+    assert bool(called) is not pyvista_off
+    if pyvista_off:  # the matplotlib section
+        assert (tmp_path / "v.png").stat().st_size > 1000

@@ -19,4 +19,14 @@ def test_block_is_in_the_matrix_with_gates_at_the_claims(quick):
         s = by[f"goldak-check {solver} vs the image sum, space"]
         assert s.min_order >= 1.8 and s.max_error <= (2.5e-2 if quick else 2e-2)
     energy = [s for s in block if s.kind == "energy"]
-    assert len(energy) == 6 and all(s.max_error <= 1e-9 for s in energy)
+    assert len(energy) == 10 and all(s.max_error <= 1e-9 for s in energy)
+    laser = [s for s in energy if s.scene.startswith("laser-film")]
+    assert len(laser) == 4 and all(s.max_error <= 1e-10 and s.max_source_error <= 1e-10
+                                   for s in laser)
+    for solver in ("MPS", "FEM"):
+        s = by[f"thin plate 2D vs 3D mid-plane, {solver}"]
+        assert s.kind == "consistency" and s.partner == "thin-plate-2d" and s.max_error
+    for m in ("fourier", "cattaneo", "jeffreys"):
+        s = by[f"goldak-weld-{m} MPS vs FEM, space"]
+        assert s.kind == "agreement" and s.min_order >= 1.8 and s.max_error <= 4e-2
+        assert max(s.resolutions) >= 40, s.resolutions
