@@ -13,8 +13,8 @@ carries a surface Gaussian with Beer-Lambert absorption (`laser`, `cfcore.profil
 at half the thermal wave speed: tau = 2 ms, v = 25 mm/s, c_T = sqrt(alpha / tau) = 50 mm/s,
 thermal Mach v / c_T = 0.5. Below Mach 1 no thermal shock forms, but the heat ahead of the
 beam spreads at a finite speed of the order of the beam's, so the Cattaneo field's peak is
-higher than Fourier's (197 K against 183 K at 16 ms, MPS at 40; relative L2 difference 7.5 %,
-ten times the discretisation error): the lag matters without a discontinuity to resolve.
+higher than Fourier's (197 K against 183 K at 32 ms, MPS at 40; relative L2 difference 7.5 %,
+nine times the MPS-FEM difference): the lag matters without a discontinuity to resolve.
 The run lasts 16 tau (32 ms; diffusion length sqrt(alpha t) = 0.4 mm = 2 w) and the beam
 crosses its own 1/e^2 radius in w / v = 4 tau.
 
