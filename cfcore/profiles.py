@@ -8,7 +8,8 @@ With rho = sqrt((x - c_x)^2 + (y - c_y)^2) and zeta = c_z - z the depth below th
                      (a surface Gaussian of 1/e^2 radius w = `radius`, Beer-Lambert
                      absorption alpha = `absorption` [1/m] below the centre)
     expression       g = the user's `profile` of (x - c_x, y - c_y, z - c_z, t)
-                     (`cfcore.space_expr`), zero beyond `radius` when it is > 0
+                     (`cfcore.space_expr`), zero beyond `radius` when it is > 0; t changes
+                     its shape (a spot spreading or moving within it), `power` its amount
 
 Energy (issue 8's rule): `power` is the free-space power of the first two, so the body
 receives the share of the profile inside it, computed from the geometry alone
@@ -85,6 +86,13 @@ def _parsed(text: str):
     return parse(text, "source.profile")
 
 
+def varies_in_time(s: Source) -> bool:
+    """True for an expression that names t (its sampled profile cannot be cached)."""
+    from cfcore.timefunc import _tokens
+
+    return s.shape == EXPRESSION and "t" in _tokens(s.profile, "source.profile")
+
+
 def _lateral(r_s: float, centre, size) -> float:
     """int over [0, L_x] x [0, L_y] of exp(-rho^2 / r_s^2) / (pi r_s^2)."""
     out = 1.0
@@ -110,4 +118,4 @@ def box_share(s: Source, centre, domain: Domain | None) -> float | None:
 
 
 __all__ = ["COLUMN", "CYLINDRICAL", "EXPRESSION", "LASER", "box_share", "check", "profile",
-           "reach"]
+           "reach", "varies_in_time"]

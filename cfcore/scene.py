@@ -191,6 +191,7 @@ class Source:
 
     @property
     def moving(self) -> bool:
+        """True when a leg has a nonzero velocity."""
         return any(any(v != 0.0 for v in leg.velocity) for leg in self.path)
 
     @property
@@ -209,6 +210,7 @@ class Source:
         return self.radius
 
     def active(self, t: float) -> bool:
+        """True inside the on-window on[0] <= t <= on[1]."""
         return self.on[0] <= t <= self.on[1]
 
     def position_at(self, t: float) -> np.ndarray:
@@ -234,6 +236,7 @@ class Source:
 
     @property
     def max_speed(self) -> float:
+        """The fastest leg's speed [m/s] (0 at rest)."""
         return max((float(np.linalg.norm(leg.velocity)) for leg in self.path), default=0.0)
 
 

@@ -159,15 +159,17 @@ class SourceEvaluator:
         return float(s.power) if share is None else float(s.power) * share
 
     def _distribution(self, i: int, s: Source, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """(indices, W per point) of one source; cached when the source does not move."""
-        if not s.moving and i in self._static:
+        """(indices, W per point) of one source; cached when the source does not move (and
+        its profile does not vary in t)."""
+        still = not s.moving and not profiles.varies_in_time(s)
+        if still and i in self._static:
             return self._static[i]
         if s.shape == "uniform" and s.radius == 0.0:
             # uniform generation density [W/m^3]: exact by construction, no renormalisation
             result = (np.arange(self.points.shape[0]), s.power * self.weights)
         else:
             result = self._profile(s, s.position_at(t)[: self.dim], t)
-        if not s.moving:
+        if still:
             self._static[i] = result
         return result
 

@@ -53,6 +53,7 @@ RUN_NOTE = (f"default resolution {RES} (h = 0.5 mm) and dt = {DT} s keep one run
 
 
 def goldak_source(front=C, rear=C, fractions=(), start=START) -> Source:
+    """The 200 W Goldak source travelling 10 mm/s along +x for 1 s from `start`."""
     return Source("goldak", P_WELD, start, path=(Leg(1.0, (V, 0.0, 0.0)),), width=A, depth=B,
                   front=front, rear=rear, fractions=fractions)
 
@@ -118,6 +119,7 @@ def _laser_films() -> list[Scene]:
 
 
 def scenes() -> list[Scene]:
+    """The chapter's scenes: blocks, weld passes, thin plates, laser films."""
     steel = Material(**STEEL_PLATE)
     out = [
         _block("goldak-check", "symmetric Goldak on a steel block, exact by images", steel,

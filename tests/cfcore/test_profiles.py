@@ -157,3 +157,38 @@ def test_laser_needs_a_box_and_an_absorption():
     with pytest.raises(SceneError, match="absorption must be > 0"):
         SourceEvaluator([s], np.zeros((1, 3)), np.ones(1))
     assert replace(s, absorption=1.0).reach == pytest.approx(4 * 2e-4 / math.sqrt(2))
+
+
+def test_a_profile_moving_in_t_equals_a_moving_source():
+    """A stationary expression whose spot moves with t (no cached profile) against the
+    built-in Gaussian on the same leg: equal up to the built-in's cut at 4 r_s (e^-16)."""
+    r, legs = 5e-4, [[0.8, 0.01, 0.0]]
+    gauss = scene_from_dict(_plate({"shape": "gaussian", "radius": r, "position": [0.006, 0.005],
+                                    "path": legs}))
+    expr = scene_from_dict(_plate({"shape": "expression",
+                                   "profile": f"exp(-((x - 0.01*t)^2 + y^2) / {r!r}^2)",
+                                   "position": [0.006, 0.005]}))
+    a, b = run_scene(gauss, "mps").T[-1], run_scene(expr, "mps").T[-1]
+    diff = float(np.max(np.abs(a - b)) / np.max(np.abs(a)))
+    assert diff < 1e-6, f"max relative difference {diff:.3e}"
+
+
+@pytest.mark.parametrize("source", [
+    {"shape": "expression", "profile": "exp(-(x^2 + y^2)/0.001^2) * (1 + 0*t)", "radius": 0.004,
+     "position": [0.006, 0.005]},
+    {"shape": "gaussian", "radius": 1e-3, "path": {"points": [[0.004, 0.004], [0.008, 0.006]],
+                                                   "speed": [0.01]}}])
+def test_new_sources_round_trip_through_toml(source):
+    from cfcore.scene_file import scene_from_toml, scene_to_toml
+
+    scene = scene_from_dict(_plate(source))
+    assert scene_from_toml(scene_to_toml(scene)) == scene
+
+
+def test_laser_round_trips_through_toml():
+    from cfcore.catalogue import SceneCatalogue
+    from cfcore.scene_file import scene_from_toml, scene_to_toml
+
+    scene = SceneCatalogue().get("laser-film-cattaneo")
+    back = scene_from_toml(scene_to_toml(scene))
+    assert back.sources == scene.sources and back.sources[0].absorption == 2e4
