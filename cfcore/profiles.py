@@ -17,7 +17,9 @@ receives the share of the profile inside it, computed from the geometry alone
 e^{-alpha max(0, c_z - L_z)} - e^{-alpha c_z} in depth for the laser: a thin film transmits
 the rest). The expression has no free-space integral: the body receives `power`, the
 normalising integral int_D g taken numerically by the points' own quadrature (the
-renormalisation of `cfcore.sources.SourceEvaluator`).
+renormalisation of `cfcore.sources.SourceEvaluator`). Without renormalisation (the thesis
+variant, erratum E6 left in) each point receives P g w: the column and the laser then carry
+their discrete integral of the exact density, the expression is read as a density per watt.
 """
 
 from __future__ import annotations
