@@ -113,6 +113,19 @@ def inside_integral(shape: str, radius: float, centre: Sequence[float] | np.ndar
     return None
 
 
+def _support_inside(shape: str, radius: float, c: np.ndarray, domain: Domain) -> bool:
+    """True when the profile's support (9 r for a gaussian, e^-81 beyond) lies in the body."""
+    rho = 9.0 * radius if shape == "gaussian" else radius
+    if domain.shape in ("interval", "rectangle", "box"):
+        size = np.asarray(domain.size, dtype=float)[: len(c)]
+        return bool(len(size) == len(c) and np.all(c - rho >= 0.0) and np.all(c + rho <= size))
+    if domain.shape in ("disc", "annulus"):
+        r_c = math.hypot(*c[:2])
+        inner = domain.inner_radius if domain.shape == "annulus" else 0.0
+        return r_c + rho <= domain.radius and (inner <= 0.0 or r_c - rho >= inner)
+    return False
+
+
 def inside_share(shape: str, radius: float, centre: Sequence[float] | np.ndarray,
                  domain: Domain | None) -> float | None:
     """The share int_D g / int g of a source's free-space power the body receives."""
@@ -120,6 +133,10 @@ def inside_share(shape: str, radius: float, centre: Sequence[float] | np.ndarray
 
     if domain is None:
         return None
+    if _support_inside(shape, float(radius), np.asarray(centre, dtype=float), domain):
+        # the whole profile lies in the body: the quadrature gave 1 to 1e-15 at 1 ms a step
+        # (a moving truncated gaussian on the 1e4-point plate, half its step; measured)
+        return 1.0
     inside = inside_integral(shape, radius, centre, domain)
     if inside is None:
         return None
