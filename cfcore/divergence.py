@@ -80,6 +80,80 @@ class GrowthBound:
         return np.where(self.e > 0.0, lim, np.inf)  # algebraic rows: NaN/Inf check only
 
 
+class StepGuard:
+    """The checks after every step: a non-finite load or state, growth beyond the bound.
+
+    growth_limit: "auto" (`GrowthBound`), a number or per-dof array bounding |u|, or np.inf.
+    """
+
+    def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray,
+                 growth_limit: float | np.ndarray | str = "auto"):
+        auto = isinstance(growth_limit, str)
+        if auto and growth_limit != "auto":
+            raise ValueError(f"growth_limit must be 'auto', a number or an array, "
+                             f"got {growth_limit!r}")
+        self.f, self.n_T = stepper.f, system.n_T
+        self.bound = GrowthBound(system, stepper, u0_full) if auto else None
+        self.fixed = None if auto else np.broadcast_to(
+            np.asarray(growth_limit, dtype=float), (len(self.f),))
+        self.rate_w = (self.bound.rate_weights() if self.bound is not None
+                       else np.ones(len(self.f)))
+        self.recent: list[float] = []  # max |u| of the last three steps, for the message
+
+    def advance(self, dt: float, old_rate: float, rate: float, g: np.ndarray) -> None:
+        """Grow the bound over one step (`GrowthBound.advance`)."""
+        if self.bound is not None:
+            self.bound.advance(dt, old_rate, rate, g)
+
+    def check(self, k: int, t: float, u: np.ndarray, biggest: float, rate: float,
+              R_new: np.ndarray) -> None:
+        """Raise `DivergenceError` if step k left a non-finite load or state or grew too far."""
+        if not np.isfinite(rate) and not np.isfinite(R_new).all():
+            raise DivergenceError(k, t, "load", "became NaN/Inf (source or boundary data)")
+        self.recent = (self.recent + [biggest])[-3:]
+        if not np.isfinite(biggest):
+            bad = self.f[np.flatnonzero(~np.isfinite(u))[0]]
+            name = self._field(bad)
+            raise DivergenceError(k, t, name,
+                                  f"became NaN/Inf; {likely_cause(self.recent[:-1], name)}")
+        if self.bound is not None and biggest <= self.bound.global_limit():
+            return
+        limit = self.bound.limits() if self.bound is not None else self.fixed
+        assert limit is not None
+        over = np.abs(u) > limit
+        if over.any():
+            self._over(k, t, u, over, limit)
+
+    def _field(self, dof: int) -> str:
+        return "T" if dof < self.n_T else "qC"
+
+    def _over(self, k: int, t: float, u: np.ndarray, over: np.ndarray,
+              limit: np.ndarray) -> None:
+        i = int(np.flatnonzero(over)[np.argmax(np.abs(u)[over] / limit[over])])
+        name = self._field(int(self.f[i]))
+        raise DivergenceError(
+            k, t, name, f"reached {abs(u[i]):.3g} at dof {self.f[i]}, beyond the growth bound "
+            f"{limit[i]:.3g} (from the initial/boundary data and the injected energy); "
+            f"{likely_cause(self.recent, name)}")
+
+    def packed(self, dt: float) -> np.ndarray:
+        """[sqrt E, max|g|, w_max, SAFETY, fixed trigger, auto, dt] for `cfcore.step_loop`:
+        a step is handed back to `check` when max |u| exceeds SAFETY (g + w_max sqrt E)
+        (auto) or the smallest fixed limit."""
+        b = self.bound
+        if b is None:
+            assert self.fixed is not None
+            trigger = float(self.fixed.min(initial=np.inf))
+            return np.array([0.0, 0.0, 0.0, 0.0, trigger, 0.0, dt])
+        return np.array([b.sqrt_E, b.g, b._w_max, b.SAFETY, np.inf, 1.0, dt])
+
+    def unpack(self, state: np.ndarray, rate: float) -> None:
+        """Take the bound back from the compiled loop's state."""
+        if self.bound is not None:
+            self.bound.sqrt_E, self.bound.g, self.bound.rate = float(state[0]), float(
+                state[1]), rate
+
+
 def likely_cause(u_hist: Sequence[np.ndarray | float], field_name: str) -> str:
     """A one-phrase guess from the growth per step of the last states."""
     if len(u_hist) >= 3:

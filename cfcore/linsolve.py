@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
+from cfcore.banded import BandedSolve, banded_order
 from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
     AMGSolve,
     CholmodSolve,
@@ -37,7 +38,7 @@ from cfcore.step_kernels import csr_parts, indices
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "banded")
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -131,14 +132,18 @@ class FactorisedSolve:
                 A = (A[p][:, p] - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
+        # a narrow band (1D) is factorised as a band: cheaper than any candidate to set up
+        # and to apply, and compiled into the time loop (`cfcore.step_loop`)
+        band = banded_order(A) if method in ("auto", "banded") and A.shape[0] else None
         if method == "auto":
-            method = choose_method(A, steps, self.symmetric) if A.shape[0] else "superlu"
+            method = "banded" if band is not None else (
+                choose_method(A, steps, self.symmetric) if A.shape[0] else "superlu")
         self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec)
+            self.inner = _inner(A, self.method, permc_spec, band)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
         self.reduced = A  # for the cost model's report (`verification.bench_solvers`)
@@ -180,8 +185,15 @@ class FactorisedSolve:
         return self._parts
 
 
-def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None):
-    """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD."""
+def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
+           band: tuple[np.ndarray, int, int] | None = None):
+    """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD,
+    a banded LU when the band is too wide, numba absent or a pivot vanishes."""
+    if method == "banded" and band is not None:
+        try:
+            return BandedSolve(A, band)
+        except np.linalg.LinAlgError:
+            pass
     if method == "amg":
         return AMGSolve(A)
     if method == "cg":

@@ -25,11 +25,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from cfcore import step_kernels as kern
-from cfcore.divergence import DivergenceError, GrowthBound, likely_cause
+from cfcore import step_loop
+from cfcore.divergence import DivergenceError, GrowthBound, StepGuard  # noqa: F401
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import factorise
 from cfcore.material import Material
 from cfcore.protocols import FirstOrderSystem
+from cfcore.recorder import Recorder, output_set
 from cfcore.system import Constraint, Load
 
 
@@ -234,6 +236,53 @@ def injected_energy(power: np.ndarray, scheme: GS4FirstOrder, dt: float) -> np.n
     return E
 
 
+def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray, t0: float,
+                   dt: float, start: str):
+    """(u_full, u, v, R0, F0) at t0: the full state with the essential values imposed, the
+    free values u and rates v (M v0 = R0 - K u0 for start "consistent", v0 = 0 for "zero"),
+    the reduced load R0 and the full load F0; `stepper.last_g` holds g(t0) on return."""
+    n, c = stepper.n, stepper.c
+    u_full = np.array(u0, dtype=float, copy=True)
+    if u_full.shape != (n,):
+        u_full = np.concatenate([u_full, np.zeros(n - len(u_full))])
+    if len(c):
+        u_full[c] = system.constraint.values(t0)
+    R = stepper.reduced_load(t0)
+    F0, g0 = stepper.last_load, stepper.last_g
+    u = u_full[stepper.f]
+    if start == "consistent":
+        u = stepper.consistent_algebraic(u, R)
+        h = 1e-7 * max(dt, 1e-300)
+        R_dot = (stepper.reduced_load(t0 + h) - R) / h if len(stepper.alg) else R
+        v = stepper.initial_rate(u, R, R_dot)
+        stepper.last_g, stepper.last_load = g0, F0
+    else:
+        v = np.zeros_like(u)
+    # owned copies: the steps update them in place
+    return u_full, np.array(u, dtype=float), np.array(v, dtype=float), R, F0
+
+
+def _python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
+                 guard: StepGuard, state: tuple[np.ndarray, np.ndarray, np.ndarray, float],
+                 t0: float, steps: int, power: np.ndarray,
+                 on_step: Callable[[int, int], None] | None) -> None:
+    """Steps 1..steps one at a time (per-step hooks, algebraic rows, non-banded solves)."""
+    u, v, R, rate = state
+    dt = stepper.dt
+    for k in range(1, steps + 1):
+        t = t0 + k * dt
+        R_new = stepper.reduced_load(t)
+        old_rate = rate
+        u, v, biggest, rate = stepper.advance(u, v, R, R_new, guard.rate_w)
+        guard.advance(dt, old_rate, rate, stepper.last_g)
+        guard.check(k, t, u, biggest, rate, R_new)
+        R = R_new
+        power[k] = system.power_of_load(stepper.last_load, t)
+        rec.record(k, t, u, stepper.last_g)
+        if on_step is not None:
+            on_step(k, steps)
+
+
 def integrate(
     system: FirstOrderSystem,
     scheme: GS4FirstOrder,
@@ -253,111 +302,32 @@ def integrate(
 
     growth_limit: "auto" (`GrowthBound`), a number or per-dof array bounding |u|, or np.inf.
     observe(k, t, u): called at every step k = 0..steps with the full state (a buffer reused
-    between calls: copy what you keep), e.g. for metrics that need every step.
+    between calls: copy what you keep), e.g. for metrics that need every step. Without
+    per-step hooks a banded system steps in compiled chunks (`cfcore.step_loop`).
     """
     if start not in ("consistent", "zero"):
         raise ValueError(f"start must be 'consistent' or 'zero', got {start!r}")
     stepper = stepper or GS4Stepper(system, scheme, dt, steps=steps)
     wall0 = _time.perf_counter()
-    n, f, c = stepper.n, stepper.f, stepper.c
-    keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
-    if keep and max(keep) > steps:
-        raise ValueError(f"output step {max(keep)} beyond the last step {steps}")
-    con = system.constraint
-    u_full = np.array(u0, dtype=float, copy=True)
-    if u_full.shape != (n,):
-        u_full = np.concatenate([u_full, np.zeros(n - len(u_full))])
-    if len(c):
-        u_full[c] = con.values(t0)
-    R = stepper.reduced_load(t0)
-    F0, g0 = stepper.last_load, stepper.last_g
-    u = u_full[f]
-    if start == "consistent":
-        u = stepper.consistent_algebraic(u, R)
-        h = 1e-7 * max(dt, 1e-300)
-        R_dot = (stepper.reduced_load(t0 + h) - R) / h if len(stepper.alg) else R
-        v = stepper.initial_rate(u, R, R_dot)
-        stepper.last_g = g0
-    else:
-        v = np.zeros_like(u)
-    u, v = np.array(u, dtype=float), np.array(v, dtype=float)  # owned: updated in place
-    P = probe_matrix
-    n_probe = 0 if P is None else P.shape[0]
-    probes = np.zeros((steps + 1, n_probe))
-    if n_probe:  # probes of the free dofs plus the constrained values: no scatter per step
-        P = sp.csr_matrix(P)
-        c_in = c < P.shape[1]
-        P_f, P_c = kern.FastCSR(P[:, f[f < P.shape[1]]]), kern.FastCSR(P[:, c[c_in]])
-        n_fp = int(np.count_nonzero(f < P.shape[1]))
-        probe_c = P_c.A.nnz > 0
+    keep = output_set(steps, output_steps)
+    u_full, u, v, R, F0 = _initial_state(stepper, system, u0, t0, dt, start)
+    rec = Recorder(stepper, steps, keep, u_full, probe_matrix, observe)
     power = np.zeros(steps + 1)
-    out_t, out_u = [], []
-
-    def record(k: int, t: float, u_f: np.ndarray) -> None:
-        if n_probe:
-            P_f(u_f[:n_fp], out=probes[k])
-            if probe_c:
-                probes[k] += P_c(stepper.last_g[c_in])
-        if k in keep or observe is not None:
-            u_full[f] = u_f
-            if len(c):
-                u_full[c] = stepper.last_g
-        if k in keep:
-            out_t.append(t)
-            out_u.append(u_full.copy())
-        if observe is not None:
-            observe(k, t, u_full)
-
     power[0] = system.power_of_load(F0, t0)
-    record(0, t0, u)
-    auto = isinstance(growth_limit, str)
-    if auto and growth_limit != "auto":
-        raise ValueError(f"growth_limit must be 'auto', a number or an array, "
-                         f"got {growth_limit!r}")
-    guard = GrowthBound(system, stepper, u_full) if auto else None
-    fixed = None if auto else np.broadcast_to(np.asarray(growth_limit, dtype=float), u.shape)
-    rate_w = guard.rate_weights() if guard is not None else np.ones(len(f))
-    rate = kern.weighted_abs_sum(rate_w, R)
-    n_T = system.n_T
-    recent: list[float] = []  # max |u| of the last three steps, for the divergence message
-    for k in range(1, steps + 1):
-        t = t0 + k * dt
-        R_new = stepper.reduced_load(t)
-        old_rate = rate
-        u, v, biggest, rate = stepper.advance(u, v, R, R_new, rate_w)
-        if not np.isfinite(rate) and not np.isfinite(R_new).all():
-            raise DivergenceError(k, t, "load", "became NaN/Inf (source or boundary data)")
-        if guard is not None:
-            guard.advance(dt, old_rate, rate, stepper.last_g)
-        R = R_new
-        recent = (recent + [biggest])[-3:]
-        if not np.isfinite(biggest):
-            bad = f[np.flatnonzero(~np.isfinite(u))[0]]
-            name = "T" if bad < n_T else "qC"
-            raise DivergenceError(k, t, name, f"became NaN/Inf; {likely_cause(recent[:-1], name)}")
-        if guard is not None and biggest <= guard.global_limit():
-            over = None
-        else:
-            limit = guard.limits() if guard is not None else fixed
-            over = np.abs(u) > limit
-        if over is not None and over.any():
-            i = int(np.flatnonzero(over)[np.argmax(np.abs(u)[over] / limit[over])])
-            name = "T" if f[i] < n_T else "qC"
-            raise DivergenceError(
-                k, t, name, f"reached {abs(u[i]):.3g} at dof {f[i]}, beyond the growth bound "
-                f"{limit[i]:.3g} (from the initial/boundary data and the injected energy); "
-                f"{likely_cause(recent, name)}")
-        power[k] = system.power_of_load(stepper.last_load, t)
-        record(k, t, u)
-        if on_step is not None:
-            on_step(k, steps)
+    rec.record(0, t0, u, stepper.last_g)
+    guard = StepGuard(system, stepper, u_full, growth_limit)
+    rate = kern.weighted_abs_sum(guard.rate_w, R)
+    if step_loop.applies(stepper, observe is not None or on_step is not None):
+        step_loop.CompiledLoop(stepper, system, rec, guard).run(u, v, R, rate, t0, dt, steps,
+                                                                power)
+    else:
+        _python_loop(stepper, system, rec, guard, (u, v, R, rate), t0, steps, power, on_step)
     wall = _time.perf_counter() - wall0
     return Trajectory(
-        times=np.array(out_t), states=np.array(out_u).reshape(len(out_u), n),
-        probe_times=t0 + dt * np.arange(steps + 1), probes=probes, power=power,
-        injected_energy=injected_energy(power, scheme, dt), steps=steps, dt=float(dt),
-        wall_time=wall + stepper.setup_time, setup_time=stepper.setup_time,
-        condensed=stepper.solve.condensed, unknowns=n,
+        times=rec.times(), states=rec.states(), probe_times=t0 + dt * np.arange(steps + 1),
+        probes=rec.probes, power=power, injected_energy=injected_energy(power, scheme, dt),
+        steps=steps, dt=float(dt), wall_time=wall + stepper.setup_time,
+        setup_time=stepper.setup_time, condensed=stepper.solve.condensed, unknowns=stepper.n,
     )
 
 

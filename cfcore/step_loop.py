@@ -1,0 +1,161 @@
+"""The GS4-1 time loop compiled for banded systems: Python evaluates loads, numba steps.
+
+For a system whose condensed effective matrix is banded (`cfcore.banded`, 1D) the march is
+cut into chunks ending at output steps. Python evaluates each chunk's reduced loads R_k,
+essential values g_k and powers P_k (the system's callables); one compiled call then makes
+the chunk's steps, each the fused step of `cfcore.step_kernels` around the banded solve,
+
+    r = W1 R_{n+1} + (1-W1) R_n - M v_n - K (u_n + L4W1 dt v_n),   dv = A^-1 r, ...
+
+with the probes P_f u + P_c g and the growth guard's sqrt E += dt max(rate_n, rate_{n+1})
+(`cfcore.divergence`). A step whose load rate is not finite or whose max |u| passes the
+guard's global trigger returns to Python, which runs `StepGuard.check` on it (raising or
+resuming), so the checks are those of the Python loop. At 401 unknowns the Python loop spent
+20 us a step around a 4 us solve; the compiled chunk leaves the load callbacks.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from cfcore import step_kernels as kern
+from cfcore.banded import band_solve
+from cfcore.divergence import StepGuard
+from cfcore.protocols import FirstOrderSystem
+from cfcore.recorder import Recorder
+
+if TYPE_CHECKING:
+    from cfcore.march import GS4Stepper
+
+njit = kern.njit
+CHUNK_VALUES = 2_000_000  # loads held per chunk (16 MB of float64)
+
+
+@njit(cache=True, nogil=True)
+def _csr_row_dot(ptr, idx, val, x, i):  # pragma: no cover
+    acc = 0.0
+    for k in range(ptr[i], ptr[i + 1]):
+        acc += val[k] * x[idx[k]]
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, scal, gp,
+                rates, big, probe_parts, probes, j0):  # pragma: no cover
+    """Steps j0.. of a chunk (R[j], R[j+1]: loads at t_n, t_{n+1}; G[j]: g at t_{n+1});
+    returns the first step to hand to Python's checks, or the chunk length."""
+    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
+    b = kern._seg(work, wo, 2)
+    m = R.shape[0] - 1
+    for j in range(j0, m):
+        rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
+        band_solve(band, kl, ku, piv, b)
+        biggest = kern.back_update(I, io, F, fo, work, wo, b, u, v, scal)
+        gj = G[j]
+        for i in range(gj.shape[0]):
+            a = abs(gj[i])
+            if a > gp[1]:
+                gp[1] = a
+        gp[0] += gp[6] * max(rates[j], rate)
+        rates[j + 1] = rate
+        big[j] = biggest
+        for i in range(probes.shape[1]):
+            probes[j, i] = (_csr_row_dot(Pf_ptr, Pf_idx, Pf_val, u, i)
+                            + _csr_row_dot(Pc_ptr, Pc_idx, Pc_val, gj, i))
+        limit = gp[3] * (gp[1] + gp[2] * gp[0]) if gp[5] > 0.0 else gp[4]
+        if not (abs(rate) < np.inf and biggest <= limit):
+            return j
+    return m
+
+
+def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
+    """True when the compiled loop serves: banded inner solve, fused step, no per-step hook."""
+    inner = stepper.solve.inner
+    return (not per_step_hooks and inner is not None and inner.kind == "banded"
+            and stepper.fused())
+
+
+class CompiledLoop:
+    """Chunks of compiled steps between output steps (module docstring)."""
+
+    def __init__(self, stepper: GS4Stepper, system: FirstOrderSystem, recorder: Recorder,
+                 guard: StepGuard):
+        self.st, self.system, self.rec, self.guard = stepper, system, recorder, guard
+        self.parts = stepper.solve.inner
+        self.probe_parts = self._probe_parts(recorder)
+
+    @staticmethod
+    def _probe_parts(rec: Recorder) -> tuple:
+        if not rec.n_probe:
+            e = kern.csr_parts(_empty(0, 0))
+            return e + e
+        Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
+        # the constrained columns act on the g rows: only those inside the probe matrix
+        c_cols = np.flatnonzero(rec.c_in)
+        Pc_full = _widen(Pc, c_cols, len(rec.c))
+        return rec.P_f.parts + kern.csr_parts(Pc_full)
+
+    def run(self, u: np.ndarray, v: np.ndarray, R: np.ndarray, rate: float, t0: float,
+            dt: float, steps: int, power: np.ndarray) -> None:
+        """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
+        k = 1
+        nf = len(u)
+        cap = max(CHUNK_VALUES // max(nf, 1) - 1, 1)
+        state = self.guard.packed(dt)
+        while k <= steps:
+            end = min(self.rec.next_output(k, steps), k + cap - 1)
+            R, rate = self._chunk(u, v, R, rate, t0, dt, k, end, state, power)
+            k = end + 1
+        self.guard.unpack(state, rate)
+
+    def _loads(self, t0: float, dt: float, k: int, end: int, R: np.ndarray, power: np.ndarray):
+        st, system = self.st, self.system
+        m = end - k + 1
+        Rs = np.empty((m + 1, len(R)))
+        G = np.empty((m, len(st.c)))
+        Rs[0] = R
+        for j in range(m):
+            t = t0 + (k + j) * dt
+            Rs[j + 1] = st.reduced_load(t)
+            G[j] = st.last_g
+            power[k + j] = system.power_of_load(st.last_load, t)
+        return Rs, G
+
+    def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
+        Rs, G = self._loads(t0, dt, k, end, R, power)
+        m = end - k + 1
+        rates = np.empty(m + 1)
+        rates[0] = rate
+        big = np.empty(m)
+        p, b = self.st._packed, self.parts
+        probes = self.rec.probes[k:end + 1]
+        j = 0
+        while j < m:
+            j = march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku, u, v,
+                            Rs, G, self.guard.rate_w, p.scal, state, rates, big,
+                            self.probe_parts, probes, j)
+            if j < m:  # a step the compiled trigger hands back: Python's checks decide
+                self.guard.recent = [float(x) for x in big[max(j - 2, 0):j]]
+                self.guard.unpack(state, float(rates[j + 1]))
+                self.guard.check(k + j, t0 + (k + j) * dt, u, float(big[j]),
+                                 float(rates[j + 1]), Rs[j + 1])
+                j += 1
+        self.guard.recent = [float(x) for x in big[max(m - 3, 0):m]]
+        self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
+        return Rs[m].copy(), float(rates[m])
+
+
+def _empty(rows: int, cols: int):
+    import scipy.sparse as sp
+
+    return sp.csr_matrix((rows, cols))
+
+
+def _widen(P, cols: np.ndarray, width: int):
+    """P with its columns placed at `cols` of a matrix `width` wide."""
+    import scipy.sparse as sp
+
+    P = sp.coo_matrix(P)
+    return sp.csr_matrix((P.data, (P.row, cols[P.col])), shape=(P.shape[0], width))
