@@ -107,6 +107,7 @@ class BandedSolve:
     kind = "banded"
 
     def __init__(self, A: sp.spmatrix, order: tuple[np.ndarray, int, int]):
+        """Prepare from the arguments (see the class docstring)."""
         self.perm, self.kl, self.ku = order
         P = sp.coo_matrix(sp.csr_matrix(A)[self.perm][:, self.perm])
         n = P.shape[0]
@@ -126,6 +127,7 @@ class BandedSolve:
         return y
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         x = np.empty_like(r)
         x[self.perm] = self.solve_permuted(r[self.perm])
         return x

@@ -24,6 +24,7 @@ class DivergenceError(RuntimeError):
     """The state became non-finite or grew beyond its bound."""
 
     def __init__(self, step: int, t: float, field_name: str, cause: str):
+        """Prepare from the arguments (see the class docstring)."""
         self.step, self.t, self.field_name, self.cause = step, t, field_name, cause
         super().__init__(f"run diverged at step {step} (t = {t:.6g}): {field_name} {cause}")
 
@@ -34,6 +35,7 @@ class GrowthBound:
     SAFETY = 1e3
 
     def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray):
+        """Prepare from the arguments (see the class docstring)."""
         f = stepper.f
         n_T, mat = system.n_T, system.material
         s = np.ones(stepper.n)
@@ -64,6 +66,7 @@ class GrowthBound:
         return self.SAFETY * (self.g + self._w_max * self.sqrt_E)
 
     def update(self, dt: float, R_old: np.ndarray, R_new: np.ndarray, g: np.ndarray) -> None:
+        """`advance` with the rates of two loads (the first only on the first call)."""
         old = self.energy_rate(R_old) if self.rate is None else self.rate
         self.advance(dt, old, self.energy_rate(R_new), g)
 
@@ -75,6 +78,7 @@ class GrowthBound:
             self.g = max(self.g, float(np.abs(g).max()))
 
     def limits(self) -> np.ndarray:
+        """Per-dof bound on |u| (inf on algebraic rows)."""
         lim = self.SAFETY * (self.g * self.is_T + self.w * self.sqrt_E)
         lim = np.maximum(lim, 1e-200)
         return np.where(self.e > 0.0, lim, np.inf)  # algebraic rows: NaN/Inf check only
@@ -88,6 +92,7 @@ class StepGuard:
 
     def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray,
                  growth_limit: float | np.ndarray | str = "auto"):
+        """Prepare from the arguments (see the class docstring)."""
         auto = isinstance(growth_limit, str)
         if auto and growth_limit != "auto":
             raise ValueError(f"growth_limit must be 'auto', a number or an array, "

@@ -105,6 +105,7 @@ class FactorisedSolve:
 
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
                  permc_spec: str | None = None, method: str = "auto", steps: int = 1000):
+        """Prepare from the arguments (see the class docstring)."""
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         A = sp.csr_matrix(A)
@@ -158,6 +159,7 @@ class FactorisedSolve:
         return self.inner(r) if self.inner is not None else r
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         if not self.condensed:
             return self._solve(r)
         r_p, r_q = r[self.p_view], r[self.q_view]
@@ -239,4 +241,5 @@ def factorise(A: sp.spmatrix, local: np.ndarray | None = None, method: str = "au
 
 
 def clear_cache() -> None:
+    """Forget every prepared solve."""
     _CACHE.clear()

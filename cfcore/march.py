@@ -50,21 +50,27 @@ class LinearSystem:
 
     @property
     def n_T(self) -> int:
+        """Every unknown counts as a temperature."""
         return int(self.M.shape[0])
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
+        """The state itself."""
         return u
 
     def total_flux(self, u: np.ndarray) -> np.ndarray:
+        """The entries at `flux_dofs`."""
         return u[..., self.flux_dofs]
 
     def stored_energy(self, u: np.ndarray) -> float:
+        """1^T M u."""
         return float(np.sum(self.M @ u))
 
     def power(self, t: float) -> float:
+        """1^T F(t)."""
         return float(np.sum(self.load(t)))
 
     def power_of_load(self, F: np.ndarray, t: float) -> float:
+        """1^T F of an evaluated load."""
         return float(np.sum(F))
 
 
@@ -102,6 +108,7 @@ class GS4Stepper:
 
     def __init__(self, system: FirstOrderSystem, scheme: GS4FirstOrder, dt: float,
                  solver: str = "auto", steps: int = 1000):
+        """Prepare from the arguments (see the class docstring)."""
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         t0 = _time.perf_counter()

@@ -34,6 +34,7 @@ class Recorder:
     def __init__(self, stepper: GS4Stepper, steps: int, keep: set[int], u_full: np.ndarray,
                  probe_matrix: sp.spmatrix | None = None,
                  observe: Callable[[int, float, np.ndarray], None] | None = None):
+        """Prepare from the arguments (see the class docstring)."""
         self.f, self.c = stepper.f, stepper.c
         self.keep, self.u_full, self.observe = keep, u_full, observe
         self._sorted = sorted(keep)

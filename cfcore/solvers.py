@@ -37,12 +37,14 @@ class SolverError(RuntimeError):
 
 
 def structurally_symmetric(A: sp.spmatrix) -> bool:
+    """True when A and A^T have the same pattern."""
     P = sp.csr_matrix(A, copy=True)
     P.data[:] = 1.0
     return (P - P.T).count_nonzero() == 0
 
 
 def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
+    """True when |A - A^T| <= rtol max|A| entry by entry."""
     A = sp.csr_matrix(A)
     if not A.nnz:
         return True
@@ -56,6 +58,7 @@ def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
 
 
 def cholmod_available() -> bool:
+    """True when scikit-sparse's CHOLMOD imports."""
     try:
         import sksparse.cholmod  # noqa: F401
     except ImportError:
@@ -72,6 +75,7 @@ class DirectSolve:
     kind = "superlu"
 
     def __init__(self, A: sp.spmatrix, permc_spec: str | None = None):
+        """Prepare from the arguments (see the class docstring)."""
         A = sp.csr_matrix(A)
         if permc_spec is None:
             permc_spec = "MMD_AT_PLUS_A" if structurally_symmetric(A) else "COLAMD"
@@ -89,6 +93,7 @@ class DirectSolve:
         self.solve_permuted = self.lu.solve
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         x = np.empty_like(r)
         x[self.perm] = self.lu.solve(r[self.perm])
         return x
@@ -101,6 +106,7 @@ class CholmodSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix):
+        """Prepare from the arguments (see the class docstring)."""
         from sksparse.cholmod import cholesky
 
         self.factor = cholesky(sp.csc_matrix(A))  # raises CholmodNotPositiveDefiniteError
@@ -109,6 +115,7 @@ class CholmodSolve:
         self.solve_permuted = self.factor.solve_A
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         return self.factor.solve_A(r)
 
 
@@ -119,6 +126,7 @@ class AMGSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        """Prepare from the arguments (see the class docstring)."""
         import pyamg
 
         self.A = sp.csr_matrix(A)
@@ -133,6 +141,7 @@ class AMGSolve:
         self.solve_permuted = self.__call__
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         residuals: list[float] = []
         norm_b = float(np.linalg.norm(r))
         if norm_b == 0.0:
@@ -160,6 +169,7 @@ class JacobiCGSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        """Prepare from the arguments (see the class docstring)."""
         self.A = sp.csr_matrix(A)
         self.inv_diag = 1.0 / self.A.diagonal()
         self.rtol = rtol
@@ -172,6 +182,7 @@ class JacobiCGSolve:
                                            dtype=float)
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         norm_b = float(np.linalg.norm(r))
         if norm_b == 0.0:
             self.last = np.zeros_like(r)

@@ -32,6 +32,7 @@ except ImportError:  # numba is optional: the numpy step is the reference
     AVAILABLE = False
 
     def njit(*args, **kwargs):  # type: ignore[no-redef]
+        """Stand-in decorator without numba: the plain Python function."""
         def wrap(fn):
             return fn
         return wrap
@@ -59,6 +60,7 @@ def _seg(a, offs, k):  # pragma: no cover
 
 @njit(cache=True, nogil=True)
 def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # pragma: no cover
+    """r and the permuted condensed b of one step; returns sum w |R_new| (module doc)."""
     K_ptr, K_idx, K_val = _seg(I, io, 0), _seg(I, io, 1), _seg(F, fo, 0)
     M_ptr, M_idx, M_val = _seg(I, io, 2), _seg(I, io, 3), _seg(F, fo, 1)
     p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
@@ -88,6 +90,7 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
 
 @njit(cache=True, nogil=True)
 def back_update(I, io, F, fo, work, wo, y, u, v, scal):  # pragma: no cover
+    """Scatter y, complete the fluxes, advance u, v in place; returns max |u|."""
     p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
     Q_ptr, Q_idx, Q_val = _seg(I, io, 9), _seg(I, io, 10), _seg(F, fo, 3)
     C_ptr, C_idx, C_val = _seg(I, io, 11), _seg(I, io, 12), _seg(F, fo, 4)
@@ -126,6 +129,7 @@ class PackedStep:
     """The fused step of one stepper: K, M and the prepared solve's parts packed once."""
 
     def __init__(self, K, M, parts, scal: Sequence[float] | np.ndarray):
+        """Prepare from the arguments (see the class docstring)."""
         n = K.shape[0]
         K, M = csr_parts(K), csr_parts(M)
         self.I, self.io = _pack([K[0], K[1], M[0], M[1], parts.p, parts.q, parts.B[0],
@@ -151,6 +155,7 @@ class PackedStep:
 
 @njit(cache=True, nogil=True)
 def matvec_into(ptr, idx, val, x, out):  # pragma: no cover
+    """out = A x for CSR parts (ptr, idx, val)."""
     for i in range(out.shape[0]):
         acc = 0.0
         for k in range(ptr[i], ptr[i + 1]):
@@ -192,6 +197,7 @@ class FastCSR:
     unknowns) when numba is present, A @ x otherwise."""
 
     def __init__(self, A):
+        """Prepare from the arguments (see the class docstring)."""
         import scipy.sparse as sp
 
         self.A = sp.csr_matrix(A)
@@ -199,6 +205,7 @@ class FastCSR:
         self.shape = self.A.shape
 
     def __call__(self, x: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         if not AVAILABLE:
             y = self.A @ x
             if out is None:

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cfcore import step_kernels as kern
-from cfcore.banded import band_solve
+from cfcore.banded import BandedSolve, band_solve
 from cfcore.divergence import StepGuard
 from cfcore.protocols import FirstOrderSystem
 from cfcore.recorder import Recorder
@@ -82,8 +82,11 @@ class CompiledLoop:
 
     def __init__(self, stepper: GS4Stepper, system: FirstOrderSystem, recorder: Recorder,
                  guard: StepGuard):
+        """Prepare from the arguments (see the class docstring)."""
         self.st, self.system, self.rec, self.guard = stepper, system, recorder, guard
-        self.parts = stepper.solve.inner
+        inner = stepper.solve.inner
+        assert isinstance(inner, BandedSolve), "the compiled loop steps banded factors only"
+        self.parts: BandedSolve = inner
         self.probe_parts = self._probe_parts(recorder)
 
     @staticmethod
