@@ -89,12 +89,16 @@ def bandwidths(A: sp.csr_matrix) -> tuple[int, int]:
 
 
 def banded_order(A: sp.spmatrix) -> tuple[np.ndarray, int, int] | None:
-    """(perm, kl, ku) after reverse Cuthill-McKee when both half-bandwidths are at most
-    BAND_MAX and numba compiles the kernels; None otherwise."""
+    """(perm, kl, ku): the natural order or else reverse Cuthill-McKee's, when both
+    half-bandwidths are at most BAND_MAX and numba compiles the kernels; None otherwise."""
     if not AVAILABLE:
         return None
     A = sp.csr_matrix(A)
-    perm = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True).astype(np.int64)
+    kl, ku = bandwidths(A)
+    if max(kl, ku) <= BAND_MAX:  # already banded (1D lattices): no permutation
+        return np.arange(A.shape[0], dtype=np.int64), kl, ku
+    pattern = (abs(A) + abs(A).T).tocsr()  # RCM needs a symmetric pattern
+    perm = csgraph.reverse_cuthill_mckee(pattern, symmetric_mode=True).astype(np.int64)
     kl, ku = bandwidths(A[perm][:, perm])
     if max(kl, ku) > BAND_MAX:
         return None
