@@ -1,10 +1,12 @@
 """Step cost against its floor: per-step time / (one solve with the reused factor + one matvec).
 
-The floor is what a linear GS4 step cannot avoid (docs/performance.md#cost-of-a-step): the solve of
-(L6W1 M + L5W2 dt K) dv = r with the prepared (condensed) factor, `stepper.solve(r)`, and one
-product K u. Everything else (loads, source evaluation, vector updates, guard, probes) is
-overhead. `strict` divides by the bare inner solve (the triangular solves of the factor of
-the condensed matrix, without the flux-block products) plus K u instead. An iterative inner
+The floor is what a linear GS4 step cannot avoid (docs/performance.md#cost-of-a-step): the
+triangular solves of the factor the step uses (`inner.solve_permuted`: SuperLU, CHOLMOD or
+the banded LU, without the condensation's flux-block products) and one product K u by the
+fastest kernel at hand (the compiled CSR loop of `cfcore.step_kernels` when numba is
+present, scipy's otherwise; scipy's dispatch alone was 3 us of a 4 us product at 401
+unknowns). `ratio` divides by that; `solve_ratio` by the whole prepared (condensed) solve
+`stepper.solve(r)` plus scipy's K u, the looser floor of earlier runs. An iterative inner
 solve (AMG, CG) is timed inside the march, where its warm start is the previous increment.
 Times are process CPU times, minimum of repeats, step and floor measured alternately, so
 other processes on shared cores change both alike.
@@ -17,9 +19,11 @@ import time
 
 import numpy as np
 
+from cfcore import step_loop
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
+from cfcore.step_kernels import FastCSR
 from cfcore.system import build_cf_system
 from verification.bench_common import box_variant, cpu_best, scene_variant, table
 
@@ -66,7 +70,9 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     u = tr.states[-1][stepper.f]
     inner = stepper.solve.inner
     b = r[: stepper.solve.reduced_n].copy()
-    per_step, t_solve, t_bare, t_matvec = (math.inf,) * 4
+    K_fast = FastCSR(stepper.K_ff)
+    Ku = np.empty(len(u))
+    per_step, t_solve, t_bare, t_matvec, t_fast = (math.inf,) * 5
     for _ in range(repeat):  # alternate, so a busy spell hits both
         per_step = min(per_step, cpu_best(march, 1) / steps)
         reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
@@ -77,16 +83,19 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
         t_solve = min(t_solve, rep(lambda: stepper.solve(r)))
         t_bare = min(t_bare, rep(lambda: inner.solve_permuted(b)))
         t_matvec = min(t_matvec, rep(lambda: stepper.K_ff @ u))
+        t_fast = min(t_fast, rep(lambda: K_fast(u, out=Ku)))
     if stepper.solve.method in ("amg", "cg") and in_march is not None:
         # an iterative solve costs what its warm start leaves: the one inside the march
         t_solve, t_bare = in_march + max(t_solve - t_bare, 0.0), in_march
-    floor = t_solve + t_matvec
+    floor = t_bare + min(t_fast, t_matvec)
     return {"model": model, "dim": dim, "scene": scene.id, "n_particles": int(system.n_T),
             "unknowns": int(system.n), "condensed": bool(stepper.solve.condensed),
-            "solver": stepper.solve.method, "fused": stepper.fused(), "setup_s": setup,
+            "solver": stepper.solve.method, "fused": stepper.fused(),
+            "compiled_loop": step_loop.applies(stepper, False), "setup_s": setup,
             "per_step_s": per_step, "solve_s": t_solve, "bare_solve_s": t_bare,
-            "matvec_s": t_matvec, "ratio": per_step / floor,
-            "strict_ratio": per_step / (t_bare + t_matvec)}
+            "matvec_s": t_matvec, "fast_matvec_s": t_fast, "floor_s": floor,
+            "ratio": per_step / floor, "solve_ratio": per_step / (t_solve + t_matvec),
+            "strict_ratio": per_step / floor}
 
 
 def _in_march_solve(stepper, march, steps: int) -> float | None:
@@ -128,10 +137,11 @@ def run(quick: bool) -> dict:
     worst = max(r["ratio"] for r in rows)
     text = table(f"Step cost vs floor (pairwise; 1D bars, 2D square path, 3D box; CPU time; "
                  f"target ratio <= {TARGET})",
-                 ["model", "dim", "N", "unknowns", "solver", "fused", "step [s]", "solve [s]",
-                  "matvec [s]", "ratio", "strict"],
+                 ["model", "dim", "N", "unknowns", "solver", "loop", "step [s]",
+                  "solve [s]", "K u [s]", "ratio", "vs prepared solve"],
                  [[r["model"], r["dim"], r["n_particles"], r["unknowns"], r["solver"],
-                   r["fused"], r["per_step_s"], r["solve_s"], r["matvec_s"], r["ratio"],
-                   r["strict_ratio"]] for r in rows])
+                   "compiled" if r["compiled_loop"] else ("fused" if r["fused"] else "numpy"),
+                   r["per_step_s"], r["bare_solve_s"], min(r["fast_matvec_s"], r["matvec_s"]),
+                   r["ratio"], r["solve_ratio"]] for r in rows])
     return {"rows": rows, "step_cost_ratio": worst, "step_cost_ratio_max": worst,
             "target": TARGET, "met": worst <= TARGET, "text": text}
