@@ -42,7 +42,8 @@ class GrowthBound:
         if mat is not None and n_T < stepper.n and mat.F_T < 1.0:
             s[n_T:] = 1.0 / ((1.0 - mat.F_T) * mat.k)
         # |M| row sums: plain row sums vanish for P2 vertex functions on triangles
-        lumped = np.asarray(abs(stepper.M_ff).sum(axis=1)).ravel()
+        lumped = (np.abs(stepper.M_diag) if stepper.M_diag is not None
+                  else np.asarray(abs(stepper.M_ff).sum(axis=1)).ravel())
         self.s = s[f]
         self.e = lumped * self.s
         self.w = np.where(self.e > 0.0, np.sqrt(2.0 / np.where(self.e > 0, self.e, 1.0)), 0.0)

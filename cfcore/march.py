@@ -192,8 +192,10 @@ class GS4Stepper:
     def consistent_algebraic(self, u_f: np.ndarray, R0: np.ndarray) -> np.ndarray:
         """u0 with the algebraic unknowns (columns without M entries) solved from the
         algebraic rows at t0, K_aa u_a = R_a - K_ad u_d (e.g. the dual FEM's qF from T0)."""
+        if len(self.alg) == 0:  # no algebraic rows (the CSC copy was a third of a 1D start)
+            return u_f
         cols = np.flatnonzero(np.diff(self.M_ff.tocsc().indptr) == 0)
-        if len(self.alg) == 0 or len(cols) != len(self.alg):
+        if len(cols) != len(self.alg):
             return u_f
         u = u_f.copy()
         u[cols] = 0.0
@@ -235,11 +237,8 @@ def injected_energy(power: np.ndarray, scheme: GS4FirstOrder, dt: float) -> np.n
     """I_n: the GS4 recursion of E' = P(t), E_0 = 0, v_0 = P_0 (docs/references.md)."""
     s = scheme
     E = np.zeros(len(power))
-    v = power[0] if len(power) else 0.0
-    for n in range(len(power) - 1):
-        dv = ((1.0 - s.W1) * power[n] + s.W1 * power[n + 1] - v) / s.L6W1
-        E[n + 1] = E[n] + s.lam4 * dt * v + s.lam5 * dt * dv
-        v = v + dv
+    kern.energy_recursion(np.ascontiguousarray(power, dtype=float), E, s.W1, s.L6W1,
+                          s.lam4 * dt, s.lam5 * dt)
     return E
 
 

@@ -223,3 +223,14 @@ class FastCSR:
         out = np.empty(self.shape[0])
         reduced_load(F, f, *self.parts, g, out)
         return out
+
+
+@njit(cache=True, nogil=True)
+def energy_recursion(P, E, W1, L6W1, c_v, c_dv):  # pragma: no cover
+    """E_{n+1} = E_n + c_v v_n + c_dv dv_n, dv_n = ((1-W1) P_n + W1 P_{n+1} - v_n) / L6W1,
+    v_0 = P_0: GS4-1 on E' = P (a Python loop cost 1 us a step, half a 1D step's floor)."""
+    v = P[0] if P.shape[0] else 0.0
+    for n in range(P.shape[0] - 1):
+        dv = ((1.0 - W1) * P[n] + W1 * P[n + 1] - v) / L6W1
+        E[n + 1] = E[n] + c_v * v + c_dv * dv
+        v = v + dv

@@ -92,8 +92,7 @@ class CompiledLoop:
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
         if not rec.n_probe:
-            e = kern.csr_parts(_empty(0, 0))
-            return e + e
+            return _NO_PROBES
         Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
         # the constrained columns act on the g rows: only those inside the probe matrix
         c_cols = np.flatnonzero(rec.c_in)
@@ -162,3 +161,7 @@ def _widen(P, cols: np.ndarray, width: int):
 
     P = sp.coo_matrix(P)
     return sp.csr_matrix((P.data, (P.row, cols[P.col])), shape=(P.shape[0], width))
+
+
+_NO_PROBES = (kern.indices(np.zeros(1, np.int64)), kern.indices(np.zeros(0, np.int64)),
+              np.zeros(0)) * 2
