@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
@@ -40,6 +41,17 @@ def scene_variant(sid: str, resolution: int | None = None, formulation: str | No
         tset = replace(tset, dt=new_dt, end=new_end, outputs=outs)
     choice = sc.integrator if preset is None else IntegratorChoice(preset)
     return replace(sc, discretization=disc, time=tset, integrator=choice)
+
+
+@contextmanager
+def single_threaded():
+    """BLAS and OpenMP limited to one thread, as every peer is timed: on two shared cores a
+    threaded OpenBLAS spun its threads, the thesis's dense 410-unknown strip took 42 s wall
+    against 2.1 s single-threaded (measured in one session)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        yield
 
 
 def best_time(fn, repeat: int = 3, min_time: float = 0.0) -> float:

@@ -8,8 +8,12 @@ Thesis: a two-row "quasi-1D" strip of 2(N+1) particles, all five fields u = [T, 
 with the Jacobian J = L6W1 M + L5W2 dt K rebuilt and Newton iterated (three dense solves a
 step, docs/performance.md#measured: 57 solves for 19 steps) every step, from v0 = 0 (erratum E4),
 and round(end/dt) - 1 steps (erratum E9). Ours: the 1D scene, sparse, qF eliminated, condensed,
-factorised once, consistent start. Both errors are relative L2 against the analytic
-reference at the time each run actually reaches.
+factorised once, consistent start, in the formulation (pairwise or collocated) that is fastest
+among those at least as accurate as the thesis run, timed as the fastest of three runs (the
+thesis run takes seconds to minutes, ours milliseconds). Both run single-threaded (BLAS and
+OpenMP limited to one thread, `bench_common.single_threaded`) and are timed in process CPU
+time, so other processes on shared cores do not enter either side. Both errors are relative
+L2 against the analytic reference at the time each run actually reaches.
 """
 
 from __future__ import annotations
@@ -24,9 +28,11 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.system import build_cf_system
-from verification.bench_common import rel_l2, scene_variant, table
+from verification.bench_common import rel_l2, scene_variant, single_threaded, table
 
 NEWTON_ITERATIONS = 3
+FORMULATIONS = ("pairwise", "collocated")  # ours: the fastest as accurate as the thesis
+OURS_REPEAT = 3  # ours takes milliseconds: the fastest of three (the thesis runs once)
 
 
 def thesis_run(scene, steps: int) -> dict:
@@ -39,7 +45,7 @@ def thesis_run(scene, steps: int) -> dict:
     strip = replace(scene, domain=Domain("rectangle", size=(L, h)),
                     time=replace(scene.time, probes=()),
                     discretization=replace(scene.discretization, formulation="collocated"))
-    t_wall = time.perf_counter()
+    t_wall = time.process_time()
     d = discretise(strip)
     ops, mat = d.operators, scene.material
     n, nq = ops.n_T, ops.n_q
@@ -82,23 +88,41 @@ def thesis_run(scene, steps: int) -> dict:
             dv = dv - np.linalg.solve(J, r)
         u = u + s.lam4 * dt * v + s.lam5 * dt * dv
         v = v + dv
-    wall = time.perf_counter() - t_wall
+    wall = time.process_time() - t_wall
     return {"wall_s": wall, "unknowns": N5, "particles": n, "points": d.points,
             "weights": d.weights, "T": u[:n], "t": steps * dt}
 
 
-def ours_run(scene, steps: int) -> dict:
+def ours_run(scene, steps: int, repeat: int = OURS_REPEAT) -> dict:
+    """Discretise, assemble, factorise and march the 1D scene (fastest of `repeat` runs)."""
     from mps import discretise
 
-    clear_cache()
-    t0 = time.perf_counter()
-    d = discretise(scene)
-    system = build_cf_system(d.operators, scene.material)
-    tr = integrate(system, first_order_scheme(scene.integrator), scene.time.dt, steps,
-                   d.initial_T, output_steps=[steps])
-    wall = time.perf_counter() - t0
+    wall = float("inf")
+    for _ in range(repeat):
+        clear_cache()  # the factorisation counts every time
+        t0 = time.process_time()
+        d = discretise(scene)
+        system = build_cf_system(d.operators, scene.material)
+        tr = integrate(system, first_order_scheme(scene.integrator), scene.time.dt, steps,
+                       d.initial_T, output_steps=[steps])
+        wall = min(wall, time.process_time() - t0)
     return {"wall_s": wall, "unknowns": int(system.n), "points": d.points, "weights": d.weights,
-            "T": system.temperature(tr.states[-1]), "t": steps * scene.time.dt}
+            "T": system.temperature(tr.states[-1]), "t": steps * scene.time.dt,
+            "formulation": scene.discretization.formulation}
+
+
+def best_ours(scene, steps: int, ref, thesis_error: float) -> dict:
+    """Ours in each formulation; the fastest at least as accurate as the thesis run (the
+    most accurate if none is): a user picks the formulation, as for solve_ivp's method."""
+    runs = []
+    for form in dict.fromkeys((scene.discretization.formulation, *FORMULATIONS)):
+        sc = replace(scene, discretization=replace(scene.discretization, formulation=form))
+        r = ours_run(sc, steps)
+        r["error"] = rel_l2(r["T"], ref(r["points"], r["t"]), r["weights"])
+        runs.append(r)
+    good = [r for r in runs if r["error"] <= thesis_error]
+    return (min(good, key=lambda r: r["wall_s"]) if good
+            else min(runs, key=lambda r: r["error"]))
 
 
 def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
@@ -107,12 +131,14 @@ def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
     scene = scene_variant(sid, resolution=resolution)
     ref = reference_for(scene)
     steps = steps if steps is not None else scene.time.steps - 1  # thesis: one step short
-    th, ours = thesis_run(scene, steps), ours_run(scene, steps)
-    out = {"scene": sid, "resolution": resolution, "steps": steps, "dt": scene.time.dt}
+    with single_threaded():  # both sides: a threaded BLAS on shared cores spins
+        th = thesis_run(scene, steps)
+        th["error"] = rel_l2(th["T"], ref(th["points"], th["t"]), th["weights"])
+        ours = best_ours(scene, steps, ref, th["error"])
+    out = {"scene": sid, "resolution": resolution, "steps": steps, "dt": scene.time.dt,
+           "formulation": ours["formulation"]}
     for name, r in (("thesis", th), ("ours", ours)):
-        exact = ref(r["points"], r["t"])
-        out[name] = {"wall_s": r["wall_s"], "unknowns": r["unknowns"],
-                     "error": rel_l2(r["T"], exact, r["weights"])}
+        out[name] = {"wall_s": r["wall_s"], "unknowns": r["unknowns"], "error": r["error"]}
     out["speedup"] = th["wall_s"] / ours["wall_s"]
     out["ours_as_accurate"] = out["ours"]["error"] <= out["thesis"]["error"]
     return out
@@ -123,12 +149,14 @@ def run(quick: bool) -> dict:
     cases = ([("erf-bar", 40, None), ("carey-tsai", 25, 50)] if quick
              else [("erf-bar", 400, None), ("carey-tsai", 200, 100)])
     rows = [compare(*c) for c in cases]
-    text = table("Thesis algorithm (dense 5N strip, Newton, v0 = 0) vs ours (target >= 1000x, "
-                 "ours at least as accurate)" + (" [quick: reduced strips]" if quick else ""),
+    text = table("Thesis algorithm (dense 5N strip, Newton, v0 = 0) vs ours (target >= 10000x, "
+                 "ours at least as accurate: the fastest formulation that is; CPU time, one "
+                 "thread)" + (" [quick: reduced strips]" if quick else ""),
                  ["scene", "res", "steps", "thesis N", "thesis [s]", "thesis err", "ours N",
-                  "ours [s]", "ours err", "speedup"],
+                  "ours", "ours [s]", "ours err", "speedup"],
                  [[r["scene"], r["resolution"], r["steps"], r["thesis"]["unknowns"],
                    r["thesis"]["wall_s"], r["thesis"]["error"], r["ours"]["unknowns"],
-                   r["ours"]["wall_s"], r["ours"]["error"], r["speedup"]] for r in rows])
+                   r["formulation"], r["ours"]["wall_s"], r["ours"]["error"], r["speedup"]]
+                  for r in rows])
     return {"cases": rows, "speedup_vs_thesis": min(r["speedup"] for r in rows),
             "quick_reduced": quick, "text": text}
