@@ -5,7 +5,9 @@ u' = M^-1 (R(t) - K u), Jacobian -M^-1 K, sparse and constant) is integrated by 
 dt sweep and presets and by solve_ivp over a tolerance sweep, at each resolution. Error:
 relative L2 (L1 for carey-tsai's front) of T at the final time against the analytic
 solution, so space and time error both count, as they do for a user. Time: integration
-wall time (the discretisation is shared). Time to a target = lower envelope of all runs.
+time (the discretisation is shared; GS4's includes its factorisation), process CPU time with
+BLAS and OpenMP on one thread for both sides (`bench_common.single_threaded`), so other
+processes on the shared cores enter neither. Time to a target = lower envelope of all runs.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from cfcore.system import build_cf_system
 from verification.bench_common import (
     rel_l2,
     scene_variant,
+    single_threaded,
     table,
     time_at_error,
     warm_up,
@@ -91,11 +94,11 @@ def _resolution_runs(name: str, res: int, quick: bool) -> list[dict]:
         for tol in TOLS[0 if quick else 1]:
             wall = math.inf
             for _ in range(REPEAT[0 if quick else 1]):
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 sol = solve_ivp(rhs, (0.0, T_end), u_full0[f_idx], method=method, jac=J,
                                 rtol=tol, atol=tol * max(np.abs(u_full0).max(), 1.0),
                                 t_eval=[T_end])
-                wall = min(wall, time.perf_counter() - t0)
+                wall = min(wall, time.process_time() - t0)
             full[f_idx] = sol.y[:, -1]
             runs.append({"method": method, "res": res, "tol": tol, "wall_s": wall,
                          "error": _error(full[:nT], exact, w, norm)})
@@ -109,9 +112,9 @@ def _resolution_runs(name: str, res: int, quick: bool) -> list[dict]:
             wall = math.inf
             for _ in range(REPEAT[0 if quick else 1]):
                 clear_cache()  # the factorisation counts every time
-                t0 = time.perf_counter()
+                t0 = time.process_time()
                 tr = integrate(system, scheme, dt, steps, d.initial_T, output_steps=[steps])
-                wall = min(wall, time.perf_counter() - t0)
+                wall = min(wall, time.process_time() - t0)
             runs.append({"method": f"GS4 {preset}", "res": res, "dt": dt, "wall_s": wall,
                          "error": _error(tr.states[-1][:nT], exact, w, norm)})
     return runs
@@ -136,7 +139,8 @@ def _case(name: str, quick: bool) -> dict:
 
 def run(quick: bool) -> dict:
     warm_up()
-    cases = {name: _case(name, quick) for name in CASES}
+    with single_threaded():
+        cases = {name: _case(name, quick) for name in CASES}
     rows = [[a["problem"], a["target"], a["ours_s"], a["peer"], a["peer_s"], a["speedup"]]
             for c in cases.values() for a in c["time_to_error"]]
     text = table("GS4 vs scipy solve_ivp on the same semi-discrete system, wall time to an "
