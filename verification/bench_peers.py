@@ -1,246 +1,147 @@
-"""Time to an exact error against tools a user would pick: scikit-fem by hand, PETSc TS.
+"""Time to an exact error against the tools a user would pick: PETSc TS, scikit-fem by hand.
 
-Erf bar (unit bar, alpha = k / (rho c), T = 100 at x = 0 from t = 0, far end insulated):
+On the four problems of `verification.peers_problems` (erf bar, a moving Gaussian on a plate,
+carey-tsai's Cattaneo front, a Goldak source moving on a 3D block), each on a shared ladder
+of (resolution, steps):
 
-- scikit-fem by hand: P1 on `MeshLine1.init_tensor`, consistent mass, BDF2 (BDF1 first step)
-  with the matrix 3/2 M + dt K factorised once by splu and reused.
-- PETSc TS (petsc4py from Debian's python3-petsc4py, run by the system python in a
-  subprocess, since PyPI's petsc4py compiles PETSc): three-point finite differences on the
-  same nodes, TSBDF order 2 at fixed dt, linear problem, KSP preonly + LU reused.
+- ours: the ladder of `verification.bench_ours_ladder` (solver, formulation/element, preset);
+- PETSc TS: TSBDF2 on the finite differences of `verification.peers_fd`
+  (`verification.peers_petsc`, Debian's python3-petsc4py under the system python);
+- scikit-fem by hand: P1/Q1, consistent mass, BDF2, splu reused (`verification.peers_skfem`).
 
-Both are written for this bench (not taken from elsewhere) and timed around the stepping
-and its factorisation only, like ours (the grid/mesh build is not counted on any side).
-Error: relative L2 at the end with trapezoid node weights against the image-sum solution.
-Each peer is skipped with a message when it cannot be imported or run.
+Wall time = set-up (mesh, operators) + factorisation + stepping, min over the repeats, in one
+process per side, single-threaded when OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = 1 (the text
+says when they are not). Time to a target = the fastest run of a side whose error is at or
+below it (nan: no run reached it); ours names its winning rung. Before any peer counts, the
+comparison is fed a field with a known error (the peer's own field evaluated at nodes moved
+by a few cells must show a large error: `sanity`). Each peer is skipped with a message when it
+cannot be imported or run.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import subprocess
-import tempfile
-import time
 
 import numpy as np
 
-from verification.bench_common import (
-    rel_l2,
-    scene_variant,
-    table,
-    time_at_error,
-    warm_up,
-)
+from verification.bench_common import table, warm_up
+from verification.bench_ours_ladder import ours_runs
+from verification.peers_problems import Problem, exact_at, field_error, peer_source, problems
 
-PETSC_DIRS = ("/usr/lib/petsc", "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real")
-TARGETS = (1e-3, 1e-4)
-
-PETSC_SCRIPT = r'''
-import json, sys, time
-import numpy as np
-from petsc4py import PETSc
-n, alpha, Ts, end, steps = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3]), \
-    float(sys.argv[4]), int(sys.argv[5])
-h = 1.0 / n
-m = n  # unknowns: nodes 1..n (node 0 held at Ts); insulated end by a mirrored neighbour
-A = PETSc.Mat().createAIJ([m, m], nnz=3)
-b = PETSc.Vec().createSeq(m)
-c = alpha / h**2
-for i in range(m):
-    A.setValue(i, i, -2.0 * c)
-    if i > 0:
-        A.setValue(i, i - 1, c)
-    if i < m - 1:
-        A.setValue(i, i + 1, c if i > 0 or True else 0.0)
-A.setValue(m - 1, m - 2, 2.0 * c)  # mirror at the insulated end
-A.assemble()
-b.set(0.0)
-b.setValue(0, c * Ts)
-b.assemble()
-u = PETSc.Vec().createSeq(m)
-u.set(0.0)
-
-def ifunction(ts, t, x, xdot, f):
-    A.mult(x, f)
-    f.aypx(-1.0, xdot)
-    f.axpy(-1.0, b)
-
-def ijacobian(ts, t, x, xdot, shift, J, P):
-    P.zeroEntries()
-    P.shift(shift)
-    P.axpy(-1.0, A)
-    if J != P:
-        J.assemble()
-    return True
-
-J = A.duplicate(copy=True)
-ts = PETSc.TS().create()
-ts.setProblemType(PETSc.TS.ProblemType.LINEAR)
-ts.setType(PETSc.TS.Type.BDF)
-ts.setIFunction(ifunction, PETSc.Vec().createSeq(m))
-ts.setIJacobian(ijacobian, J, J)
-ts.setTimeStep(end / steps)
-ts.setMaxSteps(steps)
-ts.setMaxTime(end)
-ts.setExactFinalTime(PETSc.TS.ExactFinalTime.MATCHSTEP)
-opts0 = PETSc.Options()
-opts0["ts_adapt_type"] = "none"
-ts.getSNES().setType("ksponly")
-ts.getSNES().getKSP().setType("preonly")
-ts.getSNES().getKSP().getPC().setType("lu")
-opts = PETSc.Options()
-opts["ts_bdf_order"] = 2
-opts["snes_lag_jacobian"] = -2
-opts["snes_lag_preconditioner"] = -2
-ts.setFromOptions()
-t0 = time.perf_counter()
-ts.solve(u)
-wall = time.perf_counter() - t0
-print(json.dumps({"wall_s": wall, "u": [Ts] + u.getArray().tolist(), "t": ts.getTime()}))
-'''
+QUICK_PROBLEMS = ("erf-bar", "gaussian-plate", "carey-tsai")
 
 
-def _erf_setup():
-    from verification.references import reference_for
+def _fd_build(problem: Problem, res: int):
+    from verification.peers_fd import cattaneo_fd, fourier_fd
 
-    scene = scene_variant("erf-bar")
-    m = scene.material
-    return scene, m.k / (m.rho * m.c), scene.boundaries[0].value, scene.time.end, \
-        reference_for(scene)
+    fn = cattaneo_fd if problem.scene.material.model == "cattaneo" else fourier_fd
+    return lambda: fn(problem.scene, res)
 
 
-def _weights(n: int) -> np.ndarray:
-    w = np.full(n + 1, 1.0 / n)
-    w[[0, -1]] *= 0.5
-    return w
+def _record(problem, peer, n, steps, wall, T, pts, w, t) -> dict:
+    exact = exact_at(problem, pts, t)
+    shift = np.zeros(pts.shape[1])
+    shift[0] = 0.05 * problem.scene.domain.size[0]  # the known wrong answer
+    moved = exact_at(problem, pts + shift, t)
+    return {"peer": peer, "n": n, "steps": steps, "wall_s": wall,
+            "error": field_error(T, exact, w, problem.norm),
+            "error_moved": field_error(T, moved, w, problem.norm)}
 
 
-def skfem_erf(n: int, steps: int) -> dict:
-    """P1 + BDF2 by hand with scikit-fem assembly; wall time of factor + stepping."""
-    import scipy.sparse.linalg as spla
-    from skfem import Basis, BilinearForm, ElementLineP1, MeshLine1, asm
-    from skfem.helpers import dot, grad
+def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict], list[str]]:
+    """The peers' runs on the problem's ladder, and a note for each peer skipped."""
+    from verification.peers_petsc import petsc_run
 
-    scene, alpha, Ts, end, ref = _erf_setup()
-    mesh = MeshLine1.init_tensor(np.linspace(0.0, 1.0, n + 1))
-    basis = Basis(mesh, ElementLineP1())
-    M = asm(BilinearForm(lambda u, v, w: u * v), basis).tocsr()
-    K = asm(BilinearForm(lambda u, v, w: alpha * dot(grad(u), grad(v))), basis).tocsr()
-    x = mesh.p[0]
-    fixed = np.flatnonzero(np.isclose(x, 0.0))
-    free = np.setdiff1d(np.arange(n + 1), fixed)
-    dt = end / steps
-    Mff, Kff, Kfc = M[free][:, free], K[free][:, free], K[free][:, fixed]
-    g = np.full(len(fixed), Ts)
-    t0 = time.perf_counter()
-    lu1 = spla.splu((Mff + dt * Kff).tocsc())
-    lu2 = spla.splu((1.5 * Mff + dt * Kff).tocsc())
-    load = -dt * (Kfc @ g)  # the wall value is constant from t = 0+
-    u_old = np.zeros(len(free))
-    u = lu1.solve(Mff @ u_old + load)
-    for _ in range(steps - 1):
-        u, u_old = lu2.solve(Mff @ (2.0 * u - 0.5 * u_old) + load), u
-    wall = time.perf_counter() - t0
-    T = np.zeros(n + 1)
-    T[free], T[fixed] = u, Ts
-    exact = ref(x[:, None], end)
-    return {"peer": "scikit-fem P1 BDF2", "n": n, "steps": steps, "wall_s": wall,
-            "error": rel_l2(T, exact, _weights(n))}
-
-
-def petsc_python() -> tuple[str, dict] | None:
-    """The system python that imports petsc4py, with its environment, or None."""
-    for d in PETSC_DIRS:
-        env = dict(os.environ, PETSC_DIR=d, OMP_NUM_THREADS="1")
-        try:
-            ok = subprocess.run(["/usr/bin/python3", "-c", "from petsc4py import PETSc"],
-                                env=env, capture_output=True, timeout=60).returncode == 0
-        except (OSError, subprocess.TimeoutExpired):
-            ok = False
-        if ok:
-            return "/usr/bin/python3", env
-    return None
-
-
-def petsc_erf(n: int, steps: int, py: tuple[str, dict]) -> dict:
-    scene, alpha, Ts, end, ref = _erf_setup()
-    with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
-        fh.write(PETSC_SCRIPT)
+    ladder = problem.quick if quick else problem.ladder
+    runs, notes = [], []
     try:
-        out = subprocess.run([py[0], fh.name, str(n), str(alpha), str(Ts), str(end),
-                              str(steps)], env=py[1], capture_output=True, text=True,
-                             timeout=600, check=True)
-    finally:
-        os.unlink(fh.name)
-    res = json.loads(out.stdout.strip().splitlines()[-1])
-    x = np.linspace(0.0, 1.0, n + 1)
-    T = np.asarray(res["u"])
-    return {"peer": "PETSc TS BDF2", "n": n, "steps": steps, "wall_s": res["wall_s"],
-            "error": rel_l2(T, ref(x[:, None], res["t"]), _weights(n))}
+        from verification.peers_skfem import skfem_run
+    except ImportError as exc:
+        notes.append(f"scikit-fem skipped: {exc}")
+    else:
+        for n, s in ladder:
+            best = min((skfem_run(problem.scene, n, s) for _ in range(repeat)),
+                       key=lambda r: r["wall_s"])
+            runs.append(_record(problem, "scikit-fem P1 BDF2", n, s, best["wall_s"], best["T"],
+                                best["points"], best["weights"], best["t"]))
+    if py is None:
+        notes.append("PETSc TS skipped: no system python with petsc4py (apt-get install "
+                     "python3-petsc4py-real; tools/ensure_system.sh with CFHEAT_PEERS=1)")
+        return runs, notes
+    try:
+        for n, s in ladder:
+            r = petsc_run(_fd_build(problem, n), problem.scene.time.end, s,
+                          peer_source(problem.scene), py, repeat)
+            fd = r["fd"]
+            runs.append(_record(problem, "PETSc TS BDF2 (FD)", n, s, r["wall_s"],
+                                fd.field(r["u"]), fd.points, fd.weights, r["t"]))
+    except (RuntimeError, ValueError, OSError) as exc:
+        notes.append(f"PETSc TS failed on {problem.name}: {str(exc)[:200]}")
+    return runs, notes
+
+
+def _fastest(runs: list[dict], target: float) -> dict | None:
+    ok = [r for r in runs if math.isfinite(r["error"]) and r["error"] <= target]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+
+
+def tte_rows(problem: Problem, ours: list[dict], peers: list[dict]) -> list[dict]:
+    """{problem, target, ours_s, ours_config, peer, peer_s, speedup} per target and peer."""
+    rows = []
+    for target in problem.targets:
+        o = _fastest(ours, target)
+        t_ours = o["wall_s"] if o else math.nan
+        for peer in sorted({r["peer"] for r in peers}):
+            p = _fastest([r for r in peers if r["peer"] == peer], target)
+            t_peer = p["wall_s"] if p else math.nan
+            rows.append({"problem": problem.name, "target": target, "norm": problem.norm,
+                         "ours_s": t_ours,
+                         "ours_config": f"{o['config']} n={o['n']} steps={o['steps']}"
+                         if o else "not reached",
+                         "peer": peer, "peer_s": t_peer,
+                         "peer_config": f"n={p['n']} steps={p['steps']}" if p else "-",
+                         "speedup": t_peer / t_ours if o and p else math.nan})
+    return rows
+
+
+def single_threaded() -> bool:
+    """Whether this process was started with one BLAS/OpenMP thread."""
+    return all(os.environ.get(v) == "1" for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"))
 
 
 def run(quick: bool) -> dict:
-    grid = [(200, 40), (400, 40), (400, 80)] if quick else [
-        (100, 20), (200, 40), (400, 40), (400, 80), (800, 80), (800, 160), (1600, 160)]
-    runs, notes = [], []
-    try:
-        import skfem  # noqa: F401
-
-        runs += [skfem_erf(n, s) for n, s in grid]
-    except ImportError as exc:
-        notes.append(f"scikit-fem skipped: {exc}")
-    py = petsc_python()
-    if py is None:
-        notes.append("PETSc TS skipped: no system python with petsc4py (apt-get install "
-                     "python3-petsc4py)")
-    else:
-        try:
-            runs += [petsc_erf(n, s, py) for n, s in grid]
-        except (subprocess.SubprocessError, OSError, ValueError) as exc:
-            notes.append(f"PETSc TS failed: {type(exc).__name__}")
-    ours = _ours_erf(grid)
-    tte = []
-    for target in TARGETS:
-        t_ours = time_at_error([r["error"] for r in ours], [r["wall_s"] for r in ours], target)
-        for peer in sorted({r["peer"] for r in runs}):
-            sel = [r for r in runs if r["peer"] == peer]
-            t_peer = time_at_error([r["error"] for r in sel], [r["wall_s"] for r in sel],
-                                   target)
-            tte.append({"problem": "erf-bar", "target": target, "ours_s": t_ours,
-                        "peer": peer, "peer_s": t_peer,
-                        "speedup": t_peer / t_ours if t_ours > 0 else math.nan})
-    text = table("Erf bar: wall time to an exact relative L2 error, ours (MPS 1D, GS4 gear) "
-                 "vs peers written by hand", ["problem", "target", "ours [s]", "peer",
-                                              "peer [s]", "speedup"],
-                 [[a["problem"], a["target"], a["ours_s"], a["peer"], a["peer_s"],
-                   a["speedup"]] for a in tte])
-    if notes:
-        text += "\n" + "\n".join(notes)
-    return {"runs": runs + ours, "time_to_error": tte, "notes": notes, "text": text}
-
-
-def _ours_erf(grid) -> list[dict]:
-    from cfcore.linsolve import clear_cache
-    from cfcore.march import integrate
-    from cfcore.presets import first_order_scheme
-    from cfcore.system import build_cf_system
-    from mps import discretise
+    """Every problem (quick: the three cheap ones on short ladders), ours and the peers."""
+    from verification.peers_petsc import petsc_python
 
     warm_up()
-    out = []
-    for n, steps in grid:
-        scene = scene_variant("erf-bar", resolution=n)
-        d = discretise(scene)
-        system = build_cf_system(d.operators, scene.material)
-        ref = _erf_setup()[4]
-        scheme = first_order_scheme(scene.integrator)
-        end = scene.time.end
-        clear_cache()
-        t0 = time.perf_counter()
-        tr = integrate(system, scheme, end / steps, steps, d.initial_T, output_steps=[steps])
-        wall = time.perf_counter() - t0
-        out.append({"peer": "ours", "n": n, "steps": steps, "wall_s": wall,
-                    "error": rel_l2(tr.states[-1][: system.n_T], ref(d.points, end),
-                                    d.weights)})
-    return out
+    repeat = 2 if quick else 3
+    py = petsc_python()
+    allp = problems()
+    names = QUICK_PROBLEMS if quick else tuple(allp)
+    cases, tte, notes = {}, [], []
+    for name in names:
+        prob = allp[name]
+        ours = ours_runs(prob, quick, repeat)
+        peers, skipped = peer_runs(prob, quick, repeat, py)
+        notes += [s for s in skipped if s not in notes]
+        rows = tte_rows(prob, ours, peers)
+        cases[name] = {"norm": prob.norm, "targets": list(prob.targets), "runs": ours + peers}
+        tte += rows
+    sane = all(r["error_moved"] > 10 * r["error"] for c in cases.values() for r in c["runs"]
+               if "error_moved" in r and r["error"] < 1e-2)
+    ran = [a for a in tte if math.isfinite(a["peer_s"])]
+    text = table("Time to an EXACT error: ours (fastest rung of its ladder) vs peers by hand, "
+                 "wall = set-up + stepping, min of repeats; nan: not reached on the ladder",
+                 ["problem", "target", "ours [s]", "ours rung", "peer", "peer [s]", "speedup"],
+                 [[a["problem"], a["target"], a["ours_s"], a["ours_config"], a["peer"],
+                   a["peer_s"], a["speedup"]] for a in tte])
+    if not single_threaded():
+        notes.append("not single-threaded: run with OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1")
+    if not sane:
+        notes.append("SANITY FAILED: a peer's field at moved nodes did not show a larger error")
+    if notes:
+        text += "\n" + "\n".join(notes)
+    return {"cases": cases, "time_to_error": tte, "notes": notes, "sanity_moved": sane,
+            "ours_faster_everywhere": bool(ran) and all(a["speedup"] > 1.0 for a in ran),
+            "single_threaded": single_threaded(), "text": text}

@@ -1,0 +1,89 @@
+"""Ours on the time-to-error problems: a small ladder of solver, formulation, preset and dt.
+
+Every rung is one (solver, formulation/element, resolution, preset, steps). Its wall time is
+the set-up (mesh or particles, operators: `discretise`, min over the repeats, done once per
+resolution) plus the system build, the factorisation and the stepping (`integrate`, min over
+the repeats, the factor cache cleared every time). The error is `field_error` of the output
+field against the exact solution at the run's own points with its own weights.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from verification.peers_problems import Problem, exact_at, field_error, with_resolution
+
+# solvers ours tries, per dimension: (solver, formulation or element, largest resolution)
+# collocated capped in 2D/3D: its discretise took 2.9 s at 100^2 (pairwise 31 ms)
+CANDIDATES = {
+    1: (("mps", "pairwise", None), ("mps", "collocated", None), ("fem", "P1", None)),
+    2: (("mps", "pairwise", None), ("mps", "collocated", 100), ("fem", "P1", 150)),
+    3: (("mps", "pairwise", None), ("mps", "collocated", 20), ("fem", "P1", 40)),
+}
+QUICK_CANDIDATES = (("mps", "pairwise", None), ("fem", "P1", 100))
+PRESETS = {"fourier": ("gear", "crank-nicolson"), "cattaneo": ("gear", "generalized-alpha(0.5)")}
+
+
+def _discretise(scene, solver: str, form: str):
+    if solver == "mps":
+        from mps import discretise
+
+        return discretise(scene, formulation=form)
+    from fem_reference import discretise
+
+    return discretise(scene, element=form)
+
+
+def _timed_setup(scene, solver, form, repeat):
+    best, d = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        d = _discretise(scene, solver, form)
+        best = min(best, time.perf_counter() - t0)
+    return d, best
+
+
+def _timed_march(scene, d, preset, steps, repeat):
+    from cfcore.linsolve import clear_cache
+    from cfcore.march import integrate
+    from cfcore.presets import first_order_scheme
+    from cfcore.scene import IntegratorChoice
+    from cfcore.system import build_cf_system
+
+    best, tr, system = np.inf, None, None
+    scheme = first_order_scheme(IntegratorChoice(preset))
+    end = scene.time.end
+    for _ in range(repeat):
+        clear_cache()  # the factorisation counts every time
+        t0 = time.perf_counter()
+        system = d.system if d.system is not None else build_cf_system(d.operators,
+                                                                       scene.material)
+        tr = integrate(system, scheme, end / steps, steps, d.initial_T, output_steps=[steps])
+        best = min(best, time.perf_counter() - t0)
+    return d.point_values @ tr.states[-1][: system.n_T], best
+
+
+def ours_runs(problem: Problem, quick: bool, repeat: int) -> list[dict]:
+    """Every rung of ours' ladder on the problem: wall time, set-up share and exact error."""
+    dim = problem.scene.dim
+    cands = QUICK_CANDIDATES if quick else CANDIDATES[dim]
+    presets = PRESETS[problem.scene.material.model][: 1 if quick else 2]
+    ladder = problem.quick if quick else problem.ladder
+    runs = []
+    for res in sorted({n for n, _ in ladder}):
+        scene = with_resolution(problem, res)
+        for solver, form, cap in cands:
+            if cap is not None and res > cap:
+                continue
+            d, t_setup = _timed_setup(scene, solver, form, repeat)
+            exact = exact_at(problem, d.points, scene.time.end)
+            for preset in presets:
+                for steps in sorted(s for n, s in ladder if n == res):
+                    T, t_march = _timed_march(scene, d, preset, steps, repeat)
+                    runs.append({"peer": "ours", "config": f"{solver} {form} {preset}",
+                                 "n": res, "steps": steps, "setup_s": t_setup,
+                                 "wall_s": t_setup + t_march,
+                                 "error": field_error(T, exact, d.weights, problem.norm)})
+    return runs
