@@ -6,9 +6,9 @@ TSBDF order 2 at fixed dt (its start, logged: backward Euler to dt/2, BDF2 of st
 dt, then BDF2 of step dt on the history 0, dt, 2 dt, ...), problem type linear, SNES
 ksponly, KSP preonly with LU: the Jacobian shift I - A is rebuilt only when the shift changes
 (TS's shift varies in the last bits from step to step, which refactorised 15 times in 50
-steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix to the end of
-TSSolve, measured inside the subprocess (its interpreter start and imports are not counted),
-plus the parent's scipy assembly. The source g(t) is the closed form of
+steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix
+to the end of TSSolve, measured inside the subprocess (its interpreter start and imports are
+not counted), plus the parent's scipy assembly. The source g(t) is the closed form of
 `verification.peers_problems.GaussianSource`, re-implemented in the script (numpy only).
 """
 
