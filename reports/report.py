@@ -242,6 +242,9 @@ def _bench(doc: _Doc, results: dict) -> None:
         path = work_precision_plot(series, f"{scene}: GS4 vs scipy solve_ivp (time error)",
                                    doc.fig_dir / f"ivp-{_slug(scene)}.png")
         doc.figure(path, f"GS4 vs solve_ivp {scene}")
+    from reports.bench_figures import time_to_error_section
+
+    time_to_error_section(doc, results)
 
 
 def render_report(results_json: Path, out: Path) -> Path:
