@@ -54,7 +54,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     choice = scene.discretization
     res = int(resolution if resolution is not None else choice.resolution)
     variant = Variant.parse(choice.variant).for_scene(scene)  # the thesis's way: cfcore.variant
-    form = formulation or ("collocated" if variant.raw else choice.formulation)
+    # the thesis's arrangements (raw operators, the chapter-7 frame terms) are collocated
+    form = formulation or ("collocated" if variant.raw or variant.E3 else choice.formulation)
     if variant.raw and form != "collocated":
         raise SceneError(f"variant {variant.name!r} is the thesis's collocated arrangement, "
                          f"got formulation {form!r}")

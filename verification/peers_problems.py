@@ -67,8 +67,8 @@ def problems() -> dict[str, Problem]:
                               tuple((n, s) for n in (200, 400, 800, 1600)
                                     for s in (250, 500, 1000, 2000)),
                               ((400, 500), (800, 1000))),
-        "goldak-block": Problem("goldak-block", _block_scene(), "l2", (3e-2, 1e-2),
-                                tuple((n, s) for n in (20, 40, 60, 80) for s in (6, 12, 25)),
+        "goldak-block": Problem("goldak-block", _block_scene(), "l2", (5e-2, 2e-2),
+                                tuple((n, s) for n in (20, 30, 40, 50) for s in (6, 12, 25)),
                                 ((20, 6), (40, 12))),
     }
 

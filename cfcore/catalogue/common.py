@@ -45,6 +45,17 @@ PEAK_READING = ("power reading: eq. (155) gives S = Q W_S with the weight W_S of
                 "peak density [W/m^3] of the profile; P = Q_max pi r_s^2 (1 - e^-1) d")
 TRUNCATED = ("profile of eq. (156): exp(-r^2/r_s^2) for r < r_s, 0 beyond (truncated); it "
              "carries (1 - e^-1) = 0.632 of the untruncated Gaussian's power for the same peak")
+# MPS default formulation pairwise on every catalogue scene, chosen by the time to an exact
+# error (verification.bench_peers and a per-scene run of both, 2-core machine, 2026-12): on
+# the lattices pairwise and collocated give the same Fourier error at equal N (erf bar 1.87e-3
+# .. 2.57e-5 over 50-400 cells, moving-Gaussian plate 1.16e-2 / 2.89e-3 at 50^2 / 100^2,
+# square-case-a 2.07e-5) and pairwise a smaller one at Cattaneo/Jeffreys fronts (carey-tsai L1
+# 2.05e-2 vs 3.61e-2 at 400 cells / 500 steps, jeffreys-bar-ft0 2.46e-2 vs 2.83e-2,
+# glass-flux-bar 0.203 vs 0.347 after 2000 steps), while the collocated set-up costs 5-25x in
+# 1D and 25-90x in 2D (1.04 s vs 0.041 s at 50^2, 7.9 s vs 0.087 s at 100^2). Collocated stays
+# reachable (--formulation collocated); the thesis's raw operators (variant thesis) run
+# collocated whatever this default.
+FORMULATION = "pairwise"
 
 
 def reading_note(name: str, text: str) -> str:
@@ -60,7 +71,7 @@ def truncated_power(q_max: float, r_s: float, thickness: float) -> float:
 def scene(sid, title, chapter, ref, material: Material, domain: Domain, *, boundaries=(),
           sources: tuple[Source, ...] | list[Source] = (), end, dt, outputs=(), probes=(),
           steady=False, T0=0.0, preset="gear", resolution=100, kernel_radius=2.1, notes=(),
-          references=(), formulation="collocated") -> Scene:
+          references=(), formulation=FORMULATION) -> Scene:
     """One catalogue scene; the source and formulation notes are added here."""
     if any(src.shape in ("gaussian", TRUNC) for src in sources):
         notes = [*notes, E6]

@@ -130,7 +130,8 @@ def test_e3_rows_are_the_chapter_7_code():
 
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=12))
-    ours = build_cf_system(discretise(scene).operators, scene.material)
+    ours = build_cf_system(discretise(scene, formulation="collocated").operators,
+                           scene.material)  # E3 adds its rows to the collocated ones
     e3 = replace(scene, discretization=replace(scene.discretization, variant="E3"))
     mine = build_cf_system(discretise(e3).operators, scene.material)
     p = particles_for(scene.domain, 12)
