@@ -3,8 +3,9 @@
 Every rung is one (solver, formulation/element, resolution, preset, steps). Its wall time is
 the set-up (mesh or particles, operators: `discretise`, min over the repeats, done once per
 resolution) plus the system build, the factorisation and the stepping (`integrate`, min over
-the repeats, the factor cache cleared every time). The error is `field_error` of the output
-field against the exact solution at the run's own points with its own weights.
+the repeats (one run when it takes over 5 s), the factor cache cleared every time). The
+error is `field_error` of the output field against the exact solution at the run's own
+points with its own weights.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import time
 
 import numpy as np
 
+from verification.peers_petsc import LONG_RUN_S
 from verification.peers_problems import Problem, exact_at, field_error, with_resolution
 
 # solvers ours tries, per dimension: (solver, formulation or element, largest resolution)
@@ -42,6 +44,8 @@ def _timed_setup(scene, solver, form, repeat):
         t0 = time.perf_counter()
         d = _discretise(scene, solver, form)
         best = min(best, time.perf_counter() - t0)
+        if best > LONG_RUN_S:
+            break
     return d, best
 
 
@@ -62,6 +66,8 @@ def _timed_march(scene, d, preset, steps, repeat):
                                                                        scene.material)
         tr = integrate(system, scheme, end / steps, steps, d.initial_T, output_steps=[steps])
         best = min(best, time.perf_counter() - t0)
+        if best > LONG_RUN_S:
+            break
     return d.point_values @ tr.states[-1][: system.n_T], best
 
 

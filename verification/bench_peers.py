@@ -5,17 +5,18 @@ carey-tsai's Cattaneo front, a Goldak source moving on a 3D block), each on a sh
 of (resolution, steps):
 
 - ours: the ladder of `verification.bench_ours_ladder` (solver, formulation/element, preset);
-- PETSc TS: TSBDF2 on the finite differences of `verification.peers_fd`
-  (`verification.peers_petsc`, Debian's python3-petsc4py under the system python);
+- PETSc TS: TSBDF2 (and TSCN where the data are smooth) on the finite differences of
+  `verification.peers_fd` (`verification.peers_petsc`, Debian's python3-petsc4py under the
+  system python);
 - scikit-fem by hand: P1/Q1, consistent mass, BDF2, splu reused (`verification.peers_skfem`).
 
-Wall time = set-up (mesh, operators) + factorisation + stepping, min over the repeats, in one
-process per side, single-threaded when OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = 1 (the text
-says when they are not). Time to a target = the fastest run of a side whose error is at or
-below it (nan: no run reached it); ours names its winning rung. Before any peer counts, the
-comparison is fed a field with a known error (the peer's own field evaluated at nodes moved
-by a few cells must show a large error: `sanity`). Each peer is skipped with a message when it
-cannot be imported or run.
+Wall time = set-up (mesh, operators) + factorisation + stepping, min over the repeats (one
+run when it takes over 5 s), in one process per side, single-threaded when OMP_NUM_THREADS =
+OPENBLAS_NUM_THREADS = 1 (the text says when they are not). Time to a target = the fastest
+run of a side whose error is at or below it (nan: no run reached it); ours names its winning
+rung. Before any peer counts, the comparison is fed a field with a known error (the peer's
+own field against the exact solution at nodes moved by 5 % of the domain must show a large
+error: `sanity_moved`). Each peer is skipped with a message when it cannot be imported or run.
 """
 
 from __future__ import annotations
@@ -49,6 +50,19 @@ def _record(problem, peer, n, steps, wall, T, pts, w, t) -> dict:
             "error_moved": field_error(T, moved, w, problem.norm)}
 
 
+def _best_of(fn, repeat: int) -> dict:
+    """The fastest of `repeat` calls of fn (one call if it takes over LONG_RUN_S)."""
+    from verification.peers_petsc import LONG_RUN_S
+
+    best = fn()
+    for _ in range(repeat - 1):
+        if best["wall_s"] > LONG_RUN_S:
+            break
+        r = fn()
+        best = r if r["wall_s"] < best["wall_s"] else best
+    return best
+
+
 def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict], list[str]]:
     """The peers' runs on the problem's ladder, and a note for each peer skipped."""
     from verification.peers_petsc import petsc_run
@@ -61,21 +75,25 @@ def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict
         notes.append(f"scikit-fem skipped: {exc}")
     else:
         for n, s in ladder:
-            best = min((skfem_run(problem.scene, n, s) for _ in range(repeat)),
-                       key=lambda r: r["wall_s"])
+            best = _best_of(lambda n=n, s=s: skfem_run(problem.scene, n, s), repeat)
             runs.append(_record(problem, "scikit-fem P1 BDF2", n, s, best["wall_s"], best["T"],
                                 best["points"], best["weights"], best["t"]))
     if py is None:
         notes.append("PETSc TS skipped: no system python with petsc4py (apt-get install "
                      "python3-petsc4py-real; tools/ensure_system.sh with CFHEAT_PEERS=1)")
         return runs, notes
+    # TSCN only where the data are smooth (a source from zero): on the erf bar's wall step
+    # the issue's run measured 8e-2 .. 1.2e-1 from PETSc's CN, which does not damp it
+    methods = ("bdf2", "cn") if problem.scene.sources else ("bdf2",)
     try:
-        for n, s in ladder:
-            r = petsc_run(_fd_build(problem, n), problem.scene.time.end, s,
-                          peer_source(problem.scene), py, repeat)
-            fd = r["fd"]
-            runs.append(_record(problem, "PETSc TS BDF2 (FD)", n, s, r["wall_s"],
-                                fd.field(r["u"]), fd.points, fd.weights, r["t"]))
+        for method in methods:
+            for n, s in ladder:
+                r = petsc_run(_fd_build(problem, n), problem.scene.time.end, s,
+                              peer_source(problem.scene), py, repeat, method)
+                fd = r["fd"]
+                runs.append(_record(problem, f"PETSc TS {method.upper()} (FD)", n, s,
+                                    r["wall_s"], fd.field(r["u"]), fd.points, fd.weights,
+                                    r["t"]))
     except (RuntimeError, ValueError, OSError) as exc:
         notes.append(f"PETSc TS failed on {problem.name}: {str(exc)[:200]}")
     return runs, notes

@@ -2,8 +2,9 @@
 
 petsc4py comes from Debian's python3-petsc4py (PyPI's compiles PETSc), so it runs under the
 system python in a subprocess, fed the CSR matrix, b, u0 and the source as an .npz file.
-TSBDF order 2 at fixed dt (its start, logged: backward Euler to dt/2, BDF2 of step dt/2 to
-dt, then BDF2 of step dt on the history 0, dt, 2 dt, ...), problem type linear, SNES
+TSBDF order 2 (or TSCN, for the problems with smooth data) at fixed dt (TSBDF's start,
+logged: backward Euler to dt/2, BDF2 of step dt/2 to dt, then BDF2 of step dt on the history
+0, dt, 2 dt, ...), problem type linear, SNES
 ksponly, KSP preonly with LU: the Jacobian shift I - A is rebuilt only when the shift changes
 (TS's shift varies in the last bits from step to step, which refactorised 15 times in 50
 steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix
@@ -25,6 +26,7 @@ import scipy.sparse as sp
 
 PETSC_DIRS = ("/usr/lib/petsc", "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real")
 SYSTEM_PYTHON = "/usr/bin/python3"
+LONG_RUN_S = 5.0  # a run longer than this is not repeated (here and in the other sides)
 
 SCRIPT = r'''
 import sys, time
@@ -33,6 +35,7 @@ from petsc4py import PETSc
 with np.load(sys.argv[1]) as f:
     d = {k: f[k] for k in f.files}  # an NpzFile reads the archive at every access
 end, steps, repeat = float(d["end"]), int(d["steps"]), int(d["repeat"])
+method = str(d["method"])
 src = "coef" in d
 
 
@@ -76,7 +79,7 @@ def solve():
     u = PETSc.Vec().createWithArray(d["u0"].copy())
     ts = PETSc.TS().create()
     ts.setProblemType(PETSc.TS.ProblemType.LINEAR)
-    ts.setType(PETSc.TS.Type.BDF)
+    ts.setType(PETSc.TS.Type.BDF if method == "bdf2" else PETSc.TS.Type.CN)
     ts.setIFunction(ifunction, b.duplicate())
     ts.setIJacobian(ijacobian, J, J)
     ts.setTimeStep(end / steps)
@@ -99,6 +102,8 @@ for _ in range(repeat):
     t0 = time.perf_counter()
     u, t_end, nsteps = solve()
     best = min(best, time.perf_counter() - t0)
+    if best > float(d["long"]):  # one run of a long one: its noise is a small share
+        break
 np.savez(sys.argv[2], u=u, t=t_end, steps=nsteps, wall=best)
 '''
 
@@ -129,8 +134,9 @@ def _with_diagonal(A) -> sp.csr_matrix:
 
 
 def petsc_run(build, end: float, steps: int, source, py: tuple[str, dict],
-              repeat: int = 3) -> dict:
-    """Assemble with `build()` (timed, min of `repeat`), march in PETSc; the final state."""
+              repeat: int = 3, method: str = "bdf2") -> dict:
+    """Assemble with `build()` (timed, min of `repeat`), march in PETSc (TSBDF order 2 or,
+    method 'cn', TSCN); the final state."""
     t_asm = np.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -139,7 +145,7 @@ def petsc_run(build, end: float, steps: int, source, py: tuple[str, dict],
     A = _with_diagonal(fd.A)
     data = dict(shape=np.array(A.shape), indptr=A.indptr.astype(np.int32),
                 indices=A.indices.astype(np.int32), data=A.data, b=fd.b, u0=fd.u0,
-                end=end, steps=steps, repeat=repeat)
+                end=end, steps=steps, repeat=repeat, method=method, long=LONG_RUN_S)
     if source is not None:
         data |= dict(coef=source.coef, radii=np.array(source.radii), path_t=source.path_t,
                      path_p=source.path_p, size=np.array(source.size),

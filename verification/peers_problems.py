@@ -62,13 +62,14 @@ def problems() -> dict[str, Problem]:
         "gaussian-plate": Problem("gaussian-plate", _plate_scene(), "l2", (3e-3, 1e-3),
                                   tuple((n, s) for n in (50, 100, 150, 200)
                                         for s in (25, 50, 100)),
-                                  ((50, 25), (100, 50), (150, 100))),
+                                  ((50, 25), (100, 25), (100, 50))),
         "carey-tsai": Problem("carey-tsai", carey, "l1", (2e-2, 1e-2),
                               tuple((n, s) for n in (200, 400, 800, 1600)
                                     for s in (250, 500, 1000, 2000)),
                               ((400, 500), (800, 1000))),
+        # steps 25 left out: at n = 40, 50 they were as accurate as 12 (3.01e-2, 1.86e-2)
         "goldak-block": Problem("goldak-block", _block_scene(), "l2", (5e-2, 2e-2),
-                                tuple((n, s) for n in (20, 30, 40, 50) for s in (6, 12, 25)),
+                                tuple((n, s) for n in (20, 30, 40, 50) for s in (6, 12)),
                                 ((20, 6), (40, 12))),
     }
 
