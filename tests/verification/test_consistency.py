@@ -1,5 +1,5 @@
-"""2D/3D thin-plate consistency (verification.consistency): holds for the catalogue pair, fails
-for a 3D plate with a doubled source."""
+"""2D/3D thin-plate consistency (verification.studies.consistency): holds for the catalogue
+pair, fails for a 3D plate with a doubled source."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from dataclasses import replace
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
-from verification.consistency import plate_difference, within_discretisation
 from verification.driver.run import run_scene
+from verification.studies.consistency import plate_difference, within_discretisation
 
 CAT = SceneCatalogue()
 

@@ -124,7 +124,7 @@ THIN_PLATE = {("mps", True): 1e-12, ("mps", False): 1e-9,
 
 
 def thin_plate(quick: bool) -> list[Study]:
-    """The 2D/3D thin-plate consistency studies (`verification.consistency`)."""
+    """The 2D/3D thin-plate consistency studies (`verification.studies.consistency`)."""
     res = (20, 40) if quick else (20, 40, 80)
     return [Study(
         name=f"thin plate 2D vs 3D mid-plane, {solver.upper()}", scene="thin-plate-3d",

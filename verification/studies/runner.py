@@ -73,7 +73,7 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
     if study.kind == "agreement":
         runs = _agreement(study, numbers, cache)
     elif study.kind == "consistency":
-        from verification.consistency import rows
+        from verification.studies.consistency import rows
 
         runs = rows(study, numbers, cache)
     else:

@@ -52,7 +52,7 @@ class Study:
             return [RunSpec(resolution=res, dt=dt, **base) for dt in self.dts]
         dt = self.dts[0] if self.dts else None
         if self.kind == "consistency":
-            from verification.consistency import specs
+            from verification.studies.consistency import specs
 
             return specs(self.scene, self.partner, self.solver, self.resolutions,
                          self.formulation, dt)
@@ -115,7 +115,7 @@ def gate(study: Study, observed: float | None, errors: list[float],
             ok &= _check(msgs, good, f"{label} {worst if worst is None else f'{worst:.3e}'} "
                                      f"{'<=' if good else '>'} {bound:.1e}")
     if study.kind == "consistency":
-        from verification.consistency import within_discretisation
+        from verification.studies.consistency import within_discretisation
 
         good, text = within_discretisation(runs or [])
         ok &= _check(msgs, good, text)
