@@ -24,6 +24,7 @@ class DivergenceError(RuntimeError):
     """The state became non-finite or grew beyond its bound."""
 
     def __init__(self, step: int, t: float, field_name: str, cause: str):
+        """Prepare from the arguments (see the class docstring)."""
         self.step, self.t, self.field_name, self.cause = step, t, field_name, cause
         super().__init__(f"run diverged at step {step} (t = {t:.6g}): {field_name} {cause}")
 
@@ -34,13 +35,15 @@ class GrowthBound:
     SAFETY = 1e3
 
     def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray):
+        """Prepare from the arguments (see the class docstring)."""
         f = stepper.f
         n_T, mat = system.n_T, system.material
         s = np.ones(stepper.n)
         if mat is not None and n_T < stepper.n and mat.F_T < 1.0:
             s[n_T:] = 1.0 / ((1.0 - mat.F_T) * mat.k)
         # |M| row sums: plain row sums vanish for P2 vertex functions on triangles
-        lumped = np.asarray(abs(stepper.M_ff).sum(axis=1)).ravel()
+        lumped = (np.abs(stepper.M_diag) if stepper.M_diag is not None
+                  else np.asarray(abs(stepper.M_ff).sum(axis=1)).ravel())
         self.s = s[f]
         self.e = lumped * self.s
         self.w = np.where(self.e > 0.0, np.sqrt(2.0 / np.where(self.e > 0, self.e, 1.0)), 0.0)
@@ -48,6 +51,9 @@ class GrowthBound:
         self.sqrt_E = float(np.sqrt(0.5 * np.sum(self.e * u0_full[f] ** 2)))
         self.rate: float | None = None
         self.g = float(np.abs(u0_full[stepper.c]).max(initial=0.0))
+        # natural temperature data (the dual FEM's walls) enter rows without a mass, which
+        # the energy bound does not see: a hot wall from T = 0 read as growth at step 1
+        self.g = max(self.g, float(getattr(system, "temperature_bound", 0.0)))
         self._sw = 0.5 * self.s * self.w
         self._w_max = float(self.w.max(initial=0.0))
 
@@ -64,6 +70,7 @@ class GrowthBound:
         return self.SAFETY * (self.g + self._w_max * self.sqrt_E)
 
     def update(self, dt: float, R_old: np.ndarray, R_new: np.ndarray, g: np.ndarray) -> None:
+        """`advance` with the rates of two loads (the first only on the first call)."""
         old = self.energy_rate(R_old) if self.rate is None else self.rate
         self.advance(dt, old, self.energy_rate(R_new), g)
 
@@ -75,9 +82,85 @@ class GrowthBound:
             self.g = max(self.g, float(np.abs(g).max()))
 
     def limits(self) -> np.ndarray:
+        """Per-dof bound on |u| (inf on algebraic rows)."""
         lim = self.SAFETY * (self.g * self.is_T + self.w * self.sqrt_E)
         lim = np.maximum(lim, 1e-200)
         return np.where(self.e > 0.0, lim, np.inf)  # algebraic rows: NaN/Inf check only
+
+
+class StepGuard:
+    """The checks after every step: a non-finite load or state, growth beyond the bound.
+
+    growth_limit: "auto" (`GrowthBound`), a number or per-dof array bounding |u|, or np.inf.
+    """
+
+    def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray,
+                 growth_limit: float | np.ndarray | str = "auto"):
+        """Prepare from the arguments (see the class docstring)."""
+        auto = isinstance(growth_limit, str)
+        if auto and growth_limit != "auto":
+            raise ValueError(f"growth_limit must be 'auto', a number or an array, "
+                             f"got {growth_limit!r}")
+        self.f, self.n_T = stepper.f, system.n_T
+        self.bound = GrowthBound(system, stepper, u0_full) if auto else None
+        self.fixed = None if auto else np.broadcast_to(
+            np.asarray(growth_limit, dtype=float), (len(self.f),))
+        self.rate_w = (self.bound.rate_weights() if self.bound is not None
+                       else np.ones(len(self.f)))
+        self.recent: list[float] = []  # max |u| of the last three steps, for the message
+
+    def advance(self, dt: float, old_rate: float, rate: float, g: np.ndarray) -> None:
+        """Grow the bound over one step (`GrowthBound.advance`)."""
+        if self.bound is not None:
+            self.bound.advance(dt, old_rate, rate, g)
+
+    def check(self, k: int, t: float, u: np.ndarray, biggest: float, rate: float,
+              R_new: np.ndarray) -> None:
+        """Raise `DivergenceError` if step k left a non-finite load or state or grew too far."""
+        if not np.isfinite(rate) and not np.isfinite(R_new).all():
+            raise DivergenceError(k, t, "load", "became NaN/Inf (source or boundary data)")
+        self.recent = (self.recent + [biggest])[-3:]
+        if not np.isfinite(biggest):
+            bad = self.f[np.flatnonzero(~np.isfinite(u))[0]]
+            name = self._field(bad)
+            raise DivergenceError(k, t, name,
+                                  f"became NaN/Inf; {likely_cause(self.recent[:-1], name)}")
+        if self.bound is not None and biggest <= self.bound.global_limit():
+            return
+        limit = self.bound.limits() if self.bound is not None else self.fixed
+        assert limit is not None
+        over = np.abs(u) > limit
+        if over.any():
+            self._over(k, t, u, over, limit)
+
+    def _field(self, dof: int) -> str:
+        return "T" if dof < self.n_T else "qC"
+
+    def _over(self, k: int, t: float, u: np.ndarray, over: np.ndarray,
+              limit: np.ndarray) -> None:
+        i = int(np.flatnonzero(over)[np.argmax(np.abs(u)[over] / limit[over])])
+        name = self._field(int(self.f[i]))
+        raise DivergenceError(
+            k, t, name, f"reached {abs(u[i]):.3g} at dof {self.f[i]}, beyond the growth bound "
+            f"{limit[i]:.3g} (from the initial/boundary data and the injected energy); "
+            f"{likely_cause(self.recent, name)}")
+
+    def packed(self, dt: float) -> np.ndarray:
+        """[sqrt E, max|g|, w_max, SAFETY, fixed trigger, auto, dt] for `cfcore.step_loop`:
+        a step is handed back to `check` when max |u| exceeds SAFETY (g + w_max sqrt E)
+        (auto) or the smallest fixed limit."""
+        b = self.bound
+        if b is None:
+            assert self.fixed is not None
+            trigger = float(self.fixed.min(initial=np.inf))
+            return np.array([0.0, 0.0, 0.0, 0.0, trigger, 0.0, dt])
+        return np.array([b.sqrt_E, b.g, b._w_max, b.SAFETY, np.inf, 1.0, dt])
+
+    def unpack(self, state: np.ndarray, rate: float) -> None:
+        """Take the bound back from the compiled loop's state."""
+        if self.bound is not None:
+            self.bound.sqrt_E, self.bound.g, self.bound.rate = float(state[0]), float(
+                state[1]), rate
 
 
 def likely_cause(u_hist: Sequence[np.ndarray | float], field_name: str) -> str:

@@ -75,7 +75,16 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
     from cfcore.catalogue import SceneCatalogue
     from verification.driver.run import run_scene
 
-    scene = SceneCatalogue().get(spec.scene)
+    if spec.scene.startswith("regions-mms-"):  # material jump (verification.studies.mms_regions)
+        from verification.studies.mms_regions import execute_region_mms
+
+        return execute_region_mms(spec)
+    if spec.scene.startswith("regions-"):  # several materials (verification.studies.layered_study)
+        from verification.studies.layered_study import region_scene
+
+        scene = region_scene(spec.scene)
+    else:
+        scene = SceneCatalogue().get(spec.scene)
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
                   integrator=spec.integrator, formulation=spec.formulation,
                   element=spec.element, start=spec.start)

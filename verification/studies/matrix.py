@@ -148,6 +148,7 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(scene_runs(quick))
     studies.extend(studies_3d(quick))  # issue 15: verification.studies.matrix3d, its own gates
     studies.extend(thesis_runs(quick))
+    studies.extend(region_studies())  # issue 16 item 2: several materials
     studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
     return [s for s in studies if s.quick or not quick]
 
@@ -164,6 +165,7 @@ ENERGY_RUNS = (
     ("resendiz-plate", "fem", None, 40),
     ("glass-flux-bar", "mps", "collocated", 100), ("glass-flux-bar", "mps", "pairwise", 100),
     ("glass-flux-bar", "fem", None, 100),
+    ("regions-bead-plate", "mps", "pairwise", 40), ("regions-bead-plate", "fem", None, 40),
 )
 
 
@@ -265,6 +267,12 @@ AGREEMENT_QUICK: dict[str, float] = {
     "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
     "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
     "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
+    # 3D (issue 15) at 24: goldak-check 1.07e-1, gaussian-block 1.38e-1, goldak-weld-* 9.85e-2,
+    # 1.04e-1, 1.01e-1 (their difference falls at order 2.3 over 20-40: asymptotic already),
+    # thin-plate-2d / 3d 1.86e-2 / 2.01e-2, laser-film-* 2.36e-2, 2.76e-2
+    "goldak-check": 0.13, "gaussian-block": 0.17, "goldak-weld-fourier": 0.12,
+    "goldak-weld-cattaneo": 0.125, "goldak-weld-jeffreys": 0.12, "thin-plate-2d": 2.2e-2,
+    "thin-plate-3d": 2.4e-2, "laser-film-fourier": 2.8e-2, "laser-film-cattaneo": 3.3e-2,
 }
 # the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
 # (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
@@ -283,6 +291,12 @@ AGREEMENT_FULL: dict[str, float] = {
     "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
     "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
     "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
+    # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
+    # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
+    # laser-film-* 6.88e-3, 8.44e-3
+    "goldak-check": 4.2e-2, "gaussian-block": 5.5e-2, "goldak-weld-fourier": 3.7e-2,
+    "goldak-weld-cattaneo": 3.9e-2, "goldak-weld-jeffreys": 3.8e-2, "thin-plate-2d": 2.0e-3,
+    "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
 }
 # the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
 AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)
@@ -339,6 +353,37 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
                         "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
                         "back")]
+
+
+# several materials (issue 16 item 2; scenes: verification.studies.layered_study, mms_regions).
+# Two-layer slab vs its eigenfunction series at t = 0.05, dt 5e-5; relative L2 at 20 .. 160
+# (face: 10, 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007), FEM node 3.23e-3 ..
+# 5.11e-5 (1.993), MPS face 3.90e-3 .. 5.50e-6 (1.993), MPS off 5.95e-4, 2.83e-4, 4.24e-5,
+# 1.023e-5 (2.033), FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (the centroid rule moves the
+# interface by 0.0123, 0.0123, 2e-4, 2e-4: shown, not held). Material-jump MMS, dt 0.005:
+# interval MPS 1.830e-4 at 160 (2.001), FEM 1.773e-6 (2.034); rectangle at 80 MPS 3.708e-4
+# (2.000), FEM 5.690e-5 (1.998). (scene, solver, resolutions, dt, min order, max error)
+REGION_GATES = (
+    ("regions-slab-node", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-node", "fem", (20, 40, 80, 160), 5e-5, 1.9, 6.2e-5),
+    ("regions-slab-face", "mps", (10, 30, 90, 270), 5e-5, 1.8, 6.6e-6),
+    ("regions-slab-off", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-off", "fem", (20, 40, 80, 160), 5e-5, None, None),
+    ("regions-mms-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 2.2e-4),
+    ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
+    ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
+    ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
+)
+
+
+def region_studies() -> list[Study]:
+    """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
+    from verification.studies.layered_study import NOTES
+
+    return [_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so, res,
+                   formulation="pairwise" if so == "mps" else None, dt=dt, min_order=order,
+                   max_error=bound, note=NOTES[sc, so]) for sc, so, res, dt, order, bound
+            in REGION_GATES]
 
 
 # issue 16: T-dependent k, c and radiation (verification.studies.variable_study). Measured (quick =
