@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
+from cfcore.lattice_solve import LatticeForm, LatticeSolve, lattice_form
 from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
     AMGSolve,
     CholmodSolve,
@@ -37,7 +38,8 @@ from cfcore.step_kernels import csr_parts, indices
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "lattice")
+LATTICE_MIN = 5000  # the cost model's small-system floor (`cfcore.solvers.choose_method`)
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -131,14 +133,17 @@ class FactorisedSolve:
                 A = (A[p][:, p] - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
+        form = (lattice_form(A) if method in ("auto", "lattice") and self.symmetric
+                and A.shape[0] >= (LATTICE_MIN if method == "auto" else 1) else None)
         if method == "auto":
-            method = choose_method(A, steps, self.symmetric) if A.shape[0] else "superlu"
+            method = (choose_method(A, steps, self.symmetric, form is not None)
+                      if A.shape[0] else "superlu")
         self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec)
+            self.inner = _inner(A, self.method, permc_spec, form)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
         self.reduced = A  # for the cost model's report (`verification.bench_solvers`)
@@ -180,8 +185,12 @@ class FactorisedSolve:
         return self._parts
 
 
-def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None):
-    """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD."""
+def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
+           form: LatticeForm | None = None):
+    """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD,
+    the lattice solve when A is not a lattice Kronecker sum (`form` None)."""
+    if method == "lattice" and form is not None:
+        return LatticeSolve(form)
     if method == "amg":
         return AMGSolve(A)
     if method == "cg":

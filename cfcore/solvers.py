@@ -8,6 +8,9 @@ Three candidates, each prepared once and applied every step:
   (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
   factorisation fails.
 - `cg`: diagonal-preconditioned CG, warm-started, where S is strongly diagonally dominant.
+- `lattice`: the spectral solve of `cfcore.lattice_solve` when S is a rectangle or box
+  lattice's Kronecker sum (pairwise Laplacian, trapezoid volumes, insulated or flux walls):
+  no factor, one cosine transform pair and a tridiagonal sweep a step, exact to rounding.
 - `amg`: pyamg smoothed-aggregation CG (GMRES when S is not symmetric), set up once and
   warm-started from the predictor dv_n of dv_{n+1}. It stops at ||b - S y|| <= AMG_RTOL ||b||:
   b is the right-hand side of the increment dv, so the solver error in u_{n+1} is
@@ -215,11 +218,17 @@ _CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 3.0}  # factor time SuperLU / CHOLMOD (so
 _AMG = (1e-5, 2.5e-6)  # set-up and warm-started solve per unknown (x stencil width)
 _CG_ITERATION = 3e-8  # one Jacobi-CG iteration per unknown (matvec + five vector updates)
 CG_WARM = 0.3
+# the lattice solve: its set-up (recognising S, the Thomas coefficients) and one solve per
+# unknown (x log2 n); 2D 1e4-1e6 measured 0.8 ms / 2.8 ms / 0.195 s a solve with the two
+# cores loaded ~5x (CHOLMOD in the same run: 0.9 ms / 114 ms / 1.58 s)
+_LATTICE = (1e-6, 3e-9)
 
 
 def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric: bool,
-                    dominance_ratio: float = math.inf) -> dict[str, tuple[float, float]]:
-    """{method: (set-up s, per-step s)} predicted for each candidate that applies."""
+                    dominance_ratio: float = math.inf, lattice: bool = False
+                    ) -> dict[str, tuple[float, float]]:
+    """{method: (set-up s, per-step s)} predicted for each candidate that applies
+    (`lattice`: S is a lattice Kronecker sum, `cfcore.lattice_solve.lattice_form`)."""
     dim = min(max(int(dim), 1), 3)
     a, p, b, s = _DIRECT[dim]
     width = max(nnz_per_row / (2 * dim + 1), 1.0)  # wider stencils: more fill
@@ -238,6 +247,8 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
         # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench_scaling`)
         its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
         out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
+    if lattice:
+        out["lattice"] = (_LATTICE[0] * n, _LATTICE[1] * n * math.log2(max(n, 2)))
     return out
 
 
@@ -257,7 +268,7 @@ def effective_dimension(A: sp.spmatrix) -> int:
     return min(max(int(round(1.0 / max(1.0 - frac, 1e-9))), 1), 3)
 
 
-def choose_method(A: sp.spmatrix, steps: int, symmetric: bool) -> str:
+def choose_method(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False) -> str:
     """The candidate with the least predicted set-up + steps x per-step cost."""
     n = A.shape[0]
     if n < 5000:  # small systems: a factor is always cheap and exact
@@ -266,6 +277,6 @@ def choose_method(A: sp.spmatrix, steps: int, symmetric: bool) -> str:
     # iterative candidates need a symmetric matrix with a positive diagonal: SA-AMG GMRES on
     # the dual mixed FEM's saddle point stalled at residual 1e-2 (measured)
     costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,
-                            dominance(A) if symmetric else math.inf)
+                            dominance(A) if symmetric else math.inf, lattice)
     return min(costs, key=lambda k: costs[k][0] + steps * costs[k][1] if math.isfinite(
         costs[k][0]) else math.inf)

@@ -52,10 +52,12 @@ class DualOperators:
 
     @property
     def n_T(self) -> int:
+        """Number of temperature dofs."""
         return self.mass_T.shape[0]
 
     @property
     def n_q(self) -> int:
+        """Number of flux dofs."""
         return self.mass_q.shape[0]
 
 
@@ -77,9 +79,11 @@ class DualSystem:
 
     @property
     def n(self) -> int:
+        """Number of unknowns."""
         return self.n_T + self.n_q
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
+        """The temperature dofs of a state (or of a stack of states)."""
         return u[..., : self.n_T]
 
     def total_flux(self, u: np.ndarray) -> np.ndarray:
@@ -88,6 +92,7 @@ class DualSystem:
         return u[..., self.n_T : self.n_T + n_f]
 
     def stored_energy(self, u: np.ndarray) -> float:
+        """rho c sum(mass_T T) [J] of a state."""
         mat = self.material
         return float(mat.rho * mat.c * np.sum(self.operators.mass_T @ self.temperature(u)))
 

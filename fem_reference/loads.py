@@ -54,6 +54,7 @@ class QuadratureLoad:
 
     def __init__(self, basis: CellBasis, sources: Sequence[Source], scale: float,
                  domain=None) -> None:
+        """Project `sources` (pulses excluded) onto `basis`, scaled by `scale`."""
         self.sources = tuple(s for s in sources if s.shape != PULSE)
         self.n = basis.N
         self.evaluator = None
@@ -66,6 +67,7 @@ class QuadratureLoad:
                                              domain=domain)
 
     def __call__(self, t: float) -> np.ndarray:
+        """The load vector at time t."""
         if self.evaluator is None:
             return np.zeros(self.n)
         return self.phi @ self.evaluator(t)
@@ -93,6 +95,7 @@ class DensityLoad:
 
     def __init__(self, basis, scale: float = 1.0, normal: bool = False,
                  intorder: int | None = None) -> None:
+        """Prepare the projection onto `basis` (quadrature order `intorder`)."""
         if intorder is not None:
             if isinstance(basis, FacetBasis):
                 raise ValueError("intorder: rebuild the FacetBasis with its own intorder")

@@ -54,6 +54,8 @@ DEFAULT = "default"  # sbp-damped on clouds, sbp-compact on lattices
 
 @dataclass(frozen=True)
 class CollocatedOperators:
+    """The collocated formulation's operators, wall terms and notes (thickness included)."""
+
     mass_T: sp.csr_matrix
     mass_q: sp.csr_matrix
     grad: sp.csr_matrix

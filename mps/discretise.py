@@ -1,51 +1,128 @@
 """Scene -> MPS particle discretisation (operators for `cfcore.system.build_cf_system`).
 
-Particles (`mps.particles`, `mps.cloud`) with volumes V_i, then one formulation
-(docs/mps.md#formulations): `collocated` (summation-by-parts pairs with SAT walls,
-`mps.collocated`), `pairwise` (Voronoi two-point edge fluxes, `mps.pairwise`) or
-`pairwise-upwind` (plus characteristic dissipation nu = c_T h / 2 on both rows, c_T the
-C-part wave speed sqrt((1 - F_T) k / (rho c tau))). Sources: `cfcore.sources.SourceEvaluator`
-on the particles; plane pulses via `pulse_deposit` in initial_T. In 2D every integrated
-quantity carries the plate thickness.
+Particles (`mps.particles`, `mps.cloud`) with volumes V_i, then one formulation looked up by
+name in the registry of `mps.formulations` (docs/mps.md#formulations): `collocated`,
+`pairwise` or `pairwise-upwind`. Sources: `cfcore.sources.SourceEvaluator` on the particles;
+plane pulses via `pulse_deposit` in initial_T. In 2D every integrated quantity carries the
+plate thickness.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import Delaunay, cKDTree
 
 from cfcore.discretisation import Discretisation
-from cfcore.scene import FORMULATIONS, Scene, SceneError
+from cfcore.scene import Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
-from cfcore.transfer import transfer_matrix
-from cfcore.variant import Variant, moving_source_velocity, rate_load
+from cfcore.transfer import coincident, transfer_matrix
+from cfcore.variant import Variant, rate_load
 from mps.boundary import boundary_data
 from mps.checks import check_particles
-from mps.collocated import DEFAULT, collocated_operators
-from mps.frame import directional, edge_advection, frame_sources, frame_velocity
+from mps.collocated import DEFAULT
+from mps.formulations import REGISTRY, Built, SetUp, formulation_for, refuse_variant
+from mps.frame import frame_sources, frame_velocity
 from mps.geometry import particles_for
 from mps.neighbours import find_neighbours
-from mps.operators import corrected_gradient
-from mps.pairwise import (
-    edges_for,
-    flux_reconstruction,
-    pairwise_operators,
-    upwind_dissipation,
-)
-from mps.raw import raw_collocated_operators
+from mps.particles import ParticleSet
+
+__all__ = ["COLLOCATED_CONSTRUCTION", "REGISTRY", "discretise"]
 
 # the collocated construction (a key of mps.collocated.CONSTRUCTIONS); the comparison
 # runs of docs/collocated-on-clouds.md switch it
 COLLOCATED_CONSTRUCTION = DEFAULT
+# above this many particles the probes are located on a Delaunay triangulation of their
+# nearest particles only: scipy's Delaunay of all 1e6 particles of a 2D lattice took 22.5 s
+# of a 34 s set-up (measured) for three probes; below it the full triangulation is kept
+LOCAL_PROBE_TRIANGULATION = 200_000
+PROBE_NEIGHBOURS = {1: 8, 2: 64, 3: 216}
 
 
-def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
-    if a is None:
-        return b
-    return a if b is None else (a + b).tocsr()
+def _particles(scene: Scene, res: int) -> ParticleSet:
+    try:
+        return particles_for(scene.domain, res)
+    except (ValueError, KeyError) as exc:  # the generators' complaints about a geometry file
+        if isinstance(exc, SceneError):
+            raise
+        raise SceneError(f"domain: cannot build particles: {exc}") from None
+
+
+def _set_up(scene: Scene, res: int, form: str, r_e: float, variant: Variant) -> SetUp:
+    """Particles, boundary data, the neighbour pairs (when needed) and the frame velocity."""
+    choice = scene.discretization
+    particles = _particles(scene, res)
+    check_particles(particles.points, particles.h, r_e, choice.weight,
+                    spacing=particles.spacing)
+    thick = scene.domain.plate_thickness(particles.dim)
+    bc = boundary_data(particles, scene, thick)
+    # the kernel pairs serve collocated and the source frame only: a lab-frame pairwise run
+    # skips them (in 3D at r_e = 2.1 h they are ~38 pairs a particle, 2 GB at 1e6 particles)
+    needs_pairs = REGISTRY[form].needs_pairs or choice.frame == "source"
+    nb = (find_neighbours(particles.points, r_e * particles.h, choice.weight)
+          if needs_pairs else None)
+    source_frame = choice.frame == "source" and not variant.E3
+    v = frame_velocity(scene) if source_frame else None
+    return SetUp(scene, variant, particles, bc, thick, r_e, nb, v, COLLOCATED_CONSTRUCTION)
+
+
+def _load(s: SetUp, built: Built, evaluator: SourceEvaluator):
+    """load_T(t): sources + boundary load + flux sides with value f(t) (linear in g)."""
+    has_volumetric = bool(evaluator.sources)
+    bload = built.boundary_load
+    timed = [(f, built.unit_load(s.bc.unit(rows))) for f, rows in s.bc.g_terms]
+
+    def load_T(t: float) -> np.ndarray:
+        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        for f, unit in timed:
+            out += f.at(t) * unit
+        return out
+
+    if s.variant.E1 and s.material.has_cattaneo_flux:
+        return rate_load(load_T, s.scene)
+    return load_T
+
+
+def probe_matrix(points: np.ndarray, probes: np.ndarray) -> sp.csr_matrix:
+    """`cfcore.transfer.transfer_matrix` onto the probes; on large sets the simplices are a
+    Delaunay triangulation of each probe's nearest particles (the Delaunay simplex holding
+    a probe depends only on the points near it, up to the choice among co-circular ones)."""
+    n, d = points.shape
+    if n <= LOCAL_PROBE_TRIANGULATION or d == 1 or not len(probes):
+        return transfer_matrix(points, probes)
+    off = np.flatnonzero(coincident(points, probes) < 0)
+    if not off.size:
+        return transfer_matrix(points, probes)
+    _, near = cKDTree(points).query(probes[off, :d], k=PROBE_NEIGHBOURS[d])
+    local = np.unique(near)
+    return transfer_matrix(points, probes, simplices=local[Delaunay(points[local]).simplices])
+
+
+def _operators(s: SetUp, built: Built, evaluator: SourceEvaluator) -> Operators:
+    prescribed, applied = built.wall if built.wall is not None else (None, None)
+    return Operators(
+        mass_T=built.mass_T, mass_q=built.mass_q, grad=built.grad, div=built.div,
+        load_T=_load(s, built, evaluator), laplacian=built.laplacian, robin=built.robin,
+        advect_T=built.advect_T, advect_q=built.advect_q, constraint_T=s.bc.constraint,
+        flux_dim=s.particles.dim,
+        power_offset=0.0 if prescribed is None else prescribed - applied,
+    )
+
+
+def _info(s: SetUp, form: str, built: Built, weights: np.ndarray) -> dict:
+    choice, p = s.scene.discretization, s.particles
+    info = {
+        "h": p.h, "n_particles": p.n, "formulation": form, "kernel_radius": s.r_e,
+        "weight": choice.weight, "n_edges": built.n_edges,
+        "n_pairs": int(s.nb.i.size // 2) if s.nb is not None else 0,
+        "frame": choice.frame, "volume": float(weights.sum()),
+        "notes": list(p.notes) + built.notes,
+        "variant": s.variant.name, "variant_flags": list(s.variant.flags),
+    }
+    if built.wall is not None and built.wall[0]:
+        info["wall_power"] = {"prescribed": built.wall[0], "applied": built.wall[1]}
+    return info
 
 
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
@@ -55,146 +132,32 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     res = int(resolution if resolution is not None else choice.resolution)
     variant = Variant.parse(choice.variant).for_scene(scene)  # the thesis's way: cfcore.variant
     form = formulation or ("collocated" if variant.raw else choice.formulation)
-    if variant.raw and form != "collocated":
-        raise SceneError(f"variant {variant.name!r} is the thesis's collocated arrangement, "
-                         f"got formulation {form!r}")
-    if variant.E3 and form != "collocated":
-        raise SceneError("variant E3 (the chapter-7 code's frame terms) needs the collocated "
-                         "formulation")
+    if form in REGISTRY:
+        REGISTRY[form].check(variant)
+    else:
+        refuse_variant(variant, form)  # the variant's complaint comes before the name's
+    scheme = formulation_for(form)
     r_e = float(kernel_radius if kernel_radius is not None else choice.kernel_radius)
-    if form not in FORMULATIONS:
-        raise SceneError(f"discretization.formulation must be one of {FORMULATIONS}, "
-                         f"got {form!r}")
     if not r_e > 0.0:
         raise SceneError(f"discretization.kernel_radius must be > 0, got {r_e}")
-    mat = scene.material
-    try:
-        particles = particles_for(scene.domain, res)
-    except (ValueError, KeyError) as exc:  # the generators' complaints about a geometry file
-        if isinstance(exc, SceneError):
-            raise
-        raise SceneError(f"domain: cannot build particles: {exc}") from None
-    check_particles(particles.points, particles.h, r_e, choice.weight)
-    n, d, h = particles.n, particles.dim, particles.h
-    thick = scene.domain.plate_thickness(d)
-    weights = particles.volumes * thick
-    bc = boundary_data(particles, scene, thick)
-    # the kernel pairs serve collocated and the source frame only: a lab-frame pairwise run
-    # skips them (in 3D at r_e = 2.1 h they are ~38 pairs a particle, 2 GB at 1e6 particles)
-    needs_pairs = form == "collocated" or choice.frame == "source"
-    nb = find_neighbours(particles.points, r_e * h, choice.weight) if needs_pairs else None
-    notes = list(particles.notes)
-
-    source_frame = choice.frame == "source" and not variant.E3
-    v = frame_velocity(scene) if source_frame else None
-    sources = frame_sources(scene) if source_frame else scene.sources
-
-    advect_T = advect_q = None
-    n_edges = 0
-    wall_prescribed = wall_applied = None
-    if form == "collocated":
-        if variant.raw:
-            co = raw_collocated_operators(particles, nb, bc, thick)
-        else:
-            co = collocated_operators(particles, nb, bc, thick, COLLOCATED_CONSTRUCTION)
-        mass_T, mass_q, grad, div, lap = co.mass_T, co.mass_q, co.grad, co.div, co.laplacian
-        robin, bload = co.robin, co.boundary_load
-        notes.extend(co.notes)
-        if co.damping is not None and mat.has_cattaneo_flux:
-            robin = _sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
-        # P_n carries the prescribed wall load sum g A (as pairwise); `info` keeps the load
-        # the scheme applies beside it (the SBP closure applies exactly that load)
-        wall_prescribed = float(bc.face_load(n).sum())
-        wall_applied = float(bload.sum())
-
-        def unit_load(data):  # the collocated boundary load of a unit flux on some faces
-            return collocated_operators(particles, nb, data, thick,
-                                        COLLOCATED_CONSTRUCTION).boundary_load
-        if v is not None:
-            advect_T = (mass_T @ directional(co.gradient, n, v)).tocsr()
-            advect_q = sp.kron(sp.identity(d), advect_T, format="csr")
-        if variant.E3:  # K rows of the ch.-7 code: +V v.G T (no rho c), tau V v.G qC (no I)
-            vG = (mass_T @ directional(co.gradient, n, moving_source_velocity(scene))).tocsr()
-            advect_T = (-vG / (mat.rho * mat.c)).tocsr()
-            if mat.has_cattaneo_flux:
-                advect_q = (mass_q / mat.tau - sp.kron(sp.identity(d), vG)).tocsr()
-
-        def flux_at_points(q: np.ndarray) -> np.ndarray:
-            return np.asarray(q).reshape(d, n).T
-    else:
-        edges = edges_for(particles)
-        n_edges = edges.n
-        if edges.n_dropped:
-            notes.append(f"{edges.n_dropped} mesh edges with non-positive Voronoi face dropped")
-        po = pairwise_operators(particles, edges, thick)
-        mass_T, mass_q, grad, div, lap = po.mass_T, po.mass_q, po.grad, po.div, po.laplacian
-        robin, bload = bc.robin(n), bc.face_load(n)
-
-        def unit_load(data):
-            return data.face_load(n)
-        if v is not None:
-            advect_T = (mass_T @ directional(corrected_gradient(nb, d), n, v)).tocsr()
-            if mat.has_cattaneo_flux:
-                if not particles.is_lattice:
-                    raise SceneError("discretization.frame = 'source' with a pairwise C-flux "
-                                     "needs a lattice domain (use collocated on clouds)")
-                t = particles.points[edges.j] - particles.points[edges.i]
-                axis = np.argmax(np.abs(t), axis=1)
-                groups = [np.flatnonzero(axis == k) for k in range(d) if np.any(axis == k)]
-                mid = 0.5 * (particles.points[edges.i] + particles.points[edges.j])
-                advect_q = (mass_q @ edge_advection(mid, groups, h, r_e, v)).tocsr()
-        if form == "pairwise-upwind" and mat.has_cattaneo_flux:
-            c_C = math.sqrt((1.0 - mat.F_T) * mat.k / (mat.rho * mat.c * mat.tau))
-            nu = 0.5 * c_C * h
-            k_T, adv_q = upwind_dissipation(po, edges, mat.rho * mat.c, nu, bc.fixed)
-            robin = _sum(robin, k_T)
-            advect_q = _sum(advect_q, adv_q)
-            notes.append(f"pairwise-upwind: dissipation nu = c_T h / 2 = {nu:.4g} m^2/s")
-        recon = flux_reconstruction(particles, edges)
-
-        def flux_at_points(q: np.ndarray) -> np.ndarray:
-            return np.asarray(recon @ q).reshape(d, n).T
-
-    evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
+    s = _set_up(scene, res, form, r_e, variant)
+    p = s.particles
+    weights = p.volumes * s.thick
+    built = scheme.build(s)
+    sources = frame_sources(scene) if s.v is not None else scene.sources
+    evaluator = SourceEvaluator(sources, p.points, weights, thickness=s.thick,
                                 domain=scene.domain, normalise=not variant.E6)
-    has_volumetric = bool(evaluator.sources)
-    if bc.g_terms and variant.raw:
+    if s.bc.g_terms and variant.raw:
         raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
                          "supported by the thesis's arrangement")
-    # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
-    timed = [(f, unit_load(bc.unit(rows))) for f, rows in bc.g_terms]
-
-    def load_T(t: float) -> np.ndarray:
-        out = evaluator(t) + bload if has_volumetric else bload.copy()
-        for f, unit in timed:
-            out += f.at(t) * unit
-        return out
-
-    if variant.E1 and mat.has_cattaneo_flux:
-        load_T = rate_load(load_T, scene)
-    ops = Operators(
-        mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
-        robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
-        flux_dim=d, power_offset=0.0 if wall_prescribed is None
-        else wall_prescribed - wall_applied,
-    )
-    initial = scene.initial.evaluate(particles.points) + pulse_deposit(
-        scene.sources, particles.points, weights)
-    if bc.fixed.size:
-        initial[bc.fixed] = bc.constraint.values(0.0)
+    initial = scene.initial.evaluate(p.points) + pulse_deposit(scene.sources, p.points,
+                                                               weights)
+    if s.bc.fixed.size:
+        initial[s.bc.fixed] = s.bc.constraint.values(0.0)
     # interpolating: a probe at a particle reads that particle's value (cfcore.transfer)
-    probes = transfer_matrix(particles.points, np.asarray(scene.time.probes, dtype=float))
-    info = {
-        "h": h, "n_particles": n, "formulation": form, "kernel_radius": r_e,
-        "weight": choice.weight, "n_edges": n_edges,
-        "n_pairs": int(nb.i.size // 2) if nb is not None else 0,
-        "frame": choice.frame, "volume": float(weights.sum()), "notes": notes,
-        "variant": variant.name, "variant_flags": list(variant.flags),
-    }
-    if wall_prescribed:
-        info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
+    probes = probe_matrix(p.points, np.asarray(scene.time.probes, dtype=float))
     return Discretisation(
-        operators=ops, points=particles.points, weights=weights, initial_T=initial,
-        probe_matrix=probes, point_values=sp.identity(n, format="csr"),
-        flux_at_points=flux_at_points, cells=[], info=info,
+        operators=_operators(s, built, evaluator), points=p.points, weights=weights,
+        initial_T=initial, probe_matrix=probes, point_values=sp.identity(p.n, format="csr"),
+        flux_at_points=built.flux_at_points, cells=[], info=_info(s, form, built, weights),
     )

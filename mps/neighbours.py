@@ -31,6 +31,7 @@ class Neighbours:
         return np.bincount(self.i, weights=self.w, minlength=self.n_points)
 
     def count(self) -> np.ndarray:
+        """Number of neighbours of every particle."""
         return np.bincount(self.i, minlength=self.n_points)
 
 

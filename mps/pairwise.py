@@ -37,6 +37,7 @@ class Edges:
 
     @property
     def n(self) -> int:
+        """Number of edges."""
         return self.i.size
 
     def incidence(self) -> sp.csr_matrix:
@@ -96,6 +97,7 @@ def cloud_edges(particles: ParticleSet, tol: float = 1e-12) -> Edges:
 
 
 def edges_for(particles: ParticleSet) -> Edges:
+    """Lattice or simplex-mesh edges, as the particle set is."""
     return lattice_edges(particles) if particles.is_lattice else cloud_edges(particles)
 
 

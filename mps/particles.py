@@ -34,6 +34,7 @@ class BoundaryFaces:
 
     @property
     def sides(self) -> tuple[str, ...]:
+        """The side names present, in order of first appearance."""
         return tuple(dict.fromkeys(self.side.tolist()))
 
 
@@ -57,20 +58,25 @@ class ParticleSet:
 
     @property
     def n(self) -> int:
+        """Number of particles."""
         return self.points.shape[0]
 
     @property
     def dim(self) -> int:
+        """Spatial dimension."""
         return self.points.shape[1]
 
     @property
     def is_lattice(self) -> bool:
+        """True for a regular lattice (shape known)."""
         return self.shape is not None
 
     def side_particles(self, side: str) -> np.ndarray:
+        """Sorted indices of the particles with a face on `side`."""
         return np.unique(self.faces.index[self.faces.on(side)])
 
     def boundary_mask(self) -> np.ndarray:
+        """True for particles with at least one boundary face."""
         mask = np.zeros(self.n, dtype=bool)
         mask[self.faces.index] = True
         return mask

@@ -35,7 +35,8 @@ def peak_rss_gb() -> float:
 
 
 def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -> dict:
-    """Scene to last step of one 2D square / 3D box Fourier run, timed by phase."""
+    """Scene to last step of one 2D square / 3D box Fourier run, timed by phase: wall time
+    (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it)."""
     from cfcore.linsolve import clear_cache
     from cfcore.march import GS4Stepper, integrate
     from cfcore.presets import first_order_scheme
@@ -44,29 +45,38 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     from verification.bench_step import _scene
 
     clear_cache()
-    t0 = time.perf_counter()
+    wall, cpu = [time.perf_counter()], [time.process_time()]
+
+    def mark():
+        wall.append(time.perf_counter())
+        cpu.append(time.process_time())
+
     scene = _scene(dim, "fourier", n_particles)
     d = discretise(scene)
+    mark()
     system = build_cf_system(d.operators, scene.material)
     scheme = first_order_scheme(scene.integrator)
-    t1 = time.perf_counter()
-    c1 = time.process_time()
+    mark()
     stepper = GS4Stepper(system, scheme, scene.time.dt, solver=solver, steps=steps)
-    t2 = time.perf_counter()
+    mark()
     integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
               stepper=stepper)
-    t3 = time.perf_counter()
-    cpu = time.process_time() - c1
+    mark()
     its = getattr(stepper.solve.inner, "iterations", [])
-    return {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
-            "discretise_s": t1 - t0, "factor_s": t2 - t1, "setup_s": t2 - t0,
-            "per_step_s": (t3 - t2) / steps, "total_s": t3 - t0, "solve_cpu_s": cpu,
-            "factor_nnz": int(stepper.solve.factor_nnz),
-            "iterations_mean": float(np.mean(its)) if its else None,
-            "peak_rss_gb": peak_rss_gb()}
+    out = {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
+           "factor_nnz": int(stepper.solve.factor_nnz),
+           "iterations_mean": float(np.mean(its)) if its else None,
+           "peak_rss_gb": peak_rss_gb()}
+    for key, series in (("s", wall), ("cpu_s", cpu)):
+        dis, build, factor, march = np.diff(series)
+        out.update({f"discretise_{key}": dis, f"build_{key}": build, f"factor_{key}": factor,
+                    f"setup_{key}": dis + build + factor, f"per_step_{key}": march / steps,
+                    f"total_{key}": series[-1] - series[0]})
+    return out
 
 
 def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0) -> dict:
+    """`size_point` in a fresh interpreter: its peak RSS is its own (VmHWM after exec)."""
     code = ("import json, sys; from verification.bench_scaling import size_point; "
             f"print(json.dumps(size_point({dim}, {n!r}, {steps})))")
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
@@ -81,6 +91,7 @@ def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0)
 
 
 def run(quick: bool) -> dict:
+    """The 2D sizes and one 3D box, one process at a time; the fitted exponents and keys."""
     sizes = (1e4, 3e4, 1e5) if quick else (1e4, 3e4, 1e5, 3e5, 1e6)
     rows = [point_in_subprocess(2, n, 100 if n >= 1e6 else 20) for n in sizes]
     rows.append(point_in_subprocess(3, 2.7e4 if quick else 1e6, 20 if quick else 100))
