@@ -1,9 +1,11 @@
 """Scaling of set-up and per-step time with N: 2D and 3D Fourier, compact pairwise Laplacian.
 
 t_step ~ N^p is fitted by least squares on log-log over the 2D sizes (1e4 .. 1e6 in the full
-run); every point runs in its own process, so its peak RSS (getrusage) is its own, with the
-solver the cost model picks. The 1e6 runs (2D square, 3D 100^3 box, 100 steps) give
-scale_2d_1e6_s and scale_3d_1e6_s: wall time from scene to last step (discretise included).
+run); every point runs in its own interpreter, one at a time, with the solver the cost model
+picks, so its peak RSS is its own: VmHWM of that process, read after its last step (the
+high-water mark of its address space, which starts afresh at exec). The 1e6 runs (2D
+square, 3D 100^3 box, 100 steps) give scale_2d_1e6_s and scale_3d_1e6_s: wall time from
+scene to last step (discretise included); each phase is also timed in CPU time.
 """
 
 from __future__ import annotations
@@ -90,27 +92,40 @@ def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _table(rows: list[dict]) -> str:
+    return table("Scaling, Fourier pairwise, one process per point (targets: 2D 1e6 x 100 steps "
+                 "< 30 s, < 3 GB; 3D 100^3 x 100 < 180 s, < 8 GB; 2D per-step exponent <= 1.1)",
+                 ["dim", "N", "solver", "discretise [s]", "factor [s]", "step [s]",
+                  "step CPU [s]", "steps", "total [s]", "total CPU [s]", "peak RSS [GB]"],
+                 [[r["dim"], r["n"], r.get("solver", r.get("failed")), r.get("discretise_s"),
+                   r.get("factor_s"), r.get("per_step_s"), r.get("per_step_cpu_s"), r["steps"],
+                   r.get("total_s"), r.get("total_cpu_s"), r.get("peak_rss_gb")]
+                  for r in rows])
+
+
 def run(quick: bool) -> dict:
-    """The 2D sizes and one 3D box, one process at a time; the fitted exponents and keys."""
+    """The 2D sizes and one 3D box, one process at a time; the fitted exponents and keys.
+
+    The per-step exponent is fitted to CPU times (the process is single-threaded; on the
+    shared cores its wall time also counts other processes' turns), the wall-time fit beside
+    it; scale_*_1e6_s are wall times as the targets state them, with their CPU times."""
     sizes = (1e4, 3e4, 1e5) if quick else (1e4, 3e4, 1e5, 3e5, 1e6)
     rows = [point_in_subprocess(2, n, 100 if n >= 1e6 else 20) for n in sizes]
     rows.append(point_in_subprocess(3, 2.7e4 if quick else 1e6, 20 if quick else 100))
-    ok2 = [r for r in rows if r["dim"] == 2 and "failed" not in r]
-    p_step = fit_exponent([r["n"] for r in ok2], [r["per_step_s"] for r in ok2])
-    p_setup = fit_exponent([r["n"] for r in ok2], [r["setup_s"] for r in ok2])
-    big2 = next((r for r in ok2 if r["n"] >= 9e5), None)
-    big3 = next((r for r in rows if r["dim"] == 3 and r["n"] >= 9e5 and "failed" not in r),
-                None)
-    text = table("Scaling, Fourier pairwise, one process per point (targets: 2D 1e6 x 100 steps "
-                 "< 30 s, < 3 GB; 3D 100^3 x 100 < 180 s, < 8 GB; 2D per-step exponent <= 1.1)",
-                 ["dim", "N", "solver", "discretise [s]", "factor [s]", "step [s]",
-                  "steps", "total [s]", "peak RSS [GB]"],
-                 [[r["dim"], r["n"], r.get("solver", r.get("failed")), r.get("discretise_s"),
-                   r.get("factor_s"), r.get("per_step_s"), r["steps"], r.get("total_s"),
-                   r.get("peak_rss_gb")] for r in rows])
-    text += f"\nfitted 2D exponents: per step {p_step:.3f}, set-up {p_setup:.3f}"
     ok = [r for r in rows if "failed" not in r]
-    return {"rows": rows, "step_growth_exponent": p_step, "setup_growth_exponent": p_setup,
-            "million_run": big2, "scale_2d_1e6_s": big2["total_s"] if big2 else None,
-            "scale_3d_1e6_s": big3["total_s"] if big3 else None,
-            "peak_rss_gb": max((r["peak_rss_gb"] for r in ok), default=None), "text": text}
+    ok2 = [r for r in ok if r["dim"] == 2]
+    n2 = [r["n"] for r in ok2]
+    fits = {key: fit_exponent(n2, [r[col] for r in ok2]) for key, col in (
+        ("step_growth_exponent", "per_step_cpu_s"), ("step_growth_exponent_wall", "per_step_s"),
+        ("setup_growth_exponent", "setup_s"))}
+    big2 = next((r for r in ok2 if r["n"] >= 9e5), None)
+    big3 = next((r for r in ok if r["dim"] == 3 and r["n"] >= 9e5), None)
+    text = _table(rows) + ("\nfitted 2D exponents: per step {step_growth_exponent:.3f} (CPU), "
+                           "{step_growth_exponent_wall:.3f} (wall), set-up "
+                           "{setup_growth_exponent:.3f}").format(**fits)
+    out = {"rows": rows, **fits, "million_run": big2,
+           "peak_rss_gb": max((r["peak_rss_gb"] for r in ok), default=None), "text": text}
+    for key, big in (("2d", big2), ("3d", big3)):
+        out[f"scale_{key}_1e6_s"] = big["total_s"] if big else None
+        out[f"scale_{key}_1e6_cpu_s"] = big["total_cpu_s"] if big else None
+    return out

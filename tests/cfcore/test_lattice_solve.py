@@ -1,0 +1,100 @@
+"""The lattice spectral solve: recognised only on lattice Kronecker sums, exact to rounding."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from cfcore.gs4 import GS4FirstOrder
+from cfcore.lattice_solve import LatticeForm, LatticeSolve, kronecker_sum, lattice_form
+from cfcore.linsolve import FactorisedSolve, clear_cache
+from cfcore.march import GS4Stepper, integrate
+from cfcore.scene import Boundary, DiscretizationChoice
+from cfcore.system import build_cf_system
+from mps import discretise
+
+SHAPES = {1: "interval", 2: "rectangle", 3: "box"}
+INSULATED = Boundary("all", "insulated")
+
+
+def effective(tiny_scene, dim, boundary=INSULATED, tau=0.0, F_T=1.0,
+              resolution=None, dt=1e-3, size=None):
+    """The GS4 effective matrix of a pairwise lattice scene and its stepper."""
+    sc = tiny_scene(SHAPES[dim], tau=tau, F_T=F_T, boundary=boundary, dt=dt)
+    res = resolution or {1: 300, 2: 30, 3: 9}[dim]
+    sc = dataclasses.replace(sc, discretization=DiscretizationChoice(
+        resolution=res, formulation="pairwise"))
+    if size is not None:
+        sc = dataclasses.replace(sc, domain=dataclasses.replace(sc.domain, size=size))
+    system = build_cf_system(discretise(sc).operators, sc.material)
+    scheme = GS4FirstOrder.from_spectral_radii(0.5, 0.5)
+    clear_cache()
+    st = GS4Stepper(system, scheme, dt, solver="superlu")
+    return st.solve.reduced, system, scheme
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("model", ["fourier", "cattaneo"])
+def test_pairwise_lattice_is_recognised_and_solved_to_rounding(tiny_scene, dim, model):
+    tau, F_T = (0.0, 1.0) if model == "fourier" else (0.05, 0.3)
+    S, _, _ = effective(tiny_scene, dim, tau=tau, F_T=F_T)
+    form = lattice_form(S)
+    assert form is not None, f"{dim}D {model}: not recognised"
+    b = np.random.default_rng(dim).standard_normal(S.shape[0])
+    x = LatticeSolve(form)(b)
+    ref = spla.spsolve(S.tocsc(), b)
+    err = np.abs(x - ref).max() / np.abs(ref).max()
+    assert err < 1e-12, f"{dim}D {model}: relative difference to spsolve {err:.2e}"
+
+
+def test_unequal_axes_and_spacings_are_recognised(tiny_scene):
+    S, _, _ = effective(tiny_scene, 2, size=(1.0, 0.37), resolution=40)
+    form = lattice_form(S)
+    assert form is not None and form.shape[0] != form.shape[1], form
+    assert form.c[0] != pytest.approx(form.c[1], rel=1e-3), form.c
+    b = np.linspace(-1.0, 2.0, S.shape[0])
+    res = np.linalg.norm(S @ LatticeSolve(form)(b) - b) / np.linalg.norm(b)
+    assert res < 1e-13, f"residual {res:.2e}"
+
+
+@pytest.mark.parametrize("boundary", [Boundary("all", "temperature", 1.0),
+                                      Boundary("all", "convection", h=5.0, T_inf=0.0)])
+def test_walls_that_break_the_kronecker_sum_are_refused(tiny_scene, boundary):
+    S, _, _ = effective(tiny_scene, 2, boundary=boundary)
+    assert lattice_form(S) is None, boundary.kind
+
+
+def test_a_changed_or_missing_entry_is_refused():
+    form = LatticeForm((7, 9), 0.3, (1.0, 2.0))
+    A = kronecker_sum(form)
+    got = lattice_form(A)
+    assert got is not None and got.shape == form.shape, got
+    assert np.allclose((got.c0, *got.c), (form.c0, *form.c), rtol=1e-14, atol=0.0), got
+    B = A.tolil()
+    B[20, 21] *= 1.0 + 1e-9
+    B[21, 20] *= 1.0 + 1e-9
+    assert lattice_form(B.tocsr()) is None
+    C = A.tolil()
+    C[30, 31] = C[31, 30] = 0.0
+    C = C.tocsr()
+    C.eliminate_zeros()
+    assert lattice_form(C) is None
+    assert lattice_form(sp.identity(63, format="csr") + A * 0.0) is None
+
+
+def test_cost_model_picks_the_lattice_solve_and_every_path_agrees(tiny_scene):
+    S, system, scheme = effective(tiny_scene, 2, resolution=80)  # 6561 unknowns >= 5000
+    assert FactorisedSolve(S).method == "lattice"
+    finals = {}
+    for method in ("auto", "superlu", "amg"):
+        clear_cache()
+        st = GS4Stepper(system, scheme, 1e-3, solver=method, steps=20)
+        u0 = np.sin(np.arange(system.n) * 0.01)
+        finals[st.solve.method] = integrate(system, scheme, 1e-3, 20, u0, output_steps=[20],
+                                            stepper=st).states[-1]
+    assert set(finals) == {"lattice", "superlu", "amg"}, finals.keys()
+    ref = finals["superlu"]
+    assert np.abs(finals["lattice"] - ref).max() < 1e-12 * np.abs(ref).max()
+    assert np.abs(finals["amg"] - ref).max() < 1e-6 * np.abs(ref).max()
