@@ -21,6 +21,8 @@ import numpy as np
 
 from verification.bench_common import fit_exponent, table
 
+WARM_STEPS = 10
+
 
 def peak_rss_gb() -> float:
     """This process's peak resident set (VmHWM). getrusage's ru_maxrss is not used: Linux
@@ -38,7 +40,9 @@ def peak_rss_gb() -> float:
 
 def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -> dict:
     """Scene to last step of one 2D square / 3D box Fourier run, timed by phase: wall time
-    (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it)."""
+    (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it).
+
+    total: scene to last step; per_step: from two warm marches (WARM_STEPS, twice that)."""
     from cfcore.linsolve import clear_cache
     from cfcore.march import GS4Stepper, integrate
     from cfcore.presets import first_order_scheme
@@ -64,16 +68,26 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     integrate(system, scheme, scene.time.dt, steps, d.initial_T, output_steps=[steps],
               stepper=stepper)
     mark()
+    # the steady cost of a step: two more marches on the warm stepper, of k and 2k steps,
+    # per step = their difference / k. The cold march carries ~1 s of compiled-kernel
+    # loading and each march its start-up (consistent rate, loads at t0), which 20 steps of
+    # a small run do not amortise: per-step exponents 0.63 and 0.66 from those (measured)
+    warm = WARM_STEPS
+    for k in (warm, 2 * warm):
+        integrate(system, scheme, scene.time.dt, k, d.initial_T, output_steps=[k],
+                  stepper=stepper)
+        mark()
     its = getattr(stepper.solve.inner, "iterations", [])
     out = {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
            "factor_nnz": int(stepper.solve.factor_nnz),
            "iterations_mean": float(np.mean(its)) if its else None,
            "peak_rss_gb": peak_rss_gb()}
     for key, series in (("s", wall), ("cpu_s", cpu)):
-        dis, build, factor, march = np.diff(series)
+        dis, build, factor, march, short, long = np.diff(series)
         out.update({f"discretise_{key}": dis, f"build_{key}": build, f"factor_{key}": factor,
-                    f"setup_{key}": dis + build + factor, f"per_step_{key}": march / steps,
-                    f"total_{key}": series[-1] - series[0]})
+                    f"setup_{key}": dis + build + factor, f"march_{key}": march,
+                    f"per_step_{key}": (long - short) / warm,
+                    f"total_{key}": series[4] - series[0]})
     return out
 
 

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from cfcore.lattice_solve import lattice_form
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
@@ -26,7 +27,7 @@ STEPS = 100
 
 def candidates() -> tuple[str, ...]:
     base = ("superlu", "cholmod") if cholmod_available() else ("superlu",)
-    return (*base, "amg", "cg")
+    return (*base, "amg", "cg", "lattice")  # lattice: SuperLU where S is not a lattice sum
 
 
 def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
@@ -57,7 +58,8 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
     out["auto"] = st.solve.method
     S = st.solve.reduced
     out["predicted"] = predicted_costs(S.shape[0], effective_dimension(S), S.nnz / S.shape[0],
-                                       STEPS, st.solve.symmetric, dominance(S))
+                                       STEPS, st.solve.symmetric, dominance(S),
+                                       lattice_form(S) is not None)
     best = min(out["candidates"], key=lambda k: out["candidates"][k]["total_100_s"])
     out["best"] = best
     ref = next(finals[k] for k in ("superlu", "cholmod", "amg", "cg") if k in finals)
@@ -82,7 +84,8 @@ def run(quick: bool) -> dict:
     lines = []
     for r in rows:
         for k, c in r["candidates"].items():
-            lines.append([r["model"], r["dim"], r["unknowns"], k, c["setup_s"], c["per_step_s"],
+            name = k if c["used"] == k else f"{k} ({c['used']})"  # a fallback shows
+            lines.append([r["model"], r["dim"], r["unknowns"], name, c["setup_s"], c["per_step_s"],
                           c["total_100_s"], "<- auto" if k == r["auto"] else "",
                           "best" if k == r["best"] else ""])
     agree = sum(r["auto"] == r["best"] for r in rows)
