@@ -189,7 +189,7 @@ class LatticeSolve:
     T_l = (c_0 + sum_{k>0} c_k lam_k) W_1 + c_1 K_1, symmetric positive definite and
     diagonally dominant, so the recursion without pivoting is stable. The transforms along
     contiguous axes only: DCT-I along all axes of a 1000^2 lattice took 0.32 s a solve,
-    this 2-4x less (measured, `verification.bench_scaling`)."""
+    this 2-4x less (measured, `verification.bench.scaling`)."""
 
     kind = "lattice"
     perm = None

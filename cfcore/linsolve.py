@@ -22,6 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
+from cfcore.banded import BandedSolve, banded_order
 from cfcore.lattice_solve import LatticeForm, LatticeSolve, lattice_form
 from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
     AMGSolve,
@@ -38,7 +39,7 @@ from cfcore.step_kernels import csr_parts, indices
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "lattice")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "banded", "lattice")
 LATTICE_MIN = 5000  # the cost model's small-system floor (`cfcore.solvers.choose_method`)
 
 
@@ -106,6 +107,7 @@ class FactorisedSolve:
 
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
                  permc_spec: str | None = None, method: str = "auto", steps: int = 1000):
+        """Prepare from the arguments (see the class docstring)."""
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         A = sp.csr_matrix(A)
@@ -133,20 +135,20 @@ class FactorisedSolve:
                 A = (A[p][:, p] - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
-        form = (lattice_form(A) if method in ("auto", "lattice") and self.symmetric
-                and A.shape[0] >= (LATTICE_MIN if method == "auto" else 1) else None)
+        band, form = _structure(A, method, self.symmetric)
         if method == "auto":
-            method = (choose_method(A, steps, self.symmetric, form is not None)
-                      if A.shape[0] else "superlu")
+            method = "banded" if band is not None else (
+                choose_method(A, steps, self.symmetric, form is not None) if A.shape[0]
+                else "superlu")
         self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec, form)
+            self.inner = _inner(A, self.method, permc_spec, band, form)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
-        self.reduced = A  # for the cost model's report (`verification.bench_solvers`)
+        self.reduced = A  # for the cost model's report (`verification.bench.solvers`)
         self._parts: KernelParts | None = None
 
     @property
@@ -158,6 +160,7 @@ class FactorisedSolve:
         return self.inner(r) if self.inner is not None else r
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         if not self.condensed:
             return self._solve(r)
         r_p, r_q = r[self.p_view], r[self.q_view]
@@ -185,12 +188,37 @@ class FactorisedSolve:
         return self._parts
 
 
+def _structure(A: sp.csr_matrix, method: str, symmetric: bool):
+    """(band, lattice form) of A where `method` may use them, else None each.
+
+    A lattice Kronecker sum in 2D or 3D goes to the cost model as the `lattice` candidate
+    and skips the band search (its RCM took ~1 s at 1e6 to find a band of 1000); a narrow
+    band (1D, lattices too) is factorised as a band: cheaper than any candidate to set up
+    and to apply, and compiled into the time loop (`cfcore.step_loop`)."""
+    n = A.shape[0]
+    form = None
+    if method in ("auto", "lattice") and symmetric and n >= (
+            LATTICE_MIN if method == "auto" else 1):
+        form = lattice_form(A)
+        if form is not None and len(form.shape) < 2 and method == "auto":
+            form = None
+    band = (banded_order(A) if form is None and method in ("auto", "banded") and n
+            else None)
+    return band, form
+
+
 def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
-           form: LatticeForm | None = None):
+           band: tuple[np.ndarray, int, int] | None = None, form: LatticeForm | None = None):
     """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD,
-    the lattice solve when A is not a lattice Kronecker sum (`form` None)."""
+    a banded LU when the band is too wide, numba absent or a pivot vanishes, the lattice
+    solve when A is not a lattice Kronecker sum (`form` None)."""
     if method == "lattice" and form is not None:
         return LatticeSolve(form)
+    if method == "banded" and band is not None:
+        try:
+            return BandedSolve(A, band)
+        except np.linalg.LinAlgError:
+            pass
     if method == "amg":
         return AMGSolve(A)
     if method == "cg":
@@ -236,4 +264,5 @@ def factorise(A: sp.spmatrix, local: np.ndarray | None = None, method: str = "au
 
 
 def clear_cache() -> None:
+    """Forget every prepared solve."""
     _CACHE.clear()

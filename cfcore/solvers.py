@@ -3,7 +3,7 @@
 Three candidates, each prepared once and applied every step:
 
 - `superlu`: scipy's SuperLU after reverse Cuthill-McKee, order MMD_AT_PLUS_A on symmetric
-  patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench_scaling`).
+  patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench.scaling`).
 - `cholmod`: CHOLMOD's supernodal Cholesky (scikit-sparse) for symmetric positive definite S
   (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
   factorisation fails.
@@ -18,7 +18,7 @@ Three candidates, each prepared once and applied every step:
   error. A solve that does not reach it raises `SolverError`.
 
 `choose_method` predicts set-up + steps x per-solve cost of each from (unknowns, dimension,
-nonzeros per row, steps) with constants fitted to `verification.bench_solvers`, and picks
+nonzeros per row, steps) with constants fitted to `verification.bench.solvers`, and picks
 the cheapest; the bench prints each candidate's measured set-up and per-step cost.
 """
 
@@ -40,12 +40,14 @@ class SolverError(RuntimeError):
 
 
 def structurally_symmetric(A: sp.spmatrix) -> bool:
+    """True when A and A^T have the same pattern."""
     P = sp.csr_matrix(A, copy=True)
     P.data[:] = 1.0
     return (P - P.T).count_nonzero() == 0
 
 
 def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
+    """True when |A - A^T| <= rtol max|A| entry by entry."""
     A = sp.csr_matrix(A)
     if not A.nnz:
         return True
@@ -59,6 +61,7 @@ def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
 
 
 def cholmod_available() -> bool:
+    """True when scikit-sparse's CHOLMOD imports."""
     try:
         import sksparse.cholmod  # noqa: F401
     except ImportError:
@@ -75,6 +78,7 @@ class DirectSolve:
     kind = "superlu"
 
     def __init__(self, A: sp.spmatrix, permc_spec: str | None = None):
+        """Prepare from the arguments (see the class docstring)."""
         A = sp.csr_matrix(A)
         if permc_spec is None:
             permc_spec = "MMD_AT_PLUS_A" if structurally_symmetric(A) else "COLAMD"
@@ -92,6 +96,7 @@ class DirectSolve:
         self.solve_permuted = self.lu.solve
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         x = np.empty_like(r)
         x[self.perm] = self.lu.solve(r[self.perm])
         return x
@@ -104,6 +109,7 @@ class CholmodSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix):
+        """Prepare from the arguments (see the class docstring)."""
         from sksparse.cholmod import cholesky
 
         self.factor = cholesky(sp.csc_matrix(A))  # raises CholmodNotPositiveDefiniteError
@@ -112,6 +118,7 @@ class CholmodSolve:
         self.solve_permuted = self.factor.solve_A
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         return self.factor.solve_A(r)
 
 
@@ -122,6 +129,7 @@ class AMGSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        """Prepare from the arguments (see the class docstring)."""
         import pyamg
 
         self.A = sp.csr_matrix(A)
@@ -136,6 +144,7 @@ class AMGSolve:
         self.solve_permuted = self.__call__
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         residuals: list[float] = []
         norm_b = float(np.linalg.norm(r))
         if norm_b == 0.0:
@@ -163,6 +172,7 @@ class JacobiCGSolve:
     perm = None
 
     def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
+        """Prepare from the arguments (see the class docstring)."""
         self.A = sp.csr_matrix(A)
         self.inv_diag = 1.0 / self.A.diagonal()
         self.rtol = rtol
@@ -175,6 +185,7 @@ class JacobiCGSolve:
                                            dtype=float)
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
         norm_b = float(np.linalg.norm(r))
         if norm_b == 0.0:
             self.last = np.zeros_like(r)
@@ -206,7 +217,7 @@ def dominance(A: sp.spmatrix) -> float:
 
 
 # Cost model, seconds (single core, pairwise lattice Laplacians; fitted to the quick run of
-# `verification.bench_solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
+# `verification.bench.solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
 # 27k in 3D; CHOLMOD 1.2-1.5x faster to factor in 2D, 3.1x in 3D; SA-AMG CG 2.4-3.1 us per
 # unknown and step warm-started, set-up ~1e-5 s per unknown): factor ~ a n^p, solve ~ b n^s.
 _DIRECT = {  # dim: (factor a, p, solve b, s)
@@ -244,7 +255,7 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
         # iterations from zero, times the measured warm-start saving (5-18 iterations seen
-        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench_scaling`)
+        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench.scaling`)
         its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
         out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
     if lattice:

@@ -14,6 +14,7 @@ import scipy.sparse as sp
 from scipy.spatial import Delaunay, cKDTree
 
 from cfcore.discretisation import Discretisation
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
@@ -71,16 +72,19 @@ def _load(s: SetUp, built: Built, evaluator: SourceEvaluator):
     """load_T(t): sources + boundary load + flux sides with value f(t) (linear in g)."""
     has_volumetric = bool(evaluator.sources)
     bload = built.boundary_load
+    # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
+    # (under `raw` too: its wall load -D b is linear in the face values as well)
     timed = [(f, built.unit_load(s.bc.unit(rows))) for f, rows in s.bc.g_terms]
+    source = evaluator
+    if s.variant.E1 and s.material.has_cattaneo_flux:  # eq. (85)'s rate term: of S only
+        source = rate_load(evaluator, s.scene)
 
     def load_T(t: float) -> np.ndarray:
-        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        out = source(t) + bload if has_volumetric else bload.copy()
         for f, unit in timed:
             out += f.at(t) * unit
         return out
 
-    if s.variant.E1 and s.material.has_cattaneo_flux:
-        return rate_load(load_T, s.scene)
     return load_T
 
 
@@ -131,7 +135,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     choice = scene.discretization
     res = int(resolution if resolution is not None else choice.resolution)
     variant = Variant.parse(choice.variant).for_scene(scene)  # the thesis's way: cfcore.variant
-    form = formulation or ("collocated" if variant.raw else choice.formulation)
+    # the thesis's arrangements (raw operators, the chapter-7 frame terms) are collocated
+    form = formulation or ("collocated" if variant.raw or variant.E3 else choice.formulation)
     if form in REGISTRY:
         REGISTRY[form].check(variant)
     else:
@@ -140,6 +145,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     r_e = float(kernel_radius if kernel_radius is not None else choice.kernel_radius)
     if not r_e > 0.0:
         raise SceneError(f"discretization.kernel_radius must be > 0, got {r_e}")
+    if scene.regions:  # several materials: pairwise only (mps.regions)
+        _check_regions(scene, form)
     s = _set_up(scene, res, form, r_e, variant)
     p = s.particles
     weights = p.volumes * s.thick
@@ -147,17 +154,57 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     sources = frame_sources(scene) if s.v is not None else scene.sources
     evaluator = SourceEvaluator(sources, p.points, weights, thickness=s.thick,
                                 domain=scene.domain, normalise=not variant.E6)
-    if s.bc.g_terms and variant.raw:
-        raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
-                         "supported by the thesis's arrangement")
     initial = scene.initial.evaluate(p.points) + pulse_deposit(scene.sources, p.points,
                                                                weights)
     if s.bc.fixed.size:
         initial[s.bc.fixed] = s.bc.constraint.values(0.0)
     # interpolating: a probe at a particle reads that particle's value (cfcore.transfer)
     probes = probe_matrix(p.points, np.asarray(scene.time.probes, dtype=float))
+    ops = _operators(s, built, evaluator)
+    info = _info(s, form, built, weights)
     return Discretisation(
-        operators=_operators(s, built, evaluator), points=p.points, weights=weights,
-        initial_T=initial, probe_matrix=probes, point_values=sp.identity(p.n, format="csr"),
-        flux_at_points=built.flux_at_points, cells=[], info=_info(s, form, built, weights),
+        operators=ops, points=p.points, weights=weights, initial_T=initial,
+        probe_matrix=probes, point_values=sp.identity(p.n, format="csr"),
+        flux_at_points=built.flux_at_points, cells=[], info=info,
+        system=_system(s, ops, form, built, info),
     )
+
+
+def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
+    """The nonlinear system of k(T), c(T) or radiation (`mps.variable`), else None."""
+    if not nonlinear_scene(scene):
+        return None
+    from mps.variable import radiation_on_faces, variable_system
+
+    rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
+    return variable_system(scene, ops, rad, form)
+
+
+def _system(s: SetUp, ops: Operators, form: str, built: Built, info: dict):
+    """A ready system where the shared builder does not do: k(T), c(T), radiation (issue 16,
+    `mps.variable`) or several materials (`mps.regions`, which adds its facts to `info`)."""
+    system = _nonlinear_system(s.scene, ops, s.particles, s.bc, form)
+    if not s.scene.regions:
+        return system
+    if system is not None:
+        raise SceneError("regions with temperature-dependent properties are not "
+                         "supported yet: give each region constant properties")
+    from cfcore.region_system import build_region_system
+    from mps.regions import pairwise_coefficients
+
+    co, facts = pairwise_coefficients(s.scene, s.particles, built.edges, s.thick)
+    info |= facts
+    return build_region_system(ops, s.material, co)
+
+
+def _check_regions(scene: Scene, form: str) -> None:
+    """Several materials run with the pairwise formulation in the lab frame (mps.regions)."""
+    if form != "pairwise":
+        raise SceneError(f"regions (several materials) need discretization.formulation = "
+                         f"'pairwise' for MPS, got {form!r} (collocated pairs have no "
+                         "interface flux; use pairwise or --solver fem)")
+    if scene.discretization.frame != "lab":
+        raise SceneError("regions (several materials) need discretization.frame = 'lab'")
+    if scene.discretization.variant != "ours":
+        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
+                         "variants assume one material)")

@@ -31,6 +31,7 @@ from mps.frame import directional, edge_advection
 from mps.neighbours import Neighbours
 from mps.operators import corrected_gradient
 from mps.pairwise import (
+    Edges,
     edges_for,
     flux_reconstruction,
     pairwise_operators,
@@ -83,6 +84,7 @@ class Built:
     advect_T: sp.spmatrix | None = None
     advect_q: sp.spmatrix | None = None
     n_edges: int = 0
+    edges: Edges | None = None  # the pairwise edges (mps.regions reads them)
     wall: tuple[float, float] | None = None  # (prescribed, applied) wall load [W]
     notes: list[str] = field(default_factory=list)
 
@@ -154,9 +156,8 @@ class Collocated(Formulation):
         if co.damping is not None and mat.has_cattaneo_flux:
             robin = sparse_sum(robin, (1.0 - mat.F_T) * mat.k * co.damping)
 
-        def unit_load(data):  # the collocated boundary load of a unit flux on some faces
-            return collocated_operators(s.particles, s.nb, data, s.thick,
-                                        s.construction).boundary_load
+        def unit_load(data):  # the boundary load of a unit flux on some faces, from the
+            return self._operators(s, data).boundary_load  # run's (raw or corrected) gradient
 
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(q).reshape(d, n).T
@@ -199,14 +200,14 @@ class Pairwise(Formulation):
 
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             # built on first use: 5.5 s of a 1e6-particle set-up that a run without flux
-            # outputs never needs (measured, verification.bench_scaling)
+            # outputs never needs (measured, verification.bench.scaling)
             if not recon:
                 recon.append(flux_reconstruction(p, edges))
             return np.asarray(recon[0] @ q).reshape(d, n).T
 
         out = Built(po.mass_T, po.mass_q, po.grad, po.div, po.laplacian, s.bc.robin(n),
                     s.bc.face_load(n), lambda data: data.face_load(n), flux_at_points,
-                    n_edges=edges.n)
+                    n_edges=edges.n, edges=edges)
         if edges.n_dropped:
             out.notes.append(f"{edges.n_dropped} mesh edges with non-positive Voronoi face "
                              "dropped")
