@@ -232,13 +232,34 @@ class LatticeSolve:
         if self.rest_axes:
             f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
         g = f.reshape(shape[0], -1)
-        c1, inv_den, cp = self.c1, self.inv_den, self.cp
-        g[0] *= inv_den[0]
-        for i in range(1, shape[0]):
-            g[i] += c1 * g[i - 1]
-            g[i] *= inv_den[i]
-        for i in range(shape[0] - 2, -1, -1):
-            g[i] -= cp[i] * g[i + 1]
+        if AVAILABLE:
+            _thomas_compiled(g, self.inv_den, self.cp, self.c1)
+        else:
+            _thomas(g, self.inv_den, self.cp, self.c1)
         if self.rest_axes:
             f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
         return f.ravel()
+
+
+def _thomas(g: np.ndarray, inv_den: np.ndarray, cp: np.ndarray, c1: float) -> None:
+    """The prepared Thomas recursion along axis 0 of g (every column a mode), in place."""
+    g[0] *= inv_den[0]
+    for i in range(1, g.shape[0]):
+        g[i] += c1 * g[i - 1]
+        g[i] *= inv_den[i]
+    for i in range(g.shape[0] - 2, -1, -1):
+        g[i] -= cp[i] * g[i + 1]
+
+
+@njit(cache=True, nogil=True)
+def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
+    """`_thomas` compiled: the numpy loop cost ~3 us a row, most of a 1e4-1e5 solve."""
+    m, modes = g.shape
+    for j in range(modes):
+        g[0, j] *= inv_den[0, j]
+    for i in range(1, m):
+        for j in range(modes):
+            g[i, j] = (g[i, j] + c1 * g[i - 1, j]) * inv_den[i, j]
+    for i in range(m - 2, -1, -1):
+        for j in range(modes):
+            g[i, j] -= cp[i, j] * g[i + 1, j]

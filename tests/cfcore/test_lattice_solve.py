@@ -49,6 +49,26 @@ def test_pairwise_lattice_is_recognised_and_solved_to_rounding(tiny_scene, dim, 
     assert err < 1e-12, f"{dim}D {model}: relative difference to spsolve {err:.2e}"
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_numpy_fallback_agrees_with_the_compiled_path(tiny_scene, monkeypatch, dim):
+    """Without numba the entry check and the recursion run in numpy: same form, same y."""
+    import cfcore.lattice_solve as ls
+
+    S, _, _ = effective(tiny_scene, dim)
+    b = np.cos(np.arange(S.shape[0]) * 0.3)
+    compiled = ls.lattice_form(S)
+    y = ls.LatticeSolve(compiled)(b)
+    monkeypatch.setattr(ls, "AVAILABLE", False)
+    plain = ls.lattice_form(S)
+    assert plain is not None and plain.shape == compiled.shape
+    assert np.allclose((plain.c0, *plain.c), (compiled.c0, *compiled.c), rtol=1e-14)
+    y_plain = ls.LatticeSolve(plain)(b)
+    assert np.abs(y_plain - y).max() <= 1e-13 * np.abs(y).max()
+    broken = S.tolil()
+    broken[5, 5] *= 1.0 + 1e-8
+    assert ls.lattice_form(broken.tocsr()) is None
+
+
 def test_unequal_axes_and_spacings_are_recognised(tiny_scene):
     S, _, _ = effective(tiny_scene, 2, size=(1.0, 0.37), resolution=40)
     form = lattice_form(S)
