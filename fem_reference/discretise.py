@@ -69,17 +69,7 @@ def discretise(
     formulation = formulation or "primal"
     res = int(resolution or scene.discretization.resolution)
     variant = Variant.parse(scene.discretization.variant).for_scene(scene)
-    if set(variant.flags) - {"E1", "E4", "explicit"}:  # raw, E3: MPS code; E6: MPS sources
-        raise SceneError(f"variant {variant.name!r}: FEM takes only E1, E4, explicit; the "
-                         f"thesis's own runs are MPS (--solver mps)")
-    if variant.E1 and formulation == "dual":
-        raise SceneError("variant E1 is not available for the dual FEM formulation")
-    if scene.regions and formulation == "dual":
-        raise SceneError("regions (several materials) need the primal FEM formulation: the "
-                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
-    if scene.regions and variant.flags:
-        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
-                         "variants assume one material)")
+    _check(scene, variant, formulation)
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
     weights = outputs.lumped_vertex_weights(mesh, scale)
@@ -115,6 +105,9 @@ def discretise(
     if scene.regions:  # several materials: per-element coefficients (fem_reference.regions)
         system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
         notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
+    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
+        system = _nonlinear_system(scene, ops, mesh, basis_T, scale, element,
+                                   formulation != "primal" or lumped)
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
         "h_max": mesh_size(mesh),
@@ -127,14 +120,6 @@ def discretise(
         "n_q": int(ops.n_q),
         "notes": notes,
     }
-    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
-    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
-        if formulation != "primal" or lumped:
-            raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
-        from fem_reference.variable import radiation_on_facets, variable_system
-
-        rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
-        system = variable_system(scene, ops, basis_T, scale, element, rad)
     return FEMDiscretisation(
         operators=ops,
         points=np.ascontiguousarray(mesh.p.T),
@@ -150,6 +135,31 @@ def discretise(
         basis_q=basis_q,
         scale=scale,
     )
+
+
+def _check(scene: Scene, variant: Variant, formulation: str) -> None:
+    """Refuse the variants and region set-ups the FEM formulations do not have."""
+    if set(variant.flags) - {"E1", "E4", "explicit"}:  # raw, E3: MPS code; E6: MPS sources
+        raise SceneError(f"variant {variant.name!r}: FEM takes only E1, E4, explicit; the "
+                         f"thesis's own runs are MPS (--solver mps)")
+    if variant.E1 and formulation == "dual":
+        raise SceneError("variant E1 is not available for the dual FEM formulation")
+    if scene.regions and formulation == "dual":
+        raise SceneError("regions (several materials) need the primal FEM formulation: the "
+                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
+    if scene.regions and variant.flags:
+        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
+                         "variants assume one material)")
+
+
+def _nonlinear_system(scene, ops, mesh, basis_T, scale, element, unsupported: bool):
+    """The k(T), c(T) or radiation system (`fem_reference.variable`), primal P1 only."""
+    if unsupported:
+        raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
+    from fem_reference.variable import radiation_on_facets, variable_system
+
+    rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
+    return variable_system(scene, ops, basis_T, scale, element, rad)
 
 
 def _region_system(scene, ops, basis_T, basis_q, scale, lumped):
