@@ -36,8 +36,10 @@ __all__ = ["COLLOCATED_CONSTRUCTION", "REGISTRY", "discretise"]
 COLLOCATED_CONSTRUCTION = DEFAULT
 # above this many particles the probes are located on a Delaunay triangulation of their
 # nearest particles only: scipy's Delaunay of all 1e6 particles of a 2D lattice took 22.5 s
-# of a 34 s set-up (measured) for three probes; below it the full triangulation is kept
-LOCAL_PROBE_TRIANGULATION = 200_000
+# of a 34 s set-up for three probes, 2.2 s CPU at 1e5 (measured); below it the full
+# triangulation is kept, so every catalogue scene with probes (10201 particles at most at
+# its default resolution) reads them as before
+LOCAL_PROBE_TRIANGULATION = 50_000
 PROBE_NEIGHBOURS = {1: 8, 2: 64, 3: 216}
 
 
