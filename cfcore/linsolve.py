@@ -23,6 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
 from cfcore.banded import BandedSolve, banded_order
+from cfcore.lattice_solve import LatticeForm, LatticeSolve, lattice_form
 from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
     AMGSolve,
     CholmodSolve,
@@ -38,7 +39,8 @@ from cfcore.step_kernels import csr_parts, indices
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
-METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "banded")
+METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "banded", "lattice")
+LATTICE_MIN = 5000  # the cost model's small-system floor (`cfcore.solvers.choose_method`)
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -133,18 +135,17 @@ class FactorisedSolve:
                 A = (A[p][:, p] - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
-        # a narrow band (1D) is factorised as a band: cheaper than any candidate to set up
-        # and to apply, and compiled into the time loop (`cfcore.step_loop`)
-        band = banded_order(A) if method in ("auto", "banded") and A.shape[0] else None
+        band, form = _structure(A, method, self.symmetric)
         if method == "auto":
             method = "banded" if band is not None else (
-                choose_method(A, steps, self.symmetric) if A.shape[0] else "superlu")
+                choose_method(A, steps, self.symmetric, form is not None) if A.shape[0]
+                else "superlu")
         self.method = "superlu" if method == "direct" else method
         self.inner = None
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec, band)
+            self.inner = _inner(A, self.method, permc_spec, band, form)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
         self.reduced = A  # for the cost model's report (`verification.bench.solvers`)
@@ -187,10 +188,32 @@ class FactorisedSolve:
         return self._parts
 
 
+def _structure(A: sp.csr_matrix, method: str, symmetric: bool):
+    """(band, lattice form) of A where `method` may use them, else None each.
+
+    A lattice Kronecker sum in 2D or 3D goes to the cost model as the `lattice` candidate
+    and skips the band search (its RCM took ~1 s at 1e6 to find a band of 1000); a narrow
+    band (1D, lattices too) is factorised as a band: cheaper than any candidate to set up
+    and to apply, and compiled into the time loop (`cfcore.step_loop`)."""
+    n = A.shape[0]
+    form = None
+    if method in ("auto", "lattice") and symmetric and n >= (
+            LATTICE_MIN if method == "auto" else 1):
+        form = lattice_form(A)
+        if form is not None and len(form.shape) < 2 and method == "auto":
+            form = None
+    band = (banded_order(A) if form is None and method in ("auto", "banded") and n
+            else None)
+    return band, form
+
+
 def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
-           band: tuple[np.ndarray, int, int] | None = None):
+           band: tuple[np.ndarray, int, int] | None = None, form: LatticeForm | None = None):
     """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD,
-    a banded LU when the band is too wide, numba absent or a pivot vanishes."""
+    a banded LU when the band is too wide, numba absent or a pivot vanishes, the lattice
+    solve when A is not a lattice Kronecker sum (`form` None)."""
+    if method == "lattice" and form is not None:
+        return LatticeSolve(form)
     if method == "banded" and band is not None:
         try:
             return BandedSolve(A, band)
