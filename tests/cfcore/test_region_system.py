@@ -46,3 +46,21 @@ def test_cattaneo_bead_conserves_energy(solver, over):
     scene = replace(scene, regions=(replace(scene.regions[0], **over),))
     e = run_scene(scene, solver=solver, resolution=20).energy
     assert e["conservation_error"] < 1e-12 and e["source_error"] < 1e-12, e
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_box_domain_with_a_bead_conserves_energy(solver):
+    from cfcore.scene_file import scene_from_dict
+
+    scene = scene_from_dict({
+        "id": "bead-3d", "material": {"k": 1.0, "rho": 1.0, "c": 1.0},
+        "domain": {"shape": "box", "size": [1.0, 0.5, 0.5]},
+        "boundary": [{"side": "all", "kind": "insulated"}],
+        "source": [{"shape": "gaussian", "power": 1.0, "position": [0.5, 0.25, 0.4],
+                    "radius": 0.05}],
+        "time": {"end": 0.01, "dt": 1e-3},
+        "discretization": {"resolution": 10, "formulation": "pairwise"},
+        "regions": [{"name": "bead", "box": [[0.3, 0.1, 0.3], [0.7, 0.4, 0.5]], "k": 4.0,
+                     "rho": 2.0, "c": 3.0}]})
+    e = run_scene(scene, solver=solver).energy
+    assert e["conservation_error"] < 1e-12 and e["source_error"] < 1e-12, e
