@@ -92,6 +92,18 @@ class SceneBuilder:
         return self._row("source", {"shape": shape, "power": power, "position": position,
                                     **keys})
 
+    def region(self, name: str, box=None, group=None, **props) -> SceneBuilder:
+        """One [[regions]] row: box [[lo], [hi]] or a gmsh group, and any of k, rho, c, tau,
+        F_T overriding the material there (`cfcore.regions`)."""
+        from cfcore.regions import REGION_KEYS
+
+        keys = {k: v for k, v in {"name": name, "box": box, "group": group, **props}.items()
+                if v is not None}
+        rows = self._data.setdefault("regions", [])
+        Reader(keys, f"regions[{len(rows)}]", REGION_KEYS)
+        rows.append(keys)
+        return self
+
     def time(self, end: float, dt: float, outputs=None, probes=None,
              steady: bool | None = None) -> SceneBuilder:
         return self._table("time", {"end": end, "dt": dt, "outputs": outputs,
