@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.discretisation import Discretisation
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import FORMULATIONS, Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
@@ -48,13 +49,24 @@ def _sum(a: sp.spmatrix | None, b: sp.spmatrix | None) -> sp.spmatrix | None:
     return a if b is None else (a + b).tocsr()
 
 
+def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
+    """The nonlinear system of k(T), c(T) or radiation (`mps.variable`), else None."""
+    if not nonlinear_scene(scene):
+        return None
+    from mps.variable import radiation_on_faces, variable_system
+
+    rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
+    return variable_system(scene, ops, rad, form)
+
+
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
                kernel_radius: float | None = None) -> Discretisation:
     """MPS discretisation of `scene` (arguments override scene.discretization)."""
     choice = scene.discretization
     res = int(resolution if resolution is not None else choice.resolution)
     variant = Variant.parse(choice.variant).for_scene(scene)  # the thesis's way: cfcore.variant
-    form = formulation or ("collocated" if variant.raw else choice.formulation)
+    # the thesis's arrangements (raw operators, the chapter-7 frame terms) are collocated
+    form = formulation or ("collocated" if variant.raw or variant.E3 else choice.formulation)
     if variant.raw and form != "collocated":
         raise SceneError(f"variant {variant.name!r} is the thesis's collocated arrangement, "
                          f"got formulation {form!r}")
@@ -110,6 +122,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         wall_applied = float(bload.sum())
 
         def unit_load(data):  # the collocated boundary load of a unit flux on some faces
+            if variant.raw:  # the same (raw) gradient as the run's operators
+                return raw_collocated_operators(particles, nb, data, thick).boundary_load
             return collocated_operators(particles, nb, data, thick,
                                         COLLOCATED_CONSTRUCTION).boundary_load
         if v is not None:
@@ -160,20 +174,19 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
                                 domain=scene.domain, normalise=not variant.E6)
     has_volumetric = bool(evaluator.sources)
-    if bc.g_terms and variant.raw:
-        raise SceneError(f"variant {variant.name!r}: flux values as functions of t are not "
-                         "supported by the thesis's arrangement")
     # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
+    # (under `raw` too: its wall load -D b is linear in the face values as well)
     timed = [(f, unit_load(bc.unit(rows))) for f, rows in bc.g_terms]
+    source = evaluator
+    if variant.E1 and mat.has_cattaneo_flux:  # eq. (85)'s rate term: of the source S only
+        source = rate_load(evaluator, scene)
 
     def load_T(t: float) -> np.ndarray:
-        out = evaluator(t) + bload if has_volumetric else bload.copy()
+        out = source(t) + bload if has_volumetric else bload.copy()
         for f, unit in timed:
             out += f.at(t) * unit
         return out
 
-    if variant.E1 and mat.has_cattaneo_flux:
-        load_T = rate_load(load_T, scene)
     ops = Operators(
         mass_T=mass_T, mass_q=mass_q, grad=grad, div=div, load_T=load_T, laplacian=lap,
         robin=robin, advect_T=advect_T, advect_q=advect_q, constraint_T=bc.constraint,
@@ -195,8 +208,11 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     }
     if wall_prescribed:
         info["wall_power"] = {"prescribed": wall_prescribed, "applied": wall_applied}
-    system = None
+    system = _nonlinear_system(scene, ops, particles, bc, form)  # issue 16: mps.variable
     if scene.regions:  # several materials: per-dof coefficients (mps.regions)
+        if system is not None:
+            raise SceneError("regions with temperature-dependent properties are not "
+                             "supported yet: give each region constant properties")
         from cfcore.region_system import build_region_system
         from mps.regions import pairwise_coefficients
 

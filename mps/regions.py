@@ -17,7 +17,7 @@ box cell, on a cloud the mesh-dual shares |K| / (d + 1) of the cells K, each in 
 material of its centroid. On a cloud the edge coefficient is the P1 stiffness with k per
 cell, a_e k_e / l_e = -sum_K k_K K^K_ij, so k_e is that over the unweighted a_e / l_e.
 Interfaces off the lattice's faces keep both rules (fractions of segments and cells); the
-convergence studies measure what that costs (`verification.matrix.region_studies`).
+convergence studies measure what that costs (`verification.studies.matrix.region_studies`).
 """
 
 from __future__ import annotations

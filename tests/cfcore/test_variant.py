@@ -10,8 +10,8 @@ from cfcore.gs4_second import GS4SecondOrder
 from cfcore.scene import IntegratorChoice, SceneError
 from cfcore.scene_file import scene_from_toml, scene_to_toml
 from cfcore.variant import FLAGS, Variant, explicit_scheme
-from verification.cli import main
-from verification.run import run_scene
+from verification.driver.cli import main
+from verification.driver.run import run_scene
 
 CATALOGUE = list(SceneCatalogue())
 
@@ -130,7 +130,8 @@ def test_e3_rows_are_the_chapter_7_code():
 
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=12))
-    ours = build_cf_system(discretise(scene).operators, scene.material)
+    ours = build_cf_system(discretise(scene, formulation="collocated").operators,
+                           scene.material)  # E3 adds its rows to the collocated ones
     e3 = replace(scene, discretization=replace(scene.discretization, variant="E3"))
     mine = build_cf_system(discretise(e3).operators, scene.material)
     p = particles_for(scene.domain, 12)

@@ -1,15 +1,15 @@
 """Several materials, the issue's check: the two-layer slab converges at order >= 1.9 (FEM)
 and >= 1.8 (MPS) against its exact series, by interface placement; the weld bead's energy
-closes with per-region rho c. Gates from verification.matrix.region_studies."""
+closes with per-region rho c. Gates from verification.studies.matrix.region_studies."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from verification.executor import execute
-from verification.matrix import energy_studies, region_studies
-from verification.studies import run_error
+from verification.studies.executor import execute
+from verification.studies.matrix import energy_studies, region_studies
+from verification.studies.study import run_error
 
 SPACE = region_studies()
 ENERGY = [s for s in energy_studies() if s.scene.startswith("regions-")]
@@ -45,8 +45,8 @@ def test_coated_plate_on_gmsh_groups_against_the_layered_series(solver, tmp_path
     1.30e-3, 3.25e-4 (2.07, 2.00)."""
     from cfcore.scene_file import scene_from_dict
     from tests.coating_geo import coated_plate
+    from verification.driver.run import run_scene
     from verification.exact.layered_slab import LayeredSlab
-    from verification.run import run_scene
 
     d = coated_plate(tmp_path)
     d["time"] = {"end": 0.02, "dt": 1e-4}

@@ -1,0 +1,77 @@
+"""`python -m verification bench`: every benchmark of docs/performance.md in one run.
+
+Each benchmark returns a dict with a printable table under "text"; all are written as JSON to
+`out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),
+speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb,
+adaptive_wall_ratio_max (adaptive over the best fixed dt at the same error) and
+time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from verification.bench import (
+    adaptive,
+    ivp,
+    mpsfem,
+    peers,
+    scaling,
+    skips,
+    solvers,
+    step,
+    thesis,
+)
+from verification.driver.safe_io import jsonable, write_json_atomic
+
+# The registry: each benchmark's name (its JSON file and summary key) and its module, whose
+# run(quick) returns the benchmark's dict; `run_bench` runs them in this order.
+REGISTRY = {"step_cost": step, "solvers": solvers, "ivp": ivp, "peers": peers,
+            "thesis": thesis, "scaling": scaling, "mps_fem": mpsfem, "skips": skips,
+            "adaptive": adaptive}
+BENCHMARKS = tuple(REGISTRY)
+
+
+NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the JSON
+
+
+def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
+              only: tuple[str, ...] | None = None) -> dict:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results, texts = {}, []
+    for name in only or BENCHMARKS:
+        t0 = time.perf_counter()
+        res = REGISTRY[name].run(quick)
+        res["bench_wall_s"] = time.perf_counter() - t0
+        results[name] = res
+        texts.append(res["text"])
+        write_json_atomic(out / f"{name}.json", jsonable(res, NOT_STORED))
+
+    def get(bench: str, key: str):
+        return results.get(bench, {}).get(key)
+
+    tte = (get("ivp", "time_to_error") or []) + (get("peers", "time_to_error") or [])
+    summary = {
+        "quick": quick,
+        "step_cost_ratio": get("step_cost", "step_cost_ratio"),
+        "step_cost_ratio_max": get("step_cost", "step_cost_ratio_max"),
+        "speedup_vs_solve_ivp": get("ivp", "speedup_vs_solve_ivp"),
+        "speedup_vs_solve_ivp_min": get("ivp", "speedup_vs_solve_ivp_min"),
+        "speedup_vs_thesis": get("thesis", "speedup_vs_thesis"),
+        "speedup_vs_thesis_min": get("thesis", "speedup_vs_thesis"),
+        "step_growth_exponent": get("scaling", "step_growth_exponent"),
+        "scale_2d_1e6_s": get("scaling", "scale_2d_1e6_s"),
+        "scale_3d_1e6_s": get("scaling", "scale_3d_1e6_s"),
+        "peak_rss_gb": get("scaling", "peak_rss_gb"),
+        "adaptive_wall_ratio_max": get("adaptive", "wall_ratio_max"),
+        "time_to_error": [{k: a.get(k) for k in ("problem", "target", "ours_s", "peer",
+                                                  "peer_s")} for a in tte],
+        "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}
+                       for k, v in results.items()},
+    }
+    summary = jsonable(summary, NOT_STORED)
+    write_json_atomic(out / "summary.json", summary)
+    summary["text"] = "\n\n".join(texts)
+    return summary

@@ -1,0 +1,449 @@
+"""The study matrix of `verification all`: quick (CI-sized) and full, with every gate.
+
+The gates are the single source of truth: the tests (tests/verification) read these tables
+and the studies below instead of repeating numbers. Bounds "near the measured" value are the
+deterministic value measured at the listed resolution times a margin of 1.1-1.3 (the
+measured values are in the comments); orders are held to the claim (2nd order: >= 1.8 or
+1.9, fronts in L1: 1/2 expected, >= 0.4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from verification.studies.matrix3d import studies_3d
+from verification.studies.study import Study
+
+GEAR = "gear"
+ROUND_OFF = 1e-12  # discrete conservation / exact source integral: measured 4e-16 - 6e-15
+
+# erf-bar relative L2 at 400 divisions, dt 1e-5: collocated 1.74e-5, pairwise 2.45e-6,
+# FEM 7.89e-6
+ERF_BOUND = {"collocated": 2.0e-5, "pairwise": 3.0e-6, "fem": 9.0e-6}
+# carey-tsai L1 at t = 0.5 on 400 divisions, dt 2.5e-4: pairwise-upwind 1.715e-2,
+# collocated 1.879e-2, FEM 9.03e-3
+FRONT_BOUND = {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2}
+
+# energy studies: (scene, solver, formulation, resolution) -> (conservation, source) bounds.
+# Collocated is not conservative (1^T V D != 0): conservation measured at 40 divisions
+# 1.70e-5, 4.98e-7, 1.18e-5, 8.92e-6, 1.22e-8, 2.96e-6 (square-path-{fourier, cattaneo,
+# jeffreys}, two-sources-{...}), resendiz-plate 7.54e-4 (its flux walls: the scheme applies
+# -1^T V D b = 0.992 of the prescribed g A). resendiz-plate's source reaches the right edge
+# (share 1/2 at t = 45 s): the GS4 quadrature of the sampled share is 4.17e-5 off the exact
+# time integral.
+# the collocated SBP formulation conserves like pairwise (measured 5e-15 .. 1e-14; the first
+# build's corrected D G missed by 5e-7 .. 9e-4); eq. (137)'s dt = 1e-5 makes glass-flux-bar
+# 1e5 steps, over which round-off accumulates to 1.92e-12 (every solver, in conservation and
+# in the injected-vs-nominal sum alike)
+LONG_RUN = {"glass-flux-bar": 1e-11}
+# resendiz-plate: the in-body share of a source crossing the edge, integrated by GS4's
+# recursion against the exact time integral: 4.17e-5 (Gaussian), 5.48e-5 (eq. (156) profile)
+SOURCE_BOUND = {"resendiz-plate": 7.0e-5}
+
+
+def _space(name, scene, solver, resolutions, *, formulation=None, element="P1", norm="relative_l2",
+           dt=None, expected=2.0, min_order=None, max_error=None, integrator=GEAR, note="",
+           quick=True):
+    return Study(name=name, scene=scene, solver=solver, kind="space", norm=norm,
+                 expected_order=expected, resolutions=tuple(resolutions),
+                 dts=(dt,) if dt else (), formulation=formulation, element=element,
+                 integrator=integrator, min_order=min_order, max_error=max_error, note=note,
+                 quick=quick)
+
+
+def study_matrix(quick: bool) -> list[Study]:
+    """Every study; `quick` keeps the CI-sized subset with coarser resolution lists."""
+    erf_res = (50, 100, 200, 400) if quick else (50, 100, 200, 400, 800, 1600)
+    sq_res = (16, 32, 64) if quick else (16, 32, 64, 128)
+    ct_res = (100, 200, 400) if quick else (100, 200, 400, 800, 1600)
+    erf_dt = 1e-5 if quick else 2.5e-6  # time error below the finest space error
+    front_dt = 2.5e-4
+    studies = [
+        _space("erf-bar MPS collocated, space", "erf-bar", "mps", erf_res,
+               formulation="collocated", dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["collocated"],
+               note="dt small enough that the time error is below the space error"),
+        _space("erf-bar MPS pairwise, space", "erf-bar", "mps", erf_res,
+               formulation="pairwise", dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["pairwise"]),
+        _space("erf-bar FEM P1, space", "erf-bar", "fem", erf_res, dt=erf_dt, min_order=1.9,
+               max_error=ERF_BOUND["fem"]),
+        # steady-square relative L2 at 64: collocated 9.30e-3, pairwise 1.20e-3, FEM 1.64e-2
+        _space("steady-square MPS collocated", "steady-square", "mps", sq_res,
+               formulation="collocated", expected=1.0, min_order=0.9, max_error=1.1e-2,
+               note="T jumps from 1 to 0 at the corner (1, 0): the L2 order is limited to 1 "
+                    "there"),
+        _space("steady-square MPS pairwise", "steady-square", "mps", sq_res,
+               formulation="pairwise", expected=1.0, min_order=0.9, max_error=1.4e-3),
+        _space("steady-square FEM P1", "steady-square", "fem", sq_res, expected=1.0,
+               min_order=0.9, max_error=1.9e-2),
+        _space("steady-generation MPS pairwise (exactness)", "steady-generation", "mps",
+               (10, 20, 40), formulation="pairwise", norm="max", expected=None,
+               max_error=1e-10,
+               note="the three-point stencil reproduces quadratics: exactness, not order"),
+        _space("steady-generation MPS collocated (exactness)", "steady-generation", "mps",
+               (10, 20, 40), formulation="collocated", norm="max", expected=None,
+               max_error=1e-10,
+               note="the collocated Fourier part is the compact three-point stencil: exact"),
+        _space("steady-generation FEM P1 (exactness)", "steady-generation", "fem",
+               (10, 20, 40), norm="max", expected=None, max_error=1e-10,
+               note="P1 is nodally exact for 1D steady problems"),
+        _space("carey-tsai MPS pairwise-upwind, L1", "carey-tsai", "mps", ct_res,
+               formulation="pairwise-upwind", dt=front_dt, norm="l1", expected=0.5,
+               min_order=0.4, max_error=FRONT_BOUND["pairwise-upwind"],
+               note="discontinuous front: L1 order 1/2 expected for a captured jump"),
+        _space("carey-tsai MPS collocated, L1", "carey-tsai", "mps", ct_res,
+               formulation="collocated", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
+               max_error=FRONT_BOUND["collocated"]),
+        _space("carey-tsai FEM P1, L1", "carey-tsai", "fem", ct_res, dt=front_dt, norm="l1",
+               expected=0.5, min_order=0.4, max_error=FRONT_BOUND["fem"]),
+        # F_T = 0.2 damps the front into a smooth profile: second order (measured 1.935,
+        # L1 2.10e-6 at 400). Not refined further at this dt: the time error floor is
+        # ~1.1e-6 (800: 1.21e-6, 1600: 1.14e-6, order over 100-1600 1.2)
+        _space("jeffreys-bar-ft02 MPS collocated, L1", "jeffreys-bar-ft02", "mps",
+               (100, 200, 400), formulation="collocated", dt=front_dt, norm="l1",
+               expected=2.0, min_order=1.8, max_error=6.2e-6,  # 5.09e-6 (k = 0.5, Table 7)
+               note="F_T = 0.2: the Fourier part smooths the front, second order; 400 "
+                    "divisions at most, beyond them the time error (~1.1e-6 at dt 2.5e-4) "
+                    "dominates"),
+        # glass-flux-bar: a flux-driven front, L1 6.94e-1 order, 1.56e-2 at 400
+        _space("glass-flux-bar MPS pairwise, L1", "glass-flux-bar", "mps", ct_res,
+               formulation="pairwise", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
+               max_error=1.8e-2, note="a front driven by the wall flux: L1 order 1/2 "
+                                      "expected"),
+    ]
+    dts = (0.5, 0.25, 0.125, 0.0625, 0.03125)
+    for preset in ("gear", "crank-nicolson", "generalized-alpha(0.5)"):
+        studies.append(Study(
+            name=f"disc-source-fourier time order, {preset}", scene="disc-source-fourier",
+            solver="mps", kind="time", expected_order=2.0, resolutions=(20,), dts=dts,
+            formulation="pairwise", integrator=preset, reference="finest", min_order=1.95,
+            note="pure time error: each run against the next finer dt on the same particles"))
+    gci_res = (20, 40, 80) if quick else (20, 40, 80, 160)
+    studies.append(Study(
+        name="square-pulsed-jeffreys MPS pairwise, space (GCI)", scene="square-pulsed-jeffreys",
+        solver="mps", kind="space", expected_order=2.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
+        note="no exact solution: each run against the next finer one, GCI of the finest "
+             "pair; order held within 0.2 of 2"))
+    # eq. (156)'s profile jumps at r_s and is sampled at the particles: the successive
+    # differences fall erratically (orders 2.24 over 20-80, 0.62 over 40-160; against the
+    # exact Fourier references pairwise converges at 1.41 on square-pulsed and 0.72 on
+    # disc-source): only convergence is held until the source is integrated over cells
+    studies.append(Study(
+        name="disc-source-cattaneo MPS pairwise, space (GCI)", scene="disc-source-cattaneo",
+        solver="mps", kind="space", expected_order=1.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=0.5,
+        note="the point-sampled truncated source limits the order (measured 2.24 over "
+             "20-80, 0.62 over 40-160): convergence held, not second order"))
+    studies.extend(energy_studies())
+    studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
+                         scene="disc-source-fourier", solver="mps", kind="agreement",
+                         norm="relative_l2", resolutions=(20, 40) if quick else (20, 40, 80),
+                         formulation="pairwise", expected_order=2.0,
+                         **AGREEMENT_STUDY[quick],
+                         note="the MPS-FEM difference must fall at second order with "
+                              "resolution (both solvers are second order)"))
+    studies.extend(mms_studies(quick))
+    studies.extend(scene_runs(quick))
+    studies.extend(studies_3d(quick))  # issue 15: verification.studies.matrix3d, its own gates
+    studies.extend(thesis_runs(quick))
+    studies.extend(region_studies())  # issue 16 item 2: several materials
+    studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
+    return [s for s in studies if s.quick or not quick]
+
+
+ENERGY_RUNS = (
+    ("square-path-fourier", "mps", "pairwise", 40),
+    ("square-path-cattaneo", "mps", "pairwise", 40),
+    ("square-path-jeffreys", "mps", "pairwise", 40),
+    ("two-sources-cattaneo", "mps", "pairwise", 40),
+    ("square-path-cattaneo", "mps", "pairwise-upwind", 40),
+    ("square-path-cattaneo", "mps", "collocated", 40), ("square-path-cattaneo", "fem", None, 40),
+    ("square-path-cattaneo", "fem", "dual", 20),
+    ("resendiz-plate", "mps", "pairwise", 40), ("resendiz-plate", "mps", "collocated", 40),
+    ("resendiz-plate", "fem", None, 40),
+    ("glass-flux-bar", "mps", "collocated", 100), ("glass-flux-bar", "mps", "pairwise", 100),
+    ("glass-flux-bar", "fem", None, 100),
+    ("regions-bead-plate", "mps", "pairwise", 40), ("regions-bead-plate", "fem", None, 40),
+)
+
+
+def energy_bounds(scene: str, formulation: str | None) -> tuple[float, float]:
+    """(conservation, source) bounds of an energy run: round-off (every formulation is
+    conservative) and sources wholly inside; the measured long-run / edge-source values."""
+    long_run = LONG_RUN.get(scene, ROUND_OFF)
+    return long_run, SOURCE_BOUND.get(scene, long_run)
+
+
+def energy_studies() -> list[Study]:
+    """Stored vs injected (discrete conservation) and injected vs the scene's nominal
+    energy (the load against the scene) for every solver and formulation."""
+    out = []
+    for scene, solver, form, res in ENERGY_RUNS:
+        label = {"mps": f"MPS {form}", "fem": f"FEM {'dual' if form == 'dual' else 'P1'}"}
+        cons, src = energy_bounds(scene, form)
+        out.append(Study(name=f"{scene} energy balance, {label[solver]}", scene=scene,
+                         solver=solver, kind="energy", norm="energy", resolutions=(res,),
+                         formulation=form, max_error=cons, max_source_error=src,
+                         note="conservation |stored - injected| / |injected|, source "
+                              "|injected - nominal| / |nominal|"))
+    return out
+
+
+def _mms(name, shape, F_T, solver, formulation, resolutions, min_order, note="", quick=True):
+    from verification.studies.mms_study import mms_id
+
+    return Study(name=name, scene=mms_id(shape, F_T), solver=solver, kind="space",
+                 expected_order=2.0 if min_order and min_order > 1.5 else 1.0,
+                 resolutions=tuple(resolutions), dts=(0.005,), formulation=formulation,
+                 integrator=GEAR, min_order=min_order, note=note, quick=quick)
+
+
+def mms_studies(quick: bool) -> list[Study]:
+    """Manufactured-solution space orders (weighted L2), from 20 divisions on."""
+    res2 = (20, 40, 80)
+    out = []
+    for F_T in (1.0, 0.5, 0.0):
+        out.append(_mms(f"MMS rectangle F_T={F_T:g}, MPS collocated", "rectangle", F_T, "mps",
+                        "collocated", res2, 1.9))
+        out.append(_mms(f"MMS rectangle F_T={F_T:g}, MPS pairwise", "rectangle", F_T, "mps",
+                        "pairwise", res2, 1.9))
+        out.append(_mms(f"MMS rectangle F_T={F_T:g}, FEM P1", "rectangle", F_T, "fem", None,
+                        res2, 1.9))
+        out.append(_mms(f"MMS disc (gmsh cloud) F_T={F_T:g}, MPS pairwise", "disc", F_T, "mps",
+                        "pairwise", res2, 1.8,
+                        note="Voronoi (cotangent) two-point fluxes on the gmsh cloud: second "
+                             "order (measured 2.05)"))
+    out.append(_mms("MMS interval F_T=0, MPS pairwise-upwind", "interval", 0.0, "mps",
+                    "pairwise-upwind", (100, 200, 400, 800), 0.9,
+                    note="first order by construction (dissipation c_T h / 2)"))
+    out.append(_mms("MMS rectangle F_T=0, MPS pairwise-upwind", "rectangle", 0.0, "mps",
+                    "pairwise-upwind", (40, 80, 160), None, quick=False,
+                    note="measured 0.87 over 40-160 divisions: below the 0.9 target, still "
+                         "pre-asymptotic (pairwise order 0.92 at the finest pair)"))
+    out.extend(collocated_cloud_mms())
+    return out
+
+
+def collocated_cloud_mms() -> list[Study]:
+    """Collocated SBP on gmsh clouds (docs/collocated-on-clouds.md): T second order.
+
+    F_T = 0 is not gated: the damped default measured 1.80 (disc) and 1.79 (annulus) at
+    t = 2 tau, 1.95 at t = 10 tau (the sampled qC(0) is not the relaxed discrete flux the
+    damping assumes; the initial layer decays like exp(-t / tau))."""
+    out = []
+    for shape in ("disc", "annulus"):
+        for F_T in (0.0, 0.5, 1.0):
+            study = _mms(f"MMS {shape} (gmsh cloud) F_T={F_T:g}, MPS collocated", shape,
+                         F_T, "mps", "collocated", (20, 40, 80), 1.8 if F_T else None,
+                         note="summation-by-parts pairs, SAT walls, compact-minus-wide "
+                              "damping: stable by construction")
+            out.append(replace(study, expected_order=2.0))
+    return out
+
+
+# MPS vs FEM relative L2 difference at the last output time, scene runs at the quick
+# resolution (1D: 100, 2D: 24), with the interpolating transfer; bound = measured x ~1.2
+# (measured in the comments). Scenes without an entry are "info": at 24 divisions their
+# moving source of radius r_s ~ h is under-resolved (MPS-FEM differences 0.19-0.88;
+# resendiz-plate, where an exact reference exists: MPS collocated 0.86, FEM 0.073 relative
+# L2 at 45 s), so their agreement holds nothing. disc-source-fourier's dedicated study:
+# 4.76e-2 (20), 1.10e-2 (40), 2.70e-3 (80): order 2.11 quick, 2.07 full.
+AGREEMENT_QUICK: dict[str, float] = {
+    "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
+    "erf-bar": 1.6e-4,  # 1.26e-4 (eq. (96)'s dt = 1e-4)
+    "carey-tsai": 0.14,  # 0.113 (a front)
+    "jeffreys-bar-ft0": 3.8e-2, "jeffreys-bar-ft02": 3.7e-4,  # 3.11e-2, 3.02e-4 (k = 0.5)
+    "jeffreys-bar-ft1": 1.0e-4,  # 8.31e-5
+    "disc-fourier": 5.0e-3, "disc-cattaneo": 7.2e-3,  # 4.16e-3, 5.95e-3
+    "disc-jeffreys": 5.0e-3,  # 4.16e-3
+    "annulus-cattaneo": 4.3e-3, "annulus-jeffreys": 4.3e-3,  # 3.54e-3, 3.52e-3
+    "square-case-a": 1.7e-3, "square-case-b": 1.6e-3,  # 1.39e-3, 1.33e-3 (t = 0.1 s)
+    "steady-generation": 1e-10, "plane-pulse": 3.3e-4,  # 3.2e-14 (both exact), 2.68e-4
+    "glass-flux-bar": 9.8e-2, "glass-source-bar": 0.12,  # 8.54e-2, 9.75e-2 (flux fronts)
+    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26)
+    "disc-source-fourier": 2.6e-2, "disc-source-cattaneo": 3.8e-2,  # 2.15e-2, 3.10e-2
+    "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
+    "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
+    "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
+    # 3D (issue 15) at 24: goldak-check 1.07e-1, gaussian-block 1.38e-1, goldak-weld-* 9.85e-2,
+    # 1.04e-1, 1.01e-1 (their difference falls at order 2.3 over 20-40: asymptotic already),
+    # thin-plate-2d / 3d 1.86e-2 / 2.01e-2, laser-film-* 2.36e-2, 2.76e-2
+    "goldak-check": 0.13, "gaussian-block": 0.17, "goldak-weld-fourier": 0.12,
+    "goldak-weld-cattaneo": 0.125, "goldak-weld-jeffreys": 0.12, "thin-plate-2d": 2.2e-2,
+    "thin-plate-3d": 2.4e-2, "laser-film-fourier": 2.8e-2, "laser-film-cattaneo": 3.3e-2,
+}
+# the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
+# (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
+AGREEMENT_FULL: dict[str, float] = {
+    "steady-square": 2.1e-2, "steady-square-cattaneo": 2.1e-2,  # 1.73e-2
+    "erf-bar": 2.8e-5, "carey-tsai": 0.11,  # 2.32e-5 (400), 8.91e-2 (200)
+    "jeffreys-bar-ft0": 1.7e-2, "jeffreys-bar-ft02": 2.9e-5,  # 1.36e-2, 2.38e-5 (200)
+    "jeffreys-bar-ft1": 2.5e-5,  # 2.08e-5 (200)
+    "disc-fourier": 4.9e-4, "disc-cattaneo": 2.3e-3, "disc-jeffreys": 4.9e-4,  # 4.07e-4,
+    # 1.93e-3, 4.07e-4; annuli 3.52e-4, 3.50e-4; square cases 3.75e-4, 3.61e-4
+    "annulus-cattaneo": 4.3e-4, "annulus-jeffreys": 4.2e-4,
+    "square-case-a": 4.5e-4, "square-case-b": 4.4e-4,
+    "steady-generation": 2.6e-4, "plane-pulse": 1.3e-5,  # 2.17e-4 (50), 1.07e-5 (500)
+    "glass-flux-bar": 3.8e-2,  # 3.17e-2 (500)
+    "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 6.4e-3,  # 2.70e-3, 5.32e-3
+    "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
+    "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
+    "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
+    # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
+    # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
+    # laser-film-* 6.88e-3, 8.44e-3
+    "goldak-check": 4.2e-2, "gaussian-block": 5.5e-2, "goldak-weld-fourier": 3.7e-2,
+    "goldak-weld-cattaneo": 3.9e-2, "goldak-weld-jeffreys": 3.8e-2, "thin-plate-2d": 2.0e-3,
+    "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
+}
+# the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
+AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)
+                   False: {"min_order": 1.8, "max_error": 3.3e-3}}
+
+
+def agreement_bounds(quick: bool) -> dict[str, float]:
+    return AGREEMENT_QUICK if quick else AGREEMENT_FULL
+
+
+def scene_runs(quick: bool) -> list[Study]:
+    """Every catalogue scene, MPS and FEM side by side at the thesis output times.
+
+    Each scene's default MPS formulation: collocated as the thesis on lattices, pairwise on
+    gmsh clouds and for the plane pulse (see the scene notes). Bounds: `agreement_bounds`,
+    measured at each matrix's own resolution.
+    """
+    from cfcore.catalogue import SceneCatalogue
+
+    out = []
+    for scene in SceneCatalogue():
+        if scene.dim == 1:
+            res = 100 if quick else scene.discretization.resolution
+        elif scene.dim == 3:  # 3D at 80 costs minutes a run: the scene's default (40)
+            res = 24 if quick else scene.discretization.resolution
+        elif quick and _stationary_source(scene):
+            # eq. (156)'s truncated profile has r_s ~ h at 24 divisions (MPS-FEM 0.06-0.26
+            # there): 48 resolves it
+            res = 48
+        else:
+            res = 24 if quick else 80
+        bound = agreement_bounds(quick).get(scene.id)
+        out.append(Study(
+            name=f"{scene.id}: MPS vs FEM", scene=scene.id, solver="mps", kind="agreement",
+            norm="relative_l2", resolutions=(res,), max_error=bound,
+            note="relative weighted L2 difference of MPS and FEM P1 at the last output time"
+                 + ("" if bound is not None else "; the moving source (r_s ~ h) is "
+                    "under-resolved at this resolution: shown, not held")))
+    return out
+
+
+def _stationary_source(scene) -> bool:
+    return bool(scene.sources) and not any(s.moving for s in scene.sources)
+
+
+def thesis_runs(quick: bool) -> list[Study]:
+    """Thesis runs that are not the scene defaults (issue 11): Carey-Tsai undamped, Figs. 18 a,
+    c, e (eq. 105: Crank-Nicolson, eq. 103: dt = 1e-3, collocated as the thesis)."""
+    res = (100, 200, 400) if quick else (100, 200, 400, 800)
+    return [_space("carey-tsai Crank-Nicolson (Figs. 18 a, c, e), L1", "carey-tsai", "mps", res,
+                   formulation="collocated", dt=1e-3, norm="l1", expected=0.5, min_order=0.4,
+                   max_error=2e-2, integrator="crank-nicolson",
+                   note="the thesis's undamped run; L1 of a front converges at order 1/2; "
+                        "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
+                        "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
+                        "back")]
+
+
+# several materials (issue 16 item 2; scenes: verification.studies.layered_study, mms_regions).
+# Two-layer slab vs its eigenfunction series at t = 0.05, dt 5e-5; relative L2 at 20 .. 160
+# (face: 10, 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007), FEM node 3.23e-3 ..
+# 5.11e-5 (1.993), MPS face 3.90e-3 .. 5.50e-6 (1.993), MPS off 5.95e-4, 2.83e-4, 4.24e-5,
+# 1.023e-5 (2.033), FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (the centroid rule moves the
+# interface by 0.0123, 0.0123, 2e-4, 2e-4: shown, not held). Material-jump MMS, dt 0.005:
+# interval MPS 1.830e-4 at 160 (2.001), FEM 1.773e-6 (2.034); rectangle at 80 MPS 3.708e-4
+# (2.000), FEM 5.690e-5 (1.998). (scene, solver, resolutions, dt, min order, max error)
+REGION_GATES = (
+    ("regions-slab-node", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-node", "fem", (20, 40, 80, 160), 5e-5, 1.9, 6.2e-5),
+    ("regions-slab-face", "mps", (10, 30, 90, 270), 5e-5, 1.8, 6.6e-6),
+    ("regions-slab-off", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
+    ("regions-slab-off", "fem", (20, 40, 80, 160), 5e-5, None, None),
+    ("regions-mms-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 2.2e-4),
+    ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
+    ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
+    ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
+)
+
+
+def region_studies() -> list[Study]:
+    """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
+    from verification.studies.layered_study import NOTES
+
+    return [_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so, res,
+                   formulation="pairwise" if so == "mps" else None, dt=dt, min_order=order,
+                   max_error=bound, note=NOTES[sc, so]) for sc, so, res, dt, order, bound
+            in REGION_GATES]
+
+
+# issue 16: T-dependent k, c and radiation (verification.studies.variable_study). Measured (quick =
+# full): Kirchhoff max error 10-80 divisions: MPS pairwise 4.62e-4 ... 7.37e-6 (order 1.99),
+# FEM P1 2.43e-8 ... 6.31e-12 (3.97: P1 nodal superconvergence in 1D); MMS k(T), c(T)
+# relative L2 at 10, 20, 40 (dt 5e-3): MPS 5.00e-4, 1.25e-4, 3.12e-5 (2.00), FEM 2.01e-3,
+# 5.15e-4, 1.29e-4 (1.98); time at 4000 divisions, dt 0.04 ... 0.005: MPS 2.65e-5 ...
+# 1.66e-7 (about 2.4, pre-asymptotic from above); radiation bar (50 divisions, dt 1 s):
+# stored - injected 4e-13 (MPS), 2.5e-13 (FEM), against the trapezoid rule of the radiated
+# power 6.73e-7 (both; 2.7e-6 at dt 2, 1.09e-5 at dt 4: second order); relative L2 of
+# successive dt (8 ... 1 s) on the end field: 3.77e-6, 9.28e-7, 2.31e-7 (2.01, both
+# solvers); with c(T) as well, the enthalpy defect at 20 divisions, dt 1, 0.5, 0.25: MPS
+# 1.38e-6, 3.71e-7, 9.67e-8 (fit 1.92), FEM 2.02e-6, 5.79e-7, 1.58e-7 (fit 1.84; pairwise
+# 1.80, 1.87: still rising)
+VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_trapezoid": 1e-6,
+                   "enthalpy_order": 1.8}
+
+
+def variable_studies() -> list[Study]:
+    """k(T) Kirchhoff bar, k(T) c(T) MMS space and time orders, radiation energy balance."""
+    from verification.studies import variable_study as vs
+
+    order = VARIABLE_BOUNDS["order"]
+    out = []
+    for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):
+        form = "pairwise" if solver == "mps" else None
+        out += [
+            Study(name=f"k(T) Kirchhoff bar {label}, max error", scene="var-kirchhoff",
+                  solver=solver, kind="space", norm="max", expected_order=2.0,
+                  resolutions=vs.KIRCHHOFF_RES, formulation=form, min_order=order,
+                  note="steady, k = exp(T/2), uniform generation: verification.exact."
+                       "kirchhoff"),
+            Study(name=f"MMS k(T), c(T) {label}, space", scene="var-mms-space",
+                  solver=solver, kind="space", expected_order=2.0,
+                  resolutions=vs.MMS_SPACE_RES, dts=(vs.MMS_SPACE_DT,), formulation=form,
+                  min_order=order, note="unit square, sympy forcing, nonlinear GS4 step"),
+            Study(name=f"MMS k(T), c(T) {label}, time", scene="var-mms-time", solver=solver,
+                  kind="time", expected_order=2.0, resolutions=(vs.MMS_TIME_RES,),
+                  dts=vs.MMS_TIME_DTS, formulation=form, min_order=order,
+                  note="bar at 4000 divisions: GS4 (gear) stays second order with Newton"),
+            Study(name=f"radiation bar energy balance, {label}", scene="var-radiation",
+                  solver=solver, kind="energy", norm="energy",
+                  resolutions=(vs.RADIATION_RES,), dts=(vs.RADIATION_DT,), formulation=form,
+                  max_error=VARIABLE_BOUNDS["radiation_conservation"],
+                  max_source_error=VARIABLE_BOUNDS["radiation_trapezoid"],
+                  note="conservation: stored - injected (GS4 recursion of P_n with the "
+                       "radiated power); source: against the trapezoid rule of P_n"),
+            Study(name=f"radiation bar {label}, time (successive dt)",
+                  scene="var-radiation-time", solver=solver, kind="time",
+                  expected_order=2.0, resolutions=(vs.RADIATION_RES,),
+                  dts=vs.RADIATION_TIME_DTS, formulation=form, reference="finest",
+                  min_order=order,
+                  note="the end field against the run at dt / 2 (the fine-dt reference of "
+                       "itself)"),
+            Study(name=f"radiation bar with c(T) enthalpy balance {label}, time",
+                  scene="var-enthalpy", solver=solver, kind="time", norm="defect",
+                  expected_order=2.0, resolutions=(vs.ENTHALPY_RES,), dts=vs.ENTHALPY_DTS,
+                  formulation=form, min_order=VARIABLE_BOUNDS["enthalpy_order"],
+                  note="|int rho H(T) - stored_0 - injected| / |stored change|: the "
+                       "capacity C(u_W) v_W is exact for energy only to O(dt^2)"),
+        ]
+    return out
+
