@@ -127,7 +127,6 @@ def discretise(
         "n_q": int(ops.n_q),
         "notes": notes,
     }
-    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
     if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
         if formulation != "primal" or lumped:
             raise SceneError("T-dependent properties and radiation: FEM primal P1 only")

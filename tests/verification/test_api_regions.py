@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from cfcore.scene import SceneError
-from verification.api import SceneBuilder, Simulation
+from verification.driver.api import SceneBuilder, Simulation
 
 
 def slab() -> SceneBuilder:
