@@ -93,7 +93,7 @@ def test_adaptive_same_error_in_half_the_fixed_wall_time():
     """Issue 16's check on the pulsed scene (three 1 s windows in 150 s): adaptive at
     rtol 1e-5 against the largest fixed dt (restarted at the window edges, the fair
     baseline) with at most its error; ratio of min-of-3 interleaved wall times <= 0.5
-    (measured 0.28 at 441 unknowns: 696 steps against 9600)."""
+    (measured 0.21 and 0.28 in two bench runs at 441 unknowns: 694 steps against 9600)."""
     scene = ba.pulsed_scene("pulsed")
     d, system, scheme = ba._parts(scene)
     ref = ba.ode_reference(scene, system, d.initial_T)
