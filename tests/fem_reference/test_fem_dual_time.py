@@ -10,7 +10,7 @@ import pytest
 from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from fem_reference import discretise
-from verification.api import SceneBuilder, Simulation
+from verification.driver.api import SceneBuilder, Simulation
 from verification.exact.duhamel import bar_wall_history
 
 RAMP = {"t": [0.0, 0.05], "values": [0.0, 100.0]}

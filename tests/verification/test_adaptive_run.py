@@ -1,6 +1,6 @@
 """Adaptive runs through `run_scene` and the CLI: energy, output times, bad input, and the
 gate of issue 16: on the pulsed-source scene the same error as the best fixed dt in at most
-half its wall time (verification.bench_adaptive; ratio measured in this run)."""
+half its wall time (verification.bench.adaptive; ratio measured in this run)."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from cfcore.adaptive import break_times, integrate_adaptive
 from cfcore.catalogue import SceneCatalogue
 from cfcore.linsolve import clear_cache
 from cfcore.scene import SceneError
-from verification import bench_adaptive as ba
-from verification.run import run_scene
+from verification.bench.registry import adaptive as ba
+from verification.driver.run import run_scene
 
 
 def _small(sid: str, resolution: int = 20, **time_changes):
@@ -64,7 +64,7 @@ def test_bad_tolerances_are_one_line_errors(rtol, atol, match):
 
 
 def test_cli_rtol_writes_the_dt_history(tmp_path):
-    from verification.cli import main
+    from verification.driver.cli import main
 
     out = tmp_path / "run"
     assert main(["run", "square-pulsed-fourier", "--resolution", "10", "--rtol", "1e-3",
