@@ -10,7 +10,7 @@ adaptive (`cfcore.adaptive`): an rtol sweep. For each adaptive run the best fixe
 largest reaching its error; the ratio of wall times (min of REPEAT runs each, factor caches
 cleared before every run, so factorisations count) is the result; the plain fixed-dt march
 (no restart at the window edges) is reported beside it. PETSc TS adaptive BDF2 runs where
-the system python imports petsc4py (`bench_adaptive_petsc`; not in the project venv).
+the system python imports petsc4py (`verification.bench.adaptive_petsc`; not in the project venv).
 """
 
 from __future__ import annotations
@@ -194,7 +194,7 @@ def measure_outputs(rtols=(1e-4, 1e-5, 1e-6)) -> list[dict]:
 
 
 def petsc_compare(res: dict, quick: bool) -> tuple[list[dict], str]:
-    """PETSc TS adaptive BDF2 on the pulsed system (`bench_adaptive_petsc`), each run
+    """PETSc TS adaptive BDF2 on the pulsed system (`verification.bench.adaptive_petsc`), each run
     against our fastest adaptive run reaching its error; skipped without petsc4py."""
     from verification.bench.adaptive_petsc import petsc_rows
 

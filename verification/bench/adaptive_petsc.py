@@ -1,4 +1,4 @@
-"""PETSc TS adaptive BDF2 on the pulsed scene's semi-discrete system (`bench_adaptive`).
+"""PETSc TS adaptive BDF2 on the pulsed scene of `verification.bench.adaptive`.
 
 The same free-dof ODE u' = A u + b0 + chi(t) s that scipy's reference integrates (A =
 -M^-1 K_ff with M diagonal, s the source's load over M, chi = 1 inside a window), written
@@ -83,7 +83,7 @@ def petsc_adaptive(scene, system, u0: np.ndarray, rtol: float, dt0: float,
     Returns wall_s, steps, rejected and the free-dof states at the output times."""
     from cfcore.adaptive import break_times
     from verification.bench.ivp import _ode
-    from verification.bench.peers import petsc_python
+    from verification.bench.peers_petsc import petsc_python
 
     py = petsc_python()
     if py is None:
@@ -128,6 +128,6 @@ def petsc_rows(scene, system, u0, ref: np.ndarray, size: float, rtols, dt0: floa
 
 def available() -> bool:
     """True where the system python imports petsc4py."""
-    from verification.bench.peers import petsc_python
+    from verification.bench.peers_petsc import petsc_python
 
     return petsc_python() is not None and os.path.exists("/usr/bin/python3")
