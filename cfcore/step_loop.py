@@ -133,18 +133,19 @@ class CompiledLoop:
         big = np.empty(m)
         p, b = self.st._packed, self.parts
         probes = self.rec.probes[k:end + 1]
+        hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
             j = march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku, u, v,
                             Rs, G, self.guard.rate_w, p.scal, state, rates, big,
                             self.probe_parts, probes, j)
             if j < m:  # a step the compiled trigger hands back: Python's checks decide
-                self.guard.recent = [float(x) for x in big[max(j - 2, 0):j]]
+                self.guard.recent = (hist + [float(x) for x in big[:j]])[-3:]
                 self.guard.unpack(state, float(rates[j + 1]))
                 self.guard.check(k + j, t0 + (k + j) * dt, u, float(big[j]),
                                  float(rates[j + 1]), Rs[j + 1])
                 j += 1
-        self.guard.recent = [float(x) for x in big[max(m - 3, 0):m]]
+        self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
         return Rs[m].copy(), float(rates[m])
 

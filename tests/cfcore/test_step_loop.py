@@ -75,7 +75,8 @@ def march(system, n_steps, hooks: bool, outputs=(25, 60), growth_limit="auto"):
     probe = sp.random(3, n, 0.1, random_state=4, format="csr")
     probe = (probe + sp.csr_matrix(([1.0], ([0], [0])), shape=(3, n))).tocsr()  # a fixed dof
     calls = []
-    tr = integrate(system, scheme, 1e-3, n_steps, np.zeros(n), output_steps=list(outputs),
+    tr = integrate(system, scheme, 1e-3, n_steps, np.zeros(n),
+                   output_steps=None if outputs is None else list(outputs),
                    probe_matrix=probe, stepper=st, growth_limit=growth_limit,
                    on_step=(lambda k, s: calls.append(k)) if hooks else None)
     assert len(calls) == (n_steps if hooks else 0)
@@ -95,8 +96,9 @@ def test_compiled_loop_matches_python_loop():
 
 
 @needs_numba
+@pytest.mark.parametrize("outputs", [(25, 60), None])
 @pytest.mark.parametrize("limit", [0.05, "auto"])
-def test_compiled_loop_raises_as_python_loop(limit):
+def test_compiled_loop_raises_as_python_loop(limit, outputs):
     """The same step and message from both loops: a tight fixed bound, a load turning NaN."""
     def source(t):
         return np.full(120, np.nan if t > 0.0305 else 1e-2)
@@ -105,7 +107,7 @@ def test_compiled_loop_raises_as_python_loop(limit):
     errors = []
     for hooks in (False, True):
         with pytest.raises(DivergenceError) as info:
-            march(system, 100, hooks=hooks, growth_limit=limit)
+            march(system, 100, hooks=hooks, outputs=outputs, growth_limit=limit)
         errors.append(info.value)
     a, b = errors
     assert (a.step, a.field_name, str(a)) == (b.step, b.field_name, str(b)), (str(a), str(b))
