@@ -113,7 +113,9 @@ class BandedSolve:
     def __init__(self, A: sp.spmatrix, order: tuple[np.ndarray, int, int]):
         """Prepare from the arguments (see the class docstring)."""
         self.perm, self.kl, self.ku = order
-        P = sp.coo_matrix(sp.csr_matrix(A)[self.perm][:, self.perm])
+        natural = bool(np.array_equal(self.perm, np.arange(len(self.perm))))
+        A = sp.csr_matrix(A)
+        P = sp.coo_matrix(A if natural else A[self.perm][:, self.perm])
         n = P.shape[0]
         self.ab = np.zeros((n, 2 * self.kl + self.ku + 1))
         self.ab[P.row, P.col - P.row + self.kl] = P.data

@@ -73,11 +73,17 @@ def block_diagonal_inverse(A: sp.spmatrix,
     )
 
 
-def _index(idx: np.ndarray) -> slice | np.ndarray:
+def as_slice(idx: np.ndarray) -> slice | np.ndarray:
     """A slice when idx is a contiguous range (views instead of fancy-index copies)."""
     if len(idx) and idx[-1] - idx[0] == len(idx) - 1:
         return slice(int(idx[0]), int(idx[-1]) + 1)
     return idx
+
+
+def submatrix(A: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray) -> sp.csr_matrix:
+    """A[rows][:, cols] as CSR, by slices where the index sets are contiguous ranges (fancy
+    indexing was half of a 1D stepper's set-up: 16 selections at ~60 us each)."""
+    return sp.csr_matrix(A[as_slice(rows)][:, as_slice(cols)])
 
 
 @dataclass(frozen=True)
@@ -117,12 +123,12 @@ class FactorisedSolve:
             mask = np.zeros(self.n, dtype=bool)
             mask[local] = True
             p, q = np.flatnonzero(~mask), np.flatnonzero(mask)
-            Aqq_inv = block_diagonal_inverse(A[q][:, q])
+            Aqq_inv = block_diagonal_inverse(submatrix(A, q, q))
             if Aqq_inv is not None:
                 self.condensed = True
                 self.p, self.q = p.astype(np.int64), q.astype(np.int64)
-                self.p_view, self.q_view = _index(p), _index(q)
-                A_pq, A_qp = A[p][:, q].tocsr(), A[q][:, p].tocsr()
+                self.p_view, self.q_view = as_slice(p), as_slice(q)
+                A_pq, A_qp = submatrix(A, p, q), submatrix(A, q, p)
                 # folded products: B = A_pq A_qq^-1, C = A_qq^-1 A_qp (one matvec each)
                 self.B = (A_pq @ Aqq_inv).tocsr()
                 self.C = (Aqq_inv @ A_qp).tocsr()
@@ -130,7 +136,7 @@ class FactorisedSolve:
                 diag = Aqq_inv.nnz == Aqq_inv.shape[0] and np.array_equal(
                     Aqq_inv.indices, np.arange(Aqq_inv.shape[0]))
                 self.dq = Aqq_inv.diagonal() if diag else None
-                A = (A[p][:, p] - self.B @ A_qp).tocsr()
+                A = (submatrix(A, p, p) - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
         # a narrow band (1D) is factorised as a band: cheaper than any candidate to set up

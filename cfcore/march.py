@@ -28,7 +28,7 @@ from cfcore import step_kernels as kern
 from cfcore import step_loop
 from cfcore.divergence import DivergenceError, GrowthBound, StepGuard  # noqa: F401
 from cfcore.gs4 import GS4FirstOrder
-from cfcore.linsolve import factorise
+from cfcore.linsolve import as_slice, factorise
 from cfcore.material import Material
 from cfcore.protocols import FirstOrderSystem
 from cfcore.recorder import Recorder, output_set
@@ -120,9 +120,14 @@ class GS4Stepper:
         self.f = _free_dofs(self.n, con)
         f, c = self.f, self.c
         self.all_free = len(c) == 0
-        # one row selection per matrix (the slicing was half the set-up at 401 unknowns)
-        M_f, K_f = (M, K) if self.all_free else (M[f], K[f])
-        self.M_ff, self.K_ff = (M, K) if self.all_free else (M_f[:, f], K_f[:, f])
+        # one row selection per matrix, by slices where f is a contiguous range (the fancy
+        # selections were half the set-up at 401 unknowns)
+        if self.all_free:
+            M_f, K_f, self.M_ff, self.K_ff = M, K, M, K
+        else:
+            rows = as_slice(f)
+            M_f, K_f = sp.csr_matrix(M[rows]), sp.csr_matrix(K[rows])
+            self.M_ff, self.K_ff = sp.csr_matrix(M_f[:, rows]), sp.csr_matrix(K_f[:, rows])
         self.M_fc, self.K_fc = M_f[:, c].tocsr(), K_f[:, c].tocsr()
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
