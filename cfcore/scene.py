@@ -16,6 +16,7 @@ import numpy as np
 from cfcore.material import Material
 
 if TYPE_CHECKING:
+    from cfcore.regions import Region
     from cfcore.timefunc import TimeFunction
 
 
@@ -31,8 +32,9 @@ SIDES = {
     "disc": ("outer",),
     "annulus": ("outer", "inner"),
 }
-BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection")
-SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak")
+BOUNDARY_KINDS = ("temperature", "flux", "insulated", "convection", "radiation")
+SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "goldak",
+                 "gaussian-column", "laser", "expression")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
 
@@ -110,7 +112,8 @@ class Boundary:
     """One boundary condition on a side ('all' = every side not named elsewhere).
 
     temperature: T = value [K]; flux: value [W/m^2] INTO the body; insulated: zero total
-    normal flux; convection: outward flux h (T - T_inf). `gradient` (optional) makes the
+    normal flux; convection: outward flux h (T - T_inf); radiation: outward flux
+    emissivity sigma (T^4 - T_inf^4) (nonlinear: `cfcore.newton`). `gradient` (optional) makes the
     temperature or flux value linear in x: value + gradient . x (steady square: T(x, 0) = x).
     `value` may be a `cfcore.timefunc.TimeFunction` of t: value(t) + gradient . x.
     """
@@ -121,6 +124,7 @@ class Boundary:
     h: float = 0.0
     T_inf: float = 0.0
     gradient: tuple[float, ...] = ()
+    emissivity: float = 0.0  # kind 'radiation' only (issue 16)
 
     @property
     def history(self) -> TimeFunction | None:
@@ -156,8 +160,12 @@ class Source:
     radius 0 a uniform generation `power` [W/m^3] in the whole body, else a disc of that
     radius carrying `power` [W]; plane-pulse: energy `power` [J/m^2 in 1D] released at
     `position` at time on[0]; goldak: the double ellipsoid of `cfcore.goldak` with semi-axes
-    width a, depth b, front c_f, rear c_r and optional fractions (f_front, f_rear).
-    Moving sources follow piecewise-constant velocity legs; after the last leg they rest.
+    width a, depth b, front c_f, rear c_r and optional fractions (f_front, f_rear);
+    gaussian-column, laser, expression: the profiles of `cfcore.profiles` (a Gaussian in x, y
+    uniform through a box's thickness; a surface Gaussian of 1/e^2 radius `radius` times
+    absorption exp(-alpha depth); a user's `profile` expression of (x, y, z, t), `radius` its
+    support). Moving sources follow piecewise-constant velocity legs (a polyline path is
+    stored as its legs); after the last leg they rest.
     """
 
     shape: str
@@ -171,6 +179,8 @@ class Source:
     front: float = 0.0
     rear: float = 0.0
     fractions: tuple[float, ...] = ()
+    absorption: float = 0.0
+    profile: str = ""
 
     @property
     def history(self) -> TimeFunction | None:
@@ -184,6 +194,7 @@ class Source:
 
     @property
     def moving(self) -> bool:
+        """True when a leg has a nonzero velocity."""
         return any(any(v != 0.0 for v in leg.velocity) for leg in self.path)
 
     @property
@@ -195,9 +206,14 @@ class Source:
             from cfcore.goldak import reach
 
             return reach(self)
+        if self.shape in ("gaussian-column", "laser", "expression"):
+            from cfcore.profiles import reach
+
+            return reach(self)
         return self.radius
 
     def active(self, t: float) -> bool:
+        """True inside the on-window on[0] <= t <= on[1]."""
         return self.on[0] <= t <= self.on[1]
 
     def position_at(self, t: float) -> np.ndarray:
@@ -223,6 +239,7 @@ class Source:
 
     @property
     def max_speed(self) -> float:
+        """The fastest leg's speed [m/s] (0 at rest)."""
         return max((float(np.linalg.norm(leg.velocity)) for leg in self.path), default=0.0)
 
 
@@ -313,6 +330,7 @@ class Scene:
     thesis_ref: str = ""
     notes: tuple[str, ...] = ()
     references: tuple[str, ...] = ()
+    regions: tuple[Region, ...] = ()  # several materials (cfcore.regions); () = homogeneous
 
     @property
     def dim(self) -> int:

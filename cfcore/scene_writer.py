@@ -18,7 +18,8 @@ def scene_to_dict(scene: Scene) -> dict:
     d: dict = {"id": scene.id, "title": scene.title, "chapter": scene.chapter,
                "thesis_ref": scene.thesis_ref, "notes": list(scene.notes),
                "references": list(scene.references),
-               "material": {"k": m.k, "rho": m.rho, "c": m.c, "tau": m.tau, "F_T": m.F_T}}
+               "material": {"k": _property(m, "k"), "rho": m.rho, "c": _property(m, "c"),
+                            "tau": m.tau, "F_T": m.F_T}}
     keys = DOMAIN_KEYS.get(dom.shape, ())
     d["domain"] = {"shape": dom.shape} | {
         k: (list(getattr(dom, k)) if k == "size" else getattr(dom, k)) for k in keys}
@@ -37,6 +38,10 @@ def scene_to_dict(scene: Scene) -> dict:
                        else {"rho_inf": ig.rho_inf, "rho_s": ig.rho_s})
     d["discretization"] = {f.name: getattr(scene.discretization, f.name)
                            for f in fields(DiscretizationChoice)}
+    if scene.regions:  # several materials (cfcore.regions)
+        from cfcore.regions import region_to_dict
+
+        d["regions"] = [region_to_dict(r) for r in scene.regions]
     return d
 
 
@@ -48,7 +53,15 @@ def _boundary_dict(b: Boundary) -> dict:
             out["gradient"] = list(b.gradient)
     elif b.kind == "convection":
         out |= {"h": b.h, "T_inf": b.T_inf}
+    elif b.kind == "radiation":
+        out |= {"emissivity": b.emissivity, "T_inf": b.T_inf}
     return out
+
+
+def _property(m, key: str):
+    """k or c: the number, or a T-dependent property's scene form (`cfcore.properties`)."""
+    p = getattr(m, f"{key}_of_T", None)
+    return getattr(m, key) if p is None else p.to_data()
 
 
 def _source_dict(s: Source) -> dict:
@@ -59,6 +72,10 @@ def _source_dict(s: Source) -> dict:
             out["fractions"] = list(s.fractions)
     elif s.shape != "plane-pulse":
         out["radius"] = s.radius
+    if s.shape == "laser":
+        out["absorption"] = s.absorption
+    if s.shape == "expression":
+        out["profile"] = s.profile
     if s.shape != "plane-pulse":
         if s.path:
             out["path"] = [[leg.until, *leg.velocity] for leg in s.path]
@@ -79,7 +96,8 @@ def scene_to_toml(scene: Scene) -> str:
         if isinstance(v, list) and len(v) > 1 and all(isinstance(x, str) for x in v):
             lines += [f"{k} = ["] + [f"    {_toml_value(x)}," for x in v] + ["]"]
         elif not isinstance(v, dict) and not (isinstance(v, list) and k in ("boundary",
-                                                                             "source")):
+                                                                             "source",
+                                                                             "regions")):
             lines.append(f"{k} = {_toml_value(v)}")
     for k, v in d.items():
         if isinstance(v, dict):
