@@ -92,6 +92,7 @@ def time_at_error(errors, times, target: float) -> float:
 
 
 def fmt(x) -> str:
+    """A number or value as the tables print it."""
     if isinstance(x, str):
         return x
     if x is None:
@@ -116,6 +117,7 @@ def table(title: str, columns: list[str], rows: list[list]) -> str:
 
 
 def finite(x: float, default: float = math.nan) -> float:
+    """x as a float if finite, else `default` (for JSON keys)."""
     x = float(x)
     return x if math.isfinite(x) else default
 

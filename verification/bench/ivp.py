@@ -138,6 +138,7 @@ def _case(name: str, quick: bool) -> dict:
 
 
 def run(quick: bool) -> dict:
+    """Every case's runs, the time-to-error rows and the headline speedups."""
     warm_up()
     with single_threaded():
         cases = {name: _case(name, quick) for name in CASES}

@@ -25,11 +25,13 @@ STEPS = 100
 
 
 def candidates() -> tuple[str, ...]:
+    """The inner solvers installed here."""
     base = ("superlu", "cholmod") if cholmod_available() else ("superlu",)
     return (*base, "amg", "cg")
 
 
 def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
+    """Set-up and per-step cost of every candidate on one scene, and their agreement."""
     from mps import discretise
 
     scene = _scene(dim, model, n)
@@ -68,6 +70,7 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
 
 
 def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
+    """(model, dim, particles, skipped candidates) measured."""
     if quick:
         return [("fourier", 2, 1e4, ()), ("cattaneo", 2, 3e4, ()), ("fourier", 3, 2.7e4, ())]
     # 3D at 125k: both factorisations took > 130 s (measured), so only the iterative ones
@@ -77,6 +80,7 @@ def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
 
 
 def run(quick: bool) -> dict:
+    """Every case's candidates, the cost model's pick and the table."""
     warm_up()
     rows = [measure(m, dim, n, skip=skip) for m, dim, n, skip in cases(quick)]
     lines = []

@@ -128,6 +128,7 @@ def cases(quick: bool) -> list[tuple[int, float, int]]:
 
 
 def run(quick: bool) -> dict:
+    """Every (model, dim, size) row and the worst ratio (`step_cost_ratio_max`)."""
     rows = []
     for model in SCENES:
         for dim, n, steps in cases(quick):

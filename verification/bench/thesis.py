@@ -126,6 +126,7 @@ def best_ours(scene, steps: int, ref, thesis_error: float) -> dict:
 
 
 def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
+    """The thesis's run and ours on one scene: times, errors, speedup."""
     from verification.exact.references import reference_for
 
     scene = scene_variant(sid, resolution=resolution)
@@ -145,6 +146,7 @@ def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
 
 
 def run(quick: bool) -> dict:
+    """The comparisons (reduced strips when quick) and the smallest speedup."""
     # quick: smaller strips (the full erf strip, 802 particles, takes ~46 s dense)
     cases = ([("erf-bar", 40, None), ("carey-tsai", 25, 50)] if quick
              else [("erf-bar", 400, None), ("carey-tsai", 200, 100)])
