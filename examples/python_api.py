@@ -16,6 +16,7 @@ from verification.driver.api import SceneBuilder, Simulation
 
 
 def build_scene():
+    """The erf bar of docs/python-api.md, built with the fluent SceneBuilder."""
     return (SceneBuilder("api-erf-bar", "Fourier bar, wall stepped to 100 K",
                          references=["erf-images"])
             .material(k=10.0, rho=1.0, c=1.0)
@@ -28,6 +29,7 @@ def build_scene():
 
 
 def main(out: Path) -> dict:
+    """Run the scene with MPS and FEM, write both runs under `out` and return their errors."""
     scene = build_scene()
     k, alpha, T_s = scene.material.k, scene.material.alpha, 100.0
     report = {}

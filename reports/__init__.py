@@ -1,0 +1,1 @@
+"""The report: tables, figures, markdown and html rendered from results.json (reads only)."""

@@ -38,4 +38,5 @@ def render_page(title: str, sections: list[tuple[str, list[str]]]) -> str:
 
 
 def paragraph(text: str) -> str:
+    """One escaped html paragraph."""
     return f"<p>{escape(text)}</p>"

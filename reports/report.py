@@ -106,6 +106,7 @@ def verdict(study: dict) -> str:
 
 
 def verdict_counts(studies: list[dict]) -> str:
+    """One sentence counting the studies that passed, failed and hold no gate."""
     n = {v: sum(1 for s in studies if verdict(s) == v) for v in ("pass", "fail", "info")}
     return (f"{len(studies)} studies: {n['pass']} passed their gates, {n['fail']} failed, "
             f"{n['info']} info (no gate).")

@@ -60,6 +60,7 @@ def spectra(args) -> None:
 
 
 def mms(args) -> None:
+    """`mms`: manufactured-solution errors and fitted order of each construction."""
     from verification.studies.executor import RunSpec
     from verification.studies.mms_study import execute_mms, mms_id
 
@@ -112,6 +113,7 @@ def agree(args) -> None:
 
 
 def cost(args) -> None:
+    """`cost`: set-up and per-step cost of each construction on catalogue scenes."""
     from cfcore.march import GS4Stepper, integrate
     from cfcore.presets import first_order_scheme
     from verification.driver.run import configure
@@ -134,6 +136,7 @@ def cost(args) -> None:
 
 
 def main() -> None:
+    """Parse the command line and run the chosen command."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--constructions", default=ALL)
     sub = ap.add_subparsers(dest="cmd", required=True)

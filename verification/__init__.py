@@ -1,0 +1,1 @@
+"""The verification harness: driver (one run), exact, studies, diagnostics, bench."""

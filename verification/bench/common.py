@@ -11,18 +11,19 @@ import time
 from dataclasses import replace
 
 import numpy as np
+import scipy.sparse as sp
 
 from cfcore.catalogue import SceneCatalogue
+from cfcore.gs4 import GS4FirstOrder
+from cfcore.march import LinearSystem, integrate
 from cfcore.norms import observed_order, relative_l2
-from cfcore.scene import Scene
+from cfcore.scene import Boundary, Domain, IntegratorChoice, Leg, Scene, Source
 
 
 def scene_variant(sid: str, resolution: int | None = None, formulation: str | None = None,
                   dt: float | None = None, end: float | None = None, preset: str | None = None,
                   kernel_radius: float | None = None) -> Scene:
     """A catalogue scene with its discretisation, time step, end time or preset changed."""
-    from cfcore.scene import IntegratorChoice
-
     sc = SceneCatalogue().get(sid)
     disc = sc.discretization
     if resolution is not None:
@@ -80,6 +81,7 @@ def time_at_error(errors, times, target: float) -> float:
 
 
 def fmt(x) -> str:
+    """A table cell: strings as they are, None as '-', booleans yes/no, numbers short."""
     if isinstance(x, str):
         return x
     if x is None:
@@ -104,6 +106,7 @@ def table(title: str, columns: list[str], rows: list[list]) -> str:
 
 
 def finite(x: float, default: float = math.nan) -> float:
+    """x as a float, or `default` where it is not finite."""
     x = float(x)
     return x if math.isfinite(x) else default
 
@@ -111,8 +114,6 @@ def finite(x: float, default: float = math.nan) -> float:
 def box_variant(sid: str, resolution: int) -> Scene:
     """A square-path scene lifted to a 50 mm box lattice (resolution^3 cells), adiabatic, its
     gaussian at mid-depth with the same plane path: the 3D benchmark until 3D scenes exist."""
-    from cfcore.scene import Boundary, Domain, Leg, Source
-
     sc = scene_variant(sid, resolution=resolution, formulation="pairwise")
     L = sc.domain.size[0]
     srcs = tuple(Source(s.shape, s.power, (*s.position[:2], 0.5 * L), s.radius,
@@ -136,11 +137,6 @@ def cpu_best(fn, repeat: int = 5) -> float:
 def warm_up() -> None:
     """One tiny march, so a process's one-time costs (numba's cached kernels load in ~1 s)
     are not charged to the first timed run."""
-    import scipy.sparse as sp
-
-    from cfcore.gs4 import GS4FirstOrder
-    from cfcore.march import LinearSystem, integrate
-
     K = sp.diags([2.0 * np.ones(8), -np.ones(7), -np.ones(7)], [0, 1, -1], format="csr")
     system = LinearSystem(sp.identity(8, format="csr"), K, lambda t: np.ones(8))
     integrate(system, GS4FirstOrder.from_spectral_radii(0.0, 0.0), 0.1, 3, np.zeros(8),

@@ -18,10 +18,11 @@ import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 
 from cfcore.linsolve import clear_cache
-from cfcore.march import integrate
+from cfcore.march import _free_dofs, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import (
     rel_l2,
     scene_variant,
@@ -29,6 +30,7 @@ from verification.bench.common import (
     time_at_error,
     warm_up,
 )
+from verification.exact.references import reference_for
 
 # scene, end, resolutions (quick, full), presets, norm, targets
 CASES = {
@@ -46,8 +48,6 @@ REPEAT = (1, 1)  # runs per setting; the fastest counts (the same for GS4 and so
 
 def _ode(system):
     """(f, jac, free dofs) of the free-dof ODE u' = M^-1 (R(t) - K u)."""
-    from cfcore.march import _free_dofs
-
     n = system.M.shape[0]
     con = system.constraint
     f_idx, c_idx = _free_dofs(n, con), np.asarray(con.dofs, np.int64)
@@ -73,9 +73,6 @@ def _error(T, exact, w, norm):
 
 
 def _resolution_runs(name: str, res: int, quick: bool) -> list[dict]:
-    from mps import discretise
-    from verification.exact.references import reference_for
-
     sid, end, _, presets, norm, _ = CASES[name]
     scene = scene_variant(sid, resolution=res, end=end, formulation="pairwise")
     d = discretise(scene)
@@ -135,6 +132,7 @@ def _case(name: str, quick: bool) -> dict:
 
 
 def run(quick: bool) -> dict:
+    """The GS4-vs-solve_ivp benchmark: work-precision runs and time to each target error."""
     warm_up()
     cases = {name: _case(name, quick) for name in CASES}
     rows = [[a["problem"], a["target"], a["ours_s"], a["peer"], a["peer_s"], a["speedup"]]

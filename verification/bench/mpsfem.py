@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from cfcore.catalogue import SceneCatalogue
 from verification.bench.common import table, time_at_error
+from verification.driver.run import run_scene
 
 
 def run(quick: bool) -> dict:
-    from verification.driver.run import run_scene
-
+    """MPS against FEM P1 on the erf bar: error and wall time per resolution."""
     resolutions = (50, 100, 200) if quick else (50, 100, 200, 400, 800)
     rows, curves = [], {}
     for solver in ("mps", "fem"):
@@ -32,6 +33,4 @@ def run(quick: bool) -> dict:
 
 
 def _scene():
-    from cfcore.catalogue import SceneCatalogue
-
     return SceneCatalogue().get("erf-bar")

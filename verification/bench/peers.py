@@ -24,7 +24,13 @@ import tempfile
 import time
 
 import numpy as np
+import scipy.sparse.linalg as spla
 
+from cfcore.linsolve import clear_cache
+from cfcore.march import integrate
+from cfcore.presets import first_order_scheme
+from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import (
     rel_l2,
     scene_variant,
@@ -32,6 +38,7 @@ from verification.bench.common import (
     time_at_error,
     warm_up,
 )
+from verification.exact.references import reference_for
 
 PETSC_DIRS = ("/usr/lib/petsc", "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real")
 TARGETS = (1e-3, 1e-4)
@@ -102,8 +109,6 @@ print(json.dumps({"wall_s": wall, "u": [Ts] + u.getArray().tolist(), "t": ts.get
 
 
 def _erf_setup():
-    from verification.exact.references import reference_for
-
     scene = scene_variant("erf-bar")
     m = scene.material
     return scene, m.k / (m.rho * m.c), scene.boundaries[0].value, scene.time.end, \
@@ -118,7 +123,7 @@ def _weights(n: int) -> np.ndarray:
 
 def skfem_erf(n: int, steps: int) -> dict:
     """P1 + BDF2 by hand with scikit-fem assembly; wall time of factor + stepping."""
-    import scipy.sparse.linalg as spla
+    # lazy, as every peer: a missing one is skipped with a note (`run`)
     from skfem import Basis, BilinearForm, ElementLineP1, MeshLine1, asm
     from skfem.helpers import dot, grad
 
@@ -164,6 +169,7 @@ def petsc_python() -> tuple[str, dict] | None:
 
 
 def petsc_erf(n: int, steps: int, py: tuple[str, dict]) -> dict:
+    """The erf bar by PETSc (petsc4py in a subprocess): wall time and error of one run."""
     scene, alpha, Ts, end, ref = _erf_setup()
     with tempfile.NamedTemporaryFile("w", suffix=".py", delete=False) as fh:
         fh.write(PETSC_SCRIPT)
@@ -181,6 +187,7 @@ def petsc_erf(n: int, steps: int, py: tuple[str, dict]) -> dict:
 
 
 def run(quick: bool) -> dict:
+    """Ours against the peer codes on the erf bar: time to each target error."""
     grid = [(200, 40), (400, 40), (400, 80)] if quick else [
         (100, 20), (200, 40), (400, 40), (400, 80), (800, 80), (800, 160), (1600, 160)]
     runs, notes = [], []
@@ -221,12 +228,6 @@ def run(quick: bool) -> dict:
 
 
 def _ours_erf(grid) -> list[dict]:
-    from cfcore.linsolve import clear_cache
-    from cfcore.march import integrate
-    from cfcore.presets import first_order_scheme
-    from cfcore.system import build_cf_system
-    from mps import discretise
-
     warm_up()
     out = []
     for n, steps in grid:

@@ -26,6 +26,7 @@ NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the 
 
 def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
               only: tuple[str, ...] | None = None) -> dict:
+    """Run the benchmarks (`only`; default all), write each as JSON in `out`; the summary."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, texts = {}, []

@@ -17,7 +17,13 @@ import time
 
 import numpy as np
 
+from cfcore.linsolve import clear_cache
+from cfcore.march import GS4Stepper, integrate
+from cfcore.presets import first_order_scheme
+from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import fit_exponent, table
+from verification.bench.step import _scene
 
 
 def peak_rss_gb() -> float:
@@ -36,13 +42,6 @@ def peak_rss_gb() -> float:
 
 def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -> dict:
     """Scene to last step of one 2D square / 3D box Fourier run, timed by phase."""
-    from cfcore.linsolve import clear_cache
-    from cfcore.march import GS4Stepper, integrate
-    from cfcore.presets import first_order_scheme
-    from cfcore.system import build_cf_system
-    from mps import discretise
-    from verification.bench.step import _scene
-
     clear_cache()
     t0 = time.perf_counter()
     scene = _scene(dim, "fourier", n_particles)
@@ -67,6 +66,7 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
 
 
 def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0) -> dict:
+    """`size_point` in a fresh interpreter (its own peak memory); a 'failed' note if it fails."""
     code = ("import json, sys; from verification.bench.scaling import size_point; "
             f"print(json.dumps(size_point({dim}, {n!r}, {steps})))")
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
@@ -81,6 +81,7 @@ def point_in_subprocess(dim: int, n: float, steps: int, timeout: float = 1800.0)
 
 
 def run(quick: bool) -> dict:
+    """Set-up and step cost against the number of unknowns, 2D up to 1e6 and one 3D point."""
     sizes = (1e4, 3e4, 1e5) if quick else (1e4, 3e4, 1e5, 3e5, 1e6)
     rows = [point_in_subprocess(2, n, 100 if n >= 1e6 else 20) for n in sizes]
     rows.append(point_in_subprocess(3, 2.7e4 if quick else 1e6, 20 if quick else 100))

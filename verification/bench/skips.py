@@ -19,6 +19,7 @@ from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.sources import SourceEvaluator
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import best_time, scene_variant, table
 
 
@@ -30,8 +31,7 @@ def _per_step(system, scheme, dt, u0, steps=20) -> tuple[int, float]:
 
 
 def run(quick: bool) -> dict:
-    from mps import discretise
-
+    """What the step loop's shortcuts save: condensation, source skipping, reuse."""
     res = 99 if quick else 315
     rows = []
     # condensation

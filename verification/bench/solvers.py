@@ -18,6 +18,7 @@ from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.solvers import cholmod_available, dominance, effective_dimension, predicted_costs
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import table, warm_up
 from verification.bench.step import _scene
 
@@ -25,13 +26,13 @@ STEPS = 100
 
 
 def candidates() -> tuple[str, ...]:
+    """The linear solvers to time: SuperLU, CHOLMOD (when installed), AMG and CG."""
     base = ("superlu", "cholmod") if cholmod_available() else ("superlu",)
     return (*base, "amg", "cg")
 
 
 def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
-    from mps import discretise
-
+    """Factor and step cost of every candidate solver on one model, dimension and size."""
     scene = _scene(dim, model, n)
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
@@ -68,6 +69,7 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
 
 
 def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
+    """The (model, dim, size, solvers to skip) cases of the quick or the full benchmark."""
     if quick:
         return [("fourier", 2, 1e4, ()), ("cattaneo", 2, 3e4, ()), ("fourier", 3, 2.7e4, ())]
     # 3D at 125k: both factorisations took > 130 s (measured), so only the iterative ones
@@ -77,6 +79,7 @@ def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
 
 
 def run(quick: bool) -> dict:
+    """The solver benchmark: measured costs against the cost model's predictions."""
     warm_up()
     rows = [measure(m, dim, n, skip=skip) for m, dim, n, skip in cases(quick)]
     lines = []

@@ -21,6 +21,7 @@ from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import box_variant, cpu_best, scene_variant, table
 
 SCENES = {"fourier": "square-path-fourier", "cattaneo": "square-path-cattaneo"}
@@ -45,8 +46,6 @@ def _scene(dim: int, model: str, n_particles: float):
 def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
               repeat: int = 3) -> dict:
     """Per-step CPU time of a pairwise run and its floor, one scene and size."""
-    from mps import discretise
-
     scene = _scene(dim, model, n_particles)
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
@@ -119,6 +118,7 @@ def cases(quick: bool) -> list[tuple[int, float, int]]:
 
 
 def run(quick: bool) -> dict:
+    """Cost of one GS4 step against one solve plus one matvec (the step-cost ratio)."""
     rows = []
     for model in SCENES:
         for dim, n, steps in cases(quick):

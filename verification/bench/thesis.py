@@ -24,15 +24,15 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import rel_l2, scene_variant, table
+from verification.exact.references import reference_for
 
 NEWTON_ITERATIONS = 3
 
 
 def thesis_run(scene, steps: int) -> dict:
     """Dense 5N stepping on the two-row strip; returns wall time, x, T at steps * dt."""
-    from mps import discretise
-
     L = scene.domain.size[0]
     res = scene.discretization.resolution
     h = L / res
@@ -88,8 +88,7 @@ def thesis_run(scene, steps: int) -> dict:
 
 
 def ours_run(scene, steps: int) -> dict:
-    from mps import discretise
-
+    """Our discretise-and-march of the scene over `steps` steps: wall time and last field."""
     clear_cache()
     t0 = time.perf_counter()
     d = discretise(scene)
@@ -102,8 +101,7 @@ def ours_run(scene, steps: int) -> dict:
 
 
 def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
-    from verification.exact.references import reference_for
-
+    """The thesis's dense code and ours on one scene: wall times and errors."""
     scene = scene_variant(sid, resolution=resolution)
     ref = reference_for(scene)
     steps = steps if steps is not None else scene.time.steps - 1  # thesis: one step short
@@ -119,6 +117,7 @@ def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
 
 
 def run(quick: bool) -> dict:
+    """The speed-up over the thesis's code on the erf bar and Carey-Tsai."""
     # quick: smaller strips (the full erf strip, 802 particles, takes ~46 s dense)
     cases = ([("erf-bar", 40, None), ("carey-tsai", 25, 50)] if quick
              else [("erf-bar", 400, None), ("carey-tsai", 200, 100)])

@@ -23,23 +23,24 @@ import scipy.sparse as sp
 from cfcore.catalogue import SceneCatalogue
 from cfcore.march import integrate
 from cfcore.material import Material
+from cfcore.norms import relative_l2
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, Domain, IntegratorChoice, Scene, Source, TimeSettings
+from cfcore.sources import SourceEvaluator
 from cfcore.system import build_cf_system
 from cfcore.variant import rate_load
+from mps.geometry import particles_for
 from verification.diagnostics.errata_gs4 import gs4_errata
 from verification.diagnostics.errata_variants import variant_columns, variant_rows
-
-
-def _rel_l2(a, b, w) -> float:
-    return float(np.sqrt(np.sum(w * (a - b) ** 2) / np.sum(w * b**2)))
+from verification.driver.run import discretise, run_scene
+from verification.exact.erf import bar_step
+from verification.exact.pulse import infinite_pulse
+from verification.exact.references import reference_for
 
 
 def e1_energy_row() -> dict:
     """Adiabatic Cattaneo bar, uniform source ramped S = S0 t: the thesis's extra tau dS/dt
     term injects tau S0 t more energy than the source delivers (S0 t^2 / 2)."""
-    from mps import discretise
-
     mat = Material(1.0, 1.0, 1.0, 0.5, 0.0)
     scene = Scene("e1-bar", "E1", mat, Domain("interval", size=(1.0,)),
                   boundaries=(Boundary("all", "insulated"),),
@@ -47,7 +48,7 @@ def e1_energy_row() -> dict:
                   time=TimeSettings(1.0, 1e-3))
     scheme = first_order_scheme(IntegratorChoice("gear"))
     d = discretise(replace(scene, discretization=replace(scene.discretization, resolution=100,
-                                                        formulation="pairwise")))
+                                                        formulation="pairwise")), "mps")
     base = d.operators.load_T
 
     def ours(t):
@@ -72,8 +73,6 @@ def e1_energy_row() -> dict:
 
 def _e1_edge(resolution: int = 50) -> str:
     """Eq. (85) on the supersonic edge approach (tau = 10 s): T range, ours vs E1."""
-    from verification.driver.run import run_scene
-
     scene = SceneCatalogue().get("cattaneo-edge-approach")
     T = {v: run_scene(scene, "mps", resolution=resolution, variant=v).T[-1]
          for v in ("ours", "E1")}
@@ -85,9 +84,6 @@ def _e1_edge(resolution: int = 50) -> str:
 
 def e2_cattaneo_row() -> dict:
     """carey-tsai with the qC row missing its identity: tau qC' = -(1-F_T) k grad T."""
-    from verification.driver.run import discretise
-    from verification.exact.references import reference_for
-
     scene = SceneCatalogue().get("carey-tsai")
     scene = replace(scene, discretization=replace(scene.discretization, resolution=400,
                                                   formulation="pairwise"))
@@ -116,6 +112,7 @@ def e2_cattaneo_row() -> dict:
 
 
 def e3_double_motion() -> dict:
+    """E3: the chapter-7 code moves the source and adds frame advection too."""
     cols = variant_columns("E3")
     return {"id": "E3", "what": "chapter-7 code moves the source and adds frame advection",
             "ours": "one frame per run (lab default; source frame for M < 1, one leg)",
@@ -125,6 +122,7 @@ def e3_double_motion() -> dict:
 
 
 def e4_zero_start() -> dict:
+    """E4: the thesis starts from v0 = 0 instead of the consistent rate."""
     cols = variant_columns("E4")
     return {"id": "E4", "what": "starts from u'0 = 0; Newton on a linear system; dense 5N",
             "ours": "consistent v0, one factorised sparse solve per step", "thesis": "v0 = 0",
@@ -132,16 +130,13 @@ def e4_zero_start() -> dict:
 
 
 def e5_pulse_image() -> dict:
-    from verification.driver.run import run_scene
-    from verification.exact.pulse import infinite_pulse
-
+    """E5: the plane pulse without the image factor 2 against the exact solution."""
     scene = SceneCatalogue().get("plane-pulse")
     r = run_scene(scene, "mps", formulation="pairwise")
     x, T, w = r.points[:, 0], r.T[-1], r.weights
-    from verification.exact.references import reference_for
 
-    ours = _rel_l2(T, reference_for(scene)(r.points, 0.01), w)
-    thesis = _rel_l2(T, infinite_pulse(x, 0.01, 1.0, 1.0), w)
+    ours = relative_l2(T, reference_for(scene)(r.points, 0.01), w)
+    thesis = relative_l2(T, infinite_pulse(x, 0.01, 1.0, 1.0), w)
     return {"id": "E5", "what": "plane-pulse solution (eq. 130) misses the image factor 2",
             "ours": "2 Q/sqrt(4 pi alpha t) e^(-x^2/4 alpha t) + far-end images",
             "thesis": "Q/sqrt(4 pi alpha t) e^(-x^2/4 alpha t)",
@@ -151,9 +146,7 @@ def e5_pulse_image() -> dict:
 
 
 def e6_unnormalised_source() -> dict:
-    from cfcore.sources import SourceEvaluator
-    from mps.geometry import particles_for
-
+    """E6: drift of the injected power with the unnormalised source weight."""
     scene = SceneCatalogue().get("square-path-fourier")
     src = replace(scene.sources[0], shape="truncated-gaussian")
     d = scene.domain.thickness
@@ -178,6 +171,7 @@ def e6_unnormalised_source() -> dict:
 
 
 def e8_second_source() -> dict:
+    """E8: where the second source starts, ours and the thesis's."""
     src = SceneCatalogue().get("two-sources-fourier").sources
     first_start = np.array(src[0].position)
     ends = {}
@@ -192,11 +186,10 @@ def e8_second_source() -> dict:
 
 
 def e9_step_count() -> dict:
-    from verification.exact.erf import bar_step
-
+    """E9: one step short, the erf-bar exact fields at 0.00475 s against 0.005 s."""
     x = np.linspace(0.0, 1.0, 401)
     a, b = bar_step(x, 0.005, 10.0, 1.0, 0.0, 100.0), bar_step(x, 0.00475, 10.0, 1.0, 0.0, 100.0)
-    diff = float(np.sqrt(np.sum((b - a) ** 2) / np.sum(a**2)))
+    diff = relative_l2(b, a)
     return {"id": "E9", "what": "round(totTime/dt) - 1 steps", "ours": "round(end/dt) steps",
             "thesis": "t = 0.00475 s labelled 0.005 s", "measured": {"difference": diff},
             "effect": f"erf-bar exact fields at 0.00475 vs 0.005 s differ by {diff:.2e} "

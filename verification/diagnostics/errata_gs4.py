@@ -15,12 +15,12 @@ import numpy as np
 
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.gs4_second import GS4SecondOrder, ca_spurious_root
+from cfcore.norms import observed_order
 from cfcore.presets import get_preset
 from verification.diagnostics.stability import (
     STEPS,
     first_order_errors,
     second_order_errors,
-    slope,
 )
 
 
@@ -32,9 +32,11 @@ def printed_eq25(rho_inf: float, rho_s: float) -> GS4FirstOrder:
 
 
 def e11_eq25() -> dict:
+    """E11: observed order of eq. (25) as printed against the corrected coefficient."""
     pairs = ((1.0, 1.0), (0.5, 0.2), (0.8, 0.5))
-    ours = {p: slope(*first_order_errors(GS4FirstOrder.from_spectral_radii(*p))) for p in pairs}
-    printed = {p: slope(*first_order_errors(printed_eq25(*p))) for p in pairs}
+    ours = {p: observed_order(*first_order_errors(GS4FirstOrder.from_spectral_radii(*p)))
+            for p in pairs}
+    printed = {p: observed_order(*first_order_errors(printed_eq25(*p))) for p in pairs}
     txt = "; ".join(f"({a:g}, {b:g}): {ours[(a, b)]:.3f} vs {printed[(a, b)]:.3f}"
                     for a, b in pairs)
     return {"id": "E11", "what": "eq. (25) prints L6W1 without the (1 + rho_s) factor",
@@ -46,6 +48,7 @@ def e11_eq25() -> dict:
 
 
 def e12_ca_formula() -> dict:
+    """E12: the spurious root of the printed CA formula against the corrected one."""
     r = 0.8
     printed, fixed = ca_spurious_root(r, r, printed=True), ca_spurious_root(r, r)
     hht = get_preset(f"hht-alpha({r})").scheme
@@ -72,10 +75,11 @@ def _printed_eq36_errors(scheme: GS4SecondOrder, T: float = 2.0):
 
 
 def e13_eq36() -> dict:
+    """E13: observed order of eq. (36) as printed against ours."""
     s = get_preset("newmark").scheme
-    ours = slope(*second_order_errors(s))
+    ours = observed_order(*second_order_errors(s))
     dts, errs = _printed_eq36_errors(s)
-    printed = slope(dts, errs)
+    printed = observed_order(dts, errs)
     return {"id": "E13", "what": "eq. (36) prints lam5 dda dt^2 (should be dt)",
             "ours": "v_{n+1} = v_n + lam4 dt a_n + lam5 dt dda", "thesis": "... lam5 dt^2 dda",
             "effect": f"newmark on the forced spring u'' + 4u = f: observed order {ours:.3f}; "
@@ -96,4 +100,5 @@ DESCRIBED = [
 
 
 def gs4_errata() -> list[dict]:
+    """The GS4 errata rows, measured (E11-E13) and described."""
     return [e11_eq25(), e12_ca_formula(), e13_eq36()] + DESCRIBED

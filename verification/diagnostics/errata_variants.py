@@ -13,6 +13,8 @@ from dataclasses import replace
 import numpy as np
 
 from cfcore.catalogue import SceneCatalogue
+from verification.driver.run import run_scene
+from verification.exact.references import reference_for
 
 
 def _at(points: np.ndarray, x) -> int:
@@ -21,9 +23,6 @@ def _at(points: np.ndarray, x) -> int:
 
 def _compare(scene_id: str, variant: str, x, resolution=None, solver="mps") -> dict:
     """T at the particle nearest x at the end time: ours, variant, exact; relative L2 errors."""
-    from verification.driver.run import run_scene
-    from verification.exact.references import reference_for
-
     scene = SceneCatalogue().get(scene_id) if isinstance(scene_id, str) else scene_id
     scene_id = scene.id
     runs = {name: run_scene(scene, solver, resolution=resolution, variant=v)

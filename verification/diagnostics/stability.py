@@ -8,8 +8,8 @@ Second-order presets (GS4-2, amplification of (u, dt v, dt^2 a) for u'' + omega^
     u(t) = sin(t) + cos(2.5 t)/2, through `cfcore.march_second.integrate_second`.
 GS4-2 sets built from the thesis's families (eqs. (38), (40)) also report their
 (rho_max, rho_min, rho_s); e.g. u0v0-optimal(r) = (1, r, r) has radius 1 at infinity.
-Observed order = slope of log(max_n |u_n - u(t_n)|) against log(dt) (np.polyfit) over
-dt = T/40 ... T/320. Defective eigenvalues (rho_inf = rho_s) are perturbed by
+Observed order = slope of log(max_n |u_n - u(t_n)|) against log(dt) over dt = T/40 ... T/320
+(`cfcore.norms.observed_order`). Defective eigenvalues (rho_inf = rho_s) are perturbed by
 ~Omega^(-1/m) for an m-fold root, so the measured radius of an m-fold root r at Omega = 1e8
 is r up to ~1e-4 (m = 2) or ~1e-5 (m = 3).
 """
@@ -23,7 +23,11 @@ import scipy.sparse as sp
 
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.gs4_second import GS4SecondOrder
+from cfcore.march import LinearSystem, integrate
+from cfcore.march_second import SecondOrderSystem, integrate_second
+from cfcore.norms import observed_order
 from cfcore.presets import get_preset
+from cfcore.system import Constraint
 
 OMEGA_INF = 1e8
 STEPS = (40, 80, 160, 320)
@@ -49,16 +53,8 @@ class StabilityRow:
     radii: tuple[float, float, float] | None = None  # GS4-2 (rho_max, rho_min, rho_s)
 
 
-def slope(dts, errors) -> float:
-    """Observed order: least-squares slope of log(error) against log(dt)."""
-    return float(np.polyfit(np.log(dts), np.log(errors), 1)[0])
-
-
 def first_order_errors(scheme: GS4FirstOrder, steps=STEPS, T: float = 1.0, lam: float = 2.0):
     """(dts, max errors) of u' + lam u = f, u = sin(3t) + exp(-t), via cfcore.march."""
-    from cfcore.march import LinearSystem, integrate
-    from cfcore.system import Constraint
-
     def exact(t):
         return np.sin(3.0 * t) + np.exp(-t)
 
@@ -77,8 +73,6 @@ def first_order_errors(scheme: GS4FirstOrder, steps=STEPS, T: float = 1.0, lam: 
 
 def second_order_errors(scheme: GS4SecondOrder, steps=STEPS, T: float = 2.0, omega: float = 2.0):
     """(dts, max errors) of u'' + omega^2 u = f, u = sin t + cos(2.5 t)/2, via march_second."""
-    from cfcore.march_second import SecondOrderSystem, integrate_second
-
     def exact(t):
         return np.sin(t) + 0.5 * np.cos(2.5 * t)
 
@@ -100,9 +94,9 @@ def stability_row(name: str) -> StabilityRow:
     p = get_preset(name)
     radius = p.scheme.spectral_radius(OMEGA_INF)
     if p.system_order == 1:
-        order = slope(*first_order_errors(p.scheme))
+        order = observed_order(*first_order_errors(p.scheme))
         return StabilityRow(p.name, 1, p.scheme.rho_inf, p.scheme.rho_s, radius, order)
-    order = slope(*second_order_errors(p.scheme))
+    order = observed_order(*second_order_errors(p.scheme))
     s = p.scheme
     radii = None if s.rho_max is None else (s.rho_max, s.rho_min, s.rho_s)
     return StabilityRow(p.name, 2, p.rho_inf, None, radius, order, radii)

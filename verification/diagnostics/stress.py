@@ -24,7 +24,9 @@ import scipy.sparse as sp
 
 from cfcore.gs4 import GS4FirstOrder, IntegratorError
 from cfcore.march import DivergenceError, GS4Stepper
+from cfcore.march_second import SecondOrderSystem, critical_time_step, integrate_second
 from cfcore.material import Material, MaterialError
+from cfcore.presets import get_preset
 from cfcore.scene import (
     Boundary,
     DiscretizationChoice,
@@ -34,7 +36,11 @@ from cfcore.scene import (
     SceneError,
     TimeSettings,
 )
+from cfcore.scene_file import scene_from_dict
 from cfcore.system import build_cf_system
+from fem_reference import discretise as fem_discretise
+from mps import discretise as mps_discretise
+from verification.driver.run import run_scene
 
 MODELS = {"cattaneo": 0.0, "jeffreys": 0.5}
 GEOMETRIES = {"bar": (Domain("interval", size=(1.0,)), 24),
@@ -57,11 +63,8 @@ def bump_scene(model: str, geometry: str, dt: float, steps: int) -> Scene:
 
 
 def _system(scene: Scene, solver: str):
-    if solver == "fem":
-        from fem_reference import discretise
-    else:
-        from mps import discretise
-    d = discretise(scene)
+    """The scene's discretisation by `solver` and its first-order system."""
+    d = fem_discretise(scene) if solver == "fem" else mps_discretise(scene)
     system = getattr(d, "system", None) or build_cf_system(d.operators, scene.material)
     return d, system
 
@@ -159,9 +162,6 @@ def random_parameters(rng: np.random.Generator) -> dict:
 
 def random_run(params: dict, solver: str, tol: float = 1e-8) -> dict:
     """Run a random scene: closed energy balance within tol, or a one-line failure."""
-    from cfcore.scene_file import scene_from_dict
-    from verification.driver.run import run_scene
-
     try:
         scene = scene_from_dict(random_scene_dict(params))
         r = run_scene(scene, solver=solver)
@@ -180,8 +180,6 @@ def random_run(params: dict, solver: str, tol: float = 1e-8) -> dict:
 
 def explicit_runs(steps: int, factors=(0.98, 1.02)) -> list[dict]:
     """Explicit GS4-2 (central differences) on the MPS bar wave equation W T'' - k L T = 0."""
-    from cfcore.march_second import SecondOrderSystem, critical_time_step, integrate_second
-
     scene = bump_scene("cattaneo", "bar", 1e-3, 1)
     d, system = _system(scene, "mps")
     ops = system.operators
@@ -189,7 +187,6 @@ def explicit_runs(steps: int, factors=(0.98, 1.02)) -> list[dict]:
     M = scene.material.rho * scene.material.c * scene.material.tau * sp.csr_matrix(ops.mass_T)
     n = M.shape[0]
     sec = SecondOrderSystem(M, K, lambda t: np.zeros(n))
-    from cfcore.presets import get_preset
 
     scheme = get_preset("newmark").scheme.explicit()
     dt_c = critical_time_step(scheme, M, K)

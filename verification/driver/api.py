@@ -27,6 +27,7 @@ from cfcore.scene import Scene, SceneError
 from cfcore.scene_file import KEYS, TOP_KEYS, scene_from_dict, scene_to_toml
 from cfcore.scene_reader import Reader
 from cfcore.system import build_cf_system
+from verification.driver.results import write_run
 from verification.driver.run import RunResult, configure, discretise, run_scene
 
 __all__ = ["SceneBuilder", "Simulation", "Result", "SceneError"]
@@ -68,15 +69,19 @@ class SceneBuilder:
         return self._table("domain", {"shape": shape, **keys})
 
     def interval(self, length: float) -> SceneBuilder:
+        """A 1D bar [0, length]."""
         return self.domain("interval", size=[length])
 
     def rectangle(self, lx: float, ly: float, thickness: float | None = None) -> SceneBuilder:
+        """A 2D rectangle [0, lx] x [0, ly] (plate thickness optional)."""
         return self.domain("rectangle", size=[lx, ly], thickness=thickness)
 
     def box(self, lx: float, ly: float, lz: float) -> SceneBuilder:
+        """A 3D box [0, lx] x [0, ly] x [0, lz]."""
         return self.domain("box", size=[lx, ly, lz])
 
     def disc(self, radius: float, thickness: float | None = None) -> SceneBuilder:
+        """A 2D disc of the given radius centred at the origin (plate thickness optional)."""
         return self.domain("disc", radius=radius, thickness=thickness)
 
     def initial(self, T: float = 0.0, **bump) -> SceneBuilder:
@@ -94,10 +99,12 @@ class SceneBuilder:
 
     def time(self, end: float, dt: float, outputs=None, probes=None,
              steady: bool | None = None) -> SceneBuilder:
+        """End time, step, output times, probe points; steady=True for a steady scene."""
         return self._table("time", {"end": end, "dt": dt, "outputs": outputs,
                                     "probes": probes, "steady": steady})
 
     def integrator(self, preset: str | None = None, **keys) -> SceneBuilder:
+        """The GS4 preset by name, or the [integrator] keys of the scene file."""
         return self._table("integrator", {"preset": preset, **keys})
 
     def discretization(self, **keys) -> SceneBuilder:
@@ -183,10 +190,12 @@ class Result:
 
     @property
     def times(self) -> np.ndarray:
+        """The output times [s]."""
         return self.run.times
 
     @property
     def points(self) -> np.ndarray:
+        """The output points (n, d) [m]."""
         return self.run.points
 
     def field(self, t: float | None = None) -> np.ndarray:
@@ -223,6 +232,4 @@ class Result:
 
     def write(self, out: str | Path) -> str:
         """result.json, fields.npz and fields.xdmf (+ .h5) into `out`; a short summary."""
-        from verification.driver.results import write_run
-
         return write_run(self.run, Path(out))

@@ -1,6 +1,8 @@
 """Command-line interface: list, show, run, all, stability, bench (docs/output-contract.md#cli).
 
 Bad input exits 1 with a one-line message, never a traceback; Ctrl-C exits 130 with one line.
+Each command imports what it needs when it runs (the `# lazy` imports): the solvers, the
+study matrix and the reports cost seconds to import and `--help` or `list` need none of them.
 """
 
 from __future__ import annotations
@@ -8,10 +10,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from dataclasses import asdict
 from pathlib import Path
 
+from cfcore.divergence import DivergenceError  # not from cfcore.march: numba slows --help
 from cfcore.gs4 import IntegratorError
-from cfcore.march import DivergenceError
 from cfcore.material import MaterialError
 from cfcore.scene import SceneError
 from verification.driver.safe_io import FolderBusy, dumps, folder_lock
@@ -51,6 +54,7 @@ def _positive_float(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every command (bad input raises UserError, not exit 2)."""
     prog = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
     if prog in ("", "__main__.py", "-c") or prog.endswith(".py"):
         prog = "python -m verification"
@@ -101,7 +105,7 @@ def resolve_scene(name: str):
     except OSError as exc:  # e.g. a name too long for the file system
         raise UserError(f"scene {name!r}: {exc.strerror}") from None
     if is_path:
-        from cfcore.scene_file import load_scene
+        from cfcore.scene_file import load_scene  # lazy: start-up time
 
         try:
             return load_scene(path)
@@ -109,7 +113,7 @@ def resolve_scene(name: str):
             raise UserError(f"scene file {name}: {exc.strerror}") from None
         except UnicodeDecodeError:
             raise UserError(f"scene file {name} is not UTF-8 text") from None
-    from cfcore.catalogue import SceneCatalogue
+    from cfcore.catalogue import SceneCatalogue  # lazy: start-up time
 
     return SceneCatalogue().get(name)
 
@@ -138,13 +142,14 @@ def _cannot_write(out: Path, exc: OSError) -> UserError:
 
 
 def cmd_list(args) -> int:
-    from cfcore.catalogue import SceneCatalogue, catalogue_entry_json
+    """`list`: the scene catalogue as a table or JSON."""
+    from cfcore.catalogue import SceneCatalogue, catalogue_entry_json  # lazy: start-up time
 
     entries = [catalogue_entry_json(s) for s in SceneCatalogue()]
     if args.json:
         print(dumps(entries))
         return 0
-    from reports.tables import text_table
+    from reports.tables import text_table  # lazy: start-up time
 
     rows = [[e["id"], e["chapter"], e["model"], e["dim"], ", ".join(e["references"])]
             for e in entries]
@@ -153,7 +158,8 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from cfcore.scene_file import scene_to_toml
+    """`show`: a scene's parameters and notes as TOML."""
+    from cfcore.scene_file import scene_to_toml  # lazy: start-up time
 
     scene = resolve_scene(args.scene)
     print(scene_to_toml(scene))
@@ -161,13 +167,12 @@ def cmd_show(args) -> int:
 
 
 def cmd_stability(args) -> int:
-    from dataclasses import asdict
-
-    from verification.diagnostics.stability import stability_table
+    """`stability`: the GS4 preset table (and the stress battery with --stress)."""
+    from verification.diagnostics.stability import stability_table  # lazy: start-up time
 
     rows = stability_table()
     if args.stress:
-        from verification.diagnostics.stress import stress_summary
+        from verification.diagnostics.stress import stress_summary  # lazy: start-up time
 
         stress = stress_summary()
     else:
@@ -176,7 +181,7 @@ def cmd_stability(args) -> int:
         out = [asdict(r) for r in rows]
         print(dumps(out if stress is None else {"presets": out, "stress": stress}))
         return 0
-    from reports.tables import text_table
+    from reports.tables import text_table  # lazy: start-up time
 
     print(text_table(
         ["preset", "order", "rho_inf", "rho_s", "rho(Ω=1e8)", "observed order"],
@@ -187,8 +192,9 @@ def cmd_stability(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from verification.driver.results import write_run
-    from verification.driver.run import run_scene
+    """`run`: one scene with one solver, written to --out."""
+    from verification.driver.results import write_run  # lazy: start-up time
+    from verification.driver.run import run_scene  # lazy: start-up time
 
     check_out_dir(args.out)
     scene = resolve_scene(args.scene)
@@ -207,13 +213,14 @@ def cmd_run(args) -> int:
 
 
 def cmd_all(args) -> int:
-    from verification.studies.runner import run_all
+    """`all`: the study matrix and its report, with the output folder locked."""
+    from verification.studies.runner import run_all  # lazy: start-up time
 
     check_out_dir(args.out)
     if args.executor == "dask" and args.scheduler is None and args.jobs < 1:
         raise UserError("--jobs must be >= 1")
     if args.studies:
-        from verification.studies.matrix import study_matrix
+        from verification.studies.matrix import study_matrix  # lazy: start-up time
 
         if not any(args.studies in st.name for st in study_matrix(args.quick)):
             raise UserError(f"--studies {args.studies!r} matches no study name")
@@ -229,8 +236,9 @@ def cmd_all(args) -> int:
 
 
 def cmd_bench(args) -> int:
+    """`bench`: every benchmark, printed as tables or JSON."""
     check_out_dir(args.out)
-    from verification.bench.registry import run_bench
+    from verification.bench.registry import run_bench  # lazy: start-up time
 
     try:
         summary = run_bench(quick=args.quick, out=args.out)
@@ -245,6 +253,7 @@ COMMANDS = {"list": cmd_list, "show": cmd_show, "run": cmd_run, "all": cmd_all,
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; exit status 0, 1 for bad input, 130 for Ctrl-C."""
     try:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)

@@ -22,6 +22,8 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore.transfer import transfer_matrix
+
 ON_LINE = 1e-9  # relative to the domain extent: a point on the centreline
 
 
@@ -57,7 +59,6 @@ def sample_map(scene, points: np.ndarray, cells=None, resolution: int = 100):
         S = sp.csr_matrix((np.ones(on.size), (np.arange(on.size), on)),
                           shape=(on.size, len(points)))
         return S, points[on]
-    from cfcore.transfer import transfer_matrix
 
     s = np.linspace(0.0, 1.0, 2 * resolution + 1)[:, None]
     samples = a + s * (b - a)
@@ -82,6 +83,7 @@ class OscillationMonitor:
         self.values = np.zeros((len(self.k), S.shape[0]))
 
     def __call__(self, k: int, t: float, u: np.ndarray) -> None:
+        """Keep the sampled field of step k (every `stride`-th step)."""
         if k % self.stride == 0:
             j = k // self.stride
             self.times[j] = t

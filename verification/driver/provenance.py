@@ -8,6 +8,9 @@ import time
 from importlib import metadata
 from pathlib import Path
 
+import numpy
+import scipy
+
 ROOT = Path(__file__).resolve().parents[2]  # the checkout holding the packages
 
 
@@ -33,9 +36,6 @@ def git_commit(root: Path = ROOT) -> str:
 
 def provenance() -> dict:
     """The `provenance` block of results.json."""
-    import numpy
-    import scipy
-
     return {
         "package": "cf-heat", "version": _version("cf-heat"), "git_commit": git_commit(),
         "numpy": numpy.__version__, "scipy": scipy.__version__,

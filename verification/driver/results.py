@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import h5py
+import meshio
 import numpy as np
 
 from verification.driver.run import RunResult
@@ -48,9 +50,6 @@ def write_fields_npz(r: RunResult, path: Path) -> None:
 def _series_writer(path: Path):
     """meshio's XDMF time-series writer with the .h5 beside the .xdmf: meshio 5.3 opens it by
     the bare file name, i.e. in the working directory."""
-    import h5py
-    import meshio
-
     class Writer(meshio.xdmf.TimeSeriesWriter):
         def __enter__(self):
             self.h5_filename = str(self.filename.with_suffix(".h5"))

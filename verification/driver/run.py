@@ -6,12 +6,20 @@ import time as _time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from tqdm import tqdm
 
 from cfcore.discretisation import Discretisation
 from cfcore.march import Trajectory, integrate, solve_steady
+from cfcore.norms import errors as norm_errors
+from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice, Scene, SceneError
 from cfcore.system import build_cf_system
 from cfcore.variant import Variant, explicit_scheme
+from fem_reference import discretise as fem_discretise
+from mps import discretise as mps_discretise
+from verification.driver.energy import energy_block, nominal_energy
+from verification.driver.oscillation import OscillationMonitor, monitor_for
+from verification.exact.references import reference_for, surface_flux_for
 
 SOLVERS = ("mps", "fem", "exact")
 MAX_STEPS = 1e9  # a run's per-step records alone would not fit in memory beyond this
@@ -80,23 +88,77 @@ def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulati
 def discretise(scene: Scene, solver: str, element: str = "P1") -> Discretisation:
     """The solver package's discretisation of the scene."""
     if solver == "fem":
-        from fem_reference import discretise as fem_discretise
-
         formulation = scene.discretization.formulation
         kind = "dual" if formulation == "dual" else "primal"
         return fem_discretise(scene, element=element, formulation=kind)
-    from mps import discretise as mps_discretise
-
     return mps_discretise(scene)
 
 
 def _progress_callback(enabled: bool, steps: int, label: str):
+    """A tqdm bar's step callback for runs of >= 200 steps, and the bar (None, None else)."""
     if not enabled or steps < 200:
         return None, None
-    from tqdm import tqdm
-
     bar = tqdm(total=steps, desc=label, unit="step", mininterval=0.5, leave=False)
     return (lambda k, n: bar.update(1)), bar
+
+
+@dataclass
+class Marched:
+    """What one mode hands back: output times, T at the output points, and the march."""
+
+    times: np.ndarray
+    T: np.ndarray
+    states: np.ndarray | None = None  # None: the exact "solver" has no states
+    traj: Trajectory | None = None
+    monitor: OscillationMonitor | None = None
+    probe_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    probes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+
+def march_exact(scene: Scene, d: Discretisation) -> Marched:
+    """The `exact` solver: the analytic reference on the discretisation's points."""
+    ref = reference_for(scene)
+    if ref is None:
+        raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
+    times = np.array(scene.time.output_times)
+    T = np.array([ref(d.points, t) for t in times])
+    return Marched(times, T, probe_times=np.zeros(1) if scene.time.steady else np.zeros(0))
+
+
+def march_steady(d: Discretisation, system) -> Marched:
+    """A steady scene: one solve of K u = F (`cfcore.march.solve_steady`)."""
+    u = solve_steady(system)
+    T_dofs = system.temperature(u)
+    return Marched(np.array([0.0]), (d.point_values @ T_dofs)[None, :], states=u[None, :],
+                   probe_times=np.zeros(1), probes=(d.probe_matrix @ T_dofs)[None, :])
+
+
+def march_transient(scene: Scene, d: Discretisation, system, scheme, start: str,
+                    progress: bool, observe) -> Marched:
+    """A transient scene: GS4-1 over its steps with the oscillation monitor watching."""
+    tset = scene.time
+    callback, bar = _progress_callback(progress, tset.steps, scene.id)
+    monitor = monitor_for(scene, d, reference_for(scene), tset.steps)
+    try:
+        traj = integrate(system, scheme, tset.dt, tset.steps, d.initial_T,
+                         output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
+                         on_step=callback, start=start, observe=_chain(monitor, observe))
+    finally:
+        if bar is not None:
+            bar.close()
+    T = np.array([d.point_values @ system.temperature(u) for u in traj.states])
+    return Marched(traj.times, T, states=traj.states, traj=traj, monitor=monitor,
+                   probe_times=traj.probe_times, probes=traj.probes)
+
+
+def _chosen_variant(scene: Scene, solver: str, integrator) -> Variant:
+    """The scene's variant (cfcore.variant; default: ours), checked against the run."""
+    chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
+    chosen.check(scene, solver)
+    if chosen.explicit and integrator is not None:
+        raise SceneError(f"variant {chosen.name!r} runs the chapter-7 code's explicit GS4-2; "
+                         f"drop --integrator {integrator}")
+    return chosen
 
 
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
@@ -107,80 +169,54 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
 
     observe(k, t, u): an extra per-step hook of `cfcore.march.integrate` (full state, a reused
     buffer); discretisation: one already made of this scene by `discretise` (not rebuilt).
+    The mode (exact, steady, transient) is one function each: `march_exact`, `march_steady`,
+    `march_transient`.
     """
-    from cfcore.presets import first_order_scheme
-    from verification.driver.oscillation import monitor_for
-    from verification.exact.references import reference_for
-
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
     scene = configure(scene, resolution, dt, integrator, formulation, variant)
-    chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
-    chosen.check(scene, solver)  # the thesis's way (cfcore.variant); default: ours
-    if chosen.explicit and integrator is not None:
-        raise SceneError(f"variant {chosen.name!r} runs the chapter-7 code's explicit GS4-2; "
-                         f"drop --integrator {integrator}")
+    chosen = _chosen_variant(scene, solver, integrator)
     scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
-    start = "zero" if chosen.E4 else start
     wall0 = _time.perf_counter()
     d = discretisation or discretise(scene, "mps" if solver == "exact" else solver, element)
     system = d.system or build_cf_system(d.operators, scene.material)
-    tset = scene.time
     if solver == "exact":
-        ref = reference_for(scene)
-        if ref is None:
-            raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
-        times = np.array(tset.output_times)
-        T = np.array([ref(d.points, t) for t in times])
-        traj = monitor = None
-    elif tset.steady:
-        monitor = None
-        u = solve_steady(system)
-        times, traj = np.array([0.0]), None
-        T = (d.point_values @ system.temperature(u))[None, :]
-        states = u[None, :]
-        steady_probes = (d.probe_matrix @ system.temperature(u))[None, :]
+        m = march_exact(scene, d)
+    elif scene.time.steady:
+        m = march_steady(d, system)
     else:
-        steps = tset.steps
-        callback, bar = _progress_callback(progress, steps, scene.id)
-        monitor = monitor_for(scene, d, reference_for(scene), steps)
-        try:
-            traj = integrate(system, scheme, tset.dt, steps, d.initial_T,
-                             output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                             on_step=callback, start=start, observe=_chain(monitor, observe))
-        finally:
-            if bar is not None:
-                bar.close()
-        times, states = traj.times, traj.states
-        T = np.array([d.point_values @ system.temperature(u) for u in states])
+        m = march_transient(scene, d, system, scheme, "zero" if chosen.E4 else start,
+                            progress, observe)
     q = None
-    if solver != "exact" and d.flux_at_points is not None:
-        q = np.array([d.flux_at_points(system.total_flux(u)) for u in states])
+    if m.states is not None and d.flux_at_points is not None:
+        q = np.array([d.flux_at_points(system.total_flux(u)) for u in m.states])
     wall = _time.perf_counter() - wall0
-    energy = _energy(scene, system, d, traj, states if solver != "exact" else None)
     result = RunResult(
         scene=scene, solver=solver, resolution=scene.discretization.resolution,
-        dt=tset.dt, integrator=scheme.name, formulation=d.info.get("formulation", ""),
-        unknowns=int(system.n if solver != "exact" else len(d.points)),
-        steps=0 if traj is None else traj.steps, wall_time=wall, times=times,
-        points=d.points, weights=d.weights, T=T, q=q,
-        probe_times=(np.zeros(1) if tset.steady else np.zeros(0)) if traj is None
-        else traj.probe_times,
-        probes=(steady_probes if tset.steady and solver != "exact" else np.zeros((0, 0)))
-        if traj is None else traj.probes,
-        power=np.zeros(0) if traj is None else traj.power, energy=energy,
-        mach=list(scene.mach_numbers()), cells=d.cells, info=dict(d.info),
+        dt=scene.time.dt, integrator=scheme.name, formulation=d.info.get("formulation", ""),
+        unknowns=int(len(d.points) if solver == "exact" else system.n),
+        steps=0 if m.traj is None else m.traj.steps, wall_time=wall, times=m.times,
+        points=d.points, weights=d.weights, T=m.T, q=q, probe_times=m.probe_times,
+        probes=m.probes, power=np.zeros(0) if m.traj is None else m.traj.power,
+        energy=_energy(scene, system, d, m.traj, m.states), mach=list(scene.mach_numbers()),
+        cells=d.cells, info=dict(d.info),
         notes=list(scene.notes) + list(getattr(system, "notes", ()))
         + ([] if chosen.is_ours else [f"variant {chosen.name}: {', '.join(chosen.flags)}"]),
     )
     if solver != "exact":
-        ref = reference_for(scene)
-        if ref is not None:
-            result.errors = field_errors(ref, d.points, d.weights, times, T, tset.steady)
-            if traj is not None and monitor is not None:
-                result.errors |= monitor.metrics(ref)
-            _surface_flux_errors(scene, result)
+        _attach_errors(scene, d, m, result)
     return result
+
+
+def _attach_errors(scene: Scene, d: Discretisation, m: Marched, result: RunResult) -> None:
+    """Field errors at the output times, the monitor's step metrics and the wall flux."""
+    ref = reference_for(scene)
+    if ref is None:
+        return
+    result.errors = field_errors(ref, d.points, d.weights, m.times, m.T, scene.time.steady)
+    if m.traj is not None and m.monitor is not None:
+        result.errors |= m.monitor.metrics(ref)
+    _surface_flux_errors(scene, result)
 
 
 def _chain(*hooks):
@@ -199,8 +235,6 @@ def _chain(*hooks):
 def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
     """Heat flux into the bar at x = 0 against the exact one at every output time (erf-bar:
     the thesis states 7979, 5642, 2523 W/m^2 at 0.0005, 0.001, 0.005 s)."""
-    from verification.exact.references import surface_flux_for
-
     exact = surface_flux_for(scene)
     if exact is None or r.q is None:
         return
@@ -222,8 +256,6 @@ def closed_energy_balance(scene: Scene) -> bool:
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:
     """stored, injected, nominal and their relative errors (`verification.driver.energy`)."""
-    from verification.driver.energy import energy_block, nominal_energy
-
     if traj is None or states is None:
         return {}
     stored0 = system.stored_energy(np.concatenate([d.initial_T, np.zeros(system.n_q)]))
@@ -250,13 +282,8 @@ def field_errors(ref, points, weights, times, T, steady: bool = False) -> dict:
         if t <= 0.0 and not steady:
             continue
         exact = ref(points, float(t))
-        e = T[k] - exact
-        norm2 = np.sqrt(np.sum(weights * exact**2)) or 1.0
         key = "steady" if steady else f"t={float(t):.6g}"
-        out[key] = {
-            "relative_l2": float(np.sqrt(np.sum(weights * e**2)) / norm2),
-            "l1": float(np.sum(weights * np.abs(e)) / np.sum(weights)),
-            "max": float(np.max(np.abs(e))),
+        out[key] = norm_errors(T[k], exact, weights) | {
             "overshoot": float(max(0.0, T[k].max() - exact.max())),
             "undershoot": float(max(0.0, exact.min() - T[k].min())),
         }

@@ -55,6 +55,7 @@ def jsonable(x, drop: frozenset[str] = frozenset()):
 
 
 def dumps(data, indent: int | None = 1, drop: frozenset[str] = frozenset()) -> str:
+    """JSON text of `data` made JSON-safe (`jsonable`), no NaN."""
     return json.dumps(jsonable(data, drop), indent=indent, allow_nan=False)
 
 

@@ -15,6 +15,7 @@ U the unit step response (erfc images) and R its time integral (4 t i2erfc image
 from __future__ import annotations
 
 import numpy as np
+from scipy.integrate import quad_vec
 from scipy.special import erfc, erfcinv, erfcx
 
 from verification.exact.erf import FAR_ENDS
@@ -70,8 +71,6 @@ def bar_wall_history_quad(x, t, alpha, L, T_i, f0, rate, far_end="insulated", ep
     """The same superposition for any wall history with value f0 = f(0) and rate f'(s):
     T = T_i + (f0 - T_i) U(x, t) + int_0^t f'(s) U(x, t - s) ds, the integral by adaptive
     vector quadrature (scipy quad_vec) over the erfc images (used for expression data)."""
-    from scipy.integrate import quad_vec
-
     if far_end not in FAR_ENDS:
         raise ValueError(f"far_end must be one of {FAR_ENDS}, got {far_end!r}")
     x = np.asarray(x, dtype=float)

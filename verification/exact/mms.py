@@ -109,6 +109,7 @@ class ManufacturedSolution:
         return self._scalar(self._T, x, t)
 
     def grad_T(self, x, t):
+        """Temperature gradient (N, d)."""
         return self._vector(self._grad, x, t)
 
     def qC(self, x, t):

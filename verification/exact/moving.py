@@ -71,6 +71,7 @@ class PiecewiseLinearPath:
 
     @property
     def max_speed(self):
+        """Largest speed along the path [m/s]."""
         v = np.diff(self.points, axis=0) / np.diff(self.times)[:, None]
         return float(np.max(np.linalg.norm(v, axis=1)))
 

@@ -13,6 +13,19 @@ from collections.abc import Callable
 import numpy as np
 
 from cfcore.scene import Scene
+from verification.exact.box3d import gaussian_box
+from verification.exact.cf_series import cf_slab_history, cf_slab_step
+from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
+from verification.exact.edge_flux import rectangle_all_sides
+from verification.exact.erf import bar_step, bar_step_flux
+from verification.exact.flux_bar import cattaneo_flux_bar
+from verification.exact.hyperbolic import cattaneo_step_bar
+from verification.exact.laplace import laplace_square
+from verification.exact.moving import PiecewiseLinearPath, moving_gaussian
+from verification.exact.pulse import plane_pulse
+from verification.exact.square_transient import square_step
+from verification.exact.steady import steady_generation
+from verification.exact.truncated import disc_centred, truncated_gaussian
 
 Reference = Callable[[np.ndarray, float], np.ndarray]
 QUADRATURE_BUDGET = 500  # Baumeister-Hamill integrals: ~2 ms per time at 401 points
@@ -29,10 +42,6 @@ def _with(ref: Reference, **attrs) -> Reference:
 
 def _bar_step(scene: Scene) -> Reference | None:
     """Step wall temperature at x = 0 of a 1D bar, far end insulated or held at T_i."""
-    from verification.exact.cf_series import cf_slab_step
-    from verification.exact.erf import bar_step
-    from verification.exact.hyperbolic import cattaneo_step_bar
-
     left, right = scene.boundary_on("left"), scene.boundary_on("right")
     m, L, T_i = scene.material, scene.domain.size[0], scene.initial.T
     if left.kind != "temperature" or scene.sources:
@@ -50,7 +59,6 @@ def _bar_step(scene: Scene) -> Reference | None:
         return _with(lambda p, t: cattaneo_step_bar(p[:, 0], t, m.k, m.rho, m.c, m.tau, L, T_i,
                                                     T_s, far, flux=False).T,
                      max_history=QUADRATURE_BUDGET)
-    from verification.exact.cf_series import cf_slab_history
 
     args = (m.k, m.rho, m.c, m.tau, m.F_T, L, T_i, T_s, far)
     return _with(lambda p, t: cf_slab_step(p[:, 0], t, *args).T,
@@ -59,8 +67,6 @@ def _bar_step(scene: Scene) -> Reference | None:
 
 
 def _glass_tamma(scene: Scene) -> Reference | None:
-    from verification.exact.flux_bar import cattaneo_flux_bar
-
     left = scene.boundary_on("left")
     m, L = scene.material, scene.domain.size[0]
     if m.model != "cattaneo":
@@ -84,8 +90,6 @@ def _boundary_source(sources, L: float) -> bool:
 
 
 def _pulse(scene: Scene) -> Reference | None:
-    from verification.exact.pulse import plane_pulse
-
     src = [s for s in scene.sources if s.shape == "plane-pulse"]
     if len(src) != 1 or scene.material.model != "fourier":
         return None
@@ -95,8 +99,6 @@ def _pulse(scene: Scene) -> Reference | None:
 
 
 def _steady_generation(scene: Scene) -> Reference | None:
-    from verification.exact.steady import steady_generation
-
     src = scene.sources
     if len(src) != 1 or src[0].shape != "uniform" or src[0].radius:
         return None
@@ -106,8 +108,6 @@ def _steady_generation(scene: Scene) -> Reference | None:
 
 
 def _laplace(scene: Scene) -> Reference | None:
-    from verification.exact.laplace import laplace_square
-
     return lambda p, t: laplace_square(p)
 
 
@@ -125,9 +125,6 @@ def _moving_gaussian(scene: Scene) -> Reference | None:
     """Gaussians on a Fourier plate: images in an adiabatic rectangle (the part of a
     Gaussian outside the plate folded back in), free space on a disc (sources far from its
     rim), plus the uniform-side-flux slabs when every side of a rectangle carries one flux."""
-    from verification.exact.edge_flux import rectangle_all_sides
-    from verification.exact.moving import PiecewiseLinearPath, moving_gaussian
-
     if scene.material.model != "fourier" or scene.dim != 2 or len(scene.sources) == 0:
         return None
     if any(s.shape != "gaussian" for s in scene.sources) or scene.initial.bump_amplitude:
@@ -162,10 +159,6 @@ def _truncated_source(scene: Scene) -> Reference | None:
     insulated sides (+ uniform side-flux slabs) or sides held at the initial temperature
     (odd images), or one source fixed at the centre of a disc with its rim held at the
     initial temperature (Fourier-Bessel)."""
-    from verification.exact.edge_flux import rectangle_all_sides
-    from verification.exact.moving import PiecewiseLinearPath
-    from verification.exact.truncated import disc_centred, truncated_gaussian
-
     if scene.material.model != "fourier" or scene.dim != 2 or not scene.sources:
         return None
     if any(s.shape != "truncated-gaussian" for s in scene.sources) or scene.initial.bump_amplitude:
@@ -226,8 +219,6 @@ def _inside_until(scene: Scene, samples: int = 20001) -> float:
 def _square_transient(scene: Scene) -> Reference | None:
     """square-case-a/b: a C/F rectangle from rest at T_i with T_b on every side, or on three
     with the fourth insulated (double series, `verification.exact.square_transient`)."""
-    from verification.exact.square_transient import square_step
-
     dom, m = scene.domain, scene.material
     if (dom.shape != "rectangle" or scene.sources or scene.initial.bump_amplitude
             or scene.time.steady):
@@ -251,8 +242,6 @@ def _square_transient(scene: Scene) -> Reference | None:
 def _wall_history(scene: Scene) -> Reference | None:
     """A Fourier bar from rest whose wall temperature at x = 0 is a table of t (Duhamel's
     superposition of ramp responses, `verification.exact.duhamel`), far end insulated/cold."""
-    from verification.exact.duhamel import bar_wall_history, bar_wall_history_quad
-
     left, right = scene.boundary_on("left"), scene.boundary_on("right")
     m = scene.material
     f = left.history
@@ -276,9 +265,6 @@ def _wall_history(scene: Scene) -> Reference | None:
 def _box_images(scene: Scene) -> Reference | None:
     """Gaussians and symmetric Goldak sources on the top face of an insulated Fourier box:
     the per-axis image sums of `verification.exact.box3d`."""
-    from verification.exact.box3d import gaussian_box
-    from verification.exact.moving import PiecewiseLinearPath
-
     dom, m = scene.domain, scene.material
     if (dom.shape != "box" or m.model != "fourier" or not scene.sources
             or scene.initial.bump_amplitude or not scene.adiabatic):
@@ -333,8 +319,6 @@ IMPLIED = ("square-transient", "moving-gaussian", "truncated-gaussian", "box-ima
 def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
     """'erf-surface-flux': the exact heat flux into the bar at x = 0, q(0, t) (eq. (96)'s
     k (T_s - T_i)/sqrt(pi alpha t) with the far-end images), or None."""
-    from verification.exact.erf import bar_step_flux
-
     left, right = scene.boundary_on("left"), scene.boundary_on("right")
     m = scene.material
     if ("erf-surface-flux" not in scene.references or m.model != "fourier" or scene.sources

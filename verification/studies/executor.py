@@ -17,14 +17,17 @@ from pathlib import Path
 
 import numpy as np
 
+from cfcore.catalogue import SceneCatalogue
+from verification.driver.run import run_scene
 from verification.driver.safe_io import atomic_write, write_json_atomic
+from verification.studies.mms_study import execute_mms
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One solver run of a catalogue scene with overrides."""
+    """One solver run of a scene with overrides; `runner` names how (`RUNNERS`)."""
 
     scene: str
     solver: str = "mps"
@@ -34,8 +37,10 @@ class RunSpec:
     formulation: str | None = None
     element: str = "P1"
     start: str = "consistent"
+    runner: str = "scene"  # a key of RUNNERS: "scene" (catalogue), "mms" (manufactured)
 
     def label(self) -> str:
+        """A short human label: scene, solver and the overrides that are set."""
         parts = [self.scene, self.solver]
         for name in ("formulation", "element", "integrator", "resolution", "dt"):
             value = getattr(self, name)
@@ -58,19 +63,23 @@ def code_version() -> str:
 
 
 def spec_key(spec: RunSpec, version: str) -> str:
+    """The cache key of a spec under a code version."""
     text = json.dumps(asdict(spec), sort_keys=True) + version
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
 def execute(spec: RunSpec) -> tuple[dict, dict]:
-    """Run one spec; return (numbers for results.json, fields for figures)."""
-    if spec.scene.startswith("mms-"):
-        from verification.studies.mms_study import execute_mms
+    """Run one spec with its runner; return (numbers for results.json, fields for figures)."""
+    try:
+        runner = RUNNERS[spec.runner]
+    except KeyError:
+        raise ValueError(f"run spec {spec.label()}: unknown runner {spec.runner!r} "
+                         f"(one of {', '.join(RUNNERS)})") from None
+    return runner(spec)
 
-        return execute_mms(spec)
-    from cfcore.catalogue import SceneCatalogue
-    from verification.driver.run import run_scene
 
+def execute_scene(spec: RunSpec) -> tuple[dict, dict]:
+    """Run one spec of a catalogue scene through `run_scene`."""
     scene = SceneCatalogue().get(spec.scene)
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
                   integrator=spec.integrator, formulation=spec.formulation,
@@ -86,6 +95,10 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
               "probe_times": r.probe_times, "probes": r.probes,
               "cells": _simplex_cells(r.cells, r.points.shape[1])}
     return numbers, fields
+
+
+RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
+    "scene": execute_scene, "mms": execute_mms}
 
 
 def _simplex_cells(cells: list, dim: int) -> np.ndarray:
@@ -104,6 +117,7 @@ def _cached_execute(spec: RunSpec, cache: str, key: str) -> dict:
 
 
 def load_fields(cache: Path, key: str) -> dict:
+    """The cached fields of a run (points, weights, times, T, probes, cells)."""
     with np.load(cache / f"{key}.npz") as data:
         return {k: data[k] for k in data.files}
 
@@ -139,36 +153,50 @@ def run_specs(specs: Iterable[RunSpec], cache: Path, jobs: int = 2, executor: st
             progress(done, total, spec.label())
 
     if executor == "dask":
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-
-        client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
-                                                             processes=True)
-        try:
-            futures = {client.submit(_cached_execute, s, str(cache), k, pure=False): (s, k)
-                       for s, k in todo}
-            for fut in dask_completed(futures):
-                finish(*futures[fut], fut.result())
-        finally:
-            client.close()
+        _run_dask(todo, str(cache), jobs, scheduler, finish)
     elif jobs <= 1:
         for s, k in todo:
             finish(s, k, _cached_execute(s, str(cache), k))
     else:
-        # spawned, not forked: a child forked after the parent has used CHOLMOD (OpenMP) or
-        # threaded BLAS hung in its first factorisation (quick matrix under pytest, measured)
-        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
-                                   mp_context=multiprocessing.get_context("spawn"))
-        try:
-            futures = {pool.submit(_cached_execute, s, str(cache), k): (s, k) for s, k in todo}
-            for fut in as_completed(futures):
-                finish(*futures[fut], fut.result())
-        except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
-            _stop(pool)
-            raise
-        finally:  # a failed run: the others still finish (and are cached), as before
-            pool.shutdown()
+        _run_pool(todo, str(cache), jobs, finish)
     return out
+
+
+Finish = Callable[[RunSpec, str, dict], None]
+
+
+def _run_dask(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, scheduler: str | None,
+              finish: Finish) -> None:
+    """The uncached runs on a dask.distributed cluster (a local one unless `scheduler`)."""
+    from distributed import Client  # lazy: optional dependency (dask)
+    from distributed import as_completed as dask_completed
+
+    client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
+                                                         processes=True)
+    try:
+        futures = {client.submit(_cached_execute, s, cache, k, pure=False): (s, k)
+                   for s, k in todo}
+        for fut in dask_completed(futures):
+            finish(*futures[fut], fut.result())
+    finally:
+        client.close()
+
+
+def _run_pool(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, finish: Finish) -> None:
+    """The uncached runs on `jobs` spawned worker processes."""
+    # spawned, not forked: a child forked after the parent has used CHOLMOD (OpenMP) or
+    # threaded BLAS hung in its first factorisation (quick matrix under pytest, measured)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
+                               mp_context=multiprocessing.get_context("spawn"))
+    try:
+        futures = {pool.submit(_cached_execute, s, cache, k): (s, k) for s, k in todo}
+        for fut in as_completed(futures):
+            finish(*futures[fut], fut.result())
+    except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
+        _stop(pool)
+        raise
+    finally:  # a failed run: the others still finish (and are cached), as before
+        pool.shutdown()
 
 
 def _ignore_sigint() -> None:

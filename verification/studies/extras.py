@@ -6,6 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
+from cfcore.catalogue import SceneCatalogue
+from cfcore.presets import get_preset, list_presets
+from cfcore.transfer import transfer_matrix
+from verification.diagnostics.errata import errata_table
+from verification.exact.references import reference_for
 from verification.studies.executor import RunSpec, load_fields
 from verification.studies.study import Study
 
@@ -14,8 +19,6 @@ MAX_PANEL_POINTS = 6000
 
 def spectral_curves(n: int = 60) -> dict:
     """Spectral radius against Omega = lambda dt for every preset (first and second order)."""
-    from cfcore.presets import get_preset, list_presets
-
     omega = np.logspace(-2, 6, n)
     curves = {}
     for info in list_presets():
@@ -35,12 +38,14 @@ class FigureData:
         self.arrays: dict[str, np.ndarray] = {}
 
     def put(self, *columns) -> str:
+        """Store columns as one float32 array; return its key."""
         key = f"a{len(self.arrays)}"
         self.arrays[key] = np.asarray(np.column_stack([np.asarray(c, dtype=float).ravel()
                                                        for c in columns]), dtype=np.float32)
         return key
 
     def save(self, path: Path) -> None:
+        """Write every array to one compressed npz file."""
         path.parent.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(path, **self.arrays)
 
@@ -64,9 +69,6 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
     """Per scene, in one group under its heading: 1D profiles (MPS, FEM, exact) at every
     output time, or the 2D snapshots at the last output time and the centreline; then the
     probe time histories of both solvers. Every figure records its scene."""
-    from cfcore.catalogue import SceneCatalogue
-    from verification.exact.references import reference_for
-
     cat = SceneCatalogue()
     groups = []
     chosen = _scene_study(studies)
@@ -76,45 +78,11 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
         specs = st.specs()[-2:]
         fields = {s.solver: load_fields(cache, numbers[s]["key"]) for s in specs}
         ref = reference_for(scene)
-        figures = []
         if scene.dim == 1:
-            lines = {}
-            for solver, f in fields.items():
-                order = np.argsort(f["points"][:, 0])
-                for k, t in enumerate(f["times"]):
-                    lines[f"{solver} t={t:g}"] = data.put(f["points"][order, 0],
-                                                          f["T"][k][order])
-            if ref is not None:
-                x = np.linspace(0.0, scene.domain.size[0], 801)[:, None]
-                for t in fields["mps"]["times"]:
-                    if t > 0 or scene.time.steady:
-                        lines[f"exact t={t:g}"] = data.put(x[:, 0], ref(x, float(t)))
-            figures.append({"kind": "profile", "title": f"{scene.id}: T(x) MPS / FEM / exact",
-                            "lines": lines, "xlabel": "x [m]"})
+            figures = [_profiles(scene, fields, ref, data)]
         else:
-            panels = {}
-            for solver, f in fields.items():
-                top = _top_face(scene, f["points"])
-                panels[f"{solver} t={f['times'][-1]:g}"] = _thin(data, f["points"][top],
-                                                                 f["T"][-1][top])
-            if ref is not None:
-                f = fields["mps"]
-                t = float(f["times"][-1])
-                top = _top_face(scene, f["points"])
-                panels[f"exact t={t:g}"] = _thin(data, f["points"][top],
-                                                 ref(f["points"][top], t))
-            figures.append({"kind": "snapshot", "title": f"{scene.id}: T at the last output",
-                            "panels": panels})
-            figures.append(_centreline(scene, fields, ref, data))
-        hist = {}
-        for solver, f in fields.items():
-            if f["probes"].size:
-                for j, p in enumerate(scene.time.probes[:3]):
-                    hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = data.put(
-                        f["probe_times"], f["probes"][:, j])
-        if hist:
-            figures.append({"kind": "profile", "title": f"{scene.id}: probe time histories",
-                            "lines": hist, "xlabel": "t [s]"})
+            figures = [_snapshots(scene, fields, ref, data), _centreline(scene, fields, ref, data)]
+        figures += _probe_histories(scene, fields, data)
         for fig in figures:
             fig["scene"] = scene.id
         errors = {s.solver: {k: v for k, v in (numbers[s].get("errors") or {}).items()
@@ -124,6 +92,51 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
                        "dt": numbers[specs[0]]["dt"],
                        "section": f"Scene {scene.id} ({scene.thesis_ref}): {scene.title}"})
     return groups
+
+
+def _profiles(scene, fields: dict, ref, data: FigureData) -> dict:
+    """1D: T(x) of each solver at every output time, and the exact one at t > 0."""
+    lines = {}
+    for solver, f in fields.items():
+        order = np.argsort(f["points"][:, 0])
+        for k, t in enumerate(f["times"]):
+            lines[f"{solver} t={t:g}"] = data.put(f["points"][order, 0], f["T"][k][order])
+    if ref is not None:
+        x = np.linspace(0.0, scene.domain.size[0], 801)[:, None]
+        for t in fields["mps"]["times"]:
+            if t > 0 or scene.time.steady:
+                lines[f"exact t={t:g}"] = data.put(x[:, 0], ref(x, float(t)))
+    return {"kind": "profile", "title": f"{scene.id}: T(x) MPS / FEM / exact",
+            "lines": lines, "xlabel": "x [m]"}
+
+
+def _snapshots(scene, fields: dict, ref, data: FigureData) -> dict:
+    """2D and 3D (top face): T of each solver and the exact T at the last output time."""
+    panels = {}
+    for solver, f in fields.items():
+        top = _top_face(scene, f["points"])
+        panels[f"{solver} t={f['times'][-1]:g}"] = _thin(data, f["points"][top],
+                                                         f["T"][-1][top])
+    if ref is not None:
+        f = fields["mps"]
+        t = float(f["times"][-1])
+        top = _top_face(scene, f["points"])
+        panels[f"exact t={t:g}"] = _thin(data, f["points"][top], ref(f["points"][top], t))
+    return {"kind": "snapshot", "title": f"{scene.id}: T at the last output", "panels": panels}
+
+
+def _probe_histories(scene, fields: dict, data: FigureData) -> list[dict]:
+    """The time histories at the first three probes of both solvers ([] without probes)."""
+    hist = {}
+    for solver, f in fields.items():
+        if f["probes"].size:
+            for j, p in enumerate(scene.time.probes[:3]):
+                hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = data.put(
+                    f["probe_times"], f["probes"][:, j])
+    if not hist:
+        return []
+    return [{"kind": "profile", "title": f"{scene.id}: probe time histories", "lines": hist,
+             "xlabel": "t [s]"}]
 
 
 def _top_face(scene, points: np.ndarray) -> np.ndarray:
@@ -141,8 +154,6 @@ def _simplices(fields: dict):
 
 def _centreline(scene, fields: dict, ref, data: FigureData) -> dict:
     """T along the horizontal centreline (y = Ly/2, or y = 0 on discs) at every output time."""
-    from cfcore.transfer import transfer_matrix
-
     dom = scene.domain
     if dom.shape in ("disc", "annulus"):
         x0, x1, y = -dom.radius, dom.radius, 0.0
@@ -175,8 +186,6 @@ def report_extras(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
                   out: Path) -> dict:
     """Everything the report shows besides studies and the stability table; the figures'
     arrays go to out/figures.npz (results.json keeps numbers, not fields)."""
-    from verification.diagnostics.errata import errata_table
-
     data = FigureData()
     groups = scene_figures(studies, numbers, cache, data)
     data.save(Path(out) / FIGURE_DATA)

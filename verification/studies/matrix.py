@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from cfcore.catalogue import SceneCatalogue
 from verification.studies.matrix3d import studies_3d
+from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 
 GEAR = "gear"
@@ -189,12 +191,10 @@ def energy_studies() -> list[Study]:
 
 
 def _mms(name, shape, F_T, solver, formulation, resolutions, min_order, note="", quick=True):
-    from verification.studies.mms_study import mms_id
-
     return Study(name=name, scene=mms_id(shape, F_T), solver=solver, kind="space",
                  expected_order=2.0 if min_order and min_order > 1.5 else 1.0,
                  resolutions=tuple(resolutions), dts=(0.005,), formulation=formulation,
-                 integrator=GEAR, min_order=min_order, note=note, quick=quick)
+                 integrator=GEAR, min_order=min_order, note=note, quick=quick, runner="mms")
 
 
 def mms_studies(quick: bool) -> list[Study]:
@@ -289,6 +289,7 @@ AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 
 
 
 def agreement_bounds(quick: bool) -> dict[str, float]:
+    """The MPS-FEM agreement bound per scene for the quick or the full matrix."""
     return AGREEMENT_QUICK if quick else AGREEMENT_FULL
 
 
@@ -299,8 +300,6 @@ def scene_runs(quick: bool) -> list[Study]:
     gmsh clouds and for the plane pulse (see the scene notes). Bounds: `agreement_bounds`,
     measured at each matrix's own resolution.
     """
-    from cfcore.catalogue import SceneCatalogue
-
     out = []
     for scene in SceneCatalogue():
         if scene.dim == 1:

@@ -7,6 +7,7 @@ FEM P1 MMS at 24^3 took 27 s, the Goldak check at 80 took MPS 69 s, FEM 337 s).
 
 from __future__ import annotations
 
+from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 
 GEAR = "gear"
@@ -22,12 +23,10 @@ GOLDAK_BOUND = {True: 2.5e-2, False: 2.0e-2}  # quick (finest 40) / full (finest
 
 
 def _cube(name, F_T, solver, formulation, resolutions, min_order=1.9, note="", quick=True):
-    from verification.studies.mms_study import mms_id
-
     return Study(name=name, scene=mms_id("box", F_T), solver=solver, kind="space",
                  expected_order=2.0, resolutions=tuple(resolutions), dts=(0.005,),
                  formulation=formulation, integrator=GEAR, min_order=min_order, note=note,
-                 quick=quick)
+                 quick=quick, runner="mms")
 
 
 def studies_3d(quick: bool) -> list[Study]:

@@ -24,6 +24,7 @@ import scipy.sparse as sp
 
 from cfcore.march import integrate
 from cfcore.material import Material
+from cfcore.norms import errors as norm_errors
 from cfcore.presets import first_order_scheme
 from cfcore.scene import (
     Boundary,
@@ -34,6 +35,7 @@ from cfcore.scene import (
     TimeSettings,
 )
 from cfcore.system import Constraint, build_cf_system
+from verification.driver.run import discretise
 
 TAU = 0.05
 DOMAINS = {
@@ -46,16 +48,19 @@ DOMAINS = {
 
 
 def mms_id(shape: str, F_T: float) -> str:
+    """The scene id of a manufactured run, e.g. mms-rectangle-ft0.5."""
     return f"mms-{shape}-ft{F_T:g}"
 
 
 def parse_mms_id(sid: str) -> tuple[str, float]:
+    """(shape, F_T) of a manufactured run's scene id."""
     _, shape, ft = sid.split("-")
     return shape, float(ft[2:])
 
 
 def manufactured(dim: int, material: Material):
-    from verification.exact.mms import ManufacturedSolution
+    """The manufactured solution of the module docstring in `dim` dimensions."""
+    from verification.exact.mms import ManufacturedSolution  # lazy: sympy (0.3 s to import)
 
     T = {1: "(1 + t)*(cos(pi*x) + x**2/2)", 2: "(1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)",
          3: "(1 + t)*(cos(pi*x)*sin(pi*y)*sin(pi*z) + x**2*y*z)"}[dim]
@@ -63,6 +68,7 @@ def manufactured(dim: int, material: Material):
 
 
 def mms_scene(shape: str, F_T: float, resolution: int, formulation: str | None) -> Scene:
+    """The manufactured scene: T = T_exact on every side, t in [0, 0.1], dt = 0.01."""
     tau = 0.0 if F_T == 1.0 else TAU
     domain = DOMAINS[shape]
     disc = DiscretizationChoice(resolution=resolution, formulation=formulation or "collocated")
@@ -88,8 +94,6 @@ def flux_geometry(d, dim: int) -> tuple[np.ndarray, np.ndarray]:
 
 def execute_mms(spec) -> tuple[dict, dict]:
     """Run one manufactured-solution spec: numbers and fields, as `studies.executor` does."""
-    from verification.driver.run import discretise
-
     shape, F_T = parse_mms_id(spec.scene)
     scene = mms_scene(shape, F_T, spec.resolution, spec.formulation)
     wall0 = _time.perf_counter()
@@ -123,10 +127,7 @@ def execute_mms(spec) -> tuple[dict, dict]:
     T = system.temperature(tr.states[-1])
     ref = exact.T(pts, scene.time.end)
     w = d.weights
-    err = T - ref
-    errors = {"relative_l2": float(np.sqrt(np.sum(w * err**2) / np.sum(w * ref**2))),
-              "l1": float(np.sum(w * np.abs(err)) / np.sum(w)),
-              "max": float(np.abs(err).max())}
+    errors = norm_errors(T, ref, w)
     numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
                "h": scene.domain.extent / spec.resolution, "dt": dt,
                "integrator": scheme.name, "formulation": d.info.get("formulation", ""),

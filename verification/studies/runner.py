@@ -9,8 +9,17 @@ from pathlib import Path
 
 import numpy as np
 
-from verification.driver.results import write_json_atomic
+from cfcore.norms import relative_l2
+from cfcore.transfer import transfer_matrix
+from fem_reference.outputs import vertex_field_transfer
+from reports.report import render_report
+from verification.bench.registry import run_bench
+from verification.diagnostics.stability import stability_table
+from verification.driver.provenance import provenance
+from verification.driver.safe_io import write_json_atomic
 from verification.studies.executor import RunSpec, load_fields, run_specs
+from verification.studies.extras import report_extras
+from verification.studies.matrix import study_matrix
 from verification.studies.study import Study, gate, gci, observed_orders, run_error
 
 
@@ -19,13 +28,9 @@ def field_transfer(source: dict, target_points: np.ndarray):
     coincide, an FE field with its own P1 basis on its mesh, otherwise the interpolating
     point-cloud transfer (`cfcore.transfer`). Never a smoothing fit: the linear MLS used
     before changed a field mapped onto its own points by 5.5 % (disc-source-fourier, 40)."""
-    from cfcore.transfer import transfer_matrix
-
     points = source["points"]
     cells = source.get("cells")
     if cells is not None and cells.size and points.shape[1] > 1:
-        from fem_reference.outputs import vertex_field_transfer
-
         return vertex_field_transfer(points, cells, target_points)
     return transfer_matrix(points, target_points)
 
@@ -39,10 +44,9 @@ def _agreement(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> list[
         fa, fb = load_fields(cache, numbers[a]["key"]), load_fields(cache, numbers[b]["key"])
         Ta, Tb = fa["T"][-1], fb["T"][-1]
         Tb_on_a = field_transfer(fb, fa["points"]) @ Tb
-        w = fa["weights"]
-        diff = np.sqrt(np.sum(w * (Ta - Tb_on_a) ** 2) / max(np.sum(w * Tb_on_a**2), 1e-300))
+        diff = relative_l2(Ta, Tb_on_a, fa["weights"])
         rows.append({"resolution": numbers[a]["resolution"], "h": numbers[a]["h"],
-                     "dt": numbers[a]["dt"], "error": float(diff),
+                     "dt": numbers[a]["dt"], "error": diff,
                      "wall_time": numbers[a]["wall_time"], "unknowns": numbers[a]["unknowns"],
                      "wall_time_other": numbers[b]["wall_time"],
                      "unknowns_other": numbers[b]["unknowns"]})
@@ -63,8 +67,7 @@ def _successive_differences(study: Study, runs: list[dict], numbers, cache: Path
         ref = fine["T"][-1]
         if T.shape != ref.shape or not np.array_equal(coarse["points"], fine["points"]):
             ref = field_transfer(fine, coarse["points"]) @ ref
-        norm = np.sqrt(np.sum(w * ref**2)) or 1.0
-        row["error"] = float(np.sqrt(np.sum(w * (T - ref) ** 2)) / norm)
+        row["error"] = relative_l2(T, ref, w)
     runs[-1]["error"] = None
 
 
@@ -99,8 +102,6 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
 
 def bench_summary(out: Path) -> dict:
     """Headline ratios, tables and the GS4-vs-solve_ivp work-precision curves."""
-    from verification.bench.registry import run_bench
-
     summary = run_bench(quick=True, out=out)
     curves = {}
     for name, case in summary["benchmarks"].get("ivp", {}).get("cases", {}).items():
@@ -124,10 +125,6 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
             select: str | None = None) -> Path:
     """Run the matrix (only studies whose name contains `select`, if given), write
     out/results.json, out/summary.md, out/index.html."""
-    from reports.report import render_report
-    from verification.diagnostics.stability import stability_table
-    from verification.studies.matrix import study_matrix
-
     t0 = _time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -141,7 +138,6 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
     numbers = run_specs(specs, cache, jobs=jobs, executor=executor, scheduler=scheduler,
                         progress=_stderr_progress if progress else None)
     analysed = [analyse(st, numbers, cache) for st in studies]
-    from verification.driver.provenance import provenance
 
     results = {
         "quick": quick, "generated": _time.strftime("%Y-%m-%d %H:%M:%S"),
@@ -149,7 +145,6 @@ def run_all(out: Path, quick: bool = False, jobs: int = 2, executor: str = "loca
         "stability": [asdict(r) for r in stability_table()],
         "runs": [numbers[s] for s in dict.fromkeys(specs)],
     }
-    from verification.studies.extras import report_extras
 
     results |= report_extras(studies, numbers, cache, out)
     if not quick:  # the full report carries the (quick-sized) benchmarks too

@@ -41,10 +41,12 @@ class Study:
     max_source_error: float | None = None  # energy studies: |injected - nominal| / |nominal|
     quick: bool = True
     note: str = ""
+    runner: str = "scene"  # how the executor runs `scene` (`studies.executor.RUNNERS`)
 
     def specs(self) -> list[RunSpec]:
+        """The study's runs, in the order of its resolutions or time steps."""
         base = dict(scene=self.scene, solver=self.solver, formulation=self.formulation,
-                    integrator=self.integrator, element=self.element)
+                    integrator=self.integrator, element=self.element, runner=self.runner)
         if self.kind == "time":
             res = self.resolutions[0] if self.resolutions else None
             return [RunSpec(resolution=res, dt=dt, **base) for dt in self.dts]
