@@ -8,8 +8,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from tqdm import tqdm
 
+from cfcore.adaptive import break_times, integrate_adaptive
 from cfcore.discretisation import Discretisation
 from cfcore.march import Trajectory, integrate, solve_steady
+from cfcore.newton import integrate_nonlinear
+from cfcore.newton import solve_steady_nonlinear as steady_nonlinear
+from cfcore.nonlinear import is_nonlinear
 from cfcore.norms import errors as norm_errors
 from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice, Scene, SceneError
@@ -55,10 +59,11 @@ class RunResult:
     cells: list = field(default_factory=list)
     info: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    adaptive: dict = field(default_factory=dict)  # --rtol/--atol runs (cfcore.adaptive)
 
 
 def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulation=None,
-              variant=None) -> Scene:
+              variant=None, adaptive: bool = False) -> Scene:
     """Apply command-line overrides to a scene and re-check its time settings."""
     disc = scene.discretization
     if variant is not None:
@@ -79,7 +84,7 @@ def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulati
     if not time.steady and time.end / time.dt > MAX_STEPS:
         raise SceneError(f"dt = {time.dt:g} makes {time.end / time.dt:.3g} steps to t = "
                          f"{time.end:g} (at most {MAX_STEPS:.0e}): choose a larger dt")
-    if not time.steady:
+    if not time.steady and not adaptive:  # adaptive runs land on any output time
         time.output_steps()  # raises SceneError for outputs that are not multiples of dt
     choice = scene.integrator if integrator is None else IntegratorChoice(preset=integrator)
     return replace(scene, discretization=disc, time=time, integrator=choice)
@@ -126,8 +131,9 @@ def march_exact(scene: Scene, d: Discretisation) -> Marched:
 
 
 def march_steady(d: Discretisation, system) -> Marched:
-    """A steady scene: one solve of K u = F (`cfcore.march.solve_steady`)."""
-    u = solve_steady(system)
+    """A steady scene: one solve of K u = F (`cfcore.march.solve_steady`), Newton for k(T)."""
+    u = steady_nonlinear(system, d.initial_T) if is_nonlinear(system) \
+        else solve_steady(system)  # issue 16: k(T) -> cfcore.newton
     T_dofs = system.temperature(u)
     return Marched(np.array([0.0]), (d.point_values @ T_dofs)[None, :], states=u[None, :],
                    probe_times=np.zeros(1), probes=(d.probe_matrix @ T_dofs)[None, :])
@@ -139,16 +145,46 @@ def march_transient(scene: Scene, d: Discretisation, system, scheme, start: str,
     tset = scene.time
     callback, bar = _progress_callback(progress, tset.steps, scene.id)
     monitor = monitor_for(scene, d, reference_for(scene), tset.steps)
+    march = integrate_nonlinear if is_nonlinear(system) else integrate  # issue 16
     try:
-        traj = integrate(system, scheme, tset.dt, tset.steps, d.initial_T,
-                         output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                         on_step=callback, start=start, observe=_chain(monitor, observe))
+        traj = march(system, scheme, tset.dt, tset.steps, d.initial_T,
+                     output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
+                     on_step=callback, start=start, observe=_chain(monitor, observe))
     finally:
         if bar is not None:
             bar.close()
     T = np.array([d.point_values @ system.temperature(u) for u in traj.states])
     return Marched(traj.times, T, states=traj.states, traj=traj, monitor=monitor,
                    probe_times=traj.probe_times, probes=traj.probes)
+
+
+def march_adaptive(scene: Scene, d: Discretisation, system, scheme, start: str, rtol, atol,
+                   observe) -> Marched:
+    """A transient scene with --rtol/--atol: adaptive steps (`cfcore.adaptive`) from its dt,
+    landing on its outputs and data breaks."""
+    for name, x in (("rtol", rtol), ("atol", atol)):
+        if x is not None and not (np.isfinite(x) and x >= 0.0):
+            raise SceneError(f"--{name} must be a finite number >= 0, got {x}")
+    if not ((rtol or 0.0) > 0.0 or (atol or 0.0) > 0.0):
+        raise SceneError("adaptive steps need --rtol > 0 or --atol > 0")
+    tset = scene.time
+    traj = integrate_adaptive(
+        system, scheme, tset.end, d.initial_T, rtol=float(rtol or 0.0), atol=float(atol or 0.0),
+        dt0=tset.dt, output_times=tset.output_times, breaks=break_times(scene), start=start,
+        probe_matrix=d.probe_matrix, observe=observe)
+    T = np.array([d.point_values @ system.temperature(u) for u in traj.states])
+    return Marched(traj.times, T, states=traj.states, traj=traj,
+                   probe_times=traj.probe_times, probes=traj.probes)
+
+
+def adaptive_block(traj) -> dict:
+    """The result keys of an adaptive run (docs/output-contract.md#adaptive)."""
+    return {"rtol": traj.rtol, "atol": traj.atol, "estimator": traj.estimator,
+            "accepted": int(len(traj.dt_history)), "rejected": int(traj.rejected),
+            "forced": int(traj.forced), "factorisations": int(traj.factorisations),
+            "levels": [traj.dt_max * 2.0**-k for k in traj.levels],
+            "dt_min": float(traj.dt_history.min()), "dt_max": float(traj.dt_history.max()),
+            "dt_history": {"t": traj.step_times, "dt": traj.dt_history}}
 
 
 def _chosen_variant(scene: Scene, solver: str, integrator) -> Variant:
@@ -164,17 +200,20 @@ def _chosen_variant(scene: Scene, solver: str, integrator) -> Variant:
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
               formulation=None, element: str = "P1", progress: bool = False,
               start: str = "consistent", variant=None, observe=None,
-              discretisation: Discretisation | None = None) -> RunResult:
+              discretisation: Discretisation | None = None, rtol=None,
+              atol=None) -> RunResult:
     """Run one scene with one solver; exact solver = the analytic reference on MPS points.
 
     observe(k, t, u): an extra per-step hook of `cfcore.march.integrate` (full state, a reused
-    buffer); discretisation: one already made of this scene by `discretise` (not rebuilt).
-    The mode (exact, steady, transient) is one function each: `march_exact`, `march_steady`,
+    buffer); discretisation: one already made of this scene by `discretise` (not rebuilt);
+    rtol/atol: adaptive steps (`cfcore.adaptive`) from the scene's dt instead of fixed dt.
+    Each mode is one function: `march_exact`, `march_steady`, `march_adaptive`,
     `march_transient`.
     """
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
-    scene = configure(scene, resolution, dt, integrator, formulation, variant)
+    adaptive = rtol is not None or atol is not None
+    scene = configure(scene, resolution, dt, integrator, formulation, variant, adaptive)
     chosen = _chosen_variant(scene, solver, integrator)
     scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
     wall0 = _time.perf_counter()
@@ -184,6 +223,9 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         m = march_exact(scene, d)
     elif scene.time.steady:
         m = march_steady(d, system)
+    elif adaptive:
+        m = march_adaptive(scene, d, system, scheme, "zero" if chosen.E4 else start, rtol,
+                           atol, observe)
     else:
         m = march_transient(scene, d, system, scheme, "zero" if chosen.E4 else start,
                             progress, observe)
@@ -203,6 +245,8 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
         notes=list(scene.notes) + list(getattr(system, "notes", ()))
         + ([] if chosen.is_ours else [f"variant {chosen.name}: {', '.join(chosen.flags)}"]),
     )
+    if adaptive and m.traj is not None:
+        result.adaptive = adaptive_block(m.traj)
     if solver != "exact":
         _attach_errors(scene, d, m, result)
     return result
@@ -251,7 +295,8 @@ def closed_energy_balance(scene: Scene) -> bool:
     """True when every side is insulated or carries a prescribed flux: then all heat that
     enters is in the discrete power P_n (sources + boundary fluxes)."""
     sides = scene.domain.sides or ("all",)
-    return all(scene.boundary_on(s).kind in ("insulated", "flux") for s in sides)
+    # radiation: the nonlinear step's P_n carries the radiated power (cfcore.newton)
+    return all(scene.boundary_on(s).kind in ("insulated", "flux", "radiation") for s in sides)
 
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:

@@ -20,7 +20,10 @@ import numpy as np
 from cfcore.catalogue import SceneCatalogue
 from verification.driver.run import run_scene
 from verification.driver.safe_io import atomic_write, write_json_atomic
+from verification.studies.layered_study import region_scene
+from verification.studies.mms_regions import execute_region_mms
 from verification.studies.mms_study import execute_mms
+from verification.studies.variable_study import execute_variable
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
@@ -37,7 +40,7 @@ class RunSpec:
     formulation: str | None = None
     element: str = "P1"
     start: str = "consistent"
-    runner: str = "scene"  # a key of RUNNERS: "scene" (catalogue), "mms" (manufactured)
+    runner: str = "scene"  # a key of RUNNERS: how the run is made
 
     def label(self) -> str:
         """A short human label: scene, solver and the overrides that are set."""
@@ -80,7 +83,16 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
 
 def execute_scene(spec: RunSpec) -> tuple[dict, dict]:
     """Run one spec of a catalogue scene through `run_scene`."""
-    scene = SceneCatalogue().get(spec.scene)
+    return _run_scene_spec(spec, SceneCatalogue().get(spec.scene))
+
+
+def execute_regions(spec: RunSpec) -> tuple[dict, dict]:
+    """Run one spec of a several-material scene (`studies.layered_study`) through `run_scene`."""
+    return _run_scene_spec(spec, region_scene(spec.scene))
+
+
+def _run_scene_spec(spec: RunSpec, scene) -> tuple[dict, dict]:
+    """`run_scene` of a spec's scene: (numbers for results.json, fields for figures)."""
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
                   integrator=spec.integrator, formulation=spec.formulation,
                   element=spec.element, start=spec.start)
@@ -97,8 +109,14 @@ def execute_scene(spec: RunSpec) -> tuple[dict, dict]:
     return numbers, fields
 
 
+# How a study's runs are made (`Study.runner`): the executor knows no scene names.
 RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
-    "scene": execute_scene, "mms": execute_mms}
+    "scene": execute_scene,  # catalogue scenes
+    "regions": execute_regions,  # several materials (studies.layered_study)
+    "mms": execute_mms,  # manufactured solutions (studies.mms_study)
+    "regions-mms": execute_region_mms,  # material-jump MMS (studies.mms_regions)
+    "variable": execute_variable,  # k(T), c(T), radiation (studies.variable_study)
+}
 
 
 def _simplex_cells(cells: list, dim: int) -> np.ndarray:
