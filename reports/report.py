@@ -106,6 +106,7 @@ def verdict(study: dict) -> str:
 
 
 def verdict_counts(studies: list[dict]) -> str:
+    """One sentence counting the studies that passed, failed and hold no gate."""
     n = {v: sum(1 for s in studies if verdict(s) == v) for v in ("pass", "fail", "info")}
     return (f"{len(studies)} studies: {n['pass']} passed their gates, {n['fail']} failed, "
             f"{n['info']} info (no gate).")
@@ -159,7 +160,8 @@ def _work_precision(doc: _Doc, results: dict) -> None:
         doc.figure(path, f"work-precision {scene}")
 
 
-def _extras(doc: _Doc, results: dict) -> None:
+def _errata(doc: _Doc, results: dict) -> None:
+    """The errata table, and ours / the thesis's variant / exact for one quantity each."""
     errata = results.get("errata")
     if errata:
         doc.section("Thesis errata and their measured effect")
@@ -171,6 +173,11 @@ def _extras(doc: _Doc, results: dict) -> None:
             doc.table(["erratum", "scene", "quantity", "ours", "thesis's variant", "exact"],
                       [[e["id"], e["scene"], e["quantity"], e["ours_value"], e["thesis_value"],
                         e["exact_value"]] for e in same])
+
+
+def _extras(doc: _Doc, results: dict) -> None:
+    """The errata, then per scene its agreement, errors and figures."""
+    _errata(doc, results)
     import numpy as np
 
     agreement: dict[str, list] = {}

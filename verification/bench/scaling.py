@@ -19,7 +19,13 @@ import time
 
 import numpy as np
 
+from cfcore.linsolve import clear_cache
+from cfcore.march import GS4Stepper, integrate
+from cfcore.presets import first_order_scheme
+from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import fit_exponent, table
+from verification.bench.step import _scene
 
 WARM_STEPS = 10
 
@@ -43,12 +49,6 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it).
 
     total: scene to last step; per_step: from two warm marches (WARM_STEPS, twice that)."""
-    from cfcore.linsolve import clear_cache
-    from cfcore.march import GS4Stepper, integrate
-    from cfcore.presets import first_order_scheme
-    from cfcore.system import build_cf_system
-    from mps import discretise
-    from verification.bench.step import _scene
 
     clear_cache()
     wall, cpu = [time.perf_counter()], [time.process_time()]

@@ -19,6 +19,7 @@ from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.solvers import cholmod_available, dominance, effective_dimension, predicted_costs
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import table, warm_up
 from verification.bench.step import _scene
 
@@ -33,7 +34,6 @@ def candidates() -> tuple[str, ...]:
 
 def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
     """Set-up and per-step cost of every candidate on one scene, and their agreement."""
-    from mps import discretise
 
     scene = _scene(dim, model, n)
     d = discretise(scene)

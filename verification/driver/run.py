@@ -6,15 +6,24 @@ import time as _time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from tqdm import tqdm
 
+from cfcore.adaptive import break_times, integrate_adaptive
 from cfcore.discretisation import Discretisation
 from cfcore.march import Trajectory, integrate, solve_steady
 from cfcore.newton import integrate_nonlinear
 from cfcore.newton import solve_steady_nonlinear as steady_nonlinear
 from cfcore.nonlinear import is_nonlinear
+from cfcore.norms import errors as norm_errors
+from cfcore.presets import first_order_scheme
 from cfcore.scene import IntegratorChoice, Scene, SceneError
 from cfcore.system import build_cf_system
 from cfcore.variant import Variant, explicit_scheme
+from fem_reference import discretise as fem_discretise
+from mps import discretise as mps_discretise
+from verification.driver.energy import energy_block, nominal_energy
+from verification.driver.oscillation import OscillationMonitor, monitor_for
+from verification.exact.references import reference_for, surface_flux_for
 
 SOLVERS = ("mps", "fem", "exact")
 MAX_STEPS = 1e9  # a run's per-step records alone would not fit in memory beyond this
@@ -84,23 +93,108 @@ def configure(scene: Scene, resolution=None, dt=None, integrator=None, formulati
 def discretise(scene: Scene, solver: str, element: str = "P1") -> Discretisation:
     """The solver package's discretisation of the scene."""
     if solver == "fem":
-        from fem_reference import discretise as fem_discretise
-
         formulation = scene.discretization.formulation
         kind = "dual" if formulation == "dual" else "primal"
         return fem_discretise(scene, element=element, formulation=kind)
-    from mps import discretise as mps_discretise
-
     return mps_discretise(scene)
 
 
 def _progress_callback(enabled: bool, steps: int, label: str):
+    """A tqdm bar's step callback for runs of >= 200 steps, and the bar (None, None else)."""
     if not enabled or steps < 200:
         return None, None
-    from tqdm import tqdm
-
     bar = tqdm(total=steps, desc=label, unit="step", mininterval=0.5, leave=False)
     return (lambda k, n: bar.update(1)), bar
+
+
+@dataclass
+class Marched:
+    """What one mode hands back: output times, T at the output points, and the march."""
+
+    times: np.ndarray
+    T: np.ndarray
+    states: np.ndarray | None = None  # None: the exact "solver" has no states
+    traj: Trajectory | None = None
+    monitor: OscillationMonitor | None = None
+    probe_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    probes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+
+def march_exact(scene: Scene, d: Discretisation) -> Marched:
+    """The `exact` solver: the analytic reference on the discretisation's points."""
+    ref = reference_for(scene)
+    if ref is None:
+        raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
+    times = np.array(scene.time.output_times)
+    T = np.array([ref(d.points, t) for t in times])
+    return Marched(times, T, probe_times=np.zeros(1) if scene.time.steady else np.zeros(0))
+
+
+def march_steady(d: Discretisation, system) -> Marched:
+    """A steady scene: one solve of K u = F (`cfcore.march.solve_steady`), Newton for k(T)."""
+    u = steady_nonlinear(system, d.initial_T) if is_nonlinear(system) \
+        else solve_steady(system)  # issue 16: k(T) -> cfcore.newton
+    T_dofs = system.temperature(u)
+    return Marched(np.array([0.0]), (d.point_values @ T_dofs)[None, :], states=u[None, :],
+                   probe_times=np.zeros(1), probes=(d.probe_matrix @ T_dofs)[None, :])
+
+
+def march_transient(scene: Scene, d: Discretisation, system, scheme, start: str,
+                    progress: bool, observe) -> Marched:
+    """A transient scene: GS4-1 over its steps with the oscillation monitor watching."""
+    tset = scene.time
+    callback, bar = _progress_callback(progress, tset.steps, scene.id)
+    monitor = monitor_for(scene, d, reference_for(scene), tset.steps)
+    march = integrate_nonlinear if is_nonlinear(system) else integrate  # issue 16
+    try:
+        traj = march(system, scheme, tset.dt, tset.steps, d.initial_T,
+                     output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
+                     on_step=callback, start=start, observe=_chain(monitor, observe))
+    finally:
+        if bar is not None:
+            bar.close()
+    T = np.array([d.point_values @ system.temperature(u) for u in traj.states])
+    return Marched(traj.times, T, states=traj.states, traj=traj, monitor=monitor,
+                   probe_times=traj.probe_times, probes=traj.probes)
+
+
+def march_adaptive(scene: Scene, d: Discretisation, system, scheme, start: str, rtol, atol,
+                   observe) -> Marched:
+    """A transient scene with --rtol/--atol: adaptive steps (`cfcore.adaptive`) from its dt,
+    landing on its outputs and data breaks."""
+    for name, x in (("rtol", rtol), ("atol", atol)):
+        if x is not None and not (np.isfinite(x) and x >= 0.0):
+            raise SceneError(f"--{name} must be a finite number >= 0, got {x}")
+    if not ((rtol or 0.0) > 0.0 or (atol or 0.0) > 0.0):
+        raise SceneError("adaptive steps need --rtol > 0 or --atol > 0")
+    tset = scene.time
+    traj = integrate_adaptive(
+        system, scheme, tset.end, d.initial_T, rtol=float(rtol or 0.0), atol=float(atol or 0.0),
+        dt0=tset.dt, output_times=tset.output_times, breaks=break_times(scene), start=start,
+        probe_matrix=d.probe_matrix, observe=observe)
+    T = np.array([d.point_values @ system.temperature(u) for u in traj.states])
+    return Marched(traj.times, T, states=traj.states, traj=traj,
+                   probe_times=traj.probe_times, probes=traj.probes)
+
+
+def adaptive_block(traj) -> dict:
+    """The result keys of an adaptive run (docs/output-contract.md#adaptive)."""
+    return {"rtol": traj.rtol, "atol": traj.atol, "estimator": traj.estimator,
+            "accepted": int(len(traj.dt_history)), "rejected": int(traj.rejected),
+            "forced": int(traj.forced), "factorisations": int(traj.factorisations),
+            "levels": [traj.dt_max * 2.0**-k for k in traj.levels],
+            "dt_min": float(traj.dt_history.min()), "dt_max": float(traj.dt_history.max()),
+            "dt_history": {"t": traj.step_times, "dt": traj.dt_history}}
+
+
+def _chosen_variant(scene: Scene, solver: str, integrator) -> Variant:
+    """The scene's variant (cfcore.variant; default: ours), checked against the run."""
+    chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
+    chosen.check(scene, solver)
+    if chosen.explicit and integrator is not None:
+        raise SceneError(f"variant {chosen.name!r} runs the chapter-7 code's explicit GS4-2; "
+                         f"drop --integrator {integrator}")
+    return chosen
 
 
 def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integrator=None,
@@ -113,116 +207,60 @@ def run_scene(scene: Scene, solver: str = "mps", resolution=None, dt=None, integ
     observe(k, t, u): an extra per-step hook of `cfcore.march.integrate` (full state, a reused
     buffer); discretisation: one already made of this scene by `discretise` (not rebuilt);
     rtol/atol: adaptive steps (`cfcore.adaptive`) from the scene's dt instead of fixed dt.
+    Each mode is one function: `march_exact`, `march_steady`, `march_adaptive`,
+    `march_transient`.
     """
-    from cfcore.presets import first_order_scheme
-    from verification.driver.oscillation import monitor_for
-    from verification.exact.references import reference_for
-
     if solver not in SOLVERS:
         raise SceneError(f"unknown solver {solver!r}; choose one of {', '.join(SOLVERS)}")
     adaptive = rtol is not None or atol is not None
     scene = configure(scene, resolution, dt, integrator, formulation, variant, adaptive)
-    chosen = Variant.parse(scene.discretization.variant).for_scene(scene)
-    chosen.check(scene, solver)  # the thesis's way (cfcore.variant); default: ours
-    if chosen.explicit and integrator is not None:
-        raise SceneError(f"variant {chosen.name!r} runs the chapter-7 code's explicit GS4-2; "
-                         f"drop --integrator {integrator}")
+    chosen = _chosen_variant(scene, solver, integrator)
     scheme = explicit_scheme() if chosen.explicit else first_order_scheme(scene.integrator)
-    start = "zero" if chosen.E4 else start
     wall0 = _time.perf_counter()
     d = discretisation or discretise(scene, "mps" if solver == "exact" else solver, element)
     system = d.system or build_cf_system(d.operators, scene.material)
-    tset = scene.time
     if solver == "exact":
-        ref = reference_for(scene)
-        if ref is None:
-            raise SceneError(f"scene {scene.id} has no analytic reference; use --solver mps|fem")
-        times = np.array(tset.output_times)
-        T = np.array([ref(d.points, t) for t in times])
-        traj = monitor = None
-    elif tset.steady:
-        monitor = None
-        u = steady_nonlinear(system, d.initial_T) if is_nonlinear(system) \
-            else solve_steady(system)  # issue 16: k(T) -> cfcore.newton
-        times, traj = np.array([0.0]), None
-        T = (d.point_values @ system.temperature(u))[None, :]
-        states = u[None, :]
-        steady_probes = (d.probe_matrix @ system.temperature(u))[None, :]
-    elif adaptive:  # --- adaptive hook: cfcore.adaptive instead of the fixed-dt march ---
-        monitor = None
-        traj = _adaptive_run(system, scheme, scene, d, start, rtol, atol, observe)
-        times, states = traj.times, traj.states
-        T = np.array([d.point_values @ system.temperature(u) for u in states])
+        m = march_exact(scene, d)
+    elif scene.time.steady:
+        m = march_steady(d, system)
+    elif adaptive:
+        m = march_adaptive(scene, d, system, scheme, "zero" if chosen.E4 else start, rtol,
+                           atol, observe)
     else:
-        steps = tset.steps
-        callback, bar = _progress_callback(progress, steps, scene.id)
-        monitor = monitor_for(scene, d, reference_for(scene), steps)
-        try:
-            march = integrate_nonlinear if is_nonlinear(system) else integrate  # issue 16
-            traj = march(system, scheme, tset.dt, steps, d.initial_T,
-                             output_steps=tset.output_steps(), probe_matrix=d.probe_matrix,
-                             on_step=callback, start=start, observe=_chain(monitor, observe))
-        finally:
-            if bar is not None:
-                bar.close()
-        times, states = traj.times, traj.states
-        T = np.array([d.point_values @ system.temperature(u) for u in states])
+        m = march_transient(scene, d, system, scheme, "zero" if chosen.E4 else start,
+                            progress, observe)
     q = None
-    if solver != "exact" and d.flux_at_points is not None:
-        q = np.array([d.flux_at_points(system.total_flux(u)) for u in states])
+    if m.states is not None and d.flux_at_points is not None:
+        q = np.array([d.flux_at_points(system.total_flux(u)) for u in m.states])
     wall = _time.perf_counter() - wall0
-    energy = _energy(scene, system, d, traj, states if solver != "exact" else None)
     result = RunResult(
         scene=scene, solver=solver, resolution=scene.discretization.resolution,
-        dt=tset.dt, integrator=scheme.name, formulation=d.info.get("formulation", ""),
-        unknowns=int(system.n if solver != "exact" else len(d.points)),
-        steps=0 if traj is None else traj.steps, wall_time=wall, times=times,
-        points=d.points, weights=d.weights, T=T, q=q,
-        probe_times=(np.zeros(1) if tset.steady else np.zeros(0)) if traj is None
-        else traj.probe_times,
-        probes=(steady_probes if tset.steady and solver != "exact" else np.zeros((0, 0)))
-        if traj is None else traj.probes,
-        power=np.zeros(0) if traj is None else traj.power, energy=energy,
-        mach=list(scene.mach_numbers()), cells=d.cells, info=dict(d.info),
+        dt=scene.time.dt, integrator=scheme.name, formulation=d.info.get("formulation", ""),
+        unknowns=int(len(d.points) if solver == "exact" else system.n),
+        steps=0 if m.traj is None else m.traj.steps, wall_time=wall, times=m.times,
+        points=d.points, weights=d.weights, T=m.T, q=q, probe_times=m.probe_times,
+        probes=m.probes, power=np.zeros(0) if m.traj is None else m.traj.power,
+        energy=_energy(scene, system, d, m.traj, m.states), mach=list(scene.mach_numbers()),
+        cells=d.cells, info=dict(d.info),
         notes=list(scene.notes) + list(getattr(system, "notes", ()))
         + ([] if chosen.is_ours else [f"variant {chosen.name}: {', '.join(chosen.flags)}"]),
     )
-    if adaptive and traj is not None:
-        result.adaptive = adaptive_block(traj)
+    if adaptive and m.traj is not None:
+        result.adaptive = adaptive_block(m.traj)
     if solver != "exact":
-        ref = reference_for(scene)
-        if ref is not None:
-            result.errors = field_errors(ref, d.points, d.weights, times, T, tset.steady)
-            if traj is not None and monitor is not None:
-                result.errors |= monitor.metrics(ref)
-            _surface_flux_errors(scene, result)
+        _attach_errors(scene, d, m, result)
     return result
 
 
-def _adaptive_run(system, scheme, scene: Scene, d: Discretisation, start, rtol, atol, observe):
-    """The adaptive march of a scene: from its dt, landing on its outputs and data breaks."""
-    from cfcore.adaptive import break_times, integrate_adaptive
-
-    for name, x in (("rtol", rtol), ("atol", atol)):
-        if x is not None and not (np.isfinite(x) and x >= 0.0):
-            raise SceneError(f"--{name} must be a finite number >= 0, got {x}")
-    if not ((rtol or 0.0) > 0.0 or (atol or 0.0) > 0.0):
-        raise SceneError("adaptive steps need --rtol > 0 or --atol > 0")
-    tset = scene.time
-    return integrate_adaptive(
-        system, scheme, tset.end, d.initial_T, rtol=float(rtol or 0.0), atol=float(atol or 0.0),
-        dt0=tset.dt, output_times=tset.output_times, breaks=break_times(scene), start=start,
-        probe_matrix=d.probe_matrix, observe=observe)
-
-
-def adaptive_block(traj) -> dict:
-    """The result keys of an adaptive run (docs/output-contract.md#adaptive)."""
-    return {"rtol": traj.rtol, "atol": traj.atol, "estimator": traj.estimator,
-            "accepted": int(len(traj.dt_history)), "rejected": int(traj.rejected),
-            "forced": int(traj.forced), "factorisations": int(traj.factorisations),
-            "levels": [traj.dt_max * 2.0**-k for k in traj.levels],
-            "dt_min": float(traj.dt_history.min()), "dt_max": float(traj.dt_history.max()),
-            "dt_history": {"t": traj.step_times, "dt": traj.dt_history}}
+def _attach_errors(scene: Scene, d: Discretisation, m: Marched, result: RunResult) -> None:
+    """Field errors at the output times, the monitor's step metrics and the wall flux."""
+    ref = reference_for(scene)
+    if ref is None:
+        return
+    result.errors = field_errors(ref, d.points, d.weights, m.times, m.T, scene.time.steady)
+    if m.traj is not None and m.monitor is not None:
+        result.errors |= m.monitor.metrics(ref)
+    _surface_flux_errors(scene, result)
 
 
 def _chain(*hooks):
@@ -241,8 +279,6 @@ def _chain(*hooks):
 def _surface_flux_errors(scene: Scene, r: RunResult) -> None:
     """Heat flux into the bar at x = 0 against the exact one at every output time (erf-bar:
     the thesis states 7979, 5642, 2523 W/m^2 at 0.0005, 0.001, 0.005 s)."""
-    from verification.exact.references import surface_flux_for
-
     exact = surface_flux_for(scene)
     if exact is None or r.q is None:
         return
@@ -265,8 +301,6 @@ def closed_energy_balance(scene: Scene) -> bool:
 
 def _energy(scene: Scene, system, d: Discretisation, traj: Trajectory | None, states) -> dict:
     """stored, injected, nominal and their relative errors (`verification.driver.energy`)."""
-    from verification.driver.energy import energy_block, nominal_energy
-
     if traj is None or states is None:
         return {}
     stored0 = system.stored_energy(np.concatenate([d.initial_T, np.zeros(system.n_q)]))
@@ -293,13 +327,8 @@ def field_errors(ref, points, weights, times, T, steady: bool = False) -> dict:
         if t <= 0.0 and not steady:
             continue
         exact = ref(points, float(t))
-        e = T[k] - exact
-        norm2 = np.sqrt(np.sum(weights * exact**2)) or 1.0
         key = "steady" if steady else f"t={float(t):.6g}"
-        out[key] = {
-            "relative_l2": float(np.sqrt(np.sum(weights * e**2)) / norm2),
-            "l1": float(np.sum(weights * np.abs(e)) / np.sum(weights)),
-            "max": float(np.max(np.abs(e))),
+        out[key] = norm_errors(T[k], exact, weights) | {
             "overshoot": float(max(0.0, T[k].max() - exact.max())),
             "undershoot": float(max(0.0, exact.min() - T[k].min())),
         }

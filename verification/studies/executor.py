@@ -17,14 +17,20 @@ from pathlib import Path
 
 import numpy as np
 
+from cfcore.catalogue import SceneCatalogue
+from verification.driver.run import run_scene
 from verification.driver.safe_io import atomic_write, write_json_atomic
+from verification.studies.layered_study import region_scene
+from verification.studies.mms_regions import execute_region_mms
+from verification.studies.mms_study import execute_mms
+from verification.studies.variable_study import execute_variable
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One solver run of a catalogue scene with overrides."""
+    """One solver run of a scene with overrides; `runner` names how (`RUNNERS`)."""
 
     scene: str
     solver: str = "mps"
@@ -34,8 +40,10 @@ class RunSpec:
     formulation: str | None = None
     element: str = "P1"
     start: str = "consistent"
+    runner: str = "scene"  # a key of RUNNERS: how the run is made
 
     def label(self) -> str:
+        """A short human label: scene, solver and the overrides that are set."""
         parts = [self.scene, self.solver]
         for name in ("formulation", "element", "integrator", "resolution", "dt"):
             value = getattr(self, name)
@@ -58,33 +66,33 @@ def code_version() -> str:
 
 
 def spec_key(spec: RunSpec, version: str) -> str:
+    """The cache key of a spec under a code version."""
     text = json.dumps(asdict(spec), sort_keys=True) + version
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
 def execute(spec: RunSpec) -> tuple[dict, dict]:
-    """Run one spec; return (numbers for results.json, fields for figures)."""
-    if spec.scene.startswith("mms-"):
-        from verification.studies.mms_study import execute_mms
+    """Run one spec with its runner; return (numbers for results.json, fields for figures)."""
+    try:
+        runner = RUNNERS[spec.runner]
+    except KeyError:
+        raise ValueError(f"run spec {spec.label()}: unknown runner {spec.runner!r} "
+                         f"(one of {', '.join(RUNNERS)})") from None
+    return runner(spec)
 
-        return execute_mms(spec)
-    if spec.scene.startswith("var-"):  # issue 16: k(T), c(T), radiation studies
-        from verification.studies.variable_study import execute_variable
 
-        return execute_variable(spec)
-    from cfcore.catalogue import SceneCatalogue
-    from verification.driver.run import run_scene
+def execute_scene(spec: RunSpec) -> tuple[dict, dict]:
+    """Run one spec of a catalogue scene through `run_scene`."""
+    return _run_scene_spec(spec, SceneCatalogue().get(spec.scene))
 
-    if spec.scene.startswith("regions-mms-"):  # material jump (verification.studies.mms_regions)
-        from verification.studies.mms_regions import execute_region_mms
 
-        return execute_region_mms(spec)
-    if spec.scene.startswith("regions-"):  # several materials (verification.studies.layered_study)
-        from verification.studies.layered_study import region_scene
+def execute_regions(spec: RunSpec) -> tuple[dict, dict]:
+    """Run one spec of a several-material scene (`studies.layered_study`) through `run_scene`."""
+    return _run_scene_spec(spec, region_scene(spec.scene))
 
-        scene = region_scene(spec.scene)
-    else:
-        scene = SceneCatalogue().get(spec.scene)
+
+def _run_scene_spec(spec: RunSpec, scene) -> tuple[dict, dict]:
+    """`run_scene` of a spec's scene: (numbers for results.json, fields for figures)."""
     r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
                   integrator=spec.integrator, formulation=spec.formulation,
                   element=spec.element, start=spec.start)
@@ -99,6 +107,16 @@ def execute(spec: RunSpec) -> tuple[dict, dict]:
               "probe_times": r.probe_times, "probes": r.probes,
               "cells": _simplex_cells(r.cells, r.points.shape[1])}
     return numbers, fields
+
+
+# How a study's runs are made (`Study.runner`): the executor knows no scene names.
+RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
+    "scene": execute_scene,  # catalogue scenes
+    "regions": execute_regions,  # several materials (studies.layered_study)
+    "mms": execute_mms,  # manufactured solutions (studies.mms_study)
+    "regions-mms": execute_region_mms,  # material-jump MMS (studies.mms_regions)
+    "variable": execute_variable,  # k(T), c(T), radiation (studies.variable_study)
+}
 
 
 def _simplex_cells(cells: list, dim: int) -> np.ndarray:
@@ -117,6 +135,7 @@ def _cached_execute(spec: RunSpec, cache: str, key: str) -> dict:
 
 
 def load_fields(cache: Path, key: str) -> dict:
+    """The cached fields of a run (points, weights, times, T, probes, cells)."""
     with np.load(cache / f"{key}.npz") as data:
         return {k: data[k] for k in data.files}
 
@@ -152,36 +171,50 @@ def run_specs(specs: Iterable[RunSpec], cache: Path, jobs: int = 2, executor: st
             progress(done, total, spec.label())
 
     if executor == "dask":
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-
-        client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
-                                                             processes=True)
-        try:
-            futures = {client.submit(_cached_execute, s, str(cache), k, pure=False): (s, k)
-                       for s, k in todo}
-            for fut in dask_completed(futures):
-                finish(*futures[fut], fut.result())
-        finally:
-            client.close()
+        _run_dask(todo, str(cache), jobs, scheduler, finish)
     elif jobs <= 1:
         for s, k in todo:
             finish(s, k, _cached_execute(s, str(cache), k))
     else:
-        # spawned, not forked: a child forked after the parent has used CHOLMOD (OpenMP) or
-        # threaded BLAS hung in its first factorisation (quick matrix under pytest, measured)
-        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
-                                   mp_context=multiprocessing.get_context("spawn"))
-        try:
-            futures = {pool.submit(_cached_execute, s, str(cache), k): (s, k) for s, k in todo}
-            for fut in as_completed(futures):
-                finish(*futures[fut], fut.result())
-        except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
-            _stop(pool)
-            raise
-        finally:  # a failed run: the others still finish (and are cached), as before
-            pool.shutdown()
+        _run_pool(todo, str(cache), jobs, finish)
     return out
+
+
+Finish = Callable[[RunSpec, str, dict], None]
+
+
+def _run_dask(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, scheduler: str | None,
+              finish: Finish) -> None:
+    """The uncached runs on a dask.distributed cluster (a local one unless `scheduler`)."""
+    from distributed import Client  # lazy: optional dependency (dask)
+    from distributed import as_completed as dask_completed
+
+    client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
+                                                         processes=True)
+    try:
+        futures = {client.submit(_cached_execute, s, cache, k, pure=False): (s, k)
+                   for s, k in todo}
+        for fut in dask_completed(futures):
+            finish(*futures[fut], fut.result())
+    finally:
+        client.close()
+
+
+def _run_pool(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, finish: Finish) -> None:
+    """The uncached runs on `jobs` spawned worker processes."""
+    # spawned, not forked: a child forked after the parent has used CHOLMOD (OpenMP) or
+    # threaded BLAS hung in its first factorisation (quick matrix under pytest, measured)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
+                               mp_context=multiprocessing.get_context("spawn"))
+    try:
+        futures = {pool.submit(_cached_execute, s, cache, k): (s, k) for s, k in todo}
+        for fut in as_completed(futures):
+            finish(*futures[fut], fut.result())
+    except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
+        _stop(pool)
+        raise
+    finally:  # a failed run: the others still finish (and are cached), as before
+        pool.shutdown()
 
 
 def _ignore_sigint() -> None:

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from cfcore.catalogue import SceneCatalogue
 from verification.studies.matrix3d import studies_3d
+from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 
 GEAR = "gear"
@@ -186,18 +188,18 @@ def energy_studies() -> list[Study]:
         out.append(Study(name=f"{scene} energy balance, {label[solver]}", scene=scene,
                          solver=solver, kind="energy", norm="energy", resolutions=(res,),
                          formulation=form, max_error=cons, max_source_error=src,
+                         runner=region_runner(scene) if scene.startswith("regions-")
+                         else "scene",
                          note="conservation |stored - injected| / |injected|, source "
                               "|injected - nominal| / |nominal|"))
     return out
 
 
 def _mms(name, shape, F_T, solver, formulation, resolutions, min_order, note="", quick=True):
-    from verification.studies.mms_study import mms_id
-
     return Study(name=name, scene=mms_id(shape, F_T), solver=solver, kind="space",
                  expected_order=2.0 if min_order and min_order > 1.5 else 1.0,
                  resolutions=tuple(resolutions), dts=(0.005,), formulation=formulation,
-                 integrator=GEAR, min_order=min_order, note=note, quick=quick)
+                 integrator=GEAR, min_order=min_order, note=note, quick=quick, runner="mms")
 
 
 def mms_studies(quick: bool) -> list[Study]:
@@ -304,6 +306,7 @@ AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 
 
 
 def agreement_bounds(quick: bool) -> dict[str, float]:
+    """The MPS-FEM agreement bound per scene for the quick or the full matrix."""
     return AGREEMENT_QUICK if quick else AGREEMENT_FULL
 
 
@@ -314,8 +317,6 @@ def scene_runs(quick: bool) -> list[Study]:
     gmsh clouds and for the plane pulse (see the scene notes). Bounds: `agreement_bounds`,
     measured at each matrix's own resolution.
     """
-    from cfcore.catalogue import SceneCatalogue
-
     out = []
     for scene in SceneCatalogue():
         if scene.dim == 1:
@@ -380,10 +381,15 @@ def region_studies() -> list[Study]:
     """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
     from verification.studies.layered_study import NOTES
 
-    return [_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so, res,
-                   formulation="pairwise" if so == "mps" else None, dt=dt, min_order=order,
-                   max_error=bound, note=NOTES[sc, so]) for sc, so, res, dt, order, bound
-            in REGION_GATES]
+    return [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
+                           res, formulation="pairwise" if so == "mps" else None, dt=dt,
+                           min_order=order, max_error=bound, note=NOTES[sc, so]),
+                    runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
+
+
+def region_runner(scene: str) -> str:
+    """The executor's runner of a several-material scene (`studies.executor.RUNNERS`)."""
+    return "regions-mms" if scene.startswith("regions-mms-") else "regions"
 
 
 # issue 16: T-dependent k, c and radiation (verification.studies.variable_study). Measured (quick =
@@ -445,5 +451,5 @@ def variable_studies() -> list[Study]:
                   note="|int rho H(T) - stored_0 - injected| / |stored change|: the "
                        "capacity C(u_W) v_W is exact for energy only to O(dt^2)"),
         ]
-    return out
+    return [replace(st, runner="variable") for st in out]  # studies.variable_study runs them
 

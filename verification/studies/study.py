@@ -42,11 +42,12 @@ class Study:
     quick: bool = True
     note: str = ""
     partner: str = ""  # consistency: the 2D scene the 3D `scene` must reproduce
+    runner: str = "scene"  # how the executor runs `scene` (`studies.executor.RUNNERS`)
 
     def specs(self) -> list[RunSpec]:
         """The runs the study needs (pairs for agreement and consistency studies)."""
         base = dict(scene=self.scene, solver=self.solver, formulation=self.formulation,
-                    integrator=self.integrator, element=self.element)
+                    integrator=self.integrator, element=self.element, runner=self.runner)
         if self.kind == "time":
             res = self.resolutions[0] if self.resolutions else None
             return [RunSpec(resolution=res, dt=dt, **base) for dt in self.dts]
