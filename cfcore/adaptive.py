@@ -124,7 +124,10 @@ class _Run:
         self.rate_w = self.guard.rate_weights()
         self.P = None if probe_matrix is None else sp.csr_matrix(probe_matrix)
         self.energy = _Energy(scheme, system.power_of_load(self.F, t0))
-        self.times, self.power, self.injected, self.probes = [], [], [], []
+        self.times: list[float] = []
+        self.power: list[float] = []
+        self.injected: list[float] = []
+        self.probes: list[np.ndarray] = []
         self.record(self.t, self.u, self.g, self.F, 0.0)
 
     def rate(self, t: float, R: np.ndarray) -> np.ndarray:

@@ -111,6 +111,7 @@ class NewtonStepper:
                 + (1.0 - s.W1) * N_n + s.W1 * N_1 - F_W
             if self.solve is None:
                 self.factorise(u_W, u1)
+            assert self.solve is not None  # factorise sets it
             delta = self.solve(G[f])
             dv[f] -= delta
             it += 1

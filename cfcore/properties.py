@@ -18,6 +18,7 @@ No Python eval: the parser is `cfcore.timefunc._Parser` with numpy functions.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,7 +84,7 @@ class Property:
     text: str = ""
     temperatures: tuple[float, ...] = ()
     values: tuple[float, ...] = ()
-    _node: object = field(default=None, compare=False, repr=False)
+    _node: Callable | None = field(default=None, compare=False, repr=False)
 
     @classmethod
     def parse(cls, data, key: str) -> Property:

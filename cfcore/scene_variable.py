@@ -28,8 +28,9 @@ def variable_material(r: Reader, T_ref: float) -> Material:
         if value is None:
             raise SceneError(f"{r.key(key)} is required")
         props[key] = Property.parse(value, r.key(key))
-        if props[key].is_constant and props[key].constant <= 0.0:
-            raise SceneError(f"{r.key(key)} must be > 0, got {props[key].constant:g}")
+        constant = props[key].constant
+        if constant is not None and constant <= 0.0:
+            raise SceneError(f"{r.key(key)} must be > 0, got {constant:g}")
     rho = r.number("rho", positive=True)
     tau = r.number("tau", 0.0, minimum=0.0)
     F_T = r.number("F_T", 1.0, minimum=0.0, maximum=1.0)
