@@ -18,6 +18,7 @@ square-pulsed-fourier square-pulsed-cattaneo square-pulsed-jeffreys resendiz-pla
 square-path-fourier square-path-cattaneo square-path-jeffreys two-sources-fourier
 two-sources-cattaneo two-sources-jeffreys cattaneo-edge-approach fourier-edge-approach
 goldak-check gaussian-block goldak-weld-fourier goldak-weld-cattaneo goldak-weld-jeffreys
+thin-plate-2d thin-plate-3d laser-film-fourier laser-film-cattaneo
 """.split()  # the last row: 3D, beyond the thesis (chapter 8 of the catalogue)
 
 
