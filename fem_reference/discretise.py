@@ -16,6 +16,7 @@ from skfem import CellBasis
 
 from cfcore.discretisation import Discretisation
 from cfcore.material import Material
+from cfcore.nonlinear import nonlinear_scene
 from cfcore.protocols import FirstOrderSystem
 from cfcore.scene import Scene, SceneError
 from cfcore.system import build_cf_system
@@ -73,6 +74,12 @@ def discretise(
                          f"thesis's own runs are MPS (--solver mps)")
     if variant.E1 and formulation == "dual":
         raise SceneError("variant E1 is not available for the dual FEM formulation")
+    if scene.regions and formulation == "dual":
+        raise SceneError("regions (several materials) need the primal FEM formulation: the "
+                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
+    if scene.regions and variant.flags:
+        raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
+                         "variants assume one material)")
     mesh = build_mesh(scene.domain, res)
     scale = thickness_factor(scene)
     weights = outputs.lumped_vertex_weights(mesh, scale)
@@ -104,6 +111,10 @@ def discretise(
     )
     if scene.domain.shape in ("disc", "annulus") and element == "P2":
         notes.append("straight-sided P2 on a curved boundary: geometry error O(h^2)")
+    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
+    if scene.regions:  # several materials: per-element coefficients (fem_reference.regions)
+        system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
+        notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
         "h_max": mesh_size(mesh),
@@ -116,6 +127,14 @@ def discretise(
         "n_q": int(ops.n_q),
         "notes": notes,
     }
+    system = dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None
+    if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
+        if formulation != "primal" or lumped:
+            raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
+        from fem_reference.variable import radiation_on_facets, variable_system
+
+        rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
+        system = variable_system(scene, ops, basis_T, scale, element, rad)
     return FEMDiscretisation(
         operators=ops,
         points=np.ascontiguousarray(mesh.p.T),
@@ -126,11 +145,20 @@ def discretise(
         flux_at_points=outputs.flux_to_vertices(basis_q),
         cells=outputs.meshio_cells(mesh, cell_type(mesh)),
         info=info,
-        system=dual_system(ops, scene.material) if isinstance(ops, DualOperators) else None,
+        system=system,
         basis_T=basis_T,
         basis_q=basis_q,
         scale=scale,
     )
+
+
+def _region_system(scene, ops, basis_T, basis_q, scale, lumped):
+    """The per-element system of several materials and its facts (fem_reference.regions)."""
+    from cfcore.region_system import build_region_system
+    from fem_reference.regions import primal_coefficients
+
+    co, facts = primal_coefficients(scene, basis_T, basis_q, scale, lumped)
+    return build_region_system(ops, scene.material, co), facts
 
 
 def build_system(disc: Discretisation, material: Material) -> FirstOrderSystem:

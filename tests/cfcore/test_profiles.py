@@ -19,7 +19,7 @@ from cfcore.scene import Domain, Leg, SceneError, Source
 from cfcore.scene_file import scene_from_dict, scene_to_dict
 from cfcore.sources import SourceEvaluator
 from cfcore.space_expr import check, evaluate, parse
-from verification.run import run_scene
+from verification.driver.run import run_scene
 
 BOX = Domain("box", size=(0.002, 0.001, 0.0001))
 

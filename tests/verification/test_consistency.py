@@ -1,5 +1,5 @@
-"""2D/3D thin-plate consistency (verification.consistency): holds for the catalogue pair, fails
-for a 3D plate with a doubled source."""
+"""2D/3D thin-plate consistency (verification.studies.consistency): holds for the catalogue
+pair, fails for a 3D plate with a doubled source."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from dataclasses import replace
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
-from verification.consistency import plate_difference, within_discretisation
-from verification.run import run_scene
+from verification.driver.run import run_scene
+from verification.studies.consistency import plate_difference, within_discretisation
 
 CAT = SceneCatalogue()
 
@@ -17,7 +17,7 @@ CAT = SceneCatalogue()
 def _fields(r) -> dict:
     out = {"points": r.points, "weights": r.weights, "T": r.T}
     if r.cells:
-        from verification.executor import _simplex_cells
+        from verification.studies.executor import _simplex_cells
 
         out["cells"] = _simplex_cells(r.cells, r.points.shape[1])
     return out

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
-from verification.executor import _simplex_cells
-from verification.run import run_scene
-from verification.study_runner import field_transfer
+from verification.driver.run import run_scene
+from verification.studies.executor import _simplex_cells
+from verification.studies.runner import field_transfer
 
 CAT = SceneCatalogue()
 
