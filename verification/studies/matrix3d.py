@@ -115,7 +115,8 @@ def laser_film(quick: bool) -> list[Study]:
 
 # thin plate, d_23 = mid-plane of the 3D run minus the 2D run (relative L2) at 20, 40, 80:
 # MPS pairwise 1.38e-15, 5.40e-15, 2.45e-10 (the 7-point lattice stencil on a z-uniform
-# field is the 2D 5-point one; at 80 not round-off, cause not investigated); FEM P1
+# field is the 2D 5-point one; at 80 the 16.6k-unknown system goes to the cost model's
+# Jacobi CG: its tolerance; forced SuperLU gives 2.13e-14); FEM P1
 # 1.40e-3, 1.37e-4, 9.47e-6 (pairwise 3.36, 3.85). The same runs against the exact image
 # sum: MPS 2D = 3D 1.72e-2, 4.38e-3, 1.85e-3; FEM 2D 1.80e-2, 3.91e-3, 1.14e-3, FEM 3D
 # 2.00e-2, 4.43e-3, 1.25e-3
