@@ -180,7 +180,9 @@ class SourceEvaluator:
             return (np.arange(self.points.shape[0]),
                     np.sum((self.points - centre) ** 2, axis=1))
         plan = s.shape in profiles.CYLINDRICAL
-        pts, tree = (self.points[:, :2], self.plan_tree) if plan else (self.points, self.tree)
+        tree = self.plan_tree if plan else self.tree
+        assert tree is not None, "plan_tree is built whenever a cylindrical source exists"
+        pts = self.points[:, :2] if plan else self.points
         c = centre[:2] if plan else centre
         # candidates within 1.5 reach of an anchor serve while the centre stays within 0.5
         # reach of it (the same point set; the tree query per step cost 0.6 ms at 1e4 points)

@@ -23,8 +23,9 @@ import numpy as np
 from cfcore.scene import SceneError
 from cfcore.timefunc import CONSTANTS, _tokens
 
-Env = dict[str, np.ndarray | float]
-Node = Callable[[Env], np.ndarray]
+Value = np.ndarray | float  # a node's value: per point, or one number (a constant, t)
+Env = dict[str, Value]
+Node = Callable[[Env], Value]
 VARIABLES = ("x", "y", "z", "t")
 
 

@@ -66,8 +66,8 @@ def _block(sid, title, material, source, refs, notes, formulation="pairwise") ->
 
 
 PLATE = (0.02, 0.01, 0.001)  # thin plate [m]: d = 1 mm, h = 0.5 mm at resolution 40
-PLATE_SOURCE = dict(power=100.0, position=(0.005, 0.005), radius=0.0015,
-                    path=(Leg(1.0, (V, 0.0)),))
+# the thin plates' source: 100 W [W], plan centre [m], radius r_s [m], one 1 s leg at V
+PLATE_POWER, PLATE_CENTRE, PLATE_RADIUS = 100.0, (0.005, 0.005), 0.0015
 FILM = Domain("box", size=(0.002, 0.001, 0.0001))  # thin film [m]
 LASER_W, LASER_ALPHA, LASER_P = 0.0002, 2.0e4, 2.0  # 1/e^2 radius, 1/m (1/alpha = 50 um), W
 LASER_V, LASER_TAU, LASER_END, LASER_DT = 0.025, 0.002, 0.032, 2e-4  # dt = tau / 10
@@ -77,10 +77,10 @@ LASER_START = (0.0006, 0.0005, FILM.size[2])
 
 
 def _thin_plates(steel: Material) -> list[Scene]:
-    src = PLATE_SOURCE
-    flat = Source("gaussian", src["power"], src["position"], src["radius"], src["path"])
-    column = Source("gaussian-column", src["power"], (*src["position"], 0.5 * PLATE[2]),
-                    src["radius"], (Leg(1.0, (V, 0.0, 0.0)),))
+    flat = Source("gaussian", PLATE_POWER, PLATE_CENTRE, PLATE_RADIUS,
+                  (Leg(1.0, (V, 0.0)),))
+    column = Source("gaussian-column", PLATE_POWER, (*PLATE_CENTRE, 0.5 * PLATE[2]),
+                    PLATE_RADIUS, (Leg(1.0, (V, 0.0, 0.0)),))
     common = dict(boundaries=INSULATED, end=1.0, dt=DT, outputs=[0.5], resolution=RES,
                   formulation="pairwise")
     note = ("r_s = 1.5 mm, 100 W through the thickness, 10 mm/s along the centreline for 1 s; "
