@@ -34,6 +34,7 @@ from scipy.spatial import cKDTree
 from scipy.special import erf
 
 from cfcore import goldak, profiles
+from cfcore.cell_sampling import HARD_EDGED, cell_average
 from cfcore.scene import Domain, SceneError, Source
 from cfcore.source_support import inside_share
 
@@ -81,8 +82,13 @@ class SourceEvaluator:
 
     def __init__(self, sources: Sequence[Source], points: np.ndarray, weights: np.ndarray,
                  normalise: bool = True, thickness: float = 1.0,
-                 domain: Domain | None = None) -> None:
-        """Check the sources against the points and build the KD-trees of their reach."""
+                 domain: Domain | None = None,
+                 cells: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """Check the sources against the points and build the KD-trees of their reach.
+
+        `cells` (lo, hi), each (N, d): the points' cells (a lattice's); hard-edged profiles
+        are then averaged over them (`cfcore.cell_sampling`) instead of sampled at the points.
+        """
         pts = np.asarray(points, dtype=float)
         self.points = pts.reshape(-1, 1) if pts.ndim == 1 else pts
         self.weights = np.asarray(weights, dtype=float).ravel()
@@ -119,6 +125,10 @@ class SourceEvaluator:
         if domain is not None and domain.shape == "box":
             self.depth = float(domain.size[2])
         self.volume = float(self.weights.sum())
+        self.cells = cells
+        # a cell reaches half its diagonal beyond its point: the candidates' extra distance
+        self.pad = (0.0 if cells is None
+                    else 0.5 * float(np.sqrt(np.max(np.sum((cells[1] - cells[0]) ** 2, axis=1)))))
         self.touched = 0
         self._static: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._near: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -173,10 +183,12 @@ class SourceEvaluator:
             self._static[i] = result
         return result
 
-    def _within(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(indices, squared distances) of the points within the source's reach (the plan
-        distance for the column and the laser; every point for an unbounded expression)."""
-        if not math.isfinite(s.reach):
+    def _within(self, s: Source, centre: np.ndarray,
+                pad: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(indices, squared distances) of the points within the source's reach plus pad (the
+        plan distance for the column and the laser; every point for an unbounded expression)."""
+        reach = s.reach + pad
+        if not math.isfinite(reach):
             return (np.arange(self.points.shape[0]),
                     np.sum((self.points - centre) ** 2, axis=1))
         plan = s.shape in profiles.CYLINDRICAL
@@ -187,18 +199,20 @@ class SourceEvaluator:
         # candidates within 1.5 reach of an anchor serve while the centre stays within 0.5
         # reach of it (the same point set; the tree query per step cost 0.6 ms at 1e4 points)
         anchor, cand = self._near.get(id(s), (None, None))
-        if anchor is None or cand is None or np.sum((c - anchor) ** 2) > (0.5 * s.reach) ** 2:
+        if anchor is None or cand is None or np.sum((c - anchor) ** 2) > (0.5 * reach) ** 2:
             anchor = np.array(c, dtype=float)
-            cand = np.asarray(tree.query_ball_point(anchor, 1.5 * s.reach), dtype=np.intp)
+            cand = np.asarray(tree.query_ball_point(anchor, 1.5 * reach), dtype=np.intp)
             cand.sort()
             self._near[id(s)] = (anchor, cand)
         r2 = np.sum((pts[cand] - c) ** 2, axis=1)
-        inside = r2 <= s.reach**2
+        inside = r2 <= reach**2
         return cand[inside], r2[inside]
 
     def _profile(self, s: Source, centre: np.ndarray,
                  t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         # only the points within the reach (4 r_s for a gaussian, r_s otherwise) are touched
+        if self.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0:
+            return self._cell_averaged(s, centre)
         idx, r2 = self._within(s, centre)
         if s.shape in (*profiles.CYLINDRICAL, profiles.EXPRESSION):
             gw = profiles.profile(s, self.points[idx] - centre, t, self.depth) * self.weights[idx]
@@ -214,6 +228,17 @@ class SourceEvaluator:
         gw = g * self.weights[idx]
         if not self.normalise:
             # thesis: q_max g(x_i) w_i, q_max from P = q_max int g d (erratum E6 left in)
+            q_max = power_to_peak(float(s.power), s.shape, s.radius, self.dim, self.thickness)
+            return idx, q_max * gw
+        return self._renormalised(s, idx, gw, centre)
+
+    def _cell_averaged(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The profile's mean over each cell the edge r = r_s may reach, times its weight."""
+        assert self.cells is not None
+        idx, _ = self._within(s, centre, self.pad)
+        lo, hi = self.cells[0][idx], self.cells[1][idx]
+        gw = cell_average(s.shape, s.radius, centre, lo, hi) * self.weights[idx]
+        if not self.normalise:
             q_max = power_to_peak(float(s.power), s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw
         return self._renormalised(s, idx, gw, centre)

@@ -24,6 +24,9 @@ to the scene, `Variant.for_scene`), or a comma list of flag ids, e.g. "E1,E6":
               (1, 0, 0), eta = (0, 0, 1) (eq. (42)), through the adapting formula (Table 4),
               i.e. GS4-1 with L5W2 = 0; under "thesis" only for the edge-approach scenes
               (the prose of the chapter says Gear, eq. (171); the code is explicit)
+    pointwise hard-edged sources (eq. (156)'s truncated Gaussian, the uniform disc) sampled at
+              the particles, as the thesis's codes do, instead of averaged over the lattice
+              cells (`cfcore.cell_sampling`)
 """
 
 from __future__ import annotations
@@ -33,15 +36,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cfcore.cell_sampling import HARD_EDGED
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.gs4_second import GS4SecondOrder
 from cfcore.scene import Scene, SceneError
 
-FLAGS = ("raw", "E1", "E3", "E4", "E6", "explicit")
+FLAGS = ("raw", "E1", "E3", "E4", "E6", "explicit", "pointwise")
 # scene ids marching with the chapter-7 appendix code's explicit GS4-2: the edge approach
 # (Table 27) and its Fourier counterpart (Fig. 50)
 EXPLICIT_CODE_SCENES = "edge-approach"
-MPS_ONLY = ("raw", "E3")
+MPS_ONLY = ("raw", "E3", "pointwise")
 
 
 @dataclass(frozen=True)
@@ -55,6 +59,7 @@ class Variant:
     E4: bool = False
     E6: bool = False
     explicit: bool = False
+    pointwise: bool = False
 
     @property
     def flags(self) -> tuple[str, ...]:
@@ -81,7 +86,8 @@ class Variant:
 
     def for_scene(self, scene: Scene) -> Variant:
         """'thesis' keeps only the flags that act on this scene (E3 needs a moving source,
-        explicit the chapter-7 code's scenes); explicit flag lists are kept as given."""
+        explicit the chapter-7 code's scenes, pointwise a hard-edged source); explicit flag
+        lists are kept as given."""
         if self.name != "thesis":
             return self
         from cfcore.presets import first_order_scheme
@@ -89,7 +95,8 @@ class Variant:
         moving = any(s.moving for s in scene.sources)
         explicit = EXPLICIT_CODE_SCENES in scene.id
         W1 = 1.0 if explicit or scene.time.steady else first_order_scheme(scene.integrator).W1
-        return Variant("thesis", True, W1 < 1.0, moving, True, True, explicit)
+        hard = any(s.shape in HARD_EDGED and s.radius > 0.0 for s in scene.sources)
+        return Variant("thesis", True, W1 < 1.0, moving, True, True, explicit, hard)
 
     def check(self, scene: Scene, solver: str) -> None:
         """Raise SceneError (one line) where the variant cannot run as the thesis did."""

@@ -16,6 +16,7 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore.cell_sampling import lattice_cells
 from cfcore.discretisation import Discretisation
 from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import FORMULATIONS, Scene, SceneError
@@ -171,8 +172,15 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(recon @ q).reshape(d, n).T
 
+    # hard-edged profiles averaged over the lattice cells (cfcore.cell_sampling: the point
+    # samples limit the space order to 1.41 on square-pulsed-fourier); the thesis samples
+    # the particles (variant 'pointwise')
+    cells = None
+    if particles.is_lattice and particles.spacing is not None and not variant.pointwise:
+        pts = particles.points
+        cells = lattice_cells(pts, particles.spacing, pts.min(axis=0), pts.max(axis=0))
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
-                                domain=scene.domain, normalise=not variant.E6)
+                                domain=scene.domain, normalise=not variant.E6, cells=cells)
     has_volumetric = bool(evaluator.sources)
     # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
     # (under `raw` too: its wall load -D b is linear in the face values as well)

@@ -39,7 +39,7 @@ def test_parse_refuses_unknown_names(text):
 def test_thesis_resolves_per_scene():
     cat = SceneCatalogue()
     edge = Variant.parse("thesis").for_scene(cat.get("cattaneo-edge-approach"))
-    assert edge.flags == ("raw", "E3", "E4", "E6", "explicit")  # W1 = 1: the code drops E1
+    assert edge.flags == ("raw", "E3", "E4", "E6", "explicit", "pointwise")  # W1 = 1: no E1
     gear = replace(cat.get("carey-tsai"), integrator=IntegratorChoice("gear"))
     assert Variant.parse("thesis").for_scene(gear).flags == ("raw", "E4", "E6")  # W1 = 1
     cn = replace(gear, integrator=IntegratorChoice("crank-nicolson"))

@@ -145,13 +145,15 @@ RES = (20, 40, 80)
 @pytest.mark.parametrize("sid,solver,form,floor", [
     ("square-pulsed-fourier", "fem", None, 1.8),  # measured 0.106, 0.024, 7.2e-3: 1.94
     ("disc-source-fourier", "fem", None, 1.7),  # measured 0.148, 0.043, 0.012: 1.81
-    ("square-pulsed-fourier", "mps", "pairwise", 1.3),  # measured 0.254, 0.096, 0.036: 1.41
+    # cell-averaged source (cfcore.cell_sampling): 0.0459, 0.0121, 3.13e-3: 1.94 (point
+    # samples, variant pointwise: 0.254, 0.096, 0.036: 1.41)
+    ("square-pulsed-fourier", "mps", "pairwise", 1.8),
 ])
 def test_solvers_converge_to_reference(sid, solver, form, floor):
     """FEM P1 and MPS pairwise at 20, 40, 80 divisions against the reference at t = 1 s (an
-    independent cross-check: a wrong reference would stall them). FEM reaches ~2; MPS
-    pairwise only ~1.4: it samples the profile's jump at r_s point-wise (the smooth control
-    below converges at 2.1 on the same lattices)."""
+    independent cross-check: a wrong reference would stall them). FEM reaches ~2, MPS
+    pairwise too now that it averages the profile's jump at r_s over the lattice cells (the
+    smooth control below converges at 2.1 on the same lattices)."""
     e = _errors(_short(sid), solver, form, RES)
     slope = -np.polyfit(np.log(RES), np.log(e), 1)[0]
     assert slope > floor, f"{sid} {solver} {form}: errors {e}, order {slope:.2f}"

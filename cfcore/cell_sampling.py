@@ -1,0 +1,95 @@
+"""Cell averages of hard-edged source profiles: g_i = int_{C_i} g(x - c) dx / |C_i|.
+
+The truncated Gaussian of thesis eq. (156), g = exp(-r^2 / r_s^2) for r < r_s and 0 beyond,
+and the uniform disc, g = 1 for r < r_s, jump at r = r_s. Sampled at the particles
+(g(x_i - c), what the thesis does), the jump puts an O(h) error on the O(r_s / h) particles
+whose cell the edge cuts, and the MPS space order against the exact solution falls to 1.41
+(square-pulsed-fourier) and 0.72 (disc-source-fourier). Averaged over the cells of a
+lattice (C_i = [x_i - h/2, x_i + h/2]^d clipped to the box, the cells of the trapezoid
+volumes of `mps.particles`), each row is integrated exactly along x:
+
+    int_a^b exp(-(x - c_x)^2 / r^2) dx = sqrt(pi) r / 2 (erf((b - c_x) / r) - erf((a - c_x) / r))
+
+over the chord [a, b] = [c_x - s, c_x + s] clipped to the cell, s = sqrt(r_s^2 - rho^2) with
+rho the transverse offset. In 2D the chord's ends are smooth in y between the breakpoints
+where the circle meets the cell's sides x = lo, x = hi or is tangent (y = c_y +- r_s): the
+y-integral is Gauss-Legendre (NODES points) on each piece between them. In 3D the (y, z)
+integral is a tensor Gauss-Legendre rule of NODES^2 points over the cell (a fixed sub-cell
+quadrature). 1D is exact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.special import erf
+
+HARD_EDGED = ("truncated-gaussian", "uniform")
+NODES = 8  # Gauss-Legendre points per piece (2D) or per transverse axis (3D)
+_XI, _WQ = np.polynomial.legendre.leggauss(NODES)
+
+
+def lattice_cells(points: np.ndarray, spacing: tuple[float, ...], lower: np.ndarray,
+                  upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi), each (N, d): the lattice cells [x_i - h/2, x_i + h/2] clipped to the box."""
+    half = 0.5 * np.asarray(spacing, dtype=float)
+    return (np.maximum(points - half, lower), np.minimum(points + half, upper))
+
+
+def _row(shape: str, radius: float, reach: float, cx: float, rho2: np.ndarray,
+         lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """int over x in [lo, hi] of g at transverse offset^2 rho2 (arrays broadcast)."""
+    s = np.sqrt(np.maximum(reach**2 - rho2, 0.0))
+    a, b = np.maximum(lo, cx - s), np.minimum(hi, cx + s)
+    inside = (b > a) & (rho2 < reach**2)
+    if shape == "uniform":
+        return np.where(inside, b - a, 0.0)
+    r = radius
+    val = (0.5 * math.sqrt(math.pi) * r * np.exp(-rho2 / r**2)
+           * (erf((b - cx) / r) - erf((a - cx) / r)))
+    return np.where(inside, val, 0.0)
+
+
+def _pieces_2d(shape, radius, centre, lo, hi) -> np.ndarray:
+    cx, cy = float(centre[0]), float(centre[1])
+    R = radius
+    cands = [lo[:, 1], hi[:, 1], np.full(lo.shape[0], cy - R), np.full(lo.shape[0], cy + R)]
+    for side in (lo[:, 0], hi[:, 0]):
+        dy = np.sqrt(np.maximum(R**2 - (side - cx) ** 2, 0.0))
+        cands += [cy - dy, cy + dy]
+    bp = np.sort(np.clip(np.stack(cands, axis=1), lo[:, 1:2], hi[:, 1:2]), axis=1)
+    mid, half = 0.5 * (bp[:, 1:] + bp[:, :-1]), 0.5 * (bp[:, 1:] - bp[:, :-1])  # (N, 7)
+    y = mid[:, :, None] + half[:, :, None] * _XI  # (N, 7, NODES)
+    f = _row(shape, radius, R, cx, (y - cy) ** 2, lo[:, 0, None, None], hi[:, 0, None, None])
+    return np.sum(f * _WQ * half[:, :, None], axis=(1, 2))
+
+
+def _tensor_3d(shape, radius, centre, lo, hi) -> np.ndarray:
+    cx = float(centre[0])
+    mid, half = 0.5 * (hi[:, 1:] + lo[:, 1:]), 0.5 * (hi[:, 1:] - lo[:, 1:])  # (N, 2)
+    y = mid[:, 0, None, None] + half[:, 0, None, None] * _XI[:, None]
+    z = mid[:, 1, None, None] + half[:, 1, None, None] * _XI[None, :]
+    rho2 = (y - centre[1]) ** 2 + (z - centre[2]) ** 2  # (N, NODES, NODES)
+    f = _row(shape, radius, radius, cx, rho2, lo[:, 0, None, None], hi[:, 0, None, None])
+    w = np.outer(_WQ, _WQ) * (half[:, 0] * half[:, 1])[:, None, None]
+    return np.sum(f * w, axis=(1, 2))
+
+
+def cell_average(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray) -> np.ndarray:
+    """g averaged over each cell [lo_i, hi_i] (N,), for the HARD_EDGED shapes of radius r_s."""
+    lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
+    centre = np.asarray(centre, dtype=float)
+    dim = lo.shape[1]
+    if dim == 1:
+        total = _row(shape, radius, radius, float(centre[0]), np.zeros(lo.shape[0]),
+                     lo[:, 0], hi[:, 0])
+    elif dim == 2:
+        total = _pieces_2d(shape, radius, centre, lo, hi)
+    else:
+        total = _tensor_3d(shape, radius, centre, lo, hi)
+    return total / np.prod(hi - lo, axis=1)
+
+
+__all__ = ["HARD_EDGED", "NODES", "cell_average", "lattice_cells"]

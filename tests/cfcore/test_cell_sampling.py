@@ -1,0 +1,49 @@
+"""cfcore.cell_sampling: cell averages of hard-edged profiles against brute-force midpoint
+sums, and the evaluator's energy rule with cells."""
+
+import numpy as np
+import pytest
+
+from cfcore.cell_sampling import cell_average, lattice_cells
+from cfcore.scene import Domain, Source
+from cfcore.sources import SourceEvaluator
+
+
+def _brute(shape, lo, hi, m):
+    """Midpoint rule with m^d sub-cells of the profile of radius 1 centred at 0."""
+    d = lo.size
+    axes = [lo[k] + (np.arange(m) + 0.5) * (hi[k] - lo[k]) / m for k in range(d)]
+    X = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, d)
+    r2 = np.sum(X**2, axis=1)
+    g = np.ones_like(r2) if shape == "uniform" else np.exp(-r2)
+    return float(np.where(r2 < 1.0, g, 0.0).mean())
+
+
+@pytest.mark.parametrize("dim,m,tol", [(1, 4000, 3e-4), (2, 800, 2e-3), (3, 120, 1e-2)])
+@pytest.mark.parametrize("shape", ["uniform", "truncated-gaussian"])
+def test_cell_average_matches_brute_force(shape, dim, m, tol):
+    rng = np.random.default_rng(dim)
+    lo = rng.uniform(-1.2, 1.0, (12, dim))
+    hi = lo + rng.uniform(0.1, 0.4, (12, dim))
+    got = cell_average(shape, 1.0, np.zeros(dim), lo, hi)
+    want = np.array([_brute(shape, lo[i], hi[i], m) for i in range(12)])
+    assert np.max(np.abs(got - want)) < tol, (got, want)
+
+
+def test_cells_tile_the_box_and_keep_the_power():
+    """The clipped cells' volumes are the trapezoid weights; the body receives `power`."""
+    n, L = 21, 0.2
+    x = np.linspace(0.0, L, n)
+    pts = np.stack(np.meshgrid(x, x, indexing="ij"), -1).reshape(-1, 2)
+    lo, hi = lattice_cells(pts, (L / (n - 1),) * 2, pts.min(axis=0), pts.max(axis=0))
+    w = np.prod(hi - lo, axis=1)
+    assert abs(w.sum() - L * L) < 1e-15, w.sum()
+    src = Source("truncated-gaussian", 3.0, (0.05, 0.05), 0.02)
+    ev = SourceEvaluator([src], pts, w, domain=Domain("rectangle", size=(L, L)),
+                         cells=(lo, hi))
+    q = ev(0.0)
+    point = SourceEvaluator([src], pts, w, domain=Domain("rectangle", size=(L, L)))(0.0)
+    assert abs(q.sum() - 3.0) < 1e-12, q.sum()
+    # the edge r = r_s cuts cells the point samples miss: more particles carry the source
+    assert np.count_nonzero(q) > np.count_nonzero(point), (np.count_nonzero(q),
+                                                           np.count_nonzero(point))
