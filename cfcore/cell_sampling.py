@@ -16,6 +16,16 @@ where the circle meets the cell's sides x = lo, x = hi or is tangent (y = c_y +-
 y-integral is Gauss-Legendre (NODES points) on each piece between them. In 3D the (y, z)
 integral is a tensor Gauss-Legendre rule of NODES^2 points over the cell (a fixed sub-cell
 quadrature). 1D is exact.
+
+On a 2D node cloud the cell of node i is its median-dual cell (in each triangle the part
+where lambda_i is the largest barycentric coordinate, |K| / 3: the lumped volumes of
+`mps.cloud`), cut into two triangles per corner; a triangle the circle r = r_s may cut is
+split in four, DEPTH times at most, and every leaf takes the edge-midpoint rule (exact for
+quadratics). A leaf still cut at the last level errs by at most its area, 4^-DEPTH of its
+triangle's.
+
+`LatticeCells` and `DualCells` give the mean over the cells of a set of points and the pad,
+the distance a cell reaches beyond its point (`cfcore.sources.SourceEvaluator(cells=...)`).
 """
 
 from __future__ import annotations
@@ -27,6 +37,7 @@ from scipy.special import erf
 
 HARD_EDGED = ("truncated-gaussian", "uniform")
 NODES = 8  # Gauss-Legendre points per piece (2D) or per transverse axis (3D)
+DEPTH = 7  # halvings of a cut dual triangle on a cloud (leaves 1/128 of its size)
 _XI, _WQ = np.polynomial.legendre.leggauss(NODES)
 
 
@@ -92,4 +103,83 @@ def cell_average(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
     return total / np.prod(hi - lo, axis=1)
 
 
-__all__ = ["HARD_EDGED", "NODES", "cell_average", "lattice_cells"]
+def _profile(shape: str, radius: float, r2: np.ndarray) -> np.ndarray:
+    g = np.ones_like(r2) if shape == "uniform" else np.exp(-r2 / radius**2)
+    return np.where(r2 < radius**2, g, 0.0)
+
+
+def triangle_integrals(shape: str, radius: float, centre: np.ndarray, tri: np.ndarray,
+                       owner: np.ndarray, n: int, depth: int = DEPTH) -> np.ndarray:
+    """sum over the triangles tri (M, 3, 2) of int g, per owner (n,): cut ones refined."""
+    out = np.zeros(n)
+    c = np.asarray(centre, dtype=float)[:2]
+    for level in range(depth + 1):
+        mids = 0.5 * (tri + np.roll(tri, -1, axis=1))  # (M, 3, 2) edge midpoints
+        dist = np.linalg.norm(tri - c, axis=2)
+        diam = np.max(np.linalg.norm(tri - np.roll(tri, -1, axis=1), axis=2), axis=1)
+        cut = (dist.min(axis=1) - diam < radius) & (dist.max(axis=1) > radius)
+        if level == depth:
+            cut[:] = False
+        done = ~cut
+        e1, e2 = tri[done, 1] - tri[done, 0], tri[done, 2] - tri[done, 0]
+        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        g = _profile(shape, radius, np.sum((mids[done] - c) ** 2, axis=2)).mean(axis=1)
+        out += np.bincount(owner[done], area * g, minlength=n)
+        t, m, owner = tri[cut], mids[cut], owner[cut]
+        if not owner.size:
+            break
+        tri = np.concatenate([np.stack([t[:, 0], m[:, 0], m[:, 2]], 1),
+                              np.stack([m[:, 0], t[:, 1], m[:, 1]], 1),
+                              np.stack([m[:, 2], m[:, 1], t[:, 2]], 1),
+                              np.stack([m[:, 0], m[:, 1], m[:, 2]], 1)])
+        owner = np.tile(owner, 4)
+    return out
+
+
+class LatticeCells:
+    """The clipped lattice cells [lo_i, hi_i] (`lattice_cells`)."""
+
+    def __init__(self, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Cells (N, d) each; pad = half the largest diagonal."""
+        self.lo, self.hi = lo, hi
+        self.pad = 0.5 * float(np.sqrt(np.max(np.sum((hi - lo) ** 2, axis=1))))
+
+    def mean(self, shape: str, radius: float, centre: np.ndarray,
+             idx: np.ndarray) -> np.ndarray:
+        """g averaged over the cells of the points idx."""
+        return cell_average(shape, radius, centre[: self.lo.shape[1]], self.lo[idx],
+                            self.hi[idx])
+
+
+class DualCells:
+    """The median-dual cells of a 2D triangle cloud (points (N, 2), simplices (K, 3))."""
+
+    def __init__(self, points: np.ndarray, simplices: np.ndarray) -> None:
+        """Corner triangles (6 per simplex) with their owners, and each cell's area."""
+        p = points[simplices]  # (K, 3, 2)
+        g = p.mean(axis=1)
+        mid = 0.5 * (p + np.roll(p, -1, axis=1))  # mid[:, a] between corners a and a + 1
+        tris, owners = [], []
+        for a in range(3):
+            for m in (mid[:, a], mid[:, a - 1]):
+                tris.append(np.stack([p[:, a], m, g], axis=1))
+                owners.append(simplices[:, a])
+        self.tri, self.owner = np.concatenate(tris), np.concatenate(owners)
+        e1, e2 = self.tri[:, 1] - self.tri[:, 0], self.tri[:, 2] - self.tri[:, 0]
+        area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+        self.n = points.shape[0]
+        self.area = np.bincount(self.owner, area, minlength=self.n)
+        edges = np.linalg.norm(p - np.roll(p, -1, axis=1), axis=2)
+        self.pad = float(edges.max())
+
+    def mean(self, shape: str, radius: float, centre: np.ndarray,
+             idx: np.ndarray) -> np.ndarray:
+        """g averaged over the dual cells of the points idx."""
+        keep = np.isin(self.owner, idx)
+        total = triangle_integrals(shape, radius, centre, self.tri[keep], self.owner[keep],
+                                   self.n)
+        return total[idx] / self.area[idx]
+
+
+__all__ = ["DEPTH", "HARD_EDGED", "NODES", "DualCells", "LatticeCells", "cell_average",
+           "lattice_cells", "triangle_integrals"]

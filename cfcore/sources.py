@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree
 from scipy.special import erf
 
 from cfcore import goldak, profiles
-from cfcore.cell_sampling import HARD_EDGED, cell_average
+from cfcore.cell_sampling import HARD_EDGED, DualCells, LatticeCells
 from cfcore.scene import Domain, SceneError, Source
 from cfcore.source_support import inside_share
 
@@ -83,11 +83,11 @@ class SourceEvaluator:
     def __init__(self, sources: Sequence[Source], points: np.ndarray, weights: np.ndarray,
                  normalise: bool = True, thickness: float = 1.0,
                  domain: Domain | None = None,
-                 cells: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+                 cells: LatticeCells | DualCells | None = None) -> None:
         """Check the sources against the points and build the KD-trees of their reach.
 
-        `cells` (lo, hi), each (N, d): the points' cells (a lattice's); hard-edged profiles
-        are then averaged over them (`cfcore.cell_sampling`) instead of sampled at the points.
+        `cells`: the points' cells (`cfcore.cell_sampling`); hard-edged profiles are then
+        averaged over them instead of sampled at the points.
         """
         pts = np.asarray(points, dtype=float)
         self.points = pts.reshape(-1, 1) if pts.ndim == 1 else pts
@@ -126,9 +126,6 @@ class SourceEvaluator:
             self.depth = float(domain.size[2])
         self.volume = float(self.weights.sum())
         self.cells = cells
-        # a cell reaches half its diagonal beyond its point: the candidates' extra distance
-        self.pad = (0.0 if cells is None
-                    else 0.5 * float(np.sqrt(np.max(np.sum((cells[1] - cells[0]) ** 2, axis=1)))))
         self.touched = 0
         self._static: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._near: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -235,9 +232,8 @@ class SourceEvaluator:
     def _cell_averaged(self, s: Source, centre: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The profile's mean over each cell the edge r = r_s may reach, times its weight."""
         assert self.cells is not None
-        idx, _ = self._within(s, centre, self.pad)
-        lo, hi = self.cells[0][idx], self.cells[1][idx]
-        gw = cell_average(s.shape, s.radius, centre, lo, hi) * self.weights[idx]
+        idx, _ = self._within(s, centre, self.cells.pad)
+        gw = self.cells.mean(s.shape, s.radius, centre, idx) * self.weights[idx]
         if not self.normalise:
             q_max = power_to_peak(float(s.power), s.shape, s.radius, self.dim, self.thickness)
             return idx, q_max * gw

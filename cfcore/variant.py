@@ -63,10 +63,12 @@ class Variant:
 
     @property
     def flags(self) -> tuple[str, ...]:
+        """The flags set, in the order of FLAGS."""
         return tuple(f for f in FLAGS if getattr(self, f))
 
     @property
     def is_ours(self) -> bool:
+        """No flag set: our formulation."""
         return not self.flags
 
     @classmethod

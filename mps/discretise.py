@@ -16,7 +16,7 @@ import math
 import numpy as np
 import scipy.sparse as sp
 
-from cfcore.cell_sampling import lattice_cells
+from cfcore.cell_sampling import DualCells, LatticeCells, lattice_cells
 from cfcore.discretisation import Discretisation
 from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import FORMULATIONS, Scene, SceneError
@@ -58,6 +58,20 @@ def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
 
     rad = radiation_on_faces(scene, particles.faces.side, bc.index, bc.area, bc.fixed)
     return variable_system(scene, ops, rad, form)
+
+
+def source_cells(particles) -> LatticeCells | DualCells | None:
+    """The particles' cells over which hard-edged sources are averaged (`cfcore.cell_sampling`;
+    point samples limit the space order to 1.41 on square-pulsed-fourier, 0.72 on
+    disc-source-fourier): a lattice's clipped cells, a 2D cloud's median-dual cells; None
+    (point samples) on 3D clouds. The thesis samples the particles (variant pointwise)."""
+    pts = particles.points
+    if particles.is_lattice and particles.spacing is not None:
+        return LatticeCells(*lattice_cells(pts, particles.spacing, pts.min(axis=0),
+                                           pts.max(axis=0)))
+    if particles.simplices is not None and particles.dim == 2:
+        return DualCells(pts, particles.simplices)
+    return None
 
 
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
@@ -172,15 +186,9 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
         def flux_at_points(q: np.ndarray) -> np.ndarray:
             return np.asarray(recon @ q).reshape(d, n).T
 
-    # hard-edged profiles averaged over the lattice cells (cfcore.cell_sampling: the point
-    # samples limit the space order to 1.41 on square-pulsed-fourier); the thesis samples
-    # the particles (variant 'pointwise')
-    cells = None
-    if particles.is_lattice and particles.spacing is not None and not variant.pointwise:
-        pts = particles.points
-        cells = lattice_cells(pts, particles.spacing, pts.min(axis=0), pts.max(axis=0))
     evaluator = SourceEvaluator(sources, particles.points, weights, thickness=thick,
-                                domain=scene.domain, normalise=not variant.E6, cells=cells)
+                                domain=scene.domain, normalise=not variant.E6,
+                                cells=None if variant.pointwise else source_cells(particles))
     has_volumetric = bool(evaluator.sources)
     # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
     # (under `raw` too: its wall load -D b is linear in the face values as well)

@@ -4,7 +4,7 @@ sums, and the evaluator's energy rule with cells."""
 import numpy as np
 import pytest
 
-from cfcore.cell_sampling import cell_average, lattice_cells
+from cfcore.cell_sampling import DualCells, LatticeCells, cell_average, lattice_cells
 from cfcore.scene import Domain, Source
 from cfcore.sources import SourceEvaluator
 
@@ -40,10 +40,29 @@ def test_cells_tile_the_box_and_keep_the_power():
     assert abs(w.sum() - L * L) < 1e-15, w.sum()
     src = Source("truncated-gaussian", 3.0, (0.05, 0.05), 0.02)
     ev = SourceEvaluator([src], pts, w, domain=Domain("rectangle", size=(L, L)),
-                         cells=(lo, hi))
+                         cells=LatticeCells(lo, hi))
     q = ev(0.0)
     point = SourceEvaluator([src], pts, w, domain=Domain("rectangle", size=(L, L)))(0.0)
     assert abs(q.sum() - 3.0) < 1e-12, q.sum()
     # the edge r = r_s cuts cells the point samples miss: more particles carry the source
     assert np.count_nonzero(q) > np.count_nonzero(point), (np.count_nonzero(q),
                                                            np.count_nonzero(point))
+
+
+def test_dual_cells_of_a_cloud():
+    """Median-dual cells of a triangulated square: areas |K|/3 summed, and a uniform disc
+    inside integrates to pi r_s^2 to the leaves' size."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(3)
+    x = np.linspace(0.0, 1.0, 17)
+    pts = np.stack(np.meshgrid(x, x, indexing="ij"), -1).reshape(-1, 2)
+    pts[(pts > 0) .all(1) & (pts < 1).all(1)] += rng.uniform(-0.01, 0.01, (15 * 15, 2))
+    tri = Delaunay(pts).simplices
+    cells = DualCells(pts, tri)
+    assert abs(cells.area.sum() - 1.0) < 1e-12, cells.area.sum()
+    idx = np.arange(pts.shape[0])
+    for shape, want in (("uniform", np.pi * 0.3**2),
+                        ("truncated-gaussian", np.pi * 0.3**2 * (1.0 - np.exp(-1.0)))):
+        got = float(np.sum(cells.mean(shape, 0.3, np.array([0.5, 0.5]), idx) * cells.area))
+        assert abs(got - want) < 1e-4 * want, (shape, got, want)

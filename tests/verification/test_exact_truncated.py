@@ -148,6 +148,9 @@ RES = (20, 40, 80)
     # cell-averaged source (cfcore.cell_sampling): 0.0459, 0.0121, 3.13e-3: 1.94 (point
     # samples, variant pointwise: 0.254, 0.096, 0.036: 1.41)
     ("square-pulsed-fourier", "mps", "pairwise", 1.8),
+    # median-dual cells of the disc cloud: 0.0546, 0.0186, 4.72e-3: 1.77 (pointwise: 0.094,
+    # 0.072, 0.034: 0.72)
+    ("disc-source-fourier", "mps", "pairwise", 1.6),
 ])
 def test_solvers_converge_to_reference(sid, solver, form, floor):
     """FEM P1 and MPS pairwise at 20, 40, 80 divisions against the reference at t = 1 s (an

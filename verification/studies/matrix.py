@@ -126,16 +126,16 @@ def study_matrix(quick: bool) -> list[Study]:
         formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
         note="no exact solution: each run against the next finer one, GCI of the finest "
              "pair; order held within 0.2 of 2"))
-    # eq. (156)'s profile jumps at r_s and is sampled at the particles: the successive
-    # differences fall erratically (orders 2.24 over 20-80, 0.62 over 40-160; against the
-    # exact Fourier references pairwise converges at 1.41 on square-pulsed and 0.72 on
-    # disc-source): only convergence is held until the source is integrated over cells
+    # eq. (156)'s profile jumps at r_s: sampled at the particles (variant pointwise) the
+    # differences fell erratically (orders 2.24 over 20-80, 0.62 over 40-160); averaged over
+    # the median-dual cells (cfcore.cell_sampling) they fall at 1.872 over 20-160 (pairs
+    # 2.149, 1.596; errors 6.92e-2, 1.56e-2, 5.16e-3 against 160)
     studies.append(Study(
         name="disc-source-cattaneo MPS pairwise, space (GCI)", scene="disc-source-cattaneo",
-        solver="mps", kind="space", expected_order=1.0, resolutions=gci_res,
-        formulation="pairwise", reference="finest", min_order=0.5,
-        note="the point-sampled truncated source limits the order (measured 2.24 over "
-             "20-80, 0.62 over 40-160): convergence held, not second order"))
+        solver="mps", kind="space", expected_order=2.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
+        note="the truncated source averaged over the particles' cells: no exact solution, "
+             "each run against the next finer one; order held within 0.2 of 2"))
     studies.extend(energy_studies())
     studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
                          scene="disc-source-fourier", solver="mps", kind="agreement",
