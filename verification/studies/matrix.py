@@ -262,11 +262,13 @@ AGREEMENT_QUICK: dict[str, float] = {
     "square-case-a": 1.7e-3, "square-case-b": 1.6e-3,  # 1.39e-3, 1.33e-3 (t = 0.1 s)
     "steady-generation": 1e-10, "plane-pulse": 3.3e-4,  # 3.2e-14 (both exact), 2.68e-4
     "glass-flux-bar": 9.8e-2, "glass-source-bar": 0.12,  # 8.54e-2, 9.75e-2 (flux fronts)
-    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26)
-    "disc-source-fourier": 2.6e-2, "disc-source-cattaneo": 3.8e-2,  # 2.15e-2, 3.10e-2
-    "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
-    "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
-    "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
+    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26), MPS
+    # averaging them over its cells (cfcore.cell_sampling; its point samples gave 2.15e-2,
+    # 3.10e-2, 2.19e-2, 1.39e-2, 0.129, 2.83e-2)
+    "disc-source-fourier": 1.4e-2, "disc-source-cattaneo": 3.1e-2,  # 1.185e-2, 2.551e-2
+    "disc-source-jeffreys": 1.6e-2,  # 1.288e-2
+    "square-pulsed-fourier": 9.7e-3, "square-pulsed-cattaneo": 6.9e-2,  # 8.08e-3, 5.718e-2
+    "square-pulsed-jeffreys": 1.7e-2,  # 1.369e-2
     # 3D (issue 15) at 24: goldak-check 1.07e-1, gaussian-block 1.38e-1, goldak-weld-* 9.85e-2,
     # 1.04e-1, 1.01e-1 (their difference falls at order 2.3 over 20-40: asymptotic already),
     # thin-plate-2d / 3d 1.86e-2 / 2.01e-2, laser-film-* 2.36e-2, 2.76e-2
@@ -299,7 +301,8 @@ AGREEMENT_FULL: dict[str, float] = {
     "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
 }
 # the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
-AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)
+AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 1.2e-2},  # 9.78e-3 at 40 (eq. 156;
+                   # MPS point samples: 2.07e-2)
                    False: {"min_order": 1.8, "max_error": 3.3e-3}}
 
 
