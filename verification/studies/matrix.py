@@ -289,9 +289,12 @@ AGREEMENT_FULL: dict[str, float] = {
     "square-case-a": 4.5e-4, "square-case-b": 4.4e-4,
     "steady-generation": 2.6e-4, "plane-pulse": 1.3e-5,  # 2.17e-4 (50), 1.07e-5 (500)
     "glass-flux-bar": 3.8e-2,  # 3.17e-2 (500)
+    # measured with MPS point samples; cell-averaged (cfcore.cell_sampling) remeasured for
+    # disc-source-fourier 2.82e-3 and square-pulsed-fourier 2.83e-3 (was 6.84e-3), the rest
+    # not yet
     "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 6.4e-3,  # 2.70e-3, 5.32e-3
     "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
-    "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
+    "square-pulsed-fourier": 3.4e-3, "square-pulsed-cattaneo": 1.6e-2,  # 2.83e-3, 1.34e-2
     "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
     # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
     # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
