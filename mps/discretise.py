@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import Delaunay, cKDTree
 
+from cfcore.cell_sampling import DualCells, LatticeCells, lattice_cells
 from cfcore.discretisation import Discretisation
 from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import Scene, SceneError
@@ -131,6 +132,20 @@ def _info(s: SetUp, form: str, built: Built, weights: np.ndarray) -> dict:
     return info
 
 
+def source_cells(particles) -> LatticeCells | DualCells | None:
+    """The particles' cells over which hard-edged sources are averaged (`cfcore.cell_sampling`;
+    point samples limit the space order to 1.41 on square-pulsed-fourier, 0.72 on
+    disc-source-fourier): a lattice's clipped cells, a 2D cloud's median-dual cells; None
+    (point samples) on 3D clouds. The thesis samples the particles (variant pointwise)."""
+    pts = particles.points
+    if particles.is_lattice and particles.spacing is not None:
+        return LatticeCells(*lattice_cells(pts, particles.spacing, pts.min(axis=0),
+                                           pts.max(axis=0)))
+    if particles.simplices is not None and particles.dim == 2:
+        return DualCells(pts, particles.simplices)
+    return None
+
+
 def discretise(scene: Scene, resolution: int | None = None, formulation: str | None = None,
                kernel_radius: float | None = None) -> Discretisation:
     """MPS discretisation of `scene` (arguments override scene.discretization)."""
@@ -155,7 +170,8 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     built = scheme.build(s)
     sources = frame_sources(scene) if s.v is not None else scene.sources
     evaluator = SourceEvaluator(sources, p.points, weights, thickness=s.thick,
-                                domain=scene.domain, normalise=not variant.E6)
+                                domain=scene.domain, normalise=not variant.E6,
+                                cells=None if variant.pointwise else source_cells(p))
     initial = scene.initial.evaluate(p.points) + pulse_deposit(scene.sources, p.points,
                                                                weights)
     if s.bc.fixed.size:

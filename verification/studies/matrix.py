@@ -128,16 +128,16 @@ def study_matrix(quick: bool) -> list[Study]:
         formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
         note="no exact solution: each run against the next finer one, GCI of the finest "
              "pair; order held within 0.2 of 2"))
-    # eq. (156)'s profile jumps at r_s and is sampled at the particles: the successive
-    # differences fall erratically (orders 2.24 over 20-80, 0.62 over 40-160; against the
-    # exact Fourier references pairwise converges at 1.41 on square-pulsed and 0.72 on
-    # disc-source): only convergence is held until the source is integrated over cells
+    # eq. (156)'s profile jumps at r_s: sampled at the particles (variant pointwise) the
+    # differences fell erratically (orders 2.24 over 20-80, 0.62 over 40-160); averaged over
+    # the median-dual cells (cfcore.cell_sampling) they fall at 1.872 over 20-160 (pairs
+    # 2.149, 1.596; errors 6.92e-2, 1.56e-2, 5.16e-3 against 160)
     studies.append(Study(
         name="disc-source-cattaneo MPS pairwise, space (GCI)", scene="disc-source-cattaneo",
-        solver="mps", kind="space", expected_order=1.0, resolutions=gci_res,
-        formulation="pairwise", reference="finest", min_order=0.5,
-        note="the point-sampled truncated source limits the order (measured 2.24 over "
-             "20-80, 0.62 over 40-160): convergence held, not second order"))
+        solver="mps", kind="space", expected_order=2.0, resolutions=gci_res,
+        formulation="pairwise", reference="finest", min_order=1.8, max_order=2.2,
+        note="the truncated source averaged over the particles' cells: no exact solution, "
+             "each run against the next finer one; order held within 0.2 of 2"))
     studies.extend(energy_studies())
     studies.append(Study(name="disc-source-fourier MPS pairwise vs FEM P1",
                          scene="disc-source-fourier", solver="mps", kind="agreement",
@@ -264,11 +264,13 @@ AGREEMENT_QUICK: dict[str, float] = {
     "square-case-a": 1.7e-3, "square-case-b": 1.6e-3,  # 1.39e-3, 1.33e-3 (t = 0.1 s)
     "steady-generation": 1e-10, "plane-pulse": 3.3e-4,  # 3.2e-14 (both exact), 2.68e-4
     "glass-flux-bar": 9.8e-2, "glass-source-bar": 0.12,  # 8.54e-2, 9.75e-2 (flux fronts)
-    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26)
-    "disc-source-fourier": 2.6e-2, "disc-source-cattaneo": 3.8e-2,  # 2.15e-2, 3.10e-2
-    "disc-source-jeffreys": 2.7e-2,  # 2.19e-2
-    "square-pulsed-fourier": 1.7e-2, "square-pulsed-cattaneo": 0.16,  # 1.39e-2, 0.129
-    "square-pulsed-jeffreys": 3.4e-2,  # 2.83e-2
+    # eq. (156)'s truncated sources at 48 divisions (24 leaves r_s ~ h: 0.06-0.26), MPS
+    # averaging them over its cells (cfcore.cell_sampling; its point samples gave 2.15e-2,
+    # 3.10e-2, 2.19e-2, 1.39e-2, 0.129, 2.83e-2)
+    "disc-source-fourier": 1.4e-2, "disc-source-cattaneo": 3.1e-2,  # 1.185e-2, 2.551e-2
+    "disc-source-jeffreys": 1.6e-2,  # 1.288e-2
+    "square-pulsed-fourier": 9.7e-3, "square-pulsed-cattaneo": 6.9e-2,  # 8.08e-3, 5.718e-2
+    "square-pulsed-jeffreys": 1.7e-2,  # 1.369e-2
     # 3D (issue 15) at 24: goldak-check 1.07e-1, gaussian-block 1.38e-1, goldak-weld-* 9.85e-2,
     # 1.04e-1, 1.01e-1 (their difference falls at order 2.3 over 20-40: asymptotic already),
     # thin-plate-2d / 3d 1.86e-2 / 2.01e-2, laser-film-* 2.36e-2, 2.76e-2
@@ -289,9 +291,12 @@ AGREEMENT_FULL: dict[str, float] = {
     "square-case-a": 4.5e-4, "square-case-b": 4.4e-4,
     "steady-generation": 2.6e-4, "plane-pulse": 1.3e-5,  # 2.17e-4 (50), 1.07e-5 (500)
     "glass-flux-bar": 3.8e-2,  # 3.17e-2 (500)
+    # measured with MPS point samples; cell-averaged (cfcore.cell_sampling) remeasured for
+    # disc-source-fourier 2.82e-3 and square-pulsed-fourier 2.83e-3 (was 6.84e-3), the rest
+    # not yet
     "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 6.4e-3,  # 2.70e-3, 5.32e-3
     "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
-    "square-pulsed-fourier": 8.2e-3, "square-pulsed-cattaneo": 1.6e-2,  # 6.84e-3, 1.34e-2
+    "square-pulsed-fourier": 3.4e-3, "square-pulsed-cattaneo": 1.6e-2,  # 2.83e-3, 1.34e-2
     "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
     # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
     # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
@@ -301,7 +306,8 @@ AGREEMENT_FULL: dict[str, float] = {
     "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
 }
 # the dedicated disc-source-fourier study (quick 20/40, full 20/40/80)
-AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 2.5e-2},  # 2.07e-2 at 40 (eq. 156)
+AGREEMENT_STUDY = {True: {"min_order": 1.8, "max_error": 1.2e-2},  # 9.78e-3 at 40 (eq. 156;
+                   # MPS point samples: 2.07e-2)
                    False: {"min_order": 1.8, "max_error": 3.3e-3}}
 
 
