@@ -1,6 +1,6 @@
 """Several materials, the issue's check: the two-layer slab converges at order >= 1.9 (FEM)
 and >= 1.8 (MPS) against its exact series, by interface placement; the weld bead's energy
-closes with per-region rho c. Gates from verification.studies.matrix.region_studies."""
+closes with per-region rho c. Gates from verification.studies.matrix_materials.region_studies."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from verification.studies.executor import execute
-from verification.studies.matrix import energy_studies, region_studies
+from verification.studies.matrix import energy_studies
+from verification.studies.matrix_materials import region_studies
 from verification.studies.study import run_error
 
 SPACE = region_studies()

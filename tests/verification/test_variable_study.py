@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from verification.studies import variable_study as vs
-from verification.studies.matrix import VARIABLE_BOUNDS
+from verification.studies.matrix_materials import VARIABLE_BOUNDS
 
 
 def _slope(x, e) -> float:

@@ -94,7 +94,7 @@ rho = 3.0
 c = 2.0
 """
 
-# the notes of the studies in verification.studies.matrix.region_studies
+# the notes of the studies in verification.studies.matrix_materials.region_studies
 NOTES = {
     ("regions-slab-node", "mps"): "interface on a particle: its cell averages rho c, every "
                                   "edge lies in one layer",

@@ -13,8 +13,10 @@ from dataclasses import replace
 
 from cfcore.catalogue import SceneCatalogue
 from verification.studies.matrix3d import studies_3d
+from verification.studies.matrix_materials import region_runner, region_studies, variable_studies
 from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
+from verification.studies.study import space_study as _space
 
 GEAR = "gear"
 ROUND_OFF = 1e-12  # discrete conservation / exact source integral: measured 4e-16 - 6e-15
@@ -41,16 +43,6 @@ LONG_RUN = {"glass-flux-bar": 1e-11}
 # resendiz-plate: the in-body share of a source crossing the edge, integrated by GS4's
 # recursion against the exact time integral: 4.17e-5 (Gaussian), 5.48e-5 (eq. (156) profile)
 SOURCE_BOUND = {"resendiz-plate": 7.0e-5}
-
-
-def _space(name, scene, solver, resolutions, *, formulation=None, element="P1", norm="relative_l2",
-           dt=None, expected=2.0, min_order=None, max_error=None, integrator=GEAR, note="",
-           quick=True):
-    return Study(name=name, scene=scene, solver=solver, kind="space", norm=norm,
-                 expected_order=expected, resolutions=tuple(resolutions),
-                 dts=(dt,) if dt else (), formulation=formulation, element=element,
-                 integrator=integrator, min_order=min_order, max_error=max_error, note=note,
-                 quick=quick)
 
 
 def study_matrix(quick: bool) -> list[Study]:
@@ -360,102 +352,3 @@ def thesis_runs(quick: bool) -> list[Study]:
                         "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
                         "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
                         "back")]
-
-
-# several materials (issue 16 item 2; scenes: verification.studies.layered_study, mms_regions).
-# Two-layer slab vs its eigenfunction series at t = 0.05, dt 5e-5; relative L2 at 20 .. 160
-# (face: 10, 30, 90, 270): MPS node 6.86e-4 .. 1.057e-5 (order 2.007), FEM node 3.23e-3 ..
-# 5.11e-5 (1.993), MPS face 3.90e-3 .. 5.50e-6 (1.993), MPS off 5.95e-4, 2.83e-4, 4.24e-5,
-# 1.023e-5 (2.033), FEM off 1.05e-2, 1.00e-2, 2.44e-4, 1.61e-4 (the centroid rule moves the
-# interface by 0.0123, 0.0123, 2e-4, 2e-4: shown, not held). Material-jump MMS, dt 0.005:
-# interval MPS 1.830e-4 at 160 (2.001), FEM 1.773e-6 (2.034); rectangle at 80 MPS 3.708e-4
-# (2.000), FEM 5.690e-5 (1.998). (scene, solver, resolutions, dt, min order, max error)
-REGION_GATES = (
-    ("regions-slab-node", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
-    ("regions-slab-node", "fem", (20, 40, 80, 160), 5e-5, 1.9, 6.2e-5),
-    ("regions-slab-face", "mps", (10, 30, 90, 270), 5e-5, 1.8, 6.6e-6),
-    ("regions-slab-off", "mps", (20, 40, 80, 160), 5e-5, 1.8, 1.3e-5),
-    ("regions-slab-off", "fem", (20, 40, 80, 160), 5e-5, None, None),
-    ("regions-mms-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 2.2e-4),
-    ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
-    ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
-    ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
-)
-
-
-def region_studies() -> list[Study]:
-    """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
-    from verification.studies.layered_study import NOTES
-
-    return [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
-                           res, formulation="pairwise" if so == "mps" else None, dt=dt,
-                           min_order=order, max_error=bound, note=NOTES[sc, so]),
-                    runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
-
-
-def region_runner(scene: str) -> str:
-    """The executor's runner of a several-material scene (`studies.executor.RUNNERS`)."""
-    return "regions-mms" if scene.startswith("regions-mms-") else "regions"
-
-
-# issue 16: T-dependent k, c and radiation (verification.studies.variable_study). Measured (quick =
-# full): Kirchhoff max error 10-80 divisions: MPS pairwise 4.62e-4 ... 7.37e-6 (order 1.99),
-# FEM P1 2.43e-8 ... 6.31e-12 (3.97: P1 nodal superconvergence in 1D); MMS k(T), c(T)
-# relative L2 at 10, 20, 40 (dt 5e-3): MPS 5.00e-4, 1.25e-4, 3.12e-5 (2.00), FEM 2.01e-3,
-# 5.15e-4, 1.29e-4 (1.98); time at 4000 divisions, dt 0.04 ... 0.005: MPS 2.65e-5 ...
-# 1.66e-7 (about 2.4, pre-asymptotic from above); radiation bar (50 divisions, dt 1 s):
-# stored - injected 4e-13 (MPS), 2.5e-13 (FEM), against the trapezoid rule of the radiated
-# power 6.73e-7 (both; 2.7e-6 at dt 2, 1.09e-5 at dt 4: second order); relative L2 of
-# successive dt (8 ... 1 s) on the end field: 3.77e-6, 9.28e-7, 2.31e-7 (2.01, both
-# solvers); with c(T) as well, the enthalpy defect at 20 divisions, dt 1, 0.5, 0.25: MPS
-# 1.38e-6, 3.71e-7, 9.67e-8 (fit 1.92), FEM 2.02e-6, 5.79e-7, 1.58e-7 (fit 1.84; pairwise
-# 1.80, 1.87: still rising)
-VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_trapezoid": 1e-6,
-                   "enthalpy_order": 1.8}
-
-
-def variable_studies() -> list[Study]:
-    """k(T) Kirchhoff bar, k(T) c(T) MMS space and time orders, radiation energy balance."""
-    from verification.studies import variable_study as vs
-
-    order = VARIABLE_BOUNDS["order"]
-    out = []
-    for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):
-        form = "pairwise" if solver == "mps" else None
-        out += [
-            Study(name=f"k(T) Kirchhoff bar {label}, max error", scene="var-kirchhoff",
-                  solver=solver, kind="space", norm="max", expected_order=2.0,
-                  resolutions=vs.KIRCHHOFF_RES, formulation=form, min_order=order,
-                  note="steady, k = exp(T/2), uniform generation: verification.exact."
-                       "kirchhoff"),
-            Study(name=f"MMS k(T), c(T) {label}, space", scene="var-mms-space",
-                  solver=solver, kind="space", expected_order=2.0,
-                  resolutions=vs.MMS_SPACE_RES, dts=(vs.MMS_SPACE_DT,), formulation=form,
-                  min_order=order, note="unit square, sympy forcing, nonlinear GS4 step"),
-            Study(name=f"MMS k(T), c(T) {label}, time", scene="var-mms-time", solver=solver,
-                  kind="time", expected_order=2.0, resolutions=(vs.MMS_TIME_RES,),
-                  dts=vs.MMS_TIME_DTS, formulation=form, min_order=order,
-                  note="bar at 4000 divisions: GS4 (gear) stays second order with Newton"),
-            Study(name=f"radiation bar energy balance, {label}", scene="var-radiation",
-                  solver=solver, kind="energy", norm="energy",
-                  resolutions=(vs.RADIATION_RES,), dts=(vs.RADIATION_DT,), formulation=form,
-                  max_error=VARIABLE_BOUNDS["radiation_conservation"],
-                  max_source_error=VARIABLE_BOUNDS["radiation_trapezoid"],
-                  note="conservation: stored - injected (GS4 recursion of P_n with the "
-                       "radiated power); source: against the trapezoid rule of P_n"),
-            Study(name=f"radiation bar {label}, time (successive dt)",
-                  scene="var-radiation-time", solver=solver, kind="time",
-                  expected_order=2.0, resolutions=(vs.RADIATION_RES,),
-                  dts=vs.RADIATION_TIME_DTS, formulation=form, reference="finest",
-                  min_order=order,
-                  note="the end field against the run at dt / 2 (the fine-dt reference of "
-                       "itself)"),
-            Study(name=f"radiation bar with c(T) enthalpy balance {label}, time",
-                  scene="var-enthalpy", solver=solver, kind="time", norm="defect",
-                  expected_order=2.0, resolutions=(vs.ENTHALPY_RES,), dts=vs.ENTHALPY_DTS,
-                  formulation=form, min_order=VARIABLE_BOUNDS["enthalpy_order"],
-                  note="|int rho H(T) - stored_0 - injected| / |stored change|: the "
-                       "capacity C(u_W) v_W is exact for energy only to O(dt^2)"),
-        ]
-    return [replace(st, runner="variable") for st in out]  # studies.variable_study runs them
-

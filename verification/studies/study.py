@@ -126,3 +126,15 @@ def gate(study: Study, observed: float | None, errors: list[float],
         ok &= _check(msgs, good, f"error {worst if worst is None else f'{worst:.3e}'} "
                                  f"{'<=' if good else '>'} {study.max_error:.1e}")
     return ("pass" if ok else "fail"), "; ".join(msgs)
+
+
+def space_study(name, scene, solver, resolutions, *, formulation=None, element="P1",
+                norm="relative_l2", dt=None, expected=2.0, min_order=None, max_error=None,
+                integrator="gear", note="", quick=True) -> Study:
+    """A space-refinement study (kind 'space') with the matrix's defaults: GS4 gear, P1,
+    relative L2, second order expected."""
+    return Study(name=name, scene=scene, solver=solver, kind="space", norm=norm,
+                 expected_order=expected, resolutions=tuple(resolutions),
+                 dts=(dt,) if dt else (), formulation=formulation, element=element,
+                 integrator=integrator, min_order=min_order, max_error=max_error, note=note,
+                 quick=quick)
