@@ -41,7 +41,7 @@ def run() -> int:
     """The console script `cf-heat` and `python -m verification`."""
     try:
         isolate()
-        from verification.driver.cli import main
+        from verification.driver.cli import main  # lazy: Ctrl-C during start-up is caught
     except KeyboardInterrupt:  # Ctrl-C while starting up
         print("interrupted", file=sys.stderr)
         return 130

@@ -28,7 +28,10 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Scene
 from cfcore.system import build_cf_system
+from verification.bench.adaptive_petsc import petsc_rows
 from verification.bench.common import scene_variant, table
+from verification.bench.ivp import _ode
+from verification.driver.run import discretise
 
 WINDOWS = ((0.0, 1.0), (50.0, 51.0), (100.0, 101.0))
 REPEAT = 3
@@ -53,8 +56,6 @@ def pulsed_scene(name: str = "pulsed", model: str = "fourier", resolution: int =
 
 
 def _parts(scene: Scene):
-    from verification.driver.run import discretise
-
     d = discretise(scene, "mps")
     system = d.system or build_cf_system(d.operators, scene.material)
     return d, system, first_order_scheme(scene.integrator)
@@ -63,8 +64,6 @@ def _parts(scene: Scene):
 def ode_reference(scene: Scene, system, u0: np.ndarray) -> np.ndarray:
     """T at the output times by solve_ivp BDF (rtol 1e-10), restarted at the data breaks;
     the load is read strictly inside each segment (a window edge belongs to neither side)."""
-    from verification.bench.ivp import _ode
-
     rhs, J, f = _ode(system)
     outs = scene.time.output_times
     edges = sorted({0.0, *break_times(scene), *outs})
@@ -196,8 +195,6 @@ def measure_outputs(rtols=(1e-4, 1e-5, 1e-6)) -> list[dict]:
 def petsc_compare(res: dict, quick: bool) -> tuple[list[dict], str]:
     """PETSc TS adaptive BDF2 on the pulsed system (`verification.bench.adaptive_petsc`), each run
     against our fastest adaptive run reaching its error; skipped without petsc4py."""
-    from verification.bench.adaptive_petsc import petsc_rows
-
     if quick:
         return [], "skipped in --quick"
     scene = pulsed_scene("pulsed")

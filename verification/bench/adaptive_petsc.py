@@ -17,6 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from cfcore.adaptive import break_times
+from verification.bench.ivp import _ode
+from verification.bench.peers_petsc import petsc_python
+
 SCRIPT = r'''
 import json, sys, time
 import numpy as np
@@ -81,10 +85,6 @@ def petsc_adaptive(scene, system, u0: np.ndarray, rtol: float, dt0: float,
                    scale: float) -> dict | None:
     """PETSc TS BDF2 (adaptive) on the free-dof ODE; None when no petsc4py is found.
     Returns wall_s, steps, rejected and the free-dof states at the output times."""
-    from cfcore.adaptive import break_times
-    from verification.bench.ivp import _ode
-    from verification.bench.peers_petsc import petsc_python
-
     py = petsc_python()
     if py is None:
         return None
@@ -128,6 +128,4 @@ def petsc_rows(scene, system, u0, ref: np.ndarray, size: float, rtols, dt0: floa
 
 def available() -> bool:
     """True where the system python imports petsc4py."""
-    from verification.bench.peers_petsc import petsc_python
-
     return petsc_python() is not None and os.path.exists("/usr/bin/python3")

@@ -13,6 +13,7 @@ from dataclasses import replace
 
 import numpy as np
 import scipy.sparse as sp
+from threadpoolctl import threadpool_limits
 
 from cfcore.catalogue import SceneCatalogue
 from cfcore.gs4 import GS4FirstOrder
@@ -49,8 +50,6 @@ def single_threaded():
     """BLAS and OpenMP limited to one thread, as every peer is timed: on two shared cores a
     threaded OpenBLAS spun its threads, the thesis's dense 410-unknown strip took 42 s wall
     against 2.1 s single-threaded (measured in one session)."""
-    from threadpoolctl import threadpool_limits
-
     with threadpool_limits(limits=1):
         yield
 

@@ -14,6 +14,13 @@ import time
 
 import numpy as np
 
+from cfcore.linsolve import clear_cache
+from cfcore.march import integrate
+from cfcore.presets import first_order_scheme
+from cfcore.scene import IntegratorChoice
+from cfcore.system import build_cf_system
+from fem_reference import discretise as fem_discretise
+from mps import discretise as mps_discretise
 from verification.bench.peers_petsc import LONG_RUN_S
 from verification.bench.peers_problems import Problem, exact_at, field_error, with_resolution
 
@@ -29,13 +36,10 @@ PRESETS = {"fourier": ("gear", "crank-nicolson"), "cattaneo": ("gear", "generali
 
 
 def _discretise(scene, solver: str, form: str):
+    """The run's discretisation by the solver package named `solver`."""
     if solver == "mps":
-        from mps import discretise
-
-        return discretise(scene, formulation=form)
-    from fem_reference import discretise
-
-    return discretise(scene, element=form)
+        return mps_discretise(scene, formulation=form)
+    return fem_discretise(scene, element=form)
 
 
 def _timed_setup(scene, solver, form, repeat):
@@ -50,12 +54,6 @@ def _timed_setup(scene, solver, form, repeat):
 
 
 def _timed_march(scene, d, preset, steps, repeat):
-    from cfcore.linsolve import clear_cache
-    from cfcore.march import integrate
-    from cfcore.presets import first_order_scheme
-    from cfcore.scene import IntegratorChoice
-    from cfcore.system import build_cf_system
-
     best, tr, system = np.inf, None, None
     scheme = first_order_scheme(IntegratorChoice(preset))
     end = scene.time.end

@@ -28,14 +28,14 @@ import numpy as np
 
 from verification.bench.common import table, warm_up
 from verification.bench.ours_ladder import ours_runs
+from verification.bench.peers_fd import cattaneo_fd, fourier_fd
+from verification.bench.peers_petsc import LONG_RUN_S, petsc_python, petsc_run
 from verification.bench.peers_problems import Problem, exact_at, field_error, peer_source, problems
 
 QUICK_PROBLEMS = ("erf-bar", "gaussian-plate", "carey-tsai")
 
 
 def _fd_build(problem: Problem, res: int):
-    from verification.bench.peers_fd import cattaneo_fd, fourier_fd
-
     fn = cattaneo_fd if problem.scene.material.model == "cattaneo" else fourier_fd
     return lambda: fn(problem.scene, res)
 
@@ -52,8 +52,6 @@ def _record(problem, peer, n, steps, wall, T, pts, w, t) -> dict:
 
 def _best_of(fn, repeat: int) -> dict:
     """The fastest of `repeat` calls of fn (one call if it takes over LONG_RUN_S)."""
-    from verification.bench.peers_petsc import LONG_RUN_S
-
     best = fn()
     for _ in range(repeat - 1):
         if best["wall_s"] > LONG_RUN_S:
@@ -65,12 +63,10 @@ def _best_of(fn, repeat: int) -> dict:
 
 def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict], list[str]]:
     """The peers' runs on the problem's ladder, and a note for each peer skipped."""
-    from verification.bench.peers_petsc import petsc_run
-
     ladder = problem.quick if quick else problem.ladder
     runs, notes = [], []
     try:
-        from verification.bench.peers_skfem import skfem_run
+        from verification.bench.peers_skfem import skfem_run  # lazy: a peer may be missing
     except ImportError as exc:
         notes.append(f"scikit-fem skipped: {exc}")
     else:
@@ -130,8 +126,6 @@ def single_threaded() -> bool:
 
 def run(quick: bool) -> dict:
     """Every problem (quick: the three cheap ones on short ladders), ours and the peers."""
-    from verification.bench.peers_petsc import petsc_python
-
     warm_up()
     repeat = 2 if quick else 3
     py = petsc_python()

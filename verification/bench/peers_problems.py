@@ -26,6 +26,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from verification.bench.common import scene_variant
+from verification.exact.moving import PiecewiseLinearPath
+from verification.exact.references import _box_radii, reference_for
 
 
 @dataclass(frozen=True)
@@ -128,9 +130,6 @@ class GaussianSource:
 
 def peer_source(scene) -> GaussianSource | None:
     """The closed-form source of the scene's one Gaussian or symmetric Goldak, or None."""
-    from verification.exact.moving import PiecewiseLinearPath
-    from verification.exact.references import _box_radii
-
     if not scene.sources:
         return None
     s, m, dim = scene.sources[0], scene.material, scene.dim
@@ -152,6 +151,4 @@ def field_error(T, exact, w, norm: str) -> float:
 
 def exact_at(problem: Problem, points: np.ndarray, t: float) -> np.ndarray:
     """The exact temperature at points (N, dim) at time t."""
-    from verification.exact.references import reference_for
-
     return reference_for(problem.scene)(points, t)

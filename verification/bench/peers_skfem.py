@@ -20,13 +20,23 @@ import time
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from skfem import (
+    Basis,
+    BilinearForm,
+    ElementHex1,
+    ElementLineP1,
+    ElementTriP1,
+    MeshHex,
+    MeshLine1,
+    MeshTri,
+    asm,
+)
+from skfem.helpers import dot, grad
 
 from verification.bench.peers_problems import axes, peer_source
 
 
 def _mesh(scene, res):
-    from skfem import ElementHex1, ElementLineP1, ElementTriP1, MeshHex, MeshLine1, MeshTri
-
     ax = axes(scene, res)
     if len(ax) == 1:
         return MeshLine1.init_tensor(ax[0]), ElementLineP1()
@@ -36,9 +46,6 @@ def _mesh(scene, res):
 
 
 def _assemble(scene, res):
-    from skfem import Basis, BilinearForm, asm
-    from skfem.helpers import dot, grad
-
     mesh, elem = _mesh(scene, res)
     basis = Basis(mesh, elem)
     M = asm(BilinearForm(lambda u, v, w: u * v), basis).tocsr()

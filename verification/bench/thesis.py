@@ -28,7 +28,9 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Domain
 from cfcore.system import build_cf_system
+from mps import discretise
 from verification.bench.common import rel_l2, scene_variant, single_threaded, table
+from verification.exact.references import reference_for
 
 NEWTON_ITERATIONS = 3
 FORMULATIONS = ("pairwise", "collocated")  # ours: the fastest as accurate as the thesis
@@ -37,8 +39,6 @@ OURS_REPEAT = 3  # ours takes milliseconds: the fastest of three (the thesis run
 
 def thesis_run(scene, steps: int) -> dict:
     """Dense 5N stepping on the two-row strip; returns wall time, x, T at steps * dt."""
-    from mps import discretise
-
     L = scene.domain.size[0]
     res = scene.discretization.resolution
     h = L / res
@@ -95,8 +95,6 @@ def thesis_run(scene, steps: int) -> dict:
 
 def ours_run(scene, steps: int, repeat: int = OURS_REPEAT) -> dict:
     """Discretise, assemble, factorise and march the 1D scene (fastest of `repeat` runs)."""
-    from mps import discretise
-
     wall = float("inf")
     for _ in range(repeat):
         clear_cache()  # the factorisation counts every time
@@ -127,8 +125,6 @@ def best_ours(scene, steps: int, ref, thesis_error: float) -> dict:
 
 def compare(sid: str, resolution: int, steps: int | None = None) -> dict:
     """The thesis's run and ours on one scene: times, errors, speedup."""
-    from verification.exact.references import reference_for
-
     scene = scene_variant(sid, resolution=resolution)
     ref = reference_for(scene)
     steps = steps if steps is not None else scene.time.steps - 1  # thesis: one step short

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from cfcore.discretisation import Discretisation
+from cfcore.regions import REGION_KEYS
 from cfcore.scene import Scene, SceneError
 from cfcore.scene_file import KEYS, TOP_KEYS, scene_from_dict, scene_to_toml
 from cfcore.scene_reader import Reader
@@ -100,8 +101,6 @@ class SceneBuilder:
     def region(self, name: str, box=None, group=None, **props) -> SceneBuilder:
         """One [[regions]] row: box [[lo], [hi]] or a gmsh group, and any of k, rho, c, tau,
         F_T overriding the material there (`cfcore.regions`)."""
-        from cfcore.regions import REGION_KEYS
-
         keys = {k: v for k, v in {"name": name, "box": box, "group": group, **props}.items()
                 if v is not None}
         rows = self._data.setdefault("regions", [])

@@ -26,6 +26,7 @@ from verification.exact.pulse import plane_pulse
 from verification.exact.square_transient import square_step
 from verification.exact.steady import steady_generation
 from verification.exact.truncated import disc_centred, truncated_gaussian
+from verification.studies.layered_study import layered_reference
 
 Reference = Callable[[np.ndarray, float], np.ndarray]
 QUADRATURE_BUDGET = 500  # Baumeister-Hamill integrals: ~2 ms per time at 401 points
@@ -288,8 +289,6 @@ def _box_images(scene: Scene) -> Reference | None:
 def _columns(scene: Scene) -> Reference:
     """Through-thickness Gaussians in an insulated box: uniform in z, so the 2D plate's image
     sum in plan with thickness d = L_z (`verification.exact.moving.moving_gaussian`)."""
-    from verification.exact.moving import PiecewiseLinearPath, moving_gaussian
-
     m, size = scene.material, scene.domain.size
 
     def ref(p, t):
@@ -352,7 +351,6 @@ def surface_flux_for(scene: Scene) -> Callable[[float], float] | None:
 def reference_for(scene: Scene) -> Reference | None:
     """The first analytic reference of the scene's list that applies to its settings."""
     if scene.regions:  # several materials: only the references that read the regions
-        from verification.studies.layered_study import layered_reference
 
         return layered_reference(scene) if "layered-slab" in scene.references else None
     order = ["glass-tamma", "erf-images", "bh-images", "cf-series", "pulse-images",

@@ -18,13 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
+from cfcore.catalogue import SceneCatalogue
 from verification.studies.executor import RunSpec, load_fields
 
 
 def mid_plane(fields3d: dict, points2d: np.ndarray, thickness: float) -> np.ndarray:
     """The 3D run's final field at (x, y, L_z / 2) for each 2D point (P1 on a mesh, the
     interpolating point-cloud transfer on particles: `study_runner.field_transfer`)."""
-    from verification.studies.runner import field_transfer
+    from verification.studies.runner import field_transfer  # lazy: import cycle
 
     target = np.column_stack([points2d[:, :2], np.full(len(points2d), 0.5 * thickness)])
     return field_transfer(fields3d, target) @ fields3d["T"][-1]
@@ -45,8 +46,6 @@ def specs(scene3d: str, scene2d: str, solver: str, resolutions, formulation, dt)
 
 def rows(study, numbers: dict, cache: Path) -> list[dict]:
     """One row per resolution: d_23 as the study error, e_2 and e_3 beside it."""
-    from cfcore.catalogue import SceneCatalogue
-
     thickness = SceneCatalogue().get(study.scene).domain.size[2]
     out = []
     pairs = study.specs()

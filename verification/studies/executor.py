@@ -187,7 +187,7 @@ def _run_dask(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, scheduler:
               finish: Finish) -> None:
     """The uncached runs on a dask.distributed cluster (a local one unless `scheduler`)."""
     from distributed import Client  # lazy: optional dependency (dask)
-    from distributed import as_completed as dask_completed
+    from distributed import as_completed as dask_completed  # lazy: optional (dask)
 
     client = Client(scheduler) if scheduler else Client(n_workers=jobs, threads_per_worker=1,
                                                          processes=True)

@@ -27,6 +27,8 @@ from functools import cache
 import numpy as np
 
 from cfcore.scene import Scene, SceneError
+from cfcore.scene_file import scene_from_toml
+from verification.exact.layered_slab import LayeredSlab
 
 SLAB_TOML = """
 id = "{sid}"
@@ -119,8 +121,6 @@ INTERFACES = {"regions-slab-node": 0.4, "regions-slab-face": 0.45, "regions-slab
 @cache
 def region_scene(sid: str) -> Scene:
     """The scene of a `regions-*` id (module docstring)."""
-    from cfcore.scene_file import scene_from_toml
-
     if sid in INTERFACES:
         return scene_from_toml(SLAB_TOML.format(sid=sid, a=INTERFACES[sid]), name=sid)
     if sid == "regions-bead-plate":
@@ -131,8 +131,6 @@ def region_scene(sid: str) -> Scene:
 
 def layered_reference(scene: Scene):
     """ref(points, t) of a 1D layered slab with both ends held (None if not that problem)."""
-    from verification.exact.layered_slab import LayeredSlab
-
     if scene.dim != 1 or scene.sources or not scene.regions:
         return None
     left, right = scene.boundary_on("left"), scene.boundary_on("right")

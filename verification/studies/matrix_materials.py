@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from verification.studies import variable_study as vs
+from verification.studies.layered_study import NOTES
 from verification.studies.study import Study
 from verification.studies.study import space_study as _space
 
@@ -31,8 +33,6 @@ REGION_GATES = (
 
 def region_studies() -> list[Study]:
     """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
-    from verification.studies.layered_study import NOTES
-
     return [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
                            res, formulation="pairwise" if so == "mps" else None, dt=dt,
                            min_order=order, max_error=bound, note=NOTES[sc, so]),
@@ -62,8 +62,6 @@ VARIABLE_BOUNDS = {"order": 1.9, "radiation_conservation": 1e-10, "radiation_tra
 
 def variable_studies() -> list[Study]:
     """k(T) Kirchhoff bar, k(T) c(T) MMS space and time orders, radiation energy balance."""
-    from verification.studies import variable_study as vs
-
     order = VARIABLE_BOUNDS["order"]
     out = []
     for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):

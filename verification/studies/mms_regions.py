@@ -22,12 +22,17 @@ import time as _time
 from dataclasses import replace
 
 import numpy as np
+from skfem import LinearForm
 
 from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.regions import RegionMap
 from cfcore.scene import IntegratorChoice, Scene
+from cfcore.scene_file import scene_from_toml
 from cfcore.system import Constraint
+from fem_reference.regions import element_index
+from mps.regions import lattice_cells
+from verification.driver.run import discretise
 
 MMS_TOML = """
 id = "{sid}"
@@ -63,8 +68,6 @@ MMS_SCENES = {"regions-mms-interval": ("interval", 0.4),
 
 def mms_region_scene(sid: str) -> Scene:
     """The scene of a `regions-mms-*` id."""
-    from cfcore.scene_file import scene_from_toml
-
     shape, a = MMS_SCENES[sid]
     d = 1 if shape == "interval" else 2
     size = [1.0] * d
@@ -100,8 +103,6 @@ class JumpSolution:
 
 
 def _mps_load(scene, d, exact):
-    from mps.regions import lattice_cells
-
     rmap = RegionMap(scene.material, scene.regions)
     cells = lattice_cells(d.points, d.info["spacing"], scene.domain.size)
     frac = rmap.cell_fractions(*cells)
@@ -115,10 +116,6 @@ def _mps_load(scene, d, exact):
 
 
 def _fem_load(scene, d, exact):
-    from skfem import LinearForm
-
-    from fem_reference.regions import element_index
-
     rmap = RegionMap(scene.material, scene.regions)
     idx = element_index(scene, d.basis_T.mesh)
     k, rc = rmap.values("k")[idx][:, None], rmap.values("rc")[idx][:, None]
@@ -136,8 +133,6 @@ def _fem_load(scene, d, exact):
 
 def execute_region_mms(spec) -> tuple[dict, dict]:
     """Run one `regions-mms-*` spec: numbers and fields like `verification.studies.executor`."""
-    from verification.driver.run import discretise
-
     scene = mms_region_scene(spec.scene)
     wall0 = _time.perf_counter()
     d = discretise(replace(scene, discretization=replace(

@@ -76,7 +76,7 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
     if study.kind == "agreement":
         runs = _agreement(study, numbers, cache)
     elif study.kind == "consistency":
-        from verification.studies.consistency import rows
+        from verification.studies.consistency import rows  # lazy: import cycle
 
         runs = rows(study, numbers, cache)
     else:

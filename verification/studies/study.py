@@ -53,7 +53,7 @@ class Study:
             return [RunSpec(resolution=res, dt=dt, **base) for dt in self.dts]
         dt = self.dts[0] if self.dts else None
         if self.kind == "consistency":
-            from verification.studies.consistency import specs
+            from verification.studies.consistency import specs  # lazy: import cycle
 
             return specs(self.scene, self.partner, self.solver, self.resolutions,
                          self.formulation, dt)
@@ -116,7 +116,7 @@ def gate(study: Study, observed: float | None, errors: list[float],
             ok &= _check(msgs, good, f"{label} {worst if worst is None else f'{worst:.3e}'} "
                                      f"{'<=' if good else '>'} {bound:.1e}")
     if study.kind == "consistency":
-        from verification.studies.consistency import within_discretisation
+        from verification.studies.consistency import within_discretisation  # lazy: import cycle
 
         good, text = within_discretisation(runs or [])
         ok &= _check(msgs, good, text)

@@ -37,6 +37,9 @@ from cfcore.scene import (
     TimeSettings,
 )
 from cfcore.system import Constraint
+from verification.driver.run import discretise as run_discretise
+from verification.exact.kirchhoff import kirchhoff_exp
+from verification.exact.mms_variable import VariableMMS
 
 KIRCHHOFF = {"k0": 1.0, "b": 0.5, "S": 4.0, "L": 1.0, "T0": 0.0, "TL": 1.0}
 MMS_K, MMS_C = "1 + 0.5*T**2", "1 + 0.2*T"
@@ -55,8 +58,6 @@ RADIATION = {"k": "20*(1 + 5e-4*(T - 1000))", "rho": 7800.0, "c": 500.0, "L": 0.
 
 def discretise(scene: Scene, solver: str):
     """The solver's discretisation (MPS pairwise or FEM P1 primal)."""
-    from verification.driver.run import discretise as run_discretise
-
     return run_discretise(scene, solver)
 
 
@@ -70,8 +71,6 @@ def _scene(sid, material, domain, boundaries, resolution, sources=(), T0=0.0, en
 
 def kirchhoff_error(solver: str, resolution: int) -> dict:
     """Max nodal error of the steady k(T) bar against the Kirchhoff solution."""
-    from verification.exact.kirchhoff import kirchhoff_exp
-
     p = KIRCHHOFF
     mat = make_material(Property.parse(f"{p['k0']}*exp({p['b']}*T)", "material.k"), 1.0, 1.0,
                         0.0, 1.0, 0.0)
@@ -89,8 +88,6 @@ def kirchhoff_error(solver: str, resolution: int) -> dict:
 def mms_error(solver: str, dim: int, resolution: int, dt: float, end: float,
               integrator: str = "gear") -> dict:
     """Relative L2 (and max) error of the k(T), c(T) manufactured solution at `end`."""
-    from verification.exact.mms_variable import VariableMMS
-
     exact = VariableMMS(MMS_T[dim], MMS_K, MMS_C, 1.0, dim)
     mat = make_material(Property.parse(MMS_K, "material.k"), Property.parse(MMS_C, "c"),
                         1.0, 0.0, 1.0, 1.0)
