@@ -1,0 +1,1 @@
+"""cf-heat core: scenes, materials, the C/F system and the GS4 integrator shared by the solvers."""

@@ -43,9 +43,11 @@ class SecondOrderSystem:
 
     @property
     def n(self) -> int:
+        """Number of unknowns."""
         return self.M.shape[0]
 
     def damping(self) -> sp.csr_matrix:
+        """The damping matrix C as CSR (zeros when undamped)."""
         if self.C is None:
             return sp.csr_matrix(self.M.shape)
         return sp.csr_matrix(self.C)

@@ -43,6 +43,7 @@ class SimplexMesh:
 
     @property
     def dim(self) -> int:
+        """Spatial dimension d of the points."""
         return int(self.points.shape[1])
 
     def side_nodes(self) -> dict[str, np.ndarray]:

@@ -33,28 +33,44 @@ class FirstOrderSystem(Protocol):
     """
 
     @property
-    def M(self) -> sp.spmatrix: ...
+    def M(self) -> sp.spmatrix:
+        """The mass matrix M."""
+        ...
 
     @property
-    def K(self) -> sp.spmatrix: ...
+    def K(self) -> sp.spmatrix:
+        """The stiffness matrix K."""
+        ...
 
     @property
-    def load(self) -> Load: ...
+    def load(self) -> Load:
+        """The load F(t) of the energy and flux rows."""
+        ...
 
     @property
-    def constraint(self) -> Constraint: ...
+    def constraint(self) -> Constraint:
+        """The essential values u[dofs] = values(t)."""
+        ...
 
     @property
-    def n_T(self) -> int: ...
+    def n_T(self) -> int:
+        """Number of temperature unknowns (the first n_T of u)."""
+        ...
 
     @property
-    def flux_dofs(self) -> np.ndarray: ...
+    def flux_dofs(self) -> np.ndarray:
+        """Indices of the flux unknowns the linear solver may condense."""
+        ...
 
     @property
-    def material(self) -> Material | None: ...
+    def material(self) -> Material | None:
+        """The material (None for a plain ODE)."""
+        ...
 
     @property
-    def notes(self) -> tuple[str, ...]: ...
+    def notes(self) -> tuple[str, ...]:
+        """Notes for result.json."""
+        ...
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
         """The temperature unknowns of a state (or of a stack of states)."""
@@ -81,4 +97,6 @@ class Discretiser(Protocol):
     """scene (+ resolution, formulation overriding scene.discretization) -> Discretisation."""
 
     def __call__(self, scene: Scene, resolution: int | None = None, *,
-                 formulation: str | None = None) -> Discretisation: ...
+                 formulation: str | None = None) -> Discretisation:
+        """Discretise `scene` at `resolution` with `formulation` (None: the scene's own)."""
+        ...

@@ -59,6 +59,7 @@ class Domain:
 
     @property
     def dim(self) -> int:
+        """Spatial dimension: 1 for an interval, 3 for a box, else 2."""
         if self.shape == "interval":
             return 1
         if self.shape == "box":
@@ -74,6 +75,7 @@ class Domain:
 
     @property
     def sides(self) -> tuple[str, ...]:
+        """Names of the domain's sides (empty for a gmsh file)."""
         return SIDES.get(self.shape, ())
 
     def plate_thickness(self, dim: int) -> float:
@@ -275,6 +277,7 @@ class TimeSettings:
 
     @property
     def steps(self) -> int:
+        """Number of time steps: end / dt, rounded."""
         return int(round(self.end / self.dt))
 
     @property
@@ -304,6 +307,7 @@ class IntegratorChoice:
 
 @dataclass(frozen=True)
 class DiscretizationChoice:
+    """How to discretise: resolution, kernel radius, formulation, frame, weight, variant."""
     resolution: int = 100
     kernel_radius: float = 2.1
     formulation: str = "collocated"
@@ -334,10 +338,12 @@ class Scene:
 
     @property
     def dim(self) -> int:
+        """Spatial dimension of the domain."""
         return self.domain.dim
 
     @property
     def model(self) -> str:
+        """The material model name."""
         return self.material.model
 
     def boundary_on(self, side: str) -> Boundary:
@@ -358,6 +364,7 @@ class Scene:
 
     @property
     def adiabatic(self) -> bool:
+        """True when every side is insulated or has zero prescribed flux."""
         sides = self.domain.sides or tuple(b.side for b in self.boundaries)
         return all(
             self.boundary_on(s).kind == "insulated"

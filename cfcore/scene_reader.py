@@ -30,9 +30,11 @@ class Reader:
                 raise SceneError(f"unknown key '{self.key(k)}'{hint}")
 
     def key(self, k: str) -> str:
+        """The dotted key as messages name it (table path included)."""
         return f"{self.where}.{k}" if self.where else str(k)
 
     def has(self, k: str) -> bool:
+        """True when the table gives key `k`."""
         return k in self.data
 
     def expect(self, applicable, why: str) -> None:
@@ -49,6 +51,7 @@ class Reader:
         return default
 
     def coerce(self, v, key: str, positive=False, minimum=None, maximum=None) -> float:
+        """A float checked for type, finiteness and the given limits; errors name `key`."""
         if isinstance(v, bool) or not isinstance(v, int | float):
             raise SceneError(f"{key} must be a number, got {_kind(v)}")
         x = float(v)
@@ -63,6 +66,7 @@ class Reader:
         return x
 
     def number(self, k: str, default=_REQUIRED, **limits) -> float:
+        """A number; absent: `default` (required when none), checked against `limits`."""
         if k not in self.data and default is not _REQUIRED:
             return default
         return self.coerce(self._get(k, default), self.key(k), **limits)
@@ -81,6 +85,7 @@ class Reader:
         return self.coerce(v, self.key(k))
 
     def integer(self, k: str, default=_REQUIRED, minimum: int = 0) -> int:
+        """An integer >= `minimum` (booleans rejected)."""
         v = self._get(k, default)
         if isinstance(v, bool) or not isinstance(v, int):
             raise SceneError(f"{self.key(k)} must be an integer, got {_kind(v)}")
@@ -89,30 +94,35 @@ class Reader:
         return v
 
     def string(self, k: str, default=_REQUIRED) -> str:
+        """A string."""
         v = self._get(k, default)
         if not isinstance(v, str):
             raise SceneError(f"{self.key(k)} must be a string, got {_kind(v)}")
         return v
 
     def boolean(self, k: str, default=_REQUIRED) -> bool:
+        """A boolean (true or false)."""
         v = self._get(k, default)
         if not isinstance(v, bool):
             raise SceneError(f"{self.key(k)} must be true or false, got {_kind(v)}")
         return v
 
     def choice(self, k: str, options, default=_REQUIRED) -> str:
+        """A string among `options`."""
         v = self.string(k, default)
         if v not in options:
             raise SceneError(f"{self.key(k)} must be one of {', '.join(options)}, got {v!r}")
         return v
 
     def list(self, k: str, default=_REQUIRED) -> list:
+        """An array, as a list."""
         v = self._get(k, default)
         if not isinstance(v, list | tuple):
             raise SceneError(f"{self.key(k)} must be an array, got {_kind(v)}")
         return list(v)
 
     def strings(self, k: str, default=_REQUIRED) -> tuple[str, ...]:
+        """An array of strings."""
         v = self.list(k, default)
         for i, x in enumerate(v):
             if not isinstance(x, str):
@@ -120,10 +130,12 @@ class Reader:
         return tuple(v)
 
     def numbers(self, k: str, default=_REQUIRED, **limits) -> tuple[float, ...]:
+        """An array of numbers, each checked against `limits`."""
         v = self.list(k, default)
         return tuple(self.coerce(x, f"{self.key(k)}[{i}]", **limits) for i, x in enumerate(v))
 
     def vector(self, k: str, n: int, default=_REQUIRED, **limits) -> tuple[float, ...]:
+        """An array of exactly `n` numbers; absent: `default`."""
         if k not in self.data and default is not _REQUIRED:
             return default
         v = self.numbers(k, default, **limits)
@@ -132,9 +144,11 @@ class Reader:
         return v
 
     def table(self, k: str, known, default=_REQUIRED) -> Reader:
+        """A sub-table read with its own known keys."""
         return Reader(self._get(k, default), self.key(k), known)
 
     def array(self, k: str, known) -> builtins.list[Reader]:
+        """An array of tables ([[k]]), one Reader each (absent: empty)."""
         v = self._get(k, [])
         if not isinstance(v, list):
             raise SceneError(f"{self.key(k)} must be an array of tables ([[{k}]]), got "

@@ -53,10 +53,12 @@ class Constraint:
 
     @classmethod
     def none(cls) -> Constraint:
+        """No constraint (no dofs)."""
         return cls(np.zeros(0, dtype=np.int64), lambda t: np.zeros(0), lambda t: np.zeros(0))
 
     @classmethod
     def constant(cls, dofs: np.ndarray, values: np.ndarray | float) -> Constraint:
+        """Values fixed in time over `dofs` (zero rates)."""
         dofs = np.asarray(dofs, dtype=np.int64)
         vals = np.broadcast_to(np.asarray(values, dtype=float), dofs.shape).copy()
         zeros = np.zeros_like(vals)
@@ -74,6 +76,7 @@ class Constraint:
                    lambda t: sum(f.rate(t) * w for f, w in terms) + np.zeros_like(base))
 
     def rate(self, t: float) -> np.ndarray:
+        """The rates d/dt values(t) (central differences when none were given)."""
         return (self.rates or _zero_rates(self.values))(t)
 
     def shifted(self, offset: int) -> Constraint:
@@ -117,10 +120,12 @@ class Operators:
 
     @property
     def n_T(self) -> int:
+        """Number of temperature unknowns."""
         return self.mass_T.shape[0]
 
     @property
     def n_q(self) -> int:
+        """Number of flux unknowns."""
         return self.mass_q.shape[0]
 
 
@@ -140,6 +145,7 @@ class CFSystem:
 
     @property
     def n(self) -> int:
+        """Number of unknowns n_T + n_q."""
         return self.n_T + self.n_q
 
     @property
@@ -148,9 +154,11 @@ class CFSystem:
         return np.arange(self.n_T, self.n, dtype=np.int64)
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
+        """The temperature block T of a state (or of a stack of states)."""
         return u[..., : self.n_T]
 
     def cattaneo_flux(self, u: np.ndarray) -> np.ndarray:
+        """The Cattaneo flux block qC of a state (or of a stack of states)."""
         return u[..., self.n_T :]
 
     def total_flux(self, u: np.ndarray) -> np.ndarray:

@@ -259,6 +259,7 @@ class TimeFunction:
         return cls(times=tuple(float(x) for x in times), values=tuple(float(x) for x in values))
 
     def check(self, t: float, key: str, rate: bool = False) -> None:
+        """Raise SceneError naming `key` unless f(t) (and f'(t) if `rate`) is finite."""
         try:
             f, df = self.evaluate(t)
         except (ZeroDivisionError, ValueError, OverflowError) as err:
@@ -341,6 +342,7 @@ def value_at(x: Scalar, t: float) -> float:
 
 
 def rate_at(x: Scalar, t: float) -> float:
+    """The rate d/dt of a scene number (0) or time function at time t."""
     return x.rate(t) if isinstance(x, TimeFunction) else 0.0
 
 

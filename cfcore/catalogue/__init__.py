@@ -34,9 +34,11 @@ class SceneCatalogue:
                         + ch3d.scenes()}
 
     def ids(self) -> tuple[str, ...]:
+        """The scene ids, in catalogue order."""
         return tuple(self._scenes)
 
     def get(self, sid: str) -> Scene:
+        """The scene of id `sid`; an unknown id raises SceneError with close matches."""
         if sid in self._scenes:
             return self._scenes[sid]
         close = get_close_matches(sid, self._scenes, n=3, cutoff=0.5)

@@ -88,4 +88,5 @@ def scene(sid, title, chapter, ref, material: Material, domain: Domain, *, bound
 
 
 def bar(L: float) -> Domain:
+    """The 1D bar [0, L]."""
     return Domain("interval", size=(L,))
