@@ -217,18 +217,14 @@ def cmd_run(args) -> int:
 
 def cmd_all(args) -> int:
     """`all`: the study matrix and its report, with the output folder locked."""
-    from verification.studies.runner import run_all  # lazy: start-up time
-
     check_out_dir(args.out)
     if args.executor == "dask" and args.scheduler is None and args.jobs < 1:
         raise UserError("--jobs must be >= 1")
-    if args.studies:
-        from verification.studies.matrix import study_matrix  # lazy: start-up time
-
-        if not any(args.studies in st.name for st in study_matrix(args.quick)):
-            raise UserError(f"--studies {args.studies!r} matches no study name")
     try:
-        with folder_lock(args.out):  # a second `all` on this folder stops here
+        with folder_lock(args.out):  # a second `all` on this folder stops here, at once
+            _check_selection(args.studies, args.quick)
+            from verification.studies.runner import run_all  # lazy: after the lock (start-up)
+
             report = run_all(out=args.out, quick=args.quick, jobs=args.jobs,
                              executor=args.executor, scheduler=args.scheduler, progress=True,
                              select=args.studies)
@@ -236,6 +232,15 @@ def cmd_all(args) -> int:
         raise _cannot_write(args.out, exc) from None
     print(f"report written: {report}")
     return 0
+
+
+def _check_selection(studies: str | None, quick: bool) -> None:
+    """`--studies` must name at least one study of the matrix."""
+    if studies:
+        from verification.studies.matrix import study_matrix  # lazy: start-up time
+
+        if not any(studies in st.name for st in study_matrix(quick)):
+            raise UserError(f"--studies {studies!r} matches no study name")
 
 
 def cmd_bench(args) -> int:
