@@ -27,7 +27,11 @@ OLD, NEW = 20, 40  # resolutions of the previous and the new set: 21 and 41 part
 # at that point: "write" = after fields.npz is in the staging folder, "swap" = after the new
 # set replaced the old one but before the old one is removed, "start" = the command began.
 HARNESS = """
-import sys, time
+import signal, sys, time
+# a terminal's Ctrl-C meets Python's default handling: undo a SIGINT disposition or mask the
+# child may inherit from the pytest process (after a full run it arrived ignored or blocked)
+signal.signal(signal.SIGINT, signal.default_int_handler)
+signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 import verification.driver.cli as cli, verification.driver.results as results
 import verification.driver.safe_io as io
 where = sys.argv.pop(1)
