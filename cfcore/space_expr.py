@@ -16,12 +16,11 @@ evaluates the profile on every point within the source's reach. Errors are one-l
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import NoReturn
 
 import numpy as np
 
 from cfcore.scene import SceneError
-from cfcore.timefunc import CONSTANTS, _tokens
+from cfcore.timefunc import CONSTANTS, TokenCursor
 
 Value = np.ndarray | float  # a node's value: per point, or one number (a constant, t)
 Env = dict[str, Value]
@@ -42,27 +41,8 @@ FUNCTIONS: dict[str, tuple[int, Callable]] = {
 BINARY = {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}
 
 
-class _Parser:
+class _Parser(TokenCursor):
     """Recursive descent over `cfcore.timefunc`'s tokens, building array closures."""
-
-    def __init__(self, text: str, key: str) -> None:
-        self.text, self.key = text, key
-        self.toks, self.i = _tokens(text, key), 0
-
-    def fail(self, what: str) -> NoReturn:
-        raise SceneError(f"{self.key}: {what} in {self.text!r}")
-
-    def peek(self) -> str | None:
-        return self.toks[self.i] if self.i < len(self.toks) else None
-
-    def take(self, expected: str | None = None) -> str:
-        tok = self.peek()
-        if tok is None:
-            self.fail("unexpected end" + (f" (expected {expected!r})" if expected else ""))
-        if expected is not None and tok != expected:
-            self.fail(f"expected {expected!r}, got {tok!r}")
-        self.i += 1
-        return tok
 
     def parse(self) -> Node:
         node = self.binary(("+", "-"), self.term)

@@ -79,25 +79,24 @@ def _tokens(text: str, key: str) -> list[str]:
     return out
 
 
-class _Parser:
-    """The grammar above in one variable (`var`, t by default) over a function table
-    (`functions`) and power node (`power`): `cfcore.properties` parses expressions of T
-    with numpy versions of both."""
+class TokenCursor:
+    """A cursor over an expression's tokens with the one-line errors every parser here
+    raises (`_Parser` below, `cfcore.space_expr`)."""
 
-    def __init__(self, text: str, key: str, var: str = "t", functions=None,
-                 power=None) -> None:
+    def __init__(self, text: str, key: str) -> None:
         self.text, self.key = text, key
-        self.var, self.functions = var, FUNCTIONS if functions is None else functions
-        self.pow = _pow if power is None else power
         self.toks, self.i = _tokens(text, key), 0
 
     def fail(self, what: str) -> NoReturn:
+        """A one-line SceneError naming the key and the text."""
         raise SceneError(f"{self.key}: {what} in {self.text!r}")
 
     def peek(self) -> str | None:
+        """The next token, or None at the end."""
         return self.toks[self.i] if self.i < len(self.toks) else None
 
     def take(self, expected: str | None = None) -> str:
+        """Consume the next token (which must be `expected` when given)."""
         tok = self.peek()
         if tok is None:
             return self.fail("unexpected end" + (f" (expected {expected!r})" if expected else ""))
@@ -105,6 +104,18 @@ class _Parser:
             self.fail(f"expected {expected!r}, got {tok!r}")
         self.i += 1
         return tok
+
+
+class _Parser(TokenCursor):
+    """The grammar above in one variable (`var`, t by default) over a function table
+    (`functions`) and power node (`power`): `cfcore.properties` parses expressions of T
+    with numpy versions of both."""
+
+    def __init__(self, text: str, key: str, var: str = "t", functions=None,
+                 power=None) -> None:
+        super().__init__(text, key)
+        self.var, self.functions = var, FUNCTIONS if functions is None else functions
+        self.pow = _pow if power is None else power
 
     def parse(self) -> Node:
         node = self.expr()
