@@ -25,6 +25,7 @@ import numpy as np
 from skfem import LinearForm
 
 from cfcore.march import integrate
+from cfcore.norms import errors as norm_errors
 from cfcore.presets import first_order_scheme
 from cfcore.regions import RegionMap
 from cfcore.scene import IntegratorChoice, Scene
@@ -154,10 +155,7 @@ def execute_region_mms(spec) -> tuple[dict, dict]:
     steps = int(round(scene.time.end / dt))
     tr = integrate(system, scheme, dt, steps, T_at(0.0), output_steps=[steps])
     T, ref, w = system.temperature(tr.states[-1]), T_at(scene.time.end), d.weights
-    err = T - ref
-    errors = {"relative_l2": float(np.sqrt(np.sum(w * err**2) / np.sum(w * ref**2))),
-              "l1": float(np.sum(w * np.abs(err)) / np.sum(w)),
-              "max": float(np.abs(err).max())}
+    errors = norm_errors(T, ref, w)
     numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
                "h": scene.domain.extent / spec.resolution, "dt": dt,
                "integrator": scheme.name, "formulation": d.info.get("formulation", ""),
