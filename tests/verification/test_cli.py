@@ -129,3 +129,26 @@ def test_module_entry_point_exit_code():
                           capture_output=True, text=True)
     assert proc.returncode == 1 and "Traceback" not in proc.stderr
     assert len(SceneCatalogue().ids()) == len(CATALOGUE_IDS)
+
+
+def _raise_import_error_from_ctrl_c(args):
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as exc:  # what a C extension's failed initialisation looks like
+        raise ImportError("initialization failed") from exc
+
+
+def _raise_plain_import_error(args):
+    raise ImportError("no module named nowhere")
+
+
+def test_ctrl_c_inside_an_import_is_an_interrupt(monkeypatch, capsys):
+    """A Ctrl-C during a lazy import of a C extension arrives as ImportError from it."""
+    from verification.driver import cli
+
+    monkeypatch.setitem(cli.COMMANDS, "list", _raise_import_error_from_ctrl_c)
+    assert main(["list"]) == 130
+    assert capsys.readouterr().err == "interrupted\n"
+    monkeypatch.setitem(cli.COMMANDS, "list", _raise_plain_import_error)
+    with pytest.raises(ImportError, match="nowhere"):  # a real import error stays one
+        main(["list"])

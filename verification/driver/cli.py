@@ -260,6 +260,22 @@ COMMANDS = {"list": cmd_list, "show": cmd_show, "run": cmd_run, "all": cmd_all,
             "stability": cmd_stability, "bench": cmd_bench}
 
 
+def interrupted(exc: BaseException) -> bool:
+    """Whether `exc` was raised because of a Ctrl-C: a KeyboardInterrupt in its cause chain.
+
+    A Ctrl-C that lands inside a C extension's module initialisation (measured: matplotlib's
+    ft2font, imported lazily by `all`) surfaces as `ImportError: initialization failed` with the
+    KeyboardInterrupt as its __cause__, not as a KeyboardInterrupt."""
+    seen: set[int] = set()
+    node: BaseException | None = exc
+    while node is not None and id(node) not in seen:
+        if isinstance(node, KeyboardInterrupt):
+            return True
+        seen.add(id(node))
+        node = node.__cause__ or node.__context__
+    return False
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0, 1 for bad input, 130 for Ctrl-C."""
     try:
@@ -274,3 +290,8 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # e.g. `show SCENE | head`: the reader left, not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except Exception as exc:  # noqa: BLE001 - re-raised unless a Ctrl-C caused it
+        if not interrupted(exc):
+            raise
+        print("interrupted", file=sys.stderr)
+        return 130
