@@ -144,9 +144,6 @@ def _check(scene: Scene, variant: Variant, formulation: str) -> None:
                          f"thesis's own runs are MPS (--solver mps)")
     if variant.E1 and formulation == "dual":
         raise SceneError("variant E1 is not available for the dual FEM formulation")
-    if scene.regions and formulation == "dual":
-        raise SceneError("regions (several materials) need the primal FEM formulation: the "
-                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
     if scene.regions and variant.flags:
         raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
                          "variants assume one material)")
@@ -165,7 +162,11 @@ def _nonlinear_system(scene, ops, mesh, basis_T, scale, element, unsupported: bo
 def _region_system(scene, ops, basis_T, basis_q, scale, lumped):
     """The per-element system of several materials and its facts (fem_reference.regions)."""
     from cfcore.region_system import build_region_system
-    from fem_reference.regions import primal_coefficients
+    from fem_reference.regions import dual_region_operators, primal_coefficients
+
+    if isinstance(ops, DualOperators):  # the 1/k_K-weighted RT0 mass (Fourier only)
+        weighted, facts = dual_region_operators(scene, ops, basis_T, basis_q, scale)
+        return dual_system(weighted, scene.material), facts
 
     co, facts = primal_coefficients(scene, basis_T, basis_q, scale, lumped)
     return build_region_system(ops, scene.material, co), facts

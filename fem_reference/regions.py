@@ -10,14 +10,19 @@ element the primal mixed forms of `fem_reference.primal` become
 row takes tau_K, (1 - F_T) k_K of its element. An interface along element faces is then
 represented exactly; one that cuts elements is moved to the nearest faces by the centroid
 rule, an O(h) perturbation of the geometry (measured in `verification.studies.layered_study`).
-The dual mixed method (RT0 x P0) would need the 1/k-weighted RT0 mass: not implemented.
+The dual mixed method (RT0 x P0, Fourier) weights the flux mass by 1/k_K instead
+(`dual_region_operators`): (q / k_K, r) - (T, div r) = -<T_D, r.n>, so the normal flux is
+continuous across faces by construction (RT0) and T is continuous weakly.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import scipy.sparse as sp
 from skfem import BilinearForm, CellBasis
+from skfem.helpers import dot
 
 from cfcore.region_system import Coefficients
 from cfcore.regions import RegionMap
@@ -67,3 +72,35 @@ def primal_coefficients(scene: Scene, basis_T: CellBasis, basis_q: CellBasis, sc
     facts = {"regions": [r.name for r in scene.regions],
              "region_elements": [int(c) for c in counts[1:]]}
     return co, facts
+
+
+@BilinearForm
+def weighted_vector_mass(u, v, w):
+    """(c u, v) for RT0 fields with c given per element at the quadrature points."""
+    return w.coef * dot(u, v)
+
+
+def dual_region_operators(scene: Scene, ops, basis_T: CellBasis, basis_q: CellBasis,
+                          scale: float) -> tuple[object, dict]:
+    """RT0 x P0 operators of several materials (Fourier): the flux row divided by k_K,
+
+        (q / k_K, r) - (T, div r) = -<T_D, r.n>,    (rho c_K T', w) + (div q, w) = (S, w),
+
+    kept in the homogeneous scaling of `fem_reference.dual` (times the base k), so
+    `dual_system(ops, base)` assembles it: mass_q -> k_0 (q / k_K, r), mass_T ->
+    (rho c_K / rho c_0) (T, w). The boundary rows (Robin R, data b) carry no k and stay."""
+    rmap = RegionMap(scene.material, scene.regions)
+    if any(m.has_cattaneo_flux for m in rmap.materials):
+        raise SceneError("regions with the dual FEM formulation: Fourier materials only "
+                         "(tau = 0 or F_T = 1 in every region; use the primal formulation)")
+    idx = element_index(scene, basis_T.mesh)
+    base = scene.material
+    ones_T, ones_q = np.ones_like(basis_T.dx), np.ones_like(basis_q.dx)
+    rc = (rmap.values("rc") / (base.rho * base.c))[idx]
+    inv_k = (base.k / rmap.values("k"))[idx]
+    mass_T = scale * weighted_mass.assemble(basis_T, rc=rc[:, None] * ones_T)
+    mass_q = scale * weighted_vector_mass.assemble(basis_q, coef=inv_k[:, None] * ones_q)
+    counts = np.bincount(idx, minlength=len(rmap.materials))
+    facts = {"regions": [r.name for r in scene.regions],
+             "region_elements": [int(c) for c in counts[1:]]}
+    return replace(ops, mass_T=sp.csr_matrix(mass_T), mass_q=sp.csr_matrix(mass_q)), facts

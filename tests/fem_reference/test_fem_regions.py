@@ -44,10 +44,36 @@ def test_off_mesh_interface_moves_to_the_centroid_face():
     assert np.abs(T - steady_exact(x, 0.4123)).max() > 1e-3
 
 
-def test_dual_refused_in_one_line():
+def strip(k2: float = 5.0):
+    scene = region_scene("regions-strip-node")
+    return replace(scene, regions=(replace(scene.regions[0], k=k2),),
+                   time=replace(scene.time, steady=True))
+
+
+@pytest.mark.parametrize("k2", [5.0, 0.2])
+def test_dual_steady_layers_at_the_cells(k2):
+    """Steady strip with the dual mixed FEM: the RT0 flux is constant, so the P0 cell values
+    are the exact piecewise-linear profile at the centroids (to round-off); without the
+    1/k_K weighting of the flux mass (one material) they are far off."""
+    from fem_reference.dual import dual_system
+
+    d = discretise(strip(k2), resolution=20, formulation="dual")
+    mesh = d.basis_T.mesh
+    x = mesh.p[0, mesh.t].mean(axis=0)
+    T = d.system.temperature(solve_steady(d.system))
+    err = np.abs(T - steady_exact(x, 0.4, k2=k2)).max()
+    assert err < 1e-10, f"k2 = {k2}: max error {err:.3e}"
+    one = dual_system(d.operators, d.system.material)  # k = 1 everywhere: not the layers
+    wrong = np.abs(one.temperature(solve_steady(one)) - steady_exact(x, 0.4, k2=k2)).max()
+    assert wrong > 1e-2, f"unweighted flux mass: max error {wrong:.3e}"
+
+
+def test_dual_with_a_relaxing_region_refused_in_one_line():
+    scene = region_scene("regions-strip-node")
+    scene = replace(scene, regions=(replace(scene.regions[0], tau=0.01, F_T=0.5),))
     with pytest.raises(SceneError) as err:
-        discretise(slab(0.4), resolution=10, formulation="dual")
-    assert "primal" in str(err.value) and "\n" not in str(err.value)
+        discretise(scene, resolution=10, formulation="dual")
+    assert "Fourier" in str(err.value) and "\n" not in str(err.value)
 
 
 @pytest.mark.parametrize("element", ["P1", "P2"])

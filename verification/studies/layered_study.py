@@ -13,6 +13,9 @@ every run):
 - regions-slab-off: the interface at x = 0.4123, in general position at 20 ... 160: MPS
   edges take the series conductance of their cut segment and the split cell the average
   rho c; FEM elements take the material of their centroid (the interface moves by < h/2).
+- regions-strip-node: the node slab as a strip [0, 1] x [0, 0.1] (insulated top and
+  bottom, the exact solution still the 1D series), for the dual mixed FEM (RT0 x P0, a
+  2D triangle mesh): the interface x = 0.4 lies on element faces at 20 ... 160.
 - regions-bead-plate: a weld bead (a box with its own k, rho, c) in an insulated plate with
   a Gaussian source inside it: stored energy (per-region rho c) against the injected and
   the scene's nominal P t.
@@ -63,6 +66,44 @@ rho = 0.5
 c = 0.5
 """
 
+STRIP_TOML = """
+id = "regions-strip-node"
+title = "two-layer strip (the slab in 2D, insulated top and bottom), interface at x = 0.4"
+references = ["layered-slab"]
+[material]
+k = 1.0
+rho = 1.0
+c = 1.0
+[domain]
+shape = "rectangle"
+size = [1.0, 0.1]
+[[boundary]]
+side = "left"
+kind = "temperature"
+value = 1.0
+[[boundary]]
+side = "right"
+kind = "temperature"
+value = 0.0
+[[boundary]]
+side = "bottom"
+kind = "insulated"
+[[boundary]]
+side = "top"
+kind = "insulated"
+[time]
+end = 0.05
+dt = 5e-5
+[discretization]
+resolution = 40
+[[regions]]
+name = "layer-2"
+box = [[0.4, 0.0], [1.0, 0.1]]
+k = 5.0
+rho = 0.5
+c = 0.5
+"""
+
 BEAD_TOML = """
 id = "regions-bead-plate"
 title = "weld bead in a plate: a box of its own material around a Gaussian source"
@@ -108,6 +149,8 @@ NOTES = {
     ("regions-slab-off", "fem"): "interface inside elements: the centroid rule moves it by "
                                  "up to h/2, the error follows that shift (first order at "
                                  "worst): shown, not held",
+    ("regions-strip-node", "fem"): "interface on element faces, dual RT0 x P0: flux mass "
+                                   "weighted by 1 / k per element",
     ("regions-mms-interval", "mps"): "material jump: T and k dT/dx continuous, forcing by side",
     ("regions-mms-interval", "fem"): "material jump: T and k dT/dx continuous, forcing by side",
     ("regions-mms-rectangle", "mps"): "material jump along x = 0.4: edges along it take the "
@@ -125,13 +168,16 @@ def region_scene(sid: str) -> Scene:
         return scene_from_toml(SLAB_TOML.format(sid=sid, a=INTERFACES[sid]), name=sid)
     if sid == "regions-bead-plate":
         return scene_from_toml(BEAD_TOML, name=sid)
+    if sid == "regions-strip-node":
+        return scene_from_toml(STRIP_TOML, name=sid)
     raise SceneError(f"unknown scene {sid!r}; regions scenes: "
-                     f"{', '.join(list(INTERFACES) + ['regions-bead-plate'])}")
+                     f"{', '.join(list(INTERFACES) + ['regions-bead-plate', 'regions-strip-node'])}")
 
 
 def layered_reference(scene: Scene):
-    """ref(points, t) of a 1D layered slab with both ends held (None if not that problem)."""
-    if scene.dim != 1 or scene.sources or not scene.regions:
+    """ref(points, t) of a layered slab with both ends held (None if not that problem): 1D,
+    or a rectangle whose layers span it in y with insulated bottom and top."""
+    if scene.sources or not scene.regions or not _slab_like(scene):
         return None
     left, right = scene.boundary_on("left"), scene.boundary_on("right")
     if left.kind != "temperature" or right.kind != "temperature" or \
@@ -161,6 +207,17 @@ def layered_reference(scene: Scene):
     ref.history = history
     ref.max_history = 200  # the oscillation monitor's budget of times
     return ref
+
+
+def _slab_like(scene: Scene) -> bool:
+    """1D, or a rectangle of x-layers (full-height boxes) insulated at bottom and top."""
+    if scene.dim == 1:
+        return True
+    if scene.domain.shape != "rectangle":
+        return False
+    H = scene.domain.size[1]
+    full = all(r.box and r.box[0][1] <= 0.0 and r.box[1][1] >= H for r in scene.regions)
+    return full and all(scene.boundary_on(s).kind == "insulated" for s in ("bottom", "top"))
 
 
 def _layers(scene: Scene):

@@ -31,12 +31,24 @@ REGION_GATES = (
 )
 
 
+# the dual mixed FEM (RT0 x P0) with several materials: the strip (the node slab in 2D) at
+# the element centroids, dt 5e-5, 20 .. 160: relative L2 1.248e-3, 3.103e-4, 7.735e-5,
+# 1.921e-5 (order 2.007). (scene, resolutions, dt, min order, max error)
+DUAL_REGION_GATES = (
+    ("regions-strip-node", (20, 40, 80, 160), 5e-5, 1.9, 2.3e-5),
+)
+
+
 def region_studies() -> list[Study]:
     """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
-    return [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
-                           res, formulation="pairwise" if so == "mps" else None, dt=dt,
-                           min_order=order, max_error=bound, note=NOTES[sc, so]),
-                    runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
+    out = [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
+                          res, formulation="pairwise" if so == "mps" else None, dt=dt,
+                          min_order=order, max_error=bound, note=NOTES[sc, so]),
+                   runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
+    out += [replace(_space(f"{sc} FEM dual RT0 x P0, space", sc, "fem", res, formulation="dual",
+                           dt=dt, min_order=order, max_error=bound, note=NOTES[sc, "fem"]),
+                    runner="regions-cells") for sc, res, dt, order, bound in DUAL_REGION_GATES]
+    return out
 
 
 def region_runner(scene: str) -> str:

@@ -165,3 +165,33 @@ def execute_region_mms(spec) -> tuple[dict, dict]:
     fields = {"points": d.points, "weights": w, "times": np.array([scene.time.end]),
               "T": T[None], "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
     return numbers, fields
+
+
+def execute_region_cells(spec) -> tuple[dict, dict]:
+    """A layered slab or strip (`studies.layered_study`) with the dual mixed FEM: the error of
+    the P0 temperatures at the element centroids (their nodes; the vertex output averages
+    neighbouring cells, an O(h) interpolation at the held ends that would hide the order)."""
+    from verification.studies.layered_study import layered_reference, region_scene
+
+    scene = region_scene(spec.scene)
+    wall0 = _time.perf_counter()
+    d = discretise(replace(scene, discretization=replace(
+        scene.discretization, resolution=spec.resolution, formulation="dual")), "fem")
+    mesh = d.basis_T.mesh
+    centroids = mesh.p[:, mesh.t].mean(axis=1).T
+    dt = spec.dt or scene.time.dt
+    steps = int(round(scene.time.end / dt))
+    scheme = first_order_scheme(IntegratorChoice(spec.integrator or "gear"))
+    tr = integrate(d.system, scheme, dt, steps, d.initial_T, output_steps=[steps])
+    T = d.system.temperature(tr.states[-1])
+    ref = layered_reference(scene)(centroids, scene.time.end)
+    errors = norm_errors(T, ref, d.system.operators.mass_T.diagonal())
+    numbers = {"scene": spec.scene, "solver": "fem", "resolution": spec.resolution,
+               "h": scene.domain.extent / spec.resolution, "dt": dt,
+               "integrator": scheme.name, "formulation": "dual", "unknowns": d.system.n,
+               "steps": steps, "wall_time": _time.perf_counter() - wall0, "errors": errors,
+               "energy": {}, "mach": []}
+    fields = {"points": centroids, "weights": d.system.operators.mass_T.diagonal(),
+              "times": np.array([scene.time.end]), "T": T[None], "probe_times": np.zeros(0),
+              "probes": np.zeros((0, 0))}
+    return numbers, fields
