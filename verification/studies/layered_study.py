@@ -170,8 +170,8 @@ def region_scene(sid: str) -> Scene:
         return scene_from_toml(BEAD_TOML, name=sid)
     if sid == "regions-strip-node":
         return scene_from_toml(STRIP_TOML, name=sid)
-    raise SceneError(f"unknown scene {sid!r}; regions scenes: "
-                     f"{', '.join(list(INTERFACES) + ['regions-bead-plate', 'regions-strip-node'])}")
+    known = list(INTERFACES) + ["regions-bead-plate", "regions-strip-node"]
+    raise SceneError(f"unknown scene {sid!r}; regions scenes: {', '.join(known)}")
 
 
 def layered_reference(scene: Scene):
