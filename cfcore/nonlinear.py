@@ -118,7 +118,9 @@ def is_nonlinear(system) -> bool:
 
 
 def nonlinear_scene(scene) -> bool:
-    """True when a scene needs the nonlinear step: k(T) or c(T), or a radiating side."""
+    """True when a scene needs the nonlinear step: k(T) or c(T) (of the base material or a
+    region), or a radiating side."""
     from cfcore.properties import variable
 
-    return variable(scene.material) or any(b.kind == "radiation" for b in scene.boundaries)
+    return variable(scene.material) or any(b.kind == "radiation" for b in scene.boundaries) \
+        or any(variable(r.material(scene.material)) for r in scene.regions)

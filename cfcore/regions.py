@@ -11,6 +11,8 @@ Discretisations read the coefficients through `RegionMap`: the region of a point
 centroid, element centroid), the part of a segment inside each region (an MPS edge's
 series conductance) and the part of an axis-aligned cell inside each region (a lattice
 particle's heat capacity). Regions may touch but not overlap; a box must lie in the domain.
+A region's k and c may depend on T like the base material's (`cfcore.properties`: an
+expression of T or a table; Fourier only): `RegionMap.property_of` gives each material's p(T).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from cfcore.material import Material, MaterialError
+from cfcore.properties import Property, VariableMaterial, make_material, variable
 from cfcore.scene import Domain, SceneError
 
 PROPERTIES = ("k", "rho", "c", "tau", "F_T")
@@ -38,15 +41,32 @@ class Region:
     c: float | None = None
     tau: float | None = None
     F_T: float | None = None
+    k_of_T: Property | None = None  # k(T) (then k is its value at T_ref)
+    c_of_T: Property | None = None  # c(T) (then c is its value at T_ref)
+    T_ref: float = 0.0  # the initial temperature, where k(T), c(T) were checked
 
     def material(self, base: Material) -> Material:
-        """The base material with this region's overrides."""
+        """The base material with this region's overrides (a `VariableMaterial` when k or c
+        depends on T here or in the base and this region does not override it)."""
         over = {p: getattr(self, p) for p in PROPERTIES if getattr(self, p) is not None}
-        return replace(base, **over)
+        if not (self.k_of_T or self.c_of_T or variable(base)):
+            return replace(base, **over)
+        T_ref = base.T_ref if isinstance(base, VariableMaterial) else self.T_ref
+        props = []
+        for name, own in (("k", self.k_of_T), ("c", self.c_of_T)):
+            inherited = getattr(base, "conductivity" if name == "k" else "capacity")() \
+                if isinstance(base, VariableMaterial) else Property(constant=getattr(base, name))
+            props.append(own or (Property(constant=over[name]) if name in over else inherited))
+        return make_material(props[0], props[1], over.get("rho", base.rho),
+                             over.get("tau", base.tau), over.get("F_T", base.F_T), T_ref)
 
     def overrides(self) -> dict:
-        """The properties this region sets (for the scene file)."""
-        return {p: getattr(self, p) for p in PROPERTIES if getattr(self, p) is not None}
+        """The properties this region sets (for the scene file; k(T), c(T) as given)."""
+        out = {p: getattr(self, p) for p in PROPERTIES if getattr(self, p) is not None}
+        for name, prop in (("k", self.k_of_T), ("c", self.c_of_T)):
+            if prop is not None:
+                out[name] = prop.to_data()
+        return out
 
     def box_contains(self, points: np.ndarray, tol: float = 0.0) -> np.ndarray:
         """Mask of points (N, d) in the closed box grown by tol (False for a group)."""
@@ -98,8 +118,22 @@ def _overlap(a: Region, b: Region) -> bool:
                for la, ha, lb, hb in zip(a.box[0], a.box[1], b.box[0], b.box[1]))
 
 
-def parse_regions(rows, domain: Domain, base: Material) -> tuple[Region, ...]:
-    """`[[regions]]` readers (`cfcore.scene_reader.Reader`) -> validated regions."""
+def _variable(r, T_ref: float) -> dict:
+    """k(T), c(T) of a region (expression strings or tables) and their values at T_ref."""
+    out: dict = {}
+    for name in ("k", "c"):
+        value = r.data.get(name)
+        if isinstance(value, str | dict):
+            prop = Property.parse(value, r.key(name))
+            prop.check(np.array([T_ref]), r.key(name))
+            out[name], out[f"{name}_of_T"] = float(prop(T_ref)[()]), prop
+    return out | ({"T_ref": float(T_ref)} if out else {})
+
+
+def parse_regions(rows, domain: Domain, base: Material,
+                  T_ref: float = 0.0) -> tuple[Region, ...]:
+    """`[[regions]]` readers (`cfcore.scene_reader.Reader`) -> validated regions (T_ref: the
+    initial temperature, where a region's k(T), c(T) are checked)."""
     out: list[Region] = []
     for r in rows:
         name = r.string("name")
@@ -111,11 +145,12 @@ def parse_regions(rows, domain: Domain, base: Material) -> tuple[Region, ...]:
         if group and domain.shape != "gmsh":
             raise SceneError(f"{r.key('group')}: physical groups need a gmsh domain, got "
                              f"{domain.shape!r} (use box)")
-        over = {p: r.number(p) for p in PROPERTIES if r.has(p)}
-        region = Region(name, box, group, **over)
+        var = _variable(r, T_ref)
+        over = {p: r.number(p) for p in PROPERTIES if r.has(p) and p not in var}
+        region = Region(name, box, group, **over, **var)
         try:
             region.material(base)
-        except MaterialError as err:
+        except (MaterialError, SceneError) as err:
             raise SceneError(f"{r.where}: {err}".replace("material.", "")) from None
         for other in out:
             if box and other.box and _overlap(region, other):
@@ -134,6 +169,20 @@ class RegionMap:
         """Materials of the base and of each region (regions as parsed, in order)."""
         self.regions = regions
         self.materials = (base,) + tuple(r.material(base) for r in regions)
+
+    @property
+    def variable(self) -> bool:
+        """True when some material's k or c depends on T."""
+        return any(variable(m) for m in self.materials)
+
+    def property_of(self, name: str) -> tuple[Property, ...]:
+        """k(T) or c(T) of each material (constant properties where they do not vary)."""
+        def one(m: Material) -> Property:
+            if isinstance(m, VariableMaterial):
+                return m.conductivity() if name == "k" else m.capacity()
+            return Property(constant=getattr(m, name))
+
+        return tuple(one(m) for m in self.materials)
 
     def values(self, name: str) -> np.ndarray:
         """Array over material indices of one property (k, rho, c, tau, F_T or rc)."""

@@ -99,7 +99,7 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
     material = _material(top.table("material", KEYS["material"]), _initial_T(d))
     domain = _domain(top.table("domain", KEYS["domain"]), base_dir)
     # several materials: [[regions]] overriding the base material (cfcore.regions)
-    regions = parse_regions(top.array("regions", REGION_KEYS), domain, material)
+    regions = parse_regions(top.array("regions", REGION_KEYS), domain, material, _initial_T(d))
     time = _time(top.table("time", KEYS["time"]), domain)
     sources = tuple(_source(r, domain, time) for r in top.array("source", KEYS["source"]))
     discretization = _discretization(

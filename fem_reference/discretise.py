@@ -106,7 +106,7 @@ def discretise(
         system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
         notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
     if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
-        system = _nonlinear_system(scene, ops, mesh, basis_T, scale, element,
+        system = _nonlinear_system(scene, ops, mesh, (basis_T, basis_q), scale, element,
                                    formulation != "primal" or lumped)
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
@@ -149,13 +149,22 @@ def _check(scene: Scene, variant: Variant, formulation: str) -> None:
                          "variants assume one material)")
 
 
-def _nonlinear_system(scene, ops, mesh, basis_T, scale, element, unsupported: bool):
-    """The k(T), c(T) or radiation system (`fem_reference.variable`), primal P1 only."""
+def _nonlinear_system(scene, ops, mesh, bases, scale, element, unsupported: bool):
+    """The k(T), c(T) or radiation system (`fem_reference.variable`; several materials:
+    `fem_reference.variable_regions`), primal P1 only."""
     if unsupported:
         raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
     from fem_reference.variable import radiation_on_facets, variable_system
 
+    basis_T, basis_q = bases
     rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
+    if scene.regions:
+        if element != "P1":
+            raise SceneError(f"T-dependent properties and radiation: FEM element P1 only, "
+                             f"got {element!r}")
+        from fem_reference.variable_regions import region_variable_system
+
+        return region_variable_system(scene, ops, basis_T, basis_q, scale, rad)
     return variable_system(scene, ops, basis_T, scale, element, rad)
 
 

@@ -200,18 +200,22 @@ def _nonlinear_system(scene: Scene, ops: Operators, particles, bc, form: str):
 
 def _system(s: SetUp, ops: Operators, form: str, built: Built, info: dict):
     """A ready system where the shared builder does not do: k(T), c(T), radiation (issue 16,
-    `mps.variable`) or several materials (`mps.regions`, which adds its facts to `info`)."""
-    system = _nonlinear_system(s.scene, ops, s.particles, s.bc, form)
+    `mps.variable`) or several materials (`mps.regions`, which adds its facts to `info`;
+    with k(T), c(T) or radiation too: `mps.variable_regions`)."""
     if not s.scene.regions:
-        return system
-    if system is not None:
-        raise SceneError("regions with temperature-dependent properties are not "
-                         "supported yet: give each region constant properties")
+        return _nonlinear_system(s.scene, ops, s.particles, s.bc, form)
     from cfcore.region_system import build_region_system
     from mps.regions import pairwise_coefficients
 
     co, facts = pairwise_coefficients(s.scene, s.particles, built.edges, s.thick)
     info |= facts
+    if nonlinear_scene(s.scene):
+        from mps.variable import radiation_on_faces
+        from mps.variable_regions import region_variable_system
+
+        bc = s.bc
+        rad = radiation_on_faces(s.scene, s.particles.faces.side, bc.index, bc.area, bc.fixed)
+        return region_variable_system(s.scene, ops, s.particles, built.edges, s.thick, rad)
     return build_region_system(ops, s.material, co)
 
 

@@ -58,13 +58,14 @@ def _cell_index(rmap: RegionMap, particles: ParticleSet) -> np.ndarray:
     return rmap.index_of(centroid, group_of)
 
 
-def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """(rho c V per particle, conductance per edge, material per edge, {}) on a cloud."""
+def cloud_parts(rmap: RegionMap, particles: ParticleSet, edges: Edges
+                ) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+    """Q (n_edges x n_cells) with Q_eK = -K^K_ij (the P1 stiffness of cell K on edge e), the
+    material of each cell and W (n x n_materials): particle i's mesh-dual volume in each
+    material (|K| / (d + 1) of every cell K at i). a_e k_e / l_e = Q k_cell, a_e / l_e = Q 1."""
     x, cells = particles.points, particles.simplices
-    d = x.shape[1]
+    d, n = x.shape[1], particles.n
     idx = _cell_index(rmap, particles)
-    k_cell, rc_cell = rmap.values("k")[idx], rmap.values("rc")[idx]
     E = np.transpose(x[cells[:, 1:]] - x[cells[:, :1]], (0, 2, 1))
     inv = np.linalg.inv(E)
     grads = np.concatenate([-inv.sum(axis=1, keepdims=True), inv], axis=1)
@@ -73,41 +74,47 @@ def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges
     kij = vol[:, None] * np.einsum("kpd,kpd->kp", grads[:, a_loc], grads[:, b_loc])
     lo = np.minimum(cells[:, a_loc], cells[:, b_loc]).ravel()
     hi = np.maximum(cells[:, a_loc], cells[:, b_loc]).ravel()
-    n = particles.n
-    weighted = sp.csr_matrix((-(k_cell[:, None] * kij).ravel(), (lo, hi)), shape=(n, n))
-    plain = sp.csr_matrix((-kij.ravel(), (lo, hi)), shape=(n, n))
-    num = np.asarray(weighted[edges.i, edges.j]).ravel()
-    den = np.asarray(plain[edges.i, edges.j]).ravel()
-    k_e = num / den
+    lookup = sp.csr_matrix((np.arange(edges.n) + 1.0, (edges.i, edges.j)), shape=(n, n))
+    e = np.asarray(lookup[lo, hi]).ravel().astype(np.int64) - 1
+    on = e >= 0
+    owner = np.repeat(np.arange(len(cells)), len(a_loc))
+    Q = sp.csr_matrix((-kij.ravel()[on], (e[on], owner[on])), shape=(edges.n, len(cells)))
+    W = np.zeros((n, len(rmap.materials)))
+    np.add.at(W, (cells.ravel(), np.repeat(idx, d + 1)), np.repeat(vol / (d + 1), d + 1))
+    return Q, idx, W
+
+
+def _cloud(rmap: RegionMap, particles: ParticleSet, edges: Edges
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """(rho c V per particle, conductance per edge, material per edge, {}) on a cloud."""
+    Q, idx, W = cloud_parts(rmap, particles, edges)
+    k_e = (Q @ rmap.values("k")[idx]) / (Q @ np.ones(len(idx)))
     if np.any(k_e <= 0.0):
         raise SceneError(f"regions: {int(np.sum(k_e <= 0))} cloud edge(s) get a non-positive "
                          "conductance at an interface (obtuse cells); refine the mesh there")
-    share = np.repeat(vol / (d + 1), d + 1)
-    rcV = np.bincount(cells.ravel(), (np.repeat(rc_cell, d + 1) * share), minlength=n)
     # an edge's relaxation data: the material of a cell touching its first end
-    mat_p = np.zeros(n, dtype=np.int64)
-    mat_p[cells.ravel()] = np.repeat(idx, d + 1)
-    return rcV, k_e, mat_p[edges.i], {}
+    mat_p = np.zeros(particles.n, dtype=np.int64)
+    cells = particles.simplices
+    mat_p[cells.ravel()] = np.repeat(idx, cells.shape[1])
+    return W @ rmap.values("rc"), k_e, mat_p[edges.i], {}
 
 
-def _edge_conductance(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Series conductance along each lattice edge, averaged over its (clipped) Voronoi face
-    by the midpoint rule on M equal strips per transverse axis (M = 8 in 2D, 4 in 3D: a
-    face split at its middle, an interface on a lattice line, is averaged exactly); and the
-    fractions of the edge itself in each material."""
+def strip_fractions(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
+                    ) -> list[np.ndarray]:
+    """Fractions (n_edges, n_materials) of M^(d-1) segments parallel to each lattice edge,
+    through the midpoints of M equal strips per transverse axis of its (clipped) Voronoi
+    face (M = 8 in 2D, 4 in 3D: a face split at its middle, an interface on a lattice line,
+    is averaged exactly); in 1D the edge itself."""
     x, d = particles.points, particles.dim
     a, b = x[edges.i], x[edges.j]
-    frac = rmap.segment_fractions(a, b)
-    inv_k = 1.0 / rmap.values("k")
     if d == 1:
-        return 1.0 / (frac @ inv_k), frac
+        return [rmap.segment_fractions(a, b)]
     axis = np.argmax(np.abs(b - a), axis=1)
     half, size = 0.5 * np.asarray(particles.spacing), np.asarray(size, dtype=float)
     lo, hi = np.maximum(a - half, 0.0), np.minimum(a + half, size)
     M = 8 if d == 2 else 4
     mids = (np.arange(M) + 0.5) / M
-    total = np.zeros(edges.n)
+    out = []
     for offsets in np.stack(np.meshgrid(*[mids] * (d - 1), indexing="ij"), -1).reshape(-1,
                                                                                         d - 1):
         shift = np.zeros_like(a)
@@ -116,8 +123,24 @@ def _edge_conductance(rmap: RegionMap, particles: ParticleSet, edges: Edges, siz
             on = axis == e_axis
             for m, o in zip(others, offsets):
                 shift[on, m] = lo[on, m] + o * (hi[on, m] - lo[on, m]) - a[on, m]
-        total += 1.0 / (rmap.segment_fractions(a + shift, b + shift) @ inv_k)
-    return total / len(mids) ** (d - 1), frac
+        out.append(rmap.segment_fractions(a + shift, b + shift))
+    return out
+
+
+def series_mean(strips: list[np.ndarray], inv_k: np.ndarray) -> np.ndarray:
+    """Face average of the strips' series conductances 1 / sum_m f_m / k_m (inv_k: 1 / k_m
+    per material, or per edge and material)."""
+    return sum(1.0 / np.sum(F * inv_k, axis=1) for F in strips) / len(strips)
+
+
+def _edge_conductance(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
+                      ) -> tuple[np.ndarray, np.ndarray]:
+    """Series conductance along each lattice edge averaged over its Voronoi face
+    (`strip_fractions`), and the fractions of the edge itself in each material."""
+    x = particles.points
+    frac = rmap.segment_fractions(x[edges.i], x[edges.j])
+    strips = strip_fractions(rmap, particles, edges, size)
+    return series_mean(strips, 1.0 / rmap.values("k")), frac
 
 
 def _lattice(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
@@ -126,14 +149,18 @@ def _lattice(rmap: RegionMap, particles: ParticleSet, edges: Edges, size
     per edge, counts of cells split and edges cut by an interface)."""
     if not rmap.has_boxes_only:
         raise SceneError("regions: a gmsh physical group needs a gmsh domain")
-    lo, hi = lattice_cells(particles.points, particles.spacing, size)
-    cell = rmap.cell_fractions(lo, hi)
+    cell = lattice_shares(rmap, particles, size)
     rcV = cell @ rmap.values("rc") * particles.volumes
     k_e, frac = _edge_conductance(rmap, particles, edges, size)
     counts = {"split_cells": int(np.sum(cell.max(axis=1) < 1.0 - 1e-12)),
               "cut_edges": int(np.sum(frac.max(axis=1) < 1.0 - 1e-12)),
               "spacing": [float(s) for s in particles.spacing]}
     return rcV, k_e, np.argmax(frac, axis=1), counts
+
+
+def lattice_shares(rmap: RegionMap, particles: ParticleSet, size) -> np.ndarray:
+    """(n, n_materials) volume fraction of each lattice particle's clipped box cell."""
+    return rmap.cell_fractions(*lattice_cells(particles.points, particles.spacing, size))
 
 
 def pairwise_coefficients(scene: Scene, particles: ParticleSet, edges: Edges,

@@ -69,7 +69,8 @@ BAD = [
     (dict(r0__k=-1.0), "k must be > 0"),
     (dict(r0__F_T=2.0), "F_T must lie in [0, 1]"),
     (dict(r0__kk=1.0), "unknown key 'regions[0].kk'"),
-    (dict(r0__k="1 + T"), "regions[0].k must be a number"),
+    (dict(r0__k="1 + q"), "regions[0].k"),  # k(T) is allowed (test_regions_variable)
+    (dict(r0__rho="1 + T"), "regions[0].rho must be a number"),
 ]
 
 

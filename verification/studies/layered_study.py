@@ -19,6 +19,8 @@ every run):
 - regions-bead-plate: a weld bead (a box with its own k, rho, c) in an insulated plate with
   a Gaussian source inside it: stored energy (per-region rho c) against the injected and
   the scene's nominal P t.
+- regions-bead-var: the bead plate with k(T) in both materials (k = 1 + 0.5 T outside,
+  4 (1 + 0.2 T) in the bead): the nonlinear step of several materials keeps energy.
 
 Reference: `verification.exact.layered_slab.LayeredSlab` (eigenfunction series).
 """
@@ -137,6 +139,10 @@ rho = 3.0
 c = 2.0
 """
 
+BEAD_VAR_TOML = BEAD_TOML.replace('id = "regions-bead-plate"', 'id = "regions-bead-var"') \
+    .replace("[material]\nk = 1.0", '[material]\nk = "1 + 0.5*T"') \
+    .replace("k = 4.0", 'k = "4*(1 + 0.2*T)"')
+
 # the notes of the studies in verification.studies.matrix_materials.region_studies
 NOTES = {
     ("regions-slab-node", "mps"): "interface on a particle: its cell averages rho c, every "
@@ -151,6 +157,11 @@ NOTES = {
                                  "worst): shown, not held",
     ("regions-strip-node", "fem"): "interface on element faces, dual RT0 x P0: flux mass "
                                    "weighted by 1 / k per element",
+    ("regions-mms-var-interval", "mps"): "material jump with k(T), c(T) on both sides: series "
+                                         "mean of the per-material arithmetic means",
+    ("regions-mms-var-interval", "fem"): "material jump with k(T), c(T): per-element k_m(T_h)",
+    ("regions-mms-var-rectangle", "mps"): "material jump along x = 0.4 with k(T), c(T)",
+    ("regions-mms-var-rectangle", "fem"): "material jump along x = 0.4 with k(T), c(T)",
     ("regions-mms-interval", "mps"): "material jump: T and k dT/dx continuous, forcing by side",
     ("regions-mms-interval", "fem"): "material jump: T and k dT/dx continuous, forcing by side",
     ("regions-mms-rectangle", "mps"): "material jump along x = 0.4: edges along it take the "
@@ -168,9 +179,11 @@ def region_scene(sid: str) -> Scene:
         return scene_from_toml(SLAB_TOML.format(sid=sid, a=INTERFACES[sid]), name=sid)
     if sid == "regions-bead-plate":
         return scene_from_toml(BEAD_TOML, name=sid)
+    if sid == "regions-bead-var":
+        return scene_from_toml(BEAD_VAR_TOML, name=sid)
     if sid == "regions-strip-node":
         return scene_from_toml(STRIP_TOML, name=sid)
-    known = list(INTERFACES) + ["regions-bead-plate", "regions-strip-node"]
+    known = list(INTERFACES) + ["regions-bead-plate", "regions-bead-var", "regions-strip-node"]
     raise SceneError(f"unknown scene {sid!r}; regions scenes: {', '.join(known)}")
 
 

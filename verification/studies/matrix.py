@@ -161,6 +161,7 @@ ENERGY_RUNS = (
     ("glass-flux-bar", "fem", None, 100),
     ("regions-bead-plate", "mps", "pairwise", 40), ("regions-bead-plate", "fem", None, 40),
     ("regions-bead-plate", "fem", "dual", 40),  # per-element 1/k flux mass, rho c T mass
+    ("regions-bead-var", "mps", "pairwise", 40), ("regions-bead-var", "fem", None, 40),  # k(T)
 )
 
 

@@ -28,6 +28,14 @@ REGION_GATES = (
     ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
     ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
     ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
+    # k(T), c(T) on both sides of the jump (studies.mms_regions_variable), dt 0.005, relative
+    # L2 at t = 0.1: interval 20 .. 160 MPS 2.359e-3 .. 3.674e-5 (2.001), FEM 3.522e-5 ..
+    # 5.366e-7 (2.012); rectangle 20 .. 80 MPS 1.607e-3 .. 1.003e-4 (2.001), FEM 3.116e-4
+    # .. 1.958e-5 (1.996); Newton 3.3 - 6.4 iterations per step
+    ("regions-mms-var-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 4.4e-5),
+    ("regions-mms-var-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 6.4e-7),
+    ("regions-mms-var-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 1.2e-4),
+    ("regions-mms-var-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 2.35e-5),
 )
 
 
@@ -53,6 +61,8 @@ def region_studies() -> list[Study]:
 
 def region_runner(scene: str) -> str:
     """The executor's runner of a several-material scene (`studies.executor.RUNNERS`)."""
+    if scene.startswith("regions-mms-var-"):
+        return "regions-mms-var"
     return "regions-mms" if scene.startswith("regions-mms-") else "regions"
 
 
