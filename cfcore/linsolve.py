@@ -112,8 +112,11 @@ class FactorisedSolve:
     """
 
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
-                 permc_spec: str | None = None, method: str = "auto", steps: int = 1000):
-        """Prepare from the arguments (see the class docstring)."""
+                 permc_spec: str | None = None, method: str = "auto", steps: int = 1000,
+                 like: FactorisedSolve | None = None):
+        """Prepare from the arguments (see the class docstring); like: a solve of a matrix
+        with the same pattern (another dt of one operator) whose band or RCM order, method
+        and symmetry are reused when its reduced pattern is equal (banded or SuperLU)."""
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
         A = sp.csr_matrix(A)
@@ -140,9 +143,13 @@ class FactorisedSolve:
                 self.dq = Aqq_inv.diagonal() if diag else None
                 A = (submatrix(A, p, p) - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
-        self.symmetric = bool(A.shape[0]) and is_symmetric(A)
-        band, form = _structure(A, method, self.symmetric)
-        if method == "auto":
+        reuse = _reusable(like, A)
+        self.symmetric = like.symmetric if reuse else bool(A.shape[0]) and is_symmetric(A)
+        band, form = (like.band, None) if reuse else _structure(A, method, self.symmetric)
+        self.band = band
+        if reuse:
+            method = like.method
+        elif method == "auto":
             method = "banded" if band is not None else (
                 choose_method(A, steps, self.symmetric, form is not None) if A.shape[0]
                 else "superlu")
@@ -151,7 +158,10 @@ class FactorisedSolve:
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec, band, form)
+            order = like.inner.perm if reuse and self.method == "superlu" else None
+            if reuse and self.method == "superlu":
+                permc_spec = like.inner.permc_spec
+            self.inner = _inner(A, self.method, permc_spec, band, form, order)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
         self.reduced = A  # for the cost model's report (`verification.bench.solvers`)
@@ -213,8 +223,19 @@ def _structure(A: sp.csr_matrix, method: str, symmetric: bool):
     return band, form
 
 
+def _reusable(like: FactorisedSolve | None, A: sp.csr_matrix) -> bool:
+    """True when `like` (banded or SuperLU) factorised a reduced matrix of A's pattern."""
+    if like is None or like.inner is None or like.method not in ("banded", "superlu"):
+        return False
+    A.sum_duplicates()  # canonical (sorted) indices, as the earlier one has by now
+    B = like.reduced
+    return B.shape == A.shape and B.nnz == A.nnz and np.array_equal(B.indptr, A.indptr) \
+        and np.array_equal(B.indices, A.indices)
+
+
 def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
-           band: tuple[np.ndarray, int, int] | None = None, form: LatticeForm | None = None):
+           band: tuple[np.ndarray, int, int] | None = None, form: LatticeForm | None = None,
+           order: np.ndarray | None = None):
     """The inner solver for `method`; CHOLMOD falls back to SuperLU when absent or not SPD,
     a banded LU when the band is too wide, numba absent or a pivot vanishes, the lattice
     solve when A is not a lattice Kronecker sum (`form` None)."""
@@ -234,7 +255,7 @@ def _inner(A: sp.csr_matrix, method: str, permc_spec: str | None,
             return CholmodSolve(A)
         except Exception:  # noqa: BLE001 - ImportError or CholmodNotPositiveDefiniteError
             pass
-    return DirectSolve(A, permc_spec)
+    return DirectSolve(A, permc_spec, order)
 
 
 _CACHE: OrderedDict = OrderedDict()
@@ -252,16 +273,18 @@ def matrix_key(A: sp.spmatrix, local: np.ndarray | None, method: str) -> tuple:
 
 
 def factorise(A: sp.spmatrix, local: np.ndarray | None = None, method: str = "auto",
-              cache: bool = True, steps: int = 1000) -> FactorisedSolve:
-    """A prepared FactorisedSolve, reused across runs with the same (operator, dt, scheme)."""
+              cache: bool = True, steps: int = 1000,
+              like: FactorisedSolve | None = None) -> FactorisedSolve:
+    """A prepared FactorisedSolve, reused across runs with the same (operator, dt, scheme);
+    like: a solve of the same pattern to take the ordering from (`FactorisedSolve`)."""
     if not cache:
-        return FactorisedSolve(A, local, method=method, steps=steps)
+        return FactorisedSolve(A, local, method=method, steps=steps, like=like)
     key = matrix_key(A, local, method)
     hit = _CACHE.get(key)
     if hit is not None:
         _CACHE.move_to_end(key)
         return hit
-    solver = FactorisedSolve(A, local, method=method, steps=steps)
+    solver = FactorisedSolve(A, local, method=method, steps=steps, like=like)
     _CACHE[key] = solver
     while len(_CACHE) > 1 and (len(_CACHE) > CACHE_SIZE or sum(
             v.factor_nnz for v in _CACHE.values()) > CACHE_MAX_NNZ):

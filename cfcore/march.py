@@ -16,6 +16,7 @@ step is two fused loops around the one solve (`cfcore.step_kernels`, when numba 
 
 from __future__ import annotations
 
+import copy
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -142,20 +143,42 @@ class GS4Stepper:
         self.row_v[self.alg] = s.lam4
         self.w_new = np.full(len(f), s.W1)
         self.w_new[self.alg] = 1.0
-        if len(self.alg):
-            A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
-        else:  # one scalar per matrix (the diagonal scaling was a third sparse product)
-            A = s.L6W1 * self.M_ff + (s.L5W2 * self.dt) * self.K_ff
-        local = np.flatnonzero(np.isin(f, system.flux_dofs))
-        # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
-        self.solve = factorise(A, local, method=solver, steps=steps)
+        self._row_K, self._solver, self._steps = row_K, solver, steps
+        self._local = np.flatnonzero(np.isin(f, system.flux_dofs))
+        self._factorise(None)
         # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step
         self.needs_rate = self.M_fc.nnz > 0
         self._K_fc = kern.FastCSR(self.K_fc)
         self._f_index = kern.indices(self.f)
+        self.setup_time = _time.perf_counter() - t0
+
+    def _factorise(self, like) -> None:
+        """The effective matrix at self.dt, factorised (like: a solve of the same pattern
+        whose ordering and method are reused, `cfcore.linsolve.factorise`)."""
+        s = self.scheme
+        if len(self.alg):
+            A = s.L6W1 * self.M_ff + sp.diags(self.dt * self._row_K) @ self.K_ff
+        else:  # one scalar per matrix (the diagonal scaling was a third sparse product)
+            A = s.L6W1 * self.M_ff + (s.L5W2 * self.dt) * self.K_ff
+        # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
+        self.solve = factorise(A, self._local, method=self._solver, steps=self._steps,
+                               like=like)
         self.last_g = np.zeros(0)
         self._fused: bool | None = None
-        self.setup_time = _time.perf_counter() - t0
+
+    def with_dt(self, dt: float) -> GS4Stepper:
+        """The stepper of the same system and scheme at another dt: every dt-free part
+        (row and column selections, masses, the load kernels) shared, only the effective
+        matrix built and factorised again, in this one's ordering (adaptive ladders: the
+        selections and the band/RCM search were ~2/3 of a level's 13 ms set-up)."""
+        if not dt > 0.0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        t0 = _time.perf_counter()
+        new = copy.copy(self)
+        new.dt = float(dt)
+        new._factorise(self.solve)
+        new.setup_time = _time.perf_counter() - t0
+        return new
 
     def reduced_load(self, t: float) -> np.ndarray:
         """R(t) = F_f - M_fc g'(t) - K_fc g(t); the full F(t) is kept as `last_load`."""

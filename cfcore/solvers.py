@@ -77,8 +77,10 @@ class DirectSolve:
 
     kind = "superlu"
 
-    def __init__(self, A: sp.spmatrix, permc_spec: str | None = None):
-        """Prepare from the arguments (see the class docstring)."""
+    def __init__(self, A: sp.spmatrix, permc_spec: str | None = None,
+                 perm: np.ndarray | None = None):
+        """Prepare from the arguments (see the class docstring); perm: an RCM order of A's
+        pattern already found (another dt of one operator), else computed here."""
         A = sp.csr_matrix(A)
         if permc_spec is None:
             permc_spec = "MMD_AT_PLUS_A" if structurally_symmetric(A) else "COLAMD"
@@ -86,8 +88,8 @@ class DirectSolve:
         # Reverse Cuthill-McKee first: SuperLU's MMD_AT_PLUS_A on gmsh node numbering took
         # 2.5 s (9k unknowns) and 141 s (36k) to factor, 0.08 s and 0.35 s after RCM; on
         # lattices RCM changes little (0.35 s either way at 90k, solve 9.3 -> 11 ms).
-        self.perm = csgraph.reverse_cuthill_mckee(A, symmetric_mode=permc_spec != "COLAMD")
-        self.perm = self.perm.astype(np.int64)
+        self.perm = perm if perm is not None else csgraph.reverse_cuthill_mckee(
+            A, symmetric_mode=permc_spec != "COLAMD").astype(np.int64)
         A = A[self.perm][:, self.perm].tocsc()
         # a small pivot threshold keeps the fill-reducing order (full partial pivoting
         # destroyed it on the dual mixed saddle-point matrix: 12 s vs 0.02 s at 8k unknowns)

@@ -58,7 +58,12 @@ class Ladder:
         return min(max(k, 0), self.levels - 1)
 
     def _build(self, dt: float) -> GS4Stepper:
-        s = GS4Stepper(self.system, self.scheme, dt, solver=self.solver, steps=self.steps)
+        """A stepper at dt: the first one built in full, the rest by `GS4Stepper.with_dt`
+        from it (shared selections, its band or RCM order reused)."""
+        first = next(iter(self._level.values()), None) or next(iter(self._one_off.values()),
+                                                               None)
+        s = first.with_dt(dt) if first is not None else GS4Stepper(
+            self.system, self.scheme, dt, solver=self.solver, steps=self.steps)
         self.factorisations += 1
         self.setup_time += s.setup_time
         return s

@@ -7,8 +7,9 @@ Error: max over the output times of max |T - T_ref| / max |T_ref|, T_ref from sc
 at rtol 1e-10 on the same semi-discrete system, restarted at every window edge (so only
 the time error counts, and the reference is not GS4). Fixed dt: dt0 2^-j, j = 0, 1, ...;
 adaptive (`cfcore.adaptive`): an rtol sweep. For each adaptive run the best fixed dt is the
-largest reaching its error; the ratio of wall times (min of REPEAT runs each, factor caches
-cleared before every run, so factorisations count) is the result; the plain fixed-dt march
+largest reaching its error; the ratio of wall times (min of REPEAT runs each, the two runs
+interleaved, factor caches cleared before every run, so factorisations count; CPU times
+beside) is the result; the plain fixed-dt march
 (no restart at the window edges) is reported beside it. PETSc TS adaptive BDF2 runs where
 the system python imports petsc4py (`verification.bench.adaptive_petsc`; not in the project venv).
 """
@@ -124,8 +125,24 @@ def _timed(fn):
     return out, best
 
 
+def _interleaved(fns) -> list[tuple[float, float]]:
+    """(min wall, min CPU) of each function over REPEAT rounds, the functions alternating
+    within a round (a load change on the shared machine hits all of them alike); factor
+    caches cleared before every run, so factorisations count."""
+    wall, cpu = [math.inf] * len(fns), [math.inf] * len(fns)
+    for _ in range(REPEAT):
+        for i, fn in enumerate(fns):
+            clear_cache()
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            wall[i] = min(wall[i], time.perf_counter() - t0)
+            cpu[i] = min(cpu[i], time.process_time() - c0)
+    return list(zip(wall, cpu, strict=True))
+
+
 def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doubling") -> dict:
-    """Errors and wall times of the fixed-dt ladder and of the adaptive rtol sweep."""
+    """Errors of the fixed-dt ladder and of the adaptive rtol sweep; each adaptive run timed
+    against the largest fixed dt reaching its error, interleaved (`_interleaved`)."""
     end, _, dt0, top, levels, sweep = SCENES[name]
     scene = pulsed_scene(name)
     d, system, scheme = _parts(scene)
@@ -136,13 +153,13 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
     def err(states):
         return float(np.abs(np.asarray(states)[:, :n_T] - ref).max() / size)
 
+    def fixed_run(dt):
+        return fixed_segmented(scene, system, scheme, dt, d.initial_T)
+
     fixed, plain = [], []
     for j in range(levels[0 if quick else 1]):
         dt = top * 2.0**-j
-        states, wall = _timed(lambda dt=dt: fixed_segmented(scene, system, scheme, dt,
-                                                              d.initial_T))
-        fixed.append({"dt": dt, "steps": round(end / dt), "error": err(states),
-                      "wall_s": wall})
+        fixed.append({"dt": dt, "steps": round(end / dt), "error": err(fixed_run(dt))})
         if not quick and name == "pulsed":  # the plain march: steps straddle no edge, but
             # F_n at an edge is the closed window's value on both sides
             tr, wall = _timed(lambda dt=dt: integrate(
@@ -151,20 +168,28 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
             plain.append({"dt": dt, "error": err(tr.states), "wall_s": wall})
     runs = []
     for rtol in rtols or sweep[0 if quick else 1]:
-        tr, wall = _timed(lambda rtol=rtol: integrate_adaptive(
-            system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0, output_times=outs,
-            breaks=break_times(scene), estimator=estimator))
+        def adaptive(rtol=rtol):
+            return integrate_adaptive(system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0,
+                                      output_times=outs, breaks=break_times(scene),
+                                      estimator=estimator)
+
+        tr = adaptive()
         e = err(tr.states)
         ok = [f for f in fixed if f["error"] <= e]
         best = max(ok, key=lambda f: f["dt"]) if ok else None
+        fns = [adaptive] + ([lambda dt=best["dt"]: fixed_run(dt)] if best else [])
+        times = _interleaved(fns)
+        (wall, cpu), (f_wall, f_cpu) = times[0], times[1] if best else (None, None)
         runs.append({"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
-                     "steps": len(tr.dt_history),
+                     "cpu_s": cpu, "steps": len(tr.dt_history), "setup_s": tr.setup_time,
                      "rejected": tr.rejected, "factorisations": tr.factorisations,
                      "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
                      "dt_max": float(tr.dt_history.max()),
                      "best_fixed_dt": None if best is None else best["dt"],
-                     "best_fixed_wall_s": None if best is None else best["wall_s"],
-                     "wall_ratio": None if best is None else wall / best["wall_s"]})
+                     "best_fixed_error": None if best is None else best["error"],
+                     "best_fixed_wall_s": f_wall, "best_fixed_cpu_s": f_cpu,
+                     "wall_ratio": None if best is None else wall / f_wall,
+                     "cpu_ratio": None if best is None else cpu / f_cpu})
     return {"scene": name, "unknowns": int(system.M.shape[0]), "fixed": fixed,
             "fixed_plain": plain, "adaptive": runs}
 
@@ -221,11 +246,11 @@ def run(quick: bool = False) -> dict:
         for a in r["adaptive"]:
             ratios.append(a["wall_ratio"] if a["wall_ratio"] is not None else math.inf)
             rows.append([name, a["rtol"], a["error"], a["steps"], a["rejected"],
-                         a["factorisations"], a["wall_s"], a["best_fixed_dt"],
-                         a["best_fixed_wall_s"], a["wall_ratio"]])
-    text = table("adaptive vs fixed dt (same error, min of 3 wall times)",
-                 ["scene", "rtol", "error", "steps", "rejected", "factors", "wall s",
-                  "fixed dt", "fixed wall s", "ratio"], rows)
+                         a["factorisations"], a["setup_s"], a["wall_s"], a["best_fixed_dt"],
+                         a["best_fixed_wall_s"], a["wall_ratio"], a["cpu_ratio"]])
+    text = table("adaptive vs fixed dt (same error, min of 3 interleaved runs)",
+                 ["scene", "rtol", "error", "steps", "rejected", "factors", "set-up s",
+                  "wall s", "fixed dt", "fixed wall s", "ratio", "CPU ratio"], rows)
     outputs = [] if quick else measure_outputs()
     if outputs:
         text += "\n" + table("off-grid outputs: landed (one-off factors) or dense output",
