@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -111,6 +112,9 @@ class FactorisedSolve:
     steps feeds the cost model of `cfcore.solvers.choose_method` (method "auto").
     """
 
+    method: str
+    symmetric: bool
+
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
                  permc_spec: str | None = None, method: str = "auto", steps: int = 1000,
                  like: FactorisedSolve | None = None):
@@ -143,12 +147,13 @@ class FactorisedSolve:
                 self.dq = Aqq_inv.diagonal() if diag else None
                 A = (submatrix(A, p, p) - self.B @ A_qp).tocsr()
         self.reduced_n = A.shape[0]
-        reuse = _reusable(like, A)
-        self.symmetric = like.symmetric if reuse else bool(A.shape[0]) and is_symmetric(A)
-        band, form = (like.band, None) if reuse else _structure(A, method, self.symmetric)
-        self.band = band
-        if reuse:
-            method = like.method
+        src = like if like is not None and _reusable(like, A) else None
+        self.symmetric = bool(src.symmetric) if src else bool(A.shape[0]) and \
+            is_symmetric(A)
+        band, form = (src.band, None) if src else _structure(A, method, self.symmetric)
+        self.band: tuple[np.ndarray, int, int] | None = band
+        if src:
+            method = src.method
         elif method == "auto":
             method = "banded" if band is not None else (
                 choose_method(A, steps, self.symmetric, form is not None) if A.shape[0]
@@ -158,9 +163,10 @@ class FactorisedSolve:
         if A.shape[0]:
             if permc_spec is None and self.symmetric:  # no second pattern check
                 permc_spec = "MMD_AT_PLUS_A"
-            order = like.inner.perm if reuse and self.method == "superlu" else None
-            if reuse and self.method == "superlu":
-                permc_spec = like.inner.permc_spec
+            order = None
+            if src and self.method == "superlu":  # its RCM order and SuperLU's column rule
+                inner: Any = src.inner
+                order, permc_spec = inner.perm, inner.permc_spec
             self.inner = _inner(A, self.method, permc_spec, band, form, order)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
@@ -223,9 +229,9 @@ def _structure(A: sp.csr_matrix, method: str, symmetric: bool):
     return band, form
 
 
-def _reusable(like: FactorisedSolve | None, A: sp.csr_matrix) -> bool:
+def _reusable(like: FactorisedSolve, A: sp.csr_matrix) -> bool:
     """True when `like` (banded or SuperLU) factorised a reduced matrix of A's pattern."""
-    if like is None or like.inner is None or like.method not in ("banded", "superlu"):
+    if like.inner is None or like.method not in ("banded", "superlu"):
         return False
     A.sum_duplicates()  # canonical (sorted) indices, as the earlier one has by now
     B = like.reduced
