@@ -17,8 +17,10 @@ from cfcore.properties import Property
 from cfcore.scene_file import scene_from_toml
 from verification.driver.run import discretise, solve_steady
 from verification.studies import mms_regions_variable as mrv
-from verification.studies.executor import RunSpec
+from verification.studies.executor import RunSpec, execute
 from verification.studies.layered_study import SLAB_TOML
+from verification.studies.matrix_materials import region_enthalpy_studies
+from verification.studies.study import run_error
 
 A = 0.4
 LAYERS = ((1.0, 0.5), (5.0, -0.1))  # k_m(T) = k0 (1 + b T)
@@ -94,3 +96,14 @@ def test_the_jump_mms_gate_fails_on_a_wrong_region_k(monkeypatch):
            for n in res]
     slope = -np.polyfit(np.log(res), np.log(err), 1)[0]
     assert slope < 1.0 and err[-1] > 1e-3, f"order {slope:.2f}, errors {err}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("study", region_enthalpy_studies(), ids=lambda s: s.name)
+def test_bead_with_c_of_T_enthalpy_defect_order(study):
+    """The bead with c(T): the enthalpy defect is O(dt^2) (gate 1.8 on the finest dts)."""
+    runs = [execute(spec)[0] for spec in study.specs()]
+    dt = np.array([r["dt"] for r in runs])
+    err = np.array([run_error(r, study.norm) for r in runs])
+    slope = np.polyfit(np.log(dt), np.log(err), 1)[0]
+    assert slope >= study.min_order, f"{study.name}: order {slope:.3f}, defects {err}"

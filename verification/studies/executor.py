@@ -22,7 +22,10 @@ from verification.driver.run import run_scene
 from verification.driver.safe_io import atomic_write, write_json_atomic
 from verification.studies.layered_study import region_scene
 from verification.studies.mms_regions import execute_region_cells, execute_region_mms
-from verification.studies.mms_regions_variable import execute_region_mms_variable
+from verification.studies.mms_regions_variable import (
+    execute_region_enthalpy,
+    execute_region_mms_variable,
+)
 from verification.studies.mms_study import execute_mms
 from verification.studies.variable_study import execute_variable
 
@@ -117,6 +120,7 @@ RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
     "mms": execute_mms,  # manufactured solutions (studies.mms_study)
     "regions-mms": execute_region_mms,  # material-jump MMS (studies.mms_regions)
     "regions-mms-var": execute_region_mms_variable,  # jump MMS with k(T), c(T)
+    "regions-enthalpy": execute_region_enthalpy,  # bead with c(T): enthalpy defect
     "regions-cells": execute_region_cells,  # dual FEM layers at the P0 cells (mms_regions)
     "variable": execute_variable,  # k(T), c(T), radiation (studies.variable_study)
 }

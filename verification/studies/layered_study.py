@@ -21,6 +21,8 @@ every run):
   the scene's nominal P t.
 - regions-bead-var: the bead plate with k(T) in both materials (k = 1 + 0.5 T outside,
   4 (1 + 0.2 T) in the bead): the nonlinear step of several materials keeps energy.
+- regions-bead-cvar: regions-bead-var with c = 2 + 0.5 T in the bead as well: the stored
+  enthalpy against the injected energy, an O(dt^2) defect (`cfcore.newton`'s capacity).
 
 Reference: `verification.exact.layered_slab.LayeredSlab` (eigenfunction series).
 """
@@ -143,6 +145,9 @@ BEAD_VAR_TOML = BEAD_TOML.replace('id = "regions-bead-plate"', 'id = "regions-be
     .replace("[material]\nk = 1.0", '[material]\nk = "1 + 0.5*T"') \
     .replace("k = 4.0", 'k = "4*(1 + 0.2*T)"')
 
+BEAD_CVAR_TOML = BEAD_VAR_TOML.replace('id = "regions-bead-var"', 'id = "regions-bead-cvar"') \
+    .replace("c = 2.0", 'c = "2 + 0.5*T"')
+
 # the notes of the studies in verification.studies.matrix_materials.region_studies
 NOTES = {
     ("regions-slab-node", "mps"): "interface on a particle: its cell averages rho c, every "
@@ -181,9 +186,12 @@ def region_scene(sid: str) -> Scene:
         return scene_from_toml(BEAD_TOML, name=sid)
     if sid == "regions-bead-var":
         return scene_from_toml(BEAD_VAR_TOML, name=sid)
+    if sid == "regions-bead-cvar":
+        return scene_from_toml(BEAD_CVAR_TOML, name=sid)
     if sid == "regions-strip-node":
         return scene_from_toml(STRIP_TOML, name=sid)
-    known = list(INTERFACES) + ["regions-bead-plate", "regions-bead-var", "regions-strip-node"]
+    known = list(INTERFACES) + ["regions-bead-plate", "regions-bead-var", "regions-bead-cvar",
+                                "regions-strip-node"]
     raise SceneError(f"unknown scene {sid!r}; regions scenes: {', '.join(known)}")
 
 

@@ -59,6 +59,26 @@ def region_studies() -> list[Study]:
     return out
 
 
+# c(T) in a region: the bead (k(T) both, c = 2 + 0.5 T in it) at 40, its enthalpy defect
+# |stored - injected| / |injected| at dt 1e-3 ... 6.25e-5: MPS 1.113e-2, 3.575e-3, 1.076e-3,
+# 3.057e-4, 8.30e-5 (pairs 1.64, 1.73, 1.82, 1.88: rising to 2), FEM 8.81e-3, 2.85e-3,
+# 8.68e-4, 2.507e-4, 6.915e-5 (1.63, 1.71, 1.79, 1.86); gated on the last three dts
+REGION_ENTHALPY = {"dts": (2.5e-4, 1.25e-4, 6.25e-5), "resolution": 40, "order": 1.8}
+
+
+def region_enthalpy_studies() -> list[Study]:
+    """The bead with c(T): the enthalpy defect falls at order >= 1.8 in dt."""
+    p = REGION_ENTHALPY
+    return [Study(name=f"regions-bead-cvar enthalpy defect {label}, time",
+                  scene="regions-bead-cvar", solver=solver, kind="time", norm="defect",
+                  expected_order=2.0, resolutions=(p["resolution"],), dts=p["dts"],
+                  formulation=form, min_order=p["order"], runner="regions-enthalpy",
+                  note="|stored enthalpy - injected| / |injected|: the capacity C(u_W) v_W "
+                       "is exact for energy only to O(dt^2)")
+            for solver, form, label in (("mps", "pairwise", "MPS pairwise"),
+                                        ("fem", None, "FEM P1"))]
+
+
 def region_runner(scene: str) -> str:
     """The executor's runner of a several-material scene (`studies.executor.RUNNERS`)."""
     if scene.startswith("regions-mms-var-"):

@@ -5,6 +5,8 @@ The scene: base material k = 1 + 0.1 T^2, c = 1 + 0.2 T, rho 1 on [0, a]; region
 (`verification.exact.mms_jump_variable`). Loads integrate the forcing by side like
 `studies.mms_regions`: MPS V_i sum_m f_im S_m(x_i) (f_im the share of particle i's cell in
 material m), FEM (S_m(K), phi_i) by quadrature on each element K. Errors at t = 0.1.
+`execute_region_enthalpy` runs a bead scene with c(T) (`studies.layered_study`) and reports
+its enthalpy defect |stored - injected| / |injected| as the error of a time study.
 """
 
 from __future__ import annotations
@@ -118,4 +120,23 @@ def execute_region_mms_variable(spec) -> tuple[dict, dict]:
                "energy": {}, "mach": [], "newton_iterations": tr.iterations / max(steps, 1)}
     fields = {"points": pts, "weights": w, "times": np.array([scene.time.end]),
               "T": T[None], "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
+    return numbers, fields
+
+
+def execute_region_enthalpy(spec) -> tuple[dict, dict]:
+    """The enthalpy defect of a several-material scene with c(T) at spec.dt (`run_scene`)."""
+    from verification.driver.run import run_scene
+    from verification.studies.layered_study import region_scene
+
+    scene = region_scene(spec.scene)
+    r = run_scene(scene, solver=spec.solver, resolution=spec.resolution, dt=spec.dt,
+                  formulation=spec.formulation)
+    numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": r.resolution,
+               "h": scene.domain.extent / r.resolution, "dt": r.dt,
+               "integrator": r.integrator, "formulation": r.formulation,
+               "unknowns": r.unknowns, "steps": r.steps, "wall_time": r.wall_time,
+               "errors": {"defect": r.energy["conservation_error"]}, "energy": r.energy,
+               "mach": []}
+    fields = {"points": r.points, "weights": r.weights, "times": r.times, "T": r.T,
+              "probe_times": r.probe_times, "probes": r.probes}
     return numbers, fields
