@@ -107,3 +107,24 @@ def test_bead_with_c_of_T_enthalpy_defect_order(study):
     err = np.array([run_error(r, study.norm) for r in runs])
     slope = np.polyfit(np.log(dt), np.log(err), 1)[0]
     assert slope >= study.min_order, f"{study.name}: order {slope:.3f}, defects {err}"
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_gmsh_groups_with_constant_expressions_reproduce_the_linear_system(solver, tmp_path):
+    """A cloud (MPS) or gmsh mesh (FEM) with physical groups: the coating's k = "0.2 + 0*T"
+    runs the nonlinear path (cells' vertex means of k_m(T) on the cloud) and must give the
+    linear region system's steady field; k = "0.2 + 0.1*T" must not."""
+    from cfcore.scene_file import scene_from_dict
+    from tests.coating_geo import coated_plate
+
+    def steady(k):
+        d = coated_plate(tmp_path)
+        d["regions"][0]["k"] = k
+        disc = discretise(scene_from_dict(d, base_dir=tmp_path), solver)
+        if isinstance(k, str):
+            return solve_steady_nonlinear(disc.system, disc.initial_T)
+        return disc.system.temperature(solve_steady(disc.system))
+
+    ref = steady(0.2)
+    assert np.abs(steady("0.2 + 0*T") - ref).max() < 1e-12
+    assert np.abs(steady("0.2 + 0.1*T") - ref).max() > 1e-3
