@@ -73,6 +73,7 @@ def region_enthalpy_studies() -> list[Study]:
                   scene="regions-bead-cvar", solver=solver, kind="time", norm="defect",
                   expected_order=2.0, resolutions=(p["resolution"],), dts=p["dts"],
                   formulation=form, min_order=p["order"], runner="regions-enthalpy",
+                  quick=False,  # 560 steps of the 861-unknown nonlinear bead: full only
                   note="|stored enthalpy - injected| / |injected|: the capacity C(u_W) v_W "
                        "is exact for energy only to O(dt^2)")
             for solver, form, label in (("mps", "pairwise", "MPS pairwise"),
