@@ -50,8 +50,9 @@ def test_with_dt_steps_like_a_fresh_stepper_and_reuses_the_ordering(dim, lumped,
     assert moved.dt == 0.0625 and moved.M_ff is first.M_ff  # shared selections
     if method == "banded":
         assert moved.solve.band is first.solve.band
-    else:
-        assert moved.solve.inner.perm is first.solve.inner.perm
+    else:  # the first one's RCM and column orders composed: no new search, the same fill
+        assert moved.solve.inner.permc_spec == "NATURAL", moved.solve.inner.permc_spec
+        assert moved.solve.factor_nnz == fresh.solve.factor_nnz
     rng = np.random.default_rng(1)
     n = len(fresh.f)
     u, v, R0, R1 = (rng.standard_normal(n) for _ in range(4))
@@ -82,5 +83,5 @@ def test_with_dt_refuses_a_bad_dt():
 def test_ladder_levels_after_the_first_come_from_with_dt():
     lad = se.Ladder(system(2, True), GEAR, 1.0, levels=4)
     top, next_ = lad.at(0), lad.at(2)
-    assert next_.M_ff is top.M_ff and next_.solve.inner.perm is top.solve.inner.perm
+    assert next_.M_ff is top.M_ff and next_.solve.inner.permc_spec == "NATURAL"
     assert lad.factorisations == 2 and next_.dt == 0.25
