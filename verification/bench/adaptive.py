@@ -29,7 +29,7 @@ from cfcore.march import integrate
 from cfcore.presets import first_order_scheme
 from cfcore.scene import Scene
 from cfcore.system import build_cf_system
-from verification.bench.adaptive_petsc import petsc_rows
+from verification.bench.adaptive_petsc import petsc_adaptive, petsc_rows
 from verification.bench.common import scene_variant, table
 from verification.bench.ivp import _ode
 from verification.driver.run import discretise
@@ -219,23 +219,37 @@ def measure_outputs(rtols=(1e-4, 1e-5, 1e-6)) -> list[dict]:
 
 def petsc_compare(res: dict, quick: bool) -> tuple[list[dict], str]:
     """PETSc TS adaptive BDF2 on the pulsed system (`verification.bench.adaptive_petsc`), each run
-    against our fastest adaptive run reaching its error; skipped without petsc4py."""
+    against our fastest adaptive run reaching its error, the two timed alternately (min of
+    REPEAT: PETSc's TSSolve time in its process, ours in this one); skipped without petsc4py."""
     if quick:
         return [], "skipped in --quick"
     scene = pulsed_scene("pulsed")
-    d, system, _ = _parts(scene)
+    d, system, scheme = _parts(scene)
     ref = ode_reference(scene, system, d.initial_T)
-    rows = petsc_rows(scene, system, d.initial_T, ref, float(np.abs(ref).max()),
-                      (1e-3, 1e-4, 1e-5, 1e-6), SCENES["pulsed"][2])
+    size, dt0 = float(np.abs(ref).max()), SCENES["pulsed"][2]
+    rows = petsc_rows(scene, system, d.initial_T, ref, size, (1e-3, 1e-4, 1e-5, 1e-6), dt0)
     if not rows:
         return [], "skipped: no system python with petsc4py (apt-get install python3-petsc4py)"
     ours = res["pulsed"]["adaptive"]
     for r in rows:
         ok = [a for a in ours if a["error"] <= r["error"]]
         best = min(ok, key=lambda a: a["wall_s"]) if ok else None
-        r["ours_wall_s"] = None if best is None else best["wall_s"]
-        r["ours_over_petsc"] = None if best is None else best["wall_s"] / r["wall_s"]
-    return rows, "TS BDF2, TSAdapt basic, LU, restarted at the window edges"
+        r["ours_rtol"] = None if best is None else best["rtol"]
+        r["ours_wall_s"] = r["ours_over_petsc"] = None
+        if best is None:
+            continue
+        mine, theirs = math.inf, math.inf
+        for _ in range(REPEAT):
+            theirs = min(theirs, petsc_adaptive(scene, system, d.initial_T, r["rtol"], dt0,
+                                                size)["wall_s"])
+            clear_cache()
+            t0 = time.perf_counter()
+            integrate_adaptive(system, scheme, scene.time.end, d.initial_T, rtol=best["rtol"],
+                               dt0=dt0, output_times=scene.time.output_times,
+                               breaks=break_times(scene))
+            mine = min(mine, time.perf_counter() - t0)
+        r["wall_s"], r["ours_wall_s"], r["ours_over_petsc"] = theirs, mine, mine / theirs
+    return rows, "TS BDF2, TSAdapt basic, LU, restarted at the window edges; min of 3 alternating"
 
 
 def run(quick: bool = False) -> dict:
