@@ -12,10 +12,12 @@ A = L6W1 C + L5W2 dt (K + diag r') at the state of the last factorisation (the d
 of C and K in T is left out: modified Newton). The factor is reused across iterations and
 steps while the updates contract by at least `CONTRACTION` per iteration (and for at most
 8 iterations); otherwise it is rebuilt at the current iterate, once per step, and updates
-that then grow fail the step. Converged when the update of u is below
-`RTOL` times the step's change of u (plus `ATOL` times max |u|): the tolerance follows the
-step. Non-convergence is a one-line `NewtonError`. With 1^T K(T) T = 0 (conservative
-conduction) and constant C, 1^T of G is the GS4 recursion of E' = P with
+that then grow fail the step. Converged when, in every field (T, and qC for Cattaneo and
+Jeffreys: the fields have different units, so each is judged on its own), the update is
+below `RTOL` times the step's change of that field (plus `ATOL` times its max |u|): the
+tolerance follows the step. Non-convergence is a one-line `NewtonError`. With
+1^T K(T) T = 0 (conservative conduction) and constant C, 1^T of G is the GS4 recursion of
+E' = P with
 P_n = 1^T F_n - 1^T r(u_n), so stored - injected closes to the Newton tolerance.
 """
 
@@ -65,6 +67,7 @@ class NewtonStepper:
         mask = np.ones(system.n, dtype=bool)
         mask[self.c] = False
         self.f = np.flatnonzero(mask)
+        self.blocks = _blocks(system, self.f)
         self.solve = None
         self.iterations = self.max_iterations = self.factorisations = 0
 
@@ -115,21 +118,21 @@ class NewtonStepper:
             delta = self.solve(G[f])
             dv[f] -= delta
             it += 1
-            size = s.lam5 * dt * float(np.max(np.abs(delta), initial=0.0))
-            change = float(np.max(np.abs(u1 - u), initial=0.0))
-            tol = RTOL * change + ATOL * max(float(np.max(np.abs(u1), initial=0.0)), 1e-300)
+            u1 = base + (s.lam5 * dt) * dv  # the updated iterate: its change sets the tolerance
+            u1[c] = g1
+            ratio, size, tol, unit = _measure(self.blocks, s.lam5 * dt * delta, u1, u)
             if not np.isfinite(size):
-                self._fail(k, t1, size, tol, it, "the update became NaN/Inf")
-            if size <= tol:
+                self._fail(k, t1, size, tol, unit, it, "the update became NaN/Inf")
+            if ratio <= 1.0:
                 break
-            if rebuilt and size > previous:
-                self._fail(k, t1, size, tol, it, "the updates grew with a fresh tangent")
+            if rebuilt and ratio > previous:
+                self._fail(k, t1, size, tol, unit, it, "the updates grew with a fresh tangent")
             if it >= MAX_ITERATIONS:
-                self._fail(k, t1, size, tol, it, "too many iterations")
-            if not rebuilt and (size > CONTRACTION * previous or it >= 8):
-                self.factorise(u_W, u1)
+                self._fail(k, t1, size, tol, unit, it, "too many iterations")
+            if not rebuilt and (ratio > CONTRACTION * previous or it >= 8):
+                self.factorise((1.0 - s.W1) * u + s.W1 * u1, u1)  # at the current iterate
                 rebuilt = True
-            previous = size
+            previous = ratio
         u1 = base + (s.lam5 * dt) * dv
         u1[c] = g1
         self.iterations += it
@@ -137,10 +140,33 @@ class NewtonStepper:
         return u1, v + dv, sysm.residual_terms(u1), F_1, dv
 
     @staticmethod
-    def _fail(k: int, t: float, size: float, tol: float, it: int, why: str):
+    def _fail(k: int, t: float, size: float, tol: float, unit: str, it: int, why: str):
         raise NewtonError(f"Newton step {k} (t = {t:.6g}) did not converge: {why} (update "
-                          f"{size:.3g} K > tolerance {tol:.3g} after {it} iterations); "
+                          f"{size:.3g} {unit} > tolerance {tol:.3g} after {it} iterations); "
                           "reduce dt")
+
+
+def _blocks(system, f: np.ndarray) -> list[tuple[slice, np.ndarray, str]]:
+    """Per field: (its slice of u, its positions among the free dofs f, its unit)."""
+    n_T = system.n_T
+    out = [(slice(0, n_T), np.flatnonzero(f < n_T), "K")]
+    if system.n - n_T:
+        out.append((slice(n_T, system.n), np.flatnonzero(f >= n_T), "W/m^2 (qC)"))
+    return out
+
+
+def _measure(blocks, update: np.ndarray, u1: np.ndarray, u: np.ndarray):
+    """(max over fields of update / tolerance, and that field's update, tolerance, unit);
+    tolerance = RTOL max |u1 - u| + ATOL max |u1| on the field."""
+    worst = (-1.0, 0.0, 0.0, "K")
+    for sl, pos, unit in blocks:
+        size = float(np.max(np.abs(update[pos]), initial=0.0))
+        change = float(np.max(np.abs(u1[sl] - u[sl]), initial=0.0))
+        tol = RTOL * change + ATOL * max(float(np.max(np.abs(u1[sl]), initial=0.0)), 1e-300)
+        ratio = size / tol if np.isfinite(size) else np.inf
+        if not ratio <= worst[0] or not np.isfinite(size):
+            worst = (ratio, size, tol, unit)
+    return worst
 
 
 def integrate_nonlinear(
@@ -154,7 +180,8 @@ def integrate_nonlinear(
     wall0 = _time.perf_counter()
     st = NewtonStepper(system, scheme, dt)
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
-    u = np.array(u0, dtype=float, copy=True)
+    u = np.zeros(system.n)
+    u[: len(u0)] = u0  # a temperature-only u0 starts qC at 0 (as `cfcore.march`)
     con = system.constraint
     u[st.c] = con.values(t0)
     if start == "consistent":
@@ -203,7 +230,9 @@ def solve_steady_nonlinear(system: NonlinearSystem, u0: np.ndarray, t: float = 0
     con = system.constraint
     c = np.asarray(con.dofs, dtype=np.int64)
     f = np.setdiff1d(np.arange(system.n), c)
-    u = np.array(u0, dtype=float, copy=True)
+    blocks = _blocks(system, f)
+    u = np.zeros(system.n)
+    u[: len(u0)] = u0
     u[c] = con.values(t)
     F = system.load(t)
     size = np.inf
@@ -216,8 +245,9 @@ def solve_steady_nonlinear(system: NonlinearSystem, u0: np.ndarray, t: float = 0
         delta = spla.spsolve(sp.csc_matrix(K[f][:, f]), G)
         u[f] -= delta
         size = float(np.max(np.abs(delta), initial=0.0))
-        if size <= rtol * max(float(np.max(np.abs(u))), 1e-300):
-            return u
+        if all(np.max(np.abs(delta[pos]), initial=0.0) <= rtol * max(
+                float(np.max(np.abs(u[sl]), initial=0.0)), 1e-300) for sl, pos, _ in blocks):
+            return u  # every field (T, qC) to rtol of its own size
         if not np.isfinite(size):
             break
     raise NewtonError(f"steady Newton did not converge: update {size:.3g} after 50 "

@@ -1,6 +1,8 @@
-"""The nonlinear Fourier system C(T) T' + K(T) T + r(T) = F(t) of T-dependent properties.
+"""The nonlinear system C(u) u' + K(u) u + r(T) = F(t) of T-dependent properties.
 
-A discretisation (`mps.variable`, `fem_reference.variable`) supplies the assembly callbacks
+u = T (Fourier) or u = [T, qC] (Cattaneo, Jeffreys: the block form of `cfcore.nonlinear_cf`,
+C = diag(rho c(T) M_T, tau(T) M_q), K with k_F(T), k_C(T)). For Fourier a discretisation
+(`mps.variable`, `fem_reference.variable`) supplies the assembly callbacks
 
     C(T)  capacity: rho c(T) mass (lumped particle volumes, or the P1 mass with c at the
           quadrature points)
@@ -56,7 +58,8 @@ class Radiation:
 
 @dataclass(frozen=True)
 class NonlinearSystem:
-    """C(T) T' + K(T) T + r(T) = load(t) with T the only field (Fourier), `n_q` = 0."""
+    """C(u) u' + K(u) u + r(T) = load(t): u = T (Fourier, `n_q` = 0) or [T, qC] (C/F, the
+    callbacks take and return the whole block, `cfcore.nonlinear_cf`)."""
 
     n_T: int
     capacity: Callable[[np.ndarray], sp.csr_matrix]
@@ -75,21 +78,26 @@ class NonlinearSystem:
 
     @property
     def n(self) -> int:
-        """Number of unknowns (the temperatures)."""
-        return self.n_T
+        """Number of unknowns n_T + n_q."""
+        return self.n_T + self.n_q
 
     def temperature(self, u: np.ndarray) -> np.ndarray:
-        """The temperature block of u (all of it)."""
+        """The temperature block of u."""
         return u[..., : self.n_T]
 
+    def cattaneo_flux(self, u: np.ndarray) -> np.ndarray:
+        """The qC block of u (empty for Fourier)."""
+        return u[..., self.n_T :]
+
     def total_flux(self, u: np.ndarray) -> np.ndarray:
-        """q on the flux space with k(T) (the discretisation's `flux`), zeros without one."""
+        """q = -k_F(T) grad T (the discretisation's `flux`) + qC; zeros without a `flux`."""
         if self.flux is None:
             return np.zeros(0)
-        return self.flux(self.temperature(u))
+        q = self.flux(self.temperature(u))
+        return q + self.cattaneo_flux(u) if self.n_q else q
 
     def residual_terms(self, u: np.ndarray) -> np.ndarray:
-        """N(T) = K(T) T + r(T), the state part of the residual."""
+        """N(u) = K(u) u + r(T), the state part of the residual."""
         out = self.conduction(u) @ u
         if self.radiation is not None:
             np.add.at(out, self.radiation.nodes, self.radiation.loss(u))

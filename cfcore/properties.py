@@ -1,6 +1,6 @@
 """Temperature-dependent material properties: a number, an expression of T, or a table.
 
-A property p(T) (k or c in the scene file, docs/output-contract.md#scene-file) is
+A property p(T) (k, c or tau in the scene file, docs/output-contract.md#scene-file) is
 
     k = 45.0                                  a constant
     k = "1 + 0.01*T"                          an expression of T (the grammar of
@@ -194,12 +194,13 @@ def _table_integral(ts, vs, a: float, T: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class VariableMaterial(Material):
-    """A `Material` whose k and/or c depend on T; k, c hold their values at `T_ref` (the
-    initial temperature), so every constant-property quantity (alpha, Mach) is defined."""
+    """A `Material` whose k, c and/or tau depend on T; k, c, tau hold their values at `T_ref`
+    (the initial temperature), so every constant-property quantity (alpha, Mach) is defined."""
 
     k_of_T: Property | None = None
     c_of_T: Property | None = None
     T_ref: float = 0.0
+    tau_of_T: Property | None = None
 
     def conductivity(self) -> Property:
         """k(T) (a constant property when only c varies)."""
@@ -209,27 +210,38 @@ class VariableMaterial(Material):
         """c(T) (a constant property when only k varies)."""
         return self.c_of_T or Property(constant=self.c)
 
+    def relaxation(self) -> Property:
+        """tau(T) (a constant property when tau is a number)."""
+        return self.tau_of_T or Property(constant=self.tau)
+
 
 def variable(material: Material) -> bool:
-    """True when a material has a T-dependent k or c."""
+    """True when a material has a T-dependent k, c or tau."""
     return isinstance(material, VariableMaterial) and (
-        material.k_of_T is not None or material.c_of_T is not None)
+        material.k_of_T is not None or material.c_of_T is not None
+        or material.tau_of_T is not None)
 
 
-def make_material(k, c, rho: float, tau: float, F_T: float, T_ref: float) -> Material:
-    """A `Material` for constants, else a `VariableMaterial` (k, c: float or `Property`);
-    the Cattaneo (qC) model with T-dependent properties is refused with a one-line error."""
-    k_p = k if isinstance(k, Property) and not k.is_constant else None
-    c_p = c if isinstance(c, Property) and not c.is_constant else None
-    for key, p in (("material.k", k_p), ("material.c", c_p)):
+def _varying(p) -> Property | None:
+    return p if isinstance(p, Property) and not p.is_constant else None
+
+
+def _at(p, T_ref: float) -> float:
+    return float(p(T_ref)[()]) if isinstance(p, Property) else float(p)
+
+
+def make_material(k, c, rho: float, tau, F_T: float, T_ref: float) -> Material:
+    """A `Material` for constants, else a `VariableMaterial` (k, c, tau: float or `Property`).
+
+    tau(T) needs the relaxing flux (F_T < 1); it is checked > 0 at T_ref like k and c."""
+    k_p, c_p, tau_p = _varying(k), _varying(c), _varying(tau)
+    for key, p in (("material.k", k_p), ("material.c", c_p), ("material.tau", tau_p)):
         if p is not None:
             p.check(np.array([T_ref]), key)
-    k0 = float(k(T_ref)[()]) if isinstance(k, Property) else float(k)
-    c0 = float(c(T_ref)[()]) if isinstance(c, Property) else float(c)
-    if k_p is None and c_p is None:
-        return Material(k0, rho, c0, tau, F_T)
-    if tau > 0.0 and F_T < 1.0:
-        raise SceneError("material: T-dependent k or c is available for the Fourier model "
-                         "only (F_T = 1 or tau = 0); the relaxing flux qC is not implemented "
-                         "with variable properties")
-    return VariableMaterial(k0, rho, c0, tau, F_T, k_p, c_p, float(T_ref))
+    k0, c0, tau0 = _at(k, T_ref), _at(c, T_ref), _at(tau, T_ref)
+    if k_p is None and c_p is None and tau_p is None:
+        return Material(k0, rho, c0, tau0, F_T)
+    if tau_p is not None and F_T >= 1.0:
+        raise SceneError("material.tau: a T-dependent tau needs the relaxing flux (F_T < 1); "
+                         "with F_T = 1 the model is Fourier and tau has no effect")
+    return VariableMaterial(k0, rho, c0, tau0, F_T, k_p, c_p, float(T_ref), tau_p)

@@ -123,8 +123,8 @@ def _initial_T(d: dict) -> float:
 
 
 def _material(r: Reader, T_ref: float = 0.0) -> Material:
-    # issue 16: k or c as an expression of T or a table -> cfcore.scene_variable
-    if any(isinstance(r.data.get(key), str | dict) for key in ("k", "c")):
+    # issue 16: k, c or tau as an expression of T or a table -> cfcore.scene_variable
+    if any(isinstance(r.data.get(key), str | dict) for key in ("k", "c", "tau")):
         from cfcore.scene_variable import variable_material
 
         return variable_material(r, T_ref)

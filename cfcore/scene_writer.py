@@ -19,7 +19,7 @@ def scene_to_dict(scene: Scene) -> dict:
                "thesis_ref": scene.thesis_ref, "notes": list(scene.notes),
                "references": list(scene.references),
                "material": {"k": _property(m, "k"), "rho": m.rho, "c": _property(m, "c"),
-                            "tau": m.tau, "F_T": m.F_T}}
+                            "tau": _property(m, "tau"), "F_T": m.F_T}}
     keys = DOMAIN_KEYS.get(dom.shape, ())
     d["domain"] = {"shape": dom.shape} | {
         k: (list(getattr(dom, k)) if k == "size" else getattr(dom, k)) for k in keys}
@@ -59,7 +59,7 @@ def _boundary_dict(b: Boundary) -> dict:
 
 
 def _property(m, key: str):
-    """k or c: the number, or a T-dependent property's scene form (`cfcore.properties`)."""
+    """k, c or tau: the number, or a T-dependent property's scene form (`cfcore.properties`)."""
     p = getattr(m, f"{key}_of_T", None)
     return getattr(m, key) if p is None else p.to_data()
 

@@ -106,7 +106,7 @@ def discretise(
         system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
         notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
     if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
-        system = _nonlinear_system(scene, ops, mesh, basis_T, scale, element,
+        system = _nonlinear_system(scene, ops, mesh, (basis_T, basis_q), scale, element,
                                    formulation != "primal" or lumped)
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
@@ -152,14 +152,16 @@ def _check(scene: Scene, variant: Variant, formulation: str) -> None:
                          "variants assume one material)")
 
 
-def _nonlinear_system(scene, ops, mesh, basis_T, scale, element, unsupported: bool):
-    """The k(T), c(T) or radiation system (`fem_reference.variable`), primal P1 only."""
+def _nonlinear_system(scene, ops, mesh, bases, scale, element, unsupported: bool):
+    """The k(T), c(T), tau(T) or radiation system (`fem_reference.variable`), primal P1
+    only (bases: the T and flux bases)."""
     if unsupported:
         raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
     from fem_reference.variable import radiation_on_facets, variable_system
 
+    basis_T, basis_q = bases
     rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
-    return variable_system(scene, ops, basis_T, scale, element, rad)
+    return variable_system(scene, ops, basis_T, scale, element, rad, basis_q=basis_q)
 
 
 def _region_system(scene, ops, basis_T, basis_q, scale, lumped):

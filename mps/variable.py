@@ -1,9 +1,13 @@
-"""Pairwise MPS with T-dependent k, c and radiating sides (`cfcore.nonlinear.NonlinearSystem`).
+"""Pairwise MPS with T-dependent k, c, tau and radiating sides (`cfcore.nonlinear`).
 
 On the edges e = (i, j) of `mps.pairwise` (grad = diag(1/l) B, div = -B^T diag(a)):
 
-    K(T) = -div diag(k_e) grad,   k_e = (k(T_i) + k(T_j)) / 2      (arithmetic mean)
+    K(T) = -div diag(F_T k_e) grad,   k_e = (k(T_i) + k(T_j)) / 2      (arithmetic mean)
     C(T) = diag(rho c(T_i) V_i),  r_i(T) = sum_s A_is eps_s sigma (T_i^4 - T_inf,s^4)
+
+and, with the relaxing flux qC on the edges (Cattaneo, Jeffreys; `cfcore.nonlinear_cf`),
+the Cattaneo row tau_e qC_e' + qC_e + (1 - F_T) k_e (T_j - T_i) / l_e = 0 times the edge
+volume, tau_e = (tau(T_i) + tau(T_j)) / 2.
 
 Why the arithmetic mean: k here varies smoothly with T inside one material, and the two
 means differ by (k_i - k_j)^2 / (4 k_avg) = O(h^2) there, so both keep second order; the
@@ -21,9 +25,10 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.nonlinear import SIGMA, NonlinearSystem, Radiation
-from cfcore.properties import VariableMaterial
+from cfcore.nonlinear_cf import Blocks, block_callbacks, block_load
+from cfcore.properties import Property, VariableMaterial
 from cfcore.scene import Scene, SceneError
-from cfcore.system import Operators
+from cfcore.system import Constraint, Operators
 
 
 def radiation_on_faces(scene: Scene, sides, index, area, fixed) -> Radiation | None:
@@ -40,46 +45,70 @@ def radiation_on_faces(scene: Scene, sides, index, area, fixed) -> Radiation | N
 
 def variable_system(scene: Scene, ops: Operators, radiation: Radiation | None,
                     formulation: str) -> NonlinearSystem:
-    """The nonlinear system of a pairwise discretisation (`ops` from `mps.discretise`)."""
+    """The nonlinear system of a pairwise discretisation (`ops` from `mps.discretise`):
+    Fourier in T alone, Cattaneo/Jeffreys in [T, qC] with qC on the edges."""
     if formulation != "pairwise":
         raise SceneError(f"T-dependent properties and radiation need discretization."
                          f"formulation = 'pairwise' (MPS), got {formulation!r}")
+    if ops.advect_T is not None or ops.advect_q is not None:
+        raise SceneError("T-dependent properties and radiation: the source frame is not "
+                         "supported (give frame = 'lab')")
     mat = scene.material
-    k_p = mat.conductivity() if isinstance(mat, VariableMaterial) else None
-    c_p = mat.capacity() if isinstance(mat, VariableMaterial) else None
-    T_ref = mat.T_ref if isinstance(mat, VariableMaterial) else scene.initial.T
+    var = isinstance(mat, VariableMaterial)
+    k_p = mat.conductivity() if var else Property(constant=mat.k)
+    c_p = mat.capacity() if var else Property(constant=mat.c)
+    T_ref = mat.T_ref if var else scene.initial.T
     grad, div = sp.csr_matrix(ops.grad), sp.csr_matrix(ops.div)
     mean = abs(grad).sign() * 0.5  # (mean T)_e = (T_i + T_j) / 2
     volumes = ops.mass_T.diagonal()
     robin = ops.robin
-    fixed_K = None if k_p is not None and not k_p.is_constant else _conduction(
-        div, grad, np.full(grad.shape[0], mat.k), robin)
-    fixed_C = None if c_p is not None and not c_p.is_constant else sp.diags(
-        mat.rho * mat.c * volumes).tocsr()
+    F_T = mat.F_T if mat.has_cattaneo_flux else 1.0
+
+    def edge_k(T: np.ndarray) -> np.ndarray:
+        return mean @ k_p(T[: len(volumes)])
+
+    fixed_K = _conduction(div, grad, np.full(grad.shape[0], mat.k * F_T), robin) \
+        if k_p.is_constant else None
+    fixed_C = sp.diags(mat.rho * mat.c * volumes).tocsr() if c_p.is_constant else None
 
     def conduction(T: np.ndarray) -> sp.csr_matrix:
         if fixed_K is not None:
             return fixed_K
-        return _conduction(div, grad, mean @ k_p(T[: len(volumes)]), robin)
+        return _conduction(div, grad, F_T * edge_k(T), robin)
 
     def capacity(T: np.ndarray) -> sp.csr_matrix:
         if fixed_C is not None:
             return fixed_C
-        return sp.diags(mat.rho * c_p(T) * volumes).tocsr()
+        return sp.diags(mat.rho * c_p(T[: len(volumes)]) * volumes).tocsr()
 
     def enthalpy(T: np.ndarray) -> float:
-        H = c_p.integral(T_ref, T) if c_p is not None else mat.c * (T - T_ref)
-        return float(np.sum(mat.rho * volumes * H))
+        return float(np.sum(mat.rho * volumes * c_p.integral(T_ref, T)))
 
     def flux(T: np.ndarray) -> np.ndarray:
-        k_e = mean @ k_p(T) if k_p is not None else mat.k
-        return -k_e * (grad @ T)
+        return -(F_T * edge_k(T)) * (grad @ T)
 
+    common = {"enthalpy": enthalpy, "material": mat, "radiation": radiation, "flux": flux,
+              "operators": ops}
+    if not mat.has_cattaneo_flux:
+        return NonlinearSystem(
+            n_T=len(volumes), capacity=capacity, conduction=conduction, load=ops.load_T,
+            constraint=ops.constraint_T, **common,
+            notes=("nonlinear GS4 step (cfcore.newton): k_e = arithmetic mean of k(T_i), "
+                   "k(T_j)",))
+    tau_p = mat.relaxation() if var else Property(constant=mat.tau)
+    mass_q = sp.csr_matrix(ops.mass_q)
+    blocks = Blocks(
+        n_T=len(volumes), capacity_T=capacity, conduction_F=conduction, div=div,
+        mass_q=mass_q, fixed_C=c_p.is_constant and tau_p.is_constant, fixed_K=k_p.is_constant,
+        relaxation=lambda T: (sp.diags(mean @ tau_p(T)) @ mass_q).tocsr(),
+        coupling=lambda T: (mass_q @ sp.diags((1.0 - F_T) * edge_k(T)) @ grad).tocsr())
+    C, K = block_callbacks(blocks)
     return NonlinearSystem(
-        n_T=len(volumes), capacity=capacity, conduction=conduction, load=ops.load_T,
-        constraint=ops.constraint_T, enthalpy=enthalpy, material=mat, radiation=radiation,
-        flux=flux, operators=ops,
-        notes=("nonlinear GS4 step (cfcore.newton): k_e = arithmetic mean of k(T_i), k(T_j)",))
+        n_T=len(volumes), capacity=C, conduction=K, load=block_load(ops),
+        constraint=Constraint.join(ops.constraint_T, ops.constraint_q.shifted(len(volumes))),
+        n_q=ops.n_q, flux_dofs=np.arange(len(volumes), len(volumes) + ops.n_q), **common,
+        notes=(f"nonlinear GS4 step (cfcore.newton), {mat.model}: k, tau on an edge = "
+               "arithmetic means of their values at T_i, T_j",))
 
 
 def _conduction(div, grad, k_e: np.ndarray, robin) -> sp.csr_matrix:

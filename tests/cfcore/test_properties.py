@@ -74,13 +74,32 @@ def test_scene_keys_round_trip():
     assert scene_from_toml(scene_to_toml(scene)) == scene
 
 
-@pytest.mark.parametrize("material, message", [
-    ({"tau": 1e-3, "F_T": 0.5}, "Fourier model only"),
-    ({"tau_q": 1e-3, "tau_T": 0.0}, "Fourier model only"),
+@pytest.mark.parametrize("material, model", [
+    ({"tau": 1e-3, "F_T": 0.5}, "jeffreys"),
+    ({"tau_q": 1e-3, "tau_T": 0.0}, "cattaneo"),
+    ({"tau": "1e-3*(1 + 0.002*T)", "F_T": 0.0}, "cattaneo"),
+    ({"tau": {"T": [300, 800], "values": [1e-3, 2e-3]}, "F_T": 0.5}, "jeffreys"),
 ])
-def test_cattaneo_with_variable_properties_is_refused(material, message):
-    with pytest.raises(SceneError, match=message):
+def test_cattaneo_and_jeffreys_take_variable_properties(material, model):
+    scene = scene_from_dict(_scene_dict(k="1 + 0.01*T", **material))
+    mat = scene.material
+    assert isinstance(mat, VariableMaterial) and mat.model == model, mat
+    assert mat.tau == pytest.approx(1e-3 * (1 + 0.6) if isinstance(material.get("tau"), str)
+                                    else 1e-3), mat.tau  # tau at T_ref = 300
+    assert scene_from_toml(scene_to_toml(scene)) == scene
+
+
+@pytest.mark.parametrize("material, message", [
+    ({"tau": "1e-3*(1 + 0.002*T)"}, "needs the relaxing flux"),
+    ({"tau": "1e-3*(T - 300)", "F_T": 0.0}, "must be > 0, got 0 at T = 300"),
+    ({"tau": "1e-3*Q", "F_T": 0.0}, "unknown name"),
+    ({"tau": -1.0, "F_T": 0.0}, "must be >= 0"),
+    ({"tau": "1e-3", "tau_q": 1e-3, "tau_T": 0.0}, "cannot be combined"),
+])
+def test_bad_variable_relaxation_is_a_one_line_error(material, message):
+    with pytest.raises(SceneError, match=message) as err:
         scene_from_dict(_scene_dict(k="1 + 0.01*T", **material))
+    assert "\n" not in str(err.value), err.value
 
 
 @pytest.mark.parametrize("row, message", [

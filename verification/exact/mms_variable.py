@@ -1,4 +1,4 @@
-"""Manufactured solutions with T-dependent k and c (Fourier), forcing by sympy.
+"""Manufactured solutions with T-dependent k, c (Fourier) and tau (C/F), forcing by sympy.
 
 For a chosen T(x, t) and k(T), c(T) given as sympy text (x, y, z, t; T for the properties),
 
@@ -48,3 +48,29 @@ class VariableMMS:
     def source(self, points, time: float) -> np.ndarray:
         """Volumetric forcing S at points [W/m^3]."""
         return self._call(self._S, points, time)
+
+
+class VariableCFMMS(VariableMMS):
+    """The C/F two-field version: T(x, t) with the quasi-static qC = -(1 - F_T) k(T) grad T,
+    so with q = qF + qC = -k(T) grad T the energy-row forcing is `VariableMMS`'s S, and the
+    Cattaneo row tau(T) qC_t + qC + (1 - F_T) k(T) grad T = S_q is forced by
+    S_q = tau(T) d/dt qC (all symbolic; tau given as sympy text in T)."""
+
+    def __init__(self, T_text: str, k_text: str, c_text: str, tau_text: str, F_T: float,
+                 rho: float, dim: int):
+        super().__init__(T_text, k_text, c_text, rho, dim)
+        xs = X[:dim]
+        Te = sp.sympify(T_text, locals={"x": X[0], "y": X[1], "z": X[2], "t": t})
+        k = sp.sympify(k_text, locals={"T": T}).subs(T, Te)
+        tau = sp.sympify(tau_text, locals={"T": T}).subs(T, Te)
+        qC = [-(1 - sp.Rational(F_T)) * k * sp.diff(Te, xi) for xi in xs]
+        self._qC = [sp.lambdify((*xs, t), q, "numpy") for q in qC]
+        self._Sq = [sp.lambdify((*xs, t), tau * sp.diff(q, t), "numpy") for q in qC]
+
+    def qC(self, points, time: float) -> np.ndarray:
+        """The exact qC at points (N, d) -> (N, d)."""
+        return np.stack([self._call(f, points, time) for f in self._qC], axis=-1)
+
+    def source_q(self, points, time: float) -> np.ndarray:
+        """The Cattaneo-row forcing S_q at points (N, d) -> (N, d)."""
+        return np.stack([self._call(f, points, time) for f in self._Sq], axis=-1)
