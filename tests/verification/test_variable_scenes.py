@@ -50,3 +50,20 @@ def test_bad_expression_through_the_cli(tmp_path):
     lines = [x for x in out.stderr.strip().splitlines() if x]
     assert out.returncode != 0 and len(lines) == 1, out.stderr
     assert "material.k" in lines[0] and "division by zero" in lines[0], lines
+
+
+def test_example_jeffreys_bar_both_solvers():
+    """examples/jeffreys-bar.toml (k, c, tau of T, F_T = 0.5): MPS and FEM agree (end fields
+    954.299 / 954.288 K at the radiating end), the relaxing flux delays the cooling of the
+    far end against the Fourier bar (999.986 vs 999.979 K, MPS), and the enthalpy balance
+    closes to its O(dt^2) defect (1.89e-5 MPS, 2.19e-5 FEM at dt = 2 s, measured)."""
+    scene = load_scene(ROOT / "examples" / "jeffreys-bar.toml")
+    assert scene.material.model == "jeffreys"
+    runs = {s: run_scene(scene, solver=s) for s in ("mps", "fem")}
+    fourier = run_scene(load_scene(ROOT / "examples" / "radiating-bar.toml"), solver="mps")
+    T_mps, T_fem = runs["mps"].T[-1], runs["fem"].T[-1]
+    assert np.abs(T_mps - T_fem).max() < 0.05, np.abs(T_mps - T_fem).max()
+    assert 954.0 < T_mps.min() < 955.0, T_mps.min()
+    assert T_mps.max() > fourier.T[-1].max() + 0.005, (T_mps.max(), fourier.T[-1].max())
+    for r in runs.values():
+        assert r.energy["conservation_error"] < 2.5e-5, r.energy

@@ -23,6 +23,7 @@ from verification.driver.safe_io import atomic_write, write_json_atomic
 from verification.studies.layered_study import region_scene
 from verification.studies.mms_regions import execute_region_mms
 from verification.studies.mms_study import execute_mms
+from verification.studies.variable_cf_study import execute_variable_cf
 from verification.studies.variable_study import execute_variable
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
@@ -116,6 +117,7 @@ RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
     "mms": execute_mms,  # manufactured solutions (studies.mms_study)
     "regions-mms": execute_region_mms,  # material-jump MMS (studies.mms_regions)
     "variable": execute_variable,  # k(T), c(T), radiation (studies.variable_study)
+    "variable-cf": execute_variable_cf,  # C/F with k(T), c(T), tau(T) (variable_cf_study)
 }
 
 

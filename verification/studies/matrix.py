@@ -13,7 +13,12 @@ from dataclasses import replace
 
 from cfcore.catalogue import SceneCatalogue
 from verification.studies.matrix3d import studies_3d
-from verification.studies.matrix_materials import region_runner, region_studies, variable_studies
+from verification.studies.matrix_materials import (
+    region_runner,
+    region_studies,
+    variable_cf_studies,
+    variable_studies,
+)
 from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 from verification.studies.study import space_study as _space
@@ -144,6 +149,7 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(thesis_runs(quick))
     studies.extend(region_studies())  # issue 16 item 2: several materials
     studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
+    studies.extend(variable_cf_studies())  # issue 16: Cattaneo/Jeffreys with k, c, tau of T
     return [s for s in studies if s.quick or not quick]
 
 

@@ -103,3 +103,47 @@ def variable_studies() -> list[Study]:
         ]
     return [replace(st, runner="variable") for st in out]  # studies.variable_study runs them
 
+
+
+# issue 16 item 1 for Cattaneo (F_T = 0) and Jeffreys (F_T = 0.5): k = 1 + T^2/2,
+# c = 1 + T/5, tau = 0.05 (1 + T/2) in the block [T, qC] (verification.studies.
+# variable_cf_study). Measured, relative L2 of T: space at 20 ... 160 divisions (dt 1e-3):
+# MPS C 2.483e-4 ... 3.854e-6 (2.003), J 2.410e-4 ... 3.745e-6 (2.002); FEM C 4.514e-4 ...
+# 7.076e-6 (1.999), J 3.320e-4 ... 5.208e-6 (1.998); time at 2000 divisions, dt 0.04 ...
+# 0.005: MPS C 6.813e-4 ... 1.001e-5 (2.031), J 2.935e-4 ... 4.452e-6 (2.016), FEM C 2.044,
+# J 2.043. Radiating bar with tau(T), F_T = 0.5 (20 divisions, dt 1): stored - injected
+# 2e-14 (both); with c(T) the enthalpy defect at dt 1, 0.5, 0.25: MPS 1.40e-6, 3.74e-7,
+# 9.72e-8 (1.92), FEM 2.10e-6, 5.98e-7, 1.62e-7 (1.85), as for Fourier.
+def variable_cf_studies() -> list[Study]:
+    """C/F MMS with k(T), c(T), tau(T): space and time orders; the energy balance."""
+    from verification.studies import variable_cf_study as cs
+
+    order, out = VARIABLE_BOUNDS["order"], []
+    for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):
+        form = "pairwise" if solver == "mps" else None
+        for model in cs.MODELS:
+            out += [
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, space",
+                      scene=f"cfvar-mms-space-{model}", solver=solver, kind="space",
+                      expected_order=2.0, resolutions=cs.CF_SPACE_RES,
+                      dts=(cs.CF_SPACE_DT,), formulation=form, min_order=order,
+                      note="bar, quasi-static qC, both rows forced (sympy)"),
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, time",
+                      scene=f"cfvar-mms-time-{model}", solver=solver, kind="time",
+                      expected_order=2.0, resolutions=(cs.CF_TIME_RES,),
+                      dts=cs.CF_TIME_DTS, formulation=form, min_order=order,
+                      note="bar at 2000 divisions: GS4 (gear) second order with Newton"),
+            ]
+        out += [
+            Study(name=f"Jeffreys tau(T) radiating bar energy balance, {label}",
+                  scene="cfvar-energy", solver=solver, kind="energy", norm="energy",
+                  resolutions=(cs.CF_ENERGY_RES,), dts=(1.0,), formulation=form,
+                  max_error=VARIABLE_BOUNDS["radiation_conservation"],
+                  note="stored - injected (GS4 recursion of P_n with the radiated power)"),
+            Study(name=f"Jeffreys tau(T), c(T) enthalpy balance {label}, time",
+                  scene="cfvar-enthalpy", solver=solver, kind="time", norm="defect",
+                  expected_order=2.0, resolutions=(cs.CF_ENERGY_RES,), dts=cs.CF_ENERGY_DTS,
+                  formulation=form, min_order=VARIABLE_BOUNDS["enthalpy_order"],
+                  note="|int rho H(T) - stored_0 - injected| / |stored change|: O(dt^2)"),
+        ]
+    return [replace(st, runner="variable-cf") for st in out]

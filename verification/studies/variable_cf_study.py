@@ -15,6 +15,7 @@ The flux-row forcing is mass_q (S_q . e) at each flux dof's location and directi
 
 from __future__ import annotations
 
+import time as _time
 from dataclasses import replace
 
 import numpy as np
@@ -96,3 +97,26 @@ def cf_energy(solver: str, resolution: int, dt: float, c_of_T: bool = False) -> 
             "defect": float(abs(change - tr.injected_energy[-1]) / abs(change)),
             "unknowns": int(d.system.n), "steps": steps,
             "newton_iterations": tr.iterations / max(steps, 1)}
+
+
+def execute_variable_cf(spec) -> tuple[dict, dict]:
+    """Run one `cfvar-*` spec of the study matrix: cfvar-mms-<space|time>-<model>,
+    cfvar-energy or cfvar-enthalpy (numbers and empty fields, like `execute_variable`)."""
+    wall0 = _time.perf_counter()
+    parts = spec.scene.split("-")
+    if parts[1] == "mms":
+        r = cf_mms_error(spec.solver, parts[3], parts[2], spec.resolution, spec.dt)
+        errors, energy, h = {"relative_l2": r["relative_l2"], "max": r["max"]}, {}, r["h"]
+    else:
+        r = cf_energy(spec.solver, spec.resolution, spec.dt, c_of_T=parts[1] == "enthalpy")
+        h = vs.RADIATION["L"] / spec.resolution
+        errors = {"defect": r["defect"]} if parts[1] == "enthalpy" else {}
+        energy = {} if parts[1] == "enthalpy" else {"conservation_error": r["defect"]}
+    numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
+               "h": h, "dt": spec.dt, "integrator": "gear",
+               "formulation": spec.formulation or "", "unknowns": r["unknowns"],
+               "steps": r["steps"], "wall_time": _time.perf_counter() - wall0,
+               "errors": errors, "energy": energy, "mach": []}
+    fields = {"points": np.zeros((0, 1)), "weights": np.zeros(0), "T": np.zeros((0, 0)),
+              "times": np.zeros(0), "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
+    return numbers, fields
