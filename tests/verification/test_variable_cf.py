@@ -78,6 +78,16 @@ def test_mms_space_order(solver, model):
 
 @pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("model", MODELS)
+def test_mms_square_space_order(solver, model):
+    runs = [cs.cf_mms_error(solver, model, "square", n, cs.CF_SQUARE_DT)
+            for n in cs.CF_SQUARE_RES]
+    h, e = [r["h"] for r in runs], [r["relative_l2"] for r in runs]
+    slope = _slope(h, e)
+    assert slope >= VARIABLE_BOUNDS["order"], f"{solver} {model}: 2D order {slope:.3f}, {e}"
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize("model", MODELS)
 def test_mms_time_order(solver, model):
     runs = [cs.cf_mms_error(solver, model, "time", cs.CF_TIME_RES, dt)
             for dt in cs.CF_TIME_DTS]
@@ -94,6 +104,17 @@ def test_a_doubled_forcing_fails_the_space_gate(solver):
     e = [r["relative_l2"] for r in runs]
     slope = _slope([r["h"] for r in runs], e)
     assert slope < VARIABLE_BOUNDS["order"] and min(e) > 1e-3, (slope, e)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_a_frozen_tau_fails_the_space_gate(solver):
+    """The runs see tau(T): with tau held at tau(1) = 0.075 against the forcing of
+    tau(T) the error levels off (measured 8.47e-4 MPS, 8.55e-4 FEM at 160 divisions)."""
+    runs = [cs.cf_mms_error(solver, "cattaneo", "space", n, cs.CF_SPACE_DT, tau="0.075")
+            for n in cs.CF_SPACE_RES]
+    e = [r["relative_l2"] for r in runs]
+    slope = _slope([r["h"] for r in runs], e)
+    assert slope < VARIABLE_BOUNDS["order"] and e[-1] > 1e-4, (slope, e)
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

@@ -111,9 +111,12 @@ def variable_studies() -> list[Study]:
 # MPS C 2.483e-4 ... 3.854e-6 (2.003), J 2.410e-4 ... 3.745e-6 (2.002); FEM C 4.514e-4 ...
 # 7.076e-6 (1.999), J 3.320e-4 ... 5.208e-6 (1.998); time at 2000 divisions, dt 0.04 ...
 # 0.005: MPS C 6.813e-4 ... 1.001e-5 (2.031), J 2.935e-4 ... 4.452e-6 (2.016), FEM C 2.044,
-# J 2.043. Radiating bar with tau(T), F_T = 0.5 (20 divisions, dt 1): stored - injected
-# 2e-14 (both); with c(T) the enthalpy defect at dt 1, 0.5, 0.25: MPS 1.40e-6, 3.74e-7,
-# 9.72e-8 (1.92), FEM 2.10e-6, 5.98e-7, 1.62e-7 (1.85), as for Fourier.
+# J 2.043; unit square at 10, 20, 40 (dt 2e-3): MPS C 7.758e-4 ... 4.837e-5 (2.002), J
+# 5.836e-4 ... 3.638e-5 (2.002), FEM C 3.560e-3 ... 2.373e-4 (1.954), J 2.517e-3 ...
+# 1.632e-4 (1.973; pairwise 1.92, 1.98 and 1.96, 1.99: rising). Radiating bar with tau(T),
+# F_T = 0.5 (20 divisions, dt 1): stored - injected 3.0e-15 (MPS), 2.3e-15 (FEM); with
+# c(T) the enthalpy defect at dt 1, 0.5, 0.25: MPS 1.40e-6, 3.74e-7, 9.72e-8 (1.92), FEM
+# 2.10e-6, 5.98e-7, 1.62e-7 (1.85), as for Fourier.
 def variable_cf_studies() -> list[Study]:
     """C/F MMS with k(T), c(T), tau(T): space and time orders; the energy balance."""
     from verification.studies import variable_cf_study as cs
@@ -128,6 +131,11 @@ def variable_cf_studies() -> list[Study]:
                       expected_order=2.0, resolutions=cs.CF_SPACE_RES,
                       dts=(cs.CF_SPACE_DT,), formulation=form, min_order=order,
                       note="bar, quasi-static qC, both rows forced (sympy)"),
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, square, space",
+                      scene=f"cfvar-mms-square-{model}", solver=solver, kind="space",
+                      expected_order=2.0, resolutions=cs.CF_SQUARE_RES,
+                      dts=(cs.CF_SQUARE_DT,), formulation=form, min_order=order,
+                      note="unit square, quasi-static qC, both rows forced (sympy)"),
                 Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, time",
                       scene=f"cfvar-mms-time-{model}", solver=solver, kind="time",
                       expected_order=2.0, resolutions=(cs.CF_TIME_RES,),

@@ -4,13 +4,16 @@
                   (`exact.mms_variable.VariableCFMMS`), both rows forced: relative L2 of T
                   at t = 0.1 over the resolutions, dt small
     cf-mms-time   the same bar at a fine resolution, T oscillating in t, dt halved
+    square        the unit square (2D), space as cf-mms-space
     cf-energy     bar at 1000 K radiating from x = 0 with k(T), tau(T): stored - stored_0
                   against the injected energy (the GS4 recursion of the step's P_n);
                   with c(T) as well, the enthalpy defect (O(dt^2), as for Fourier)
 
 The flux-row forcing is mass_q (S_q . e) at each flux dof's location and direction
 (`studies.mms_study.flux_geometry`: edge midpoints for MPS pairwise, centroids for P0).
-`forcing` scales both forcings: 2.0 (a wrong forcing) must fail the gates.
+`forcing` scales both forcings: 2.0 (a wrong forcing) must fail the gates; so must a
+material whose `tau` differs from the one the forcing was derived with (e.g. frozen at
+tau(1), which shows the runs see the T-dependence of tau).
 """
 
 from __future__ import annotations
@@ -31,10 +34,12 @@ from verification.studies.mms_study import flux_geometry
 
 CF_K, CF_C, CF_TAU = "1 + 0.5*T**2", "1 + 0.2*T", "0.05*(1 + 0.5*T)"
 CF_T = {"space": "1 + (1 + t)*(cos(pi*x) + x**2/2)/2",
-        "time": "1 + cos(pi*x)*(1 + sin(4*t))/2"}
+        "time": "1 + cos(pi*x)*(1 + sin(4*t))/2",
+        "square": "1 + (1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)/2"}
 MODELS = {"cattaneo": 0.0, "jeffreys": 0.5}  # F_T
 CF_SPACE_RES, CF_SPACE_DT, CF_SPACE_END = (20, 40, 80, 160), 0.001, 0.1
 CF_TIME_RES, CF_TIME_DTS, CF_TIME_END = 2000, (0.04, 0.02, 0.01, 0.005), 0.4
+CF_SQUARE_RES, CF_SQUARE_DT = (10, 20, 40), 0.002
 CF_ENERGY = {"tau": "2*(1 + 5e-4*(T - 1000))", "F_T": 0.5}
 CF_ENERGY_RES, CF_ENERGY_DTS = 20, (1.0, 0.5, 0.25)
 
@@ -47,16 +52,20 @@ def cf_material(F_T: float, k=CF_K, c=CF_C, tau=CF_TAU, T_ref: float = 1.0):
 
 
 def cf_mms_error(solver: str, model: str, kind: str, resolution: int, dt: float,
-                 forcing: float = 1.0) -> dict:
-    """Relative L2 (and max) error of T at the end of a `kind` ('space', 'time') run."""
-    F_T, end = MODELS[model], CF_SPACE_END if kind == "space" else CF_TIME_END
-    exact = VariableCFMMS(CF_T[kind], CF_K, CF_C, CF_TAU, F_T, 1.0, 1)
-    scene = vs._scene(f"cf-mms-{model}", cf_material(F_T), Domain("interval", size=(1.0,)),
+                 forcing: float = 1.0, tau: str = CF_TAU) -> dict:
+    """Relative L2 (and max) error of T at the end of a `kind` run: 'space', 'time' (the
+    bar) or 'square' (the unit square, space)."""
+    F_T, end = MODELS[model], CF_TIME_END if kind == "time" else CF_SPACE_END
+    dim = 2 if kind == "square" else 1
+    exact = VariableCFMMS(CF_T[kind], CF_K, CF_C, CF_TAU, F_T, 1.0, dim)
+    domain = Domain("rectangle", size=(1.0, 1.0)) if dim == 2 else Domain("interval",
+                                                                          size=(1.0,))
+    scene = vs._scene(f"cf-mms-{model}", cf_material(F_T, tau=tau), domain,
                       [Boundary("all", "temperature", 1.0)], resolution, T0=1.0, end=end,
                       dt=dt)
     d = vs.discretise(scene, solver)
     sysm, ops, pts = d.system, d.operators, d.points
-    where, e = flux_geometry(d, 1)
+    where, e = flux_geometry(d, dim)
     dofs = sysm.constraint.dofs
     assert sysm.n_q and np.all(dofs < sysm.n_T), "the manufactured run needs the C/F system"
 
@@ -100,7 +109,7 @@ def cf_energy(solver: str, resolution: int, dt: float, c_of_T: bool = False) -> 
 
 
 def execute_variable_cf(spec) -> tuple[dict, dict]:
-    """Run one `cfvar-*` spec of the study matrix: cfvar-mms-<space|time>-<model>,
+    """Run one `cfvar-*` spec of the study matrix: cfvar-mms-<space|time|square>-<model>,
     cfvar-energy or cfvar-enthalpy (numbers and empty fields, like `execute_variable`)."""
     wall0 = _time.perf_counter()
     parts = spec.scene.split("-")
