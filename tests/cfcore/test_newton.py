@@ -87,3 +87,38 @@ def test_non_convergence_is_a_one_line_error():
                             np.array([1e4]))
     text = str(err.value)
     assert "did not converge" in text and "reduce dt" in text and "\n" not in text, text
+
+
+def _two_field(rad=None, tau=1.0) -> NonlinearSystem:
+    """One temperature and one flux unknown: [[1, 0], [0, tau]] u' + [[0, 1], [1, 1]] u."""
+    return NonlinearSystem(
+        n_T=1, n_q=1, capacity=lambda u: sp.diags([1.0, tau]).tocsr(),
+        conduction=lambda u: sp.csr_matrix([[0.0, 1.0], [1.0, 1.0]]),
+        load=lambda t: np.array([np.cos(t), 0.0]), constraint=Constraint.none(),
+        enthalpy=lambda u: float(u[0]), material=None, radiation=rad,
+        flux_dofs=np.array([1]))
+
+
+def test_two_field_non_convergence_is_a_one_line_error():
+    rad = Radiation(np.array([0]), np.array([1.0]), np.array([0.0]))
+    with pytest.raises(NewtonError) as err:
+        integrate_nonlinear(_two_field(rad), GS4FirstOrder.from_spectral_radii(1.0, 1.0), 1.0,
+                            5, np.array([1e4]))
+    text = str(err.value)
+    assert "did not converge" in text and "reduce dt" in text and "\n" not in text, text
+
+
+def test_a_flux_starting_at_zero_converges_on_its_own_tolerance():
+    """T = qC = 0 and qC' = 0 at the start: the first iterate's qC is zero, so a tolerance
+    taken there would be 1e-311 (an infinite update/tolerance ratio read as NaN/Inf failed
+    step 1 before the tolerance came from the updated iterate); it converges, to the linear
+    step."""
+    scheme = GS4FirstOrder.from_spectral_radii(0.5, 0.5)
+    tr = integrate_nonlinear(_two_field(), scheme, 0.1, 20, np.array([0.0]),
+                             output_steps=[20])
+    lin = integrate(LinearSystem(sp.diags([1.0, 1.0]).tocsr(),
+                                 sp.csr_matrix([[0.0, 1.0], [1.0, 1.0]]),
+                                 lambda t: np.array([np.cos(t), 0.0])),
+                    scheme, 0.1, 20, np.array([0.0, 0.0]), output_steps=[20])
+    assert tr.states.shape == (1, 2) and abs(tr.states[-1, 1]) > 0.1, tr.states
+    assert np.abs(tr.states[-1] - lin.states[-1]).max() < 1e-12, (tr.states, lin.states)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -52,3 +54,24 @@ def test_radiation_on_the_top_facets():
 def test_p2_is_refused():
     with pytest.raises(SceneError, match="P1 only"):
         discretise(_scene(), element="P2")
+
+
+@pytest.mark.parametrize("F_T", [0.0, 0.5])
+def test_cattaneo_blocks_in_vector_p0(F_T):
+    """C/F with k, c, tau of T: at a uniform T0 the qC rows are tau(T0) mass_q and
+    (1 - F_T) k(T0) mass_q grad; at any T the energy rows keep 1^T K = 0."""
+    mat = make_material(Property.parse("2 + 0.01*T**2", "k"), Property.parse("1 + T/100", "c"),
+                        3.0, Property.parse("0.1*(1 + T/50)", "tau"), F_T, 10.0)
+    d = discretise(replace(_scene(), material=mat))
+    sysm, ops = d.system, d.operators
+    n_T, n_q = sysm.n_T, sysm.n_q
+    assert n_q == ops.n_q > 0
+    u = np.concatenate([np.full(n_T, 30.0), np.zeros(n_q)])
+    C, K = sysm.capacity(u), sysm.conduction(u)
+    tau0, k0 = 0.1 * (1 + 30 / 50), 2 + 0.01 * 900
+    assert abs(C[n_T:, n_T:] - tau0 * ops.mass_q).max() < 1e-13 * abs(ops.mass_q).max()
+    coupling = (1.0 - F_T) * k0 * (ops.mass_q @ ops.grad)
+    assert abs(K[n_T:, :n_T] - coupling).max() < 1e-12 * max(abs(coupling).max(), 1.0)
+    T = 10.0 + np.random.default_rng(4).random(n_T)
+    rows = sysm.conduction(np.concatenate([T, np.zeros(n_q)]))[:n_T]
+    assert np.abs(np.asarray(rows.sum(axis=0))).max() < 1e-12 * abs(rows).max()
