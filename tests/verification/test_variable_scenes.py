@@ -67,3 +67,12 @@ def test_example_jeffreys_bar_both_solvers():
     assert T_mps.max() > fourier.T[-1].max() + 0.005, (T_mps.max(), fourier.T[-1].max())
     for r in runs.values():
         assert r.energy["conservation_error"] < 2.5e-5, r.energy
+
+
+@pytest.mark.parametrize("example", ["radiating-bar", "jeffreys-bar"])
+def test_adaptive_steps_refuse_a_nonlinear_scene_in_one_line(example):
+    from cfcore.scene import SceneError
+
+    with pytest.raises(SceneError, match="not available with T-dependent") as err:
+        run_scene(load_scene(ROOT / "examples" / f"{example}.toml"), solver="mps", rtol=1e-4)
+    assert "\n" not in str(err.value)

@@ -167,6 +167,9 @@ def march_adaptive(scene: Scene, d: Discretisation, system, scheme, start: str, 
             raise SceneError(f"--{name} must be a finite number >= 0, got {x}")
     if not ((rtol or 0.0) > 0.0 or (atol or 0.0) > 0.0):
         raise SceneError("adaptive steps need --rtol > 0 or --atol > 0")
+    if is_nonlinear(system):  # cfcore.adaptive steps the linear M, K only (was a traceback)
+        raise SceneError("adaptive steps (--rtol/--atol) are not available with T-dependent "
+                         "properties or radiation (the nonlinear step); give a fixed dt")
     tset = scene.time
     traj = integrate_adaptive(
         system, scheme, tset.end, d.initial_T, rtol=float(rtol or 0.0), atol=float(atol or 0.0),
