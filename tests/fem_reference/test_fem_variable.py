@@ -75,3 +75,25 @@ def test_cattaneo_blocks_in_vector_p0(F_T):
     T = 10.0 + np.random.default_rng(4).random(n_T)
     rows = sysm.conduction(np.concatenate([T, np.zeros(n_q)]))[:n_T]
     assert np.abs(np.asarray(rows.sum(axis=0))).max() < 1e-12 * abs(rows).max()
+
+
+def test_steady_jeffreys_is_the_fourier_steady_state():
+    """qC = -k_C grad T at steady state (P0 element means of k_C(T_h) grad T_h, the same
+    quadrature as the stiffness): the Jeffreys steady bar equals the Fourier one."""
+    from cfcore.newton import solve_steady_nonlinear
+    from cfcore.scene import Source
+
+    def bar(tau, F_T):
+        mat = make_material(Property.parse("exp(0.5*T)", "k"), 1.0, 1.0, tau, F_T, 0.0)
+        return Scene("s", "s", mat, Domain("interval", size=(1.0,)), Initial(0.0),
+                     (Boundary("left", "temperature", 0.0),
+                      Boundary("right", "temperature", 1.0)),
+                     (Source("uniform", 4.0, (0.5,)),),
+                     discretization=DiscretizationChoice(resolution=20))
+
+    four, jeff = discretise(bar(0.0, 1.0)), discretise(bar(Property.parse("0.1*(1 + T)",
+                                                                          "tau"), 0.5))
+    a = solve_steady_nonlinear(four.system, four.initial_T)
+    b = solve_steady_nonlinear(jeff.system, jeff.initial_T)
+    assert jeff.system.n_q > 0 and np.abs(a - b[: len(a)]).max() < 1e-10, np.abs(
+        a - b[: len(a)]).max()
