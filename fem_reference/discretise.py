@@ -150,8 +150,9 @@ def _check(scene: Scene, variant: Variant, formulation: str) -> None:
 
 
 def _nonlinear_system(scene, ops, mesh, bases, scale, element, unsupported: bool):
-    """The k(T), c(T) or radiation system (`fem_reference.variable`; several materials:
-    `fem_reference.variable_regions`), primal P1 only."""
+    """The k(T), c(T), tau(T) or radiation system (`fem_reference.variable`; several
+    materials, Fourier: `fem_reference.variable_regions`), primal P1 only (bases: the T
+    and flux bases)."""
     if unsupported:
         raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
     from fem_reference.variable import radiation_on_facets, variable_system
@@ -165,7 +166,7 @@ def _nonlinear_system(scene, ops, mesh, bases, scale, element, unsupported: bool
         from fem_reference.variable_regions import region_variable_system
 
         return region_variable_system(scene, ops, basis_T, basis_q, scale, rad)
-    return variable_system(scene, ops, basis_T, scale, element, rad)
+    return variable_system(scene, ops, basis_T, scale, element, rad, basis_q=basis_q)
 
 
 def _region_system(scene, ops, basis_T, basis_q, scale, lumped):

@@ -69,10 +69,24 @@ def test_round_trip_keeps_expressions_and_tables():
     ({"k": "T - 5"}, "must be > 0"),
     ({"k": "1/(T - 2)"}, "division by zero"),
     ({"c": {"T": [1.0, 0.0], "values": [1.0, 2.0]}}, "strictly increasing"),
-    ({"tau": 0.1, "F_T": 0.5}, "Fourier"),
 ])
 def test_bad_region_properties_are_one_line_errors(edits, message):
     with pytest.raises(SceneError) as err:
         scene_from_dict(slab(**edits))
     text = str(err.value)
     assert message in text and "\n" not in text and "regions[0]" in text, text
+
+
+@pytest.mark.parametrize("solver", ["mps", "fem"])
+def test_a_relaxing_region_with_k_of_T_is_refused_in_one_line(solver):
+    """Regions with T-dependent properties are Fourier only (the C/F nonlinear block system
+    of one material does not take regions): a one-line error when discretised."""
+    from verification.driver.run import discretise
+
+    d = slab(tau=0.1, F_T=0.5)
+    d["boundary"] = [{"side": "all", "kind": "temperature", "value": 0.0}]
+    d["discretization"] = {"resolution": 10, "formulation": "pairwise"}
+    scene = scene_from_dict(d)
+    with pytest.raises(SceneError) as err:
+        discretise(scene, solver)
+    assert "Fourier" in str(err.value) and "\n" not in str(err.value), err.value

@@ -27,6 +27,7 @@ from verification.studies.mms_regions_variable import (
     execute_region_mms_variable,
 )
 from verification.studies.mms_study import execute_mms
+from verification.studies.variable_cf_study import execute_variable_cf
 from verification.studies.variable_study import execute_variable
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
@@ -123,6 +124,7 @@ RUNNERS: dict[str, Callable[[RunSpec], tuple[dict, dict]]] = {
     "regions-enthalpy": execute_region_enthalpy,  # bead with c(T): enthalpy defect
     "regions-cells": execute_region_cells,  # dual FEM layers at the P0 cells (mms_regions)
     "variable": execute_variable,  # k(T), c(T), radiation (studies.variable_study)
+    "variable-cf": execute_variable_cf,  # C/F with k(T), c(T), tau(T) (variable_cf_study)
 }
 
 

@@ -17,6 +17,7 @@ from verification.studies.matrix_materials import (
     region_enthalpy_studies,
     region_runner,
     region_studies,
+    variable_cf_studies,
     variable_studies,
 )
 from verification.studies.mms_study import mms_id
@@ -150,6 +151,7 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(region_studies())  # issue 16 item 2: several materials
     studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
     studies.extend(region_enthalpy_studies())  # issue 16: c(T) in a region
+    studies.extend(variable_cf_studies())  # issue 16: Cattaneo/Jeffreys with k, c, tau of T
     return [s for s in studies if s.quick or not quick]
 
 
