@@ -99,7 +99,7 @@ def scene_from_dict(d: dict, base_dir: str | Path | None = None) -> Scene:
     material = _material(top.table("material", KEYS["material"]), _initial_T(d))
     domain = _domain(top.table("domain", KEYS["domain"]), base_dir)
     # several materials: [[regions]] overriding the base material (cfcore.regions)
-    regions = parse_regions(top.array("regions", REGION_KEYS), domain, material)
+    regions = parse_regions(top.array("regions", REGION_KEYS), domain, material, _initial_T(d))
     time = _time(top.table("time", KEYS["time"]), domain)
     sources = tuple(_source(r, domain, time) for r in top.array("source", KEYS["source"]))
     discretization = _discretization(
@@ -123,8 +123,8 @@ def _initial_T(d: dict) -> float:
 
 
 def _material(r: Reader, T_ref: float = 0.0) -> Material:
-    # issue 16: k or c as an expression of T or a table -> cfcore.scene_variable
-    if any(isinstance(r.data.get(key), str | dict) for key in ("k", "c")):
+    # issue 16: k, c or tau as an expression of T or a table -> cfcore.scene_variable
+    if any(isinstance(r.data.get(key), str | dict) for key in ("k", "c", "tau")):
         from cfcore.scene_variable import variable_material
 
         return variable_material(r, T_ref)

@@ -106,7 +106,7 @@ def discretise(
         system, facts = _region_system(scene, ops, basis_T, basis_q, scale, lumped)
         notes.append(f"regions {facts['regions']}: elements {facts['region_elements']}")
     if nonlinear_scene(scene):  # issue 16: k(T), c(T) or radiation -> fem_reference.variable
-        system = _nonlinear_system(scene, ops, mesh, basis_T, scale, element,
+        system = _nonlinear_system(scene, ops, mesh, (basis_T, basis_q), scale, element,
                                    formulation != "primal" or lumped)
     info = {
         "h": scene.domain.extent / res if scene.domain.extent else mesh_size(mesh),
@@ -144,28 +144,39 @@ def _check(scene: Scene, variant: Variant, formulation: str) -> None:
                          f"thesis's own runs are MPS (--solver mps)")
     if variant.E1 and formulation == "dual":
         raise SceneError("variant E1 is not available for the dual FEM formulation")
-    if scene.regions and formulation == "dual":
-        raise SceneError("regions (several materials) need the primal FEM formulation: the "
-                         "dual mixed method's 1/k-weighted RT0 mass is not implemented")
     if scene.regions and variant.flags:
         raise SceneError("regions (several materials) need variant 'ours' (the thesis's "
                          "variants assume one material)")
 
 
-def _nonlinear_system(scene, ops, mesh, basis_T, scale, element, unsupported: bool):
-    """The k(T), c(T) or radiation system (`fem_reference.variable`), primal P1 only."""
+def _nonlinear_system(scene, ops, mesh, bases, scale, element, unsupported: bool):
+    """The k(T), c(T), tau(T) or radiation system (`fem_reference.variable`; several
+    materials, Fourier: `fem_reference.variable_regions`), primal P1 only (bases: the T
+    and flux bases)."""
     if unsupported:
         raise SceneError("T-dependent properties and radiation: FEM primal P1 only")
     from fem_reference.variable import radiation_on_facets, variable_system
 
+    basis_T, basis_q = bases
     rad = radiation_on_facets(scene, mesh, basis_T, scale, ops.constraint_T.dofs)
-    return variable_system(scene, ops, basis_T, scale, element, rad)
+    if scene.regions:
+        if element != "P1":
+            raise SceneError(f"T-dependent properties and radiation: FEM element P1 only, "
+                             f"got {element!r}")
+        from fem_reference.variable_regions import region_variable_system
+
+        return region_variable_system(scene, ops, basis_T, basis_q, scale, rad)
+    return variable_system(scene, ops, basis_T, scale, element, rad, basis_q=basis_q)
 
 
 def _region_system(scene, ops, basis_T, basis_q, scale, lumped):
     """The per-element system of several materials and its facts (fem_reference.regions)."""
     from cfcore.region_system import build_region_system
-    from fem_reference.regions import primal_coefficients
+    from fem_reference.regions import dual_region_operators, primal_coefficients
+
+    if isinstance(ops, DualOperators):  # the 1/k_K-weighted RT0 mass (Fourier only)
+        weighted, facts = dual_region_operators(scene, ops, basis_T, basis_q, scale)
+        return dual_system(weighted, scene.material), facts
 
     co, facts = primal_coefficients(scene, basis_T, basis_q, scale, lumped)
     return build_region_system(ops, scene.material, co), facts

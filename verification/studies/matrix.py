@@ -13,7 +13,13 @@ from dataclasses import replace
 
 from cfcore.catalogue import SceneCatalogue
 from verification.studies.matrix3d import studies_3d
-from verification.studies.matrix_materials import region_runner, region_studies, variable_studies
+from verification.studies.matrix_materials import (
+    region_enthalpy_studies,
+    region_runner,
+    region_studies,
+    variable_cf_studies,
+    variable_studies,
+)
 from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 from verification.studies.study import space_study as _space
@@ -144,6 +150,8 @@ def study_matrix(quick: bool) -> list[Study]:
     studies.extend(thesis_runs(quick))
     studies.extend(region_studies())  # issue 16 item 2: several materials
     studies.extend(variable_studies())  # issue 16: k(T), c(T), radiation
+    studies.extend(region_enthalpy_studies())  # issue 16: c(T) in a region
+    studies.extend(variable_cf_studies())  # issue 16: Cattaneo/Jeffreys with k, c, tau of T
     return [s for s in studies if s.quick or not quick]
 
 
@@ -160,6 +168,8 @@ ENERGY_RUNS = (
     ("glass-flux-bar", "mps", "collocated", 100), ("glass-flux-bar", "mps", "pairwise", 100),
     ("glass-flux-bar", "fem", None, 100),
     ("regions-bead-plate", "mps", "pairwise", 40), ("regions-bead-plate", "fem", None, 40),
+    ("regions-bead-plate", "fem", "dual", 40),  # per-element 1/k flux mass, rho c T mass
+    ("regions-bead-var", "mps", "pairwise", 40), ("regions-bead-var", "fem", None, 40),  # k(T)
 )
 
 

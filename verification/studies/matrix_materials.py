@@ -28,19 +28,62 @@ REGION_GATES = (
     ("regions-mms-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 2.2e-6),
     ("regions-mms-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 4.5e-4),
     ("regions-mms-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 6.9e-5),
+    # k(T), c(T) on both sides of the jump (studies.mms_regions_variable), dt 0.005, relative
+    # L2 at t = 0.1: interval 20 .. 160 MPS 2.359e-3 .. 3.674e-5 (2.001), FEM 3.522e-5 ..
+    # 5.366e-7 (2.012); rectangle 20 .. 80 MPS 1.607e-3 .. 1.003e-4 (2.001), FEM 3.116e-4
+    # .. 1.958e-5 (1.996); Newton 3.3 - 6.4 iterations per step
+    ("regions-mms-var-interval", "mps", (20, 40, 80, 160), 0.005, 1.8, 4.4e-5),
+    ("regions-mms-var-interval", "fem", (20, 40, 80, 160), 0.005, 1.9, 6.4e-7),
+    ("regions-mms-var-rectangle", "mps", (20, 40, 80), 0.005, 1.8, 1.2e-4),
+    ("regions-mms-var-rectangle", "fem", (20, 40, 80), 0.005, 1.9, 2.35e-5),
+)
+
+
+# the dual mixed FEM (RT0 x P0) with several materials: the strip (the node slab in 2D) at
+# the element centroids, dt 5e-5, 20 .. 160: relative L2 1.248e-3, 3.103e-4, 7.735e-5,
+# 1.921e-5 (order 2.007). (scene, resolutions, dt, min order, max error)
+DUAL_REGION_GATES = (
+    ("regions-strip-node", (20, 40, 80, 160), 5e-5, 1.9, 2.3e-5),
 )
 
 
 def region_studies() -> list[Study]:
     """Several materials: space orders by interface placement (FEM >= 1.9, MPS >= 1.8)."""
-    return [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
-                           res, formulation="pairwise" if so == "mps" else None, dt=dt,
-                           min_order=order, max_error=bound, note=NOTES[sc, so]),
-                    runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
+    out = [replace(_space(f"{sc} {'MPS pairwise' if so == 'mps' else 'FEM P1'}, space", sc, so,
+                          res, formulation="pairwise" if so == "mps" else None, dt=dt,
+                          min_order=order, max_error=bound, note=NOTES[sc, so]),
+                   runner=region_runner(sc)) for sc, so, res, dt, order, bound in REGION_GATES]
+    out += [replace(_space(f"{sc} FEM dual RT0 x P0, space", sc, "fem", res, formulation="dual",
+                           dt=dt, min_order=order, max_error=bound, note=NOTES[sc, "fem"]),
+                    runner="regions-cells") for sc, res, dt, order, bound in DUAL_REGION_GATES]
+    return out
+
+
+# c(T) in a region: the bead (k(T) both, c = 2 + 0.5 T in it) at 40, its enthalpy defect
+# |stored - injected| / |injected| at dt 1e-3 ... 6.25e-5: MPS 1.113e-2, 3.575e-3, 1.076e-3,
+# 3.057e-4, 8.30e-5 (pairs 1.64, 1.73, 1.82, 1.88: rising to 2), FEM 8.81e-3, 2.85e-3,
+# 8.68e-4, 2.507e-4, 6.915e-5 (1.63, 1.71, 1.79, 1.86); gated on the last three dts
+REGION_ENTHALPY = {"dts": (2.5e-4, 1.25e-4, 6.25e-5), "resolution": 40, "order": 1.8}
+
+
+def region_enthalpy_studies() -> list[Study]:
+    """The bead with c(T): the enthalpy defect falls at order >= 1.8 in dt."""
+    p = REGION_ENTHALPY
+    return [Study(name=f"regions-bead-cvar enthalpy defect {label}, time",
+                  scene="regions-bead-cvar", solver=solver, kind="time", norm="defect",
+                  expected_order=2.0, resolutions=(p["resolution"],), dts=p["dts"],
+                  formulation=form, min_order=p["order"], runner="regions-enthalpy",
+                  quick=False,  # 560 steps of the 861-unknown nonlinear bead: full only
+                  note="|stored enthalpy - injected| / |injected|: the capacity C(u_W) v_W "
+                       "is exact for energy only to O(dt^2)")
+            for solver, form, label in (("mps", "pairwise", "MPS pairwise"),
+                                        ("fem", None, "FEM P1"))]
 
 
 def region_runner(scene: str) -> str:
     """The executor's runner of a several-material scene (`studies.executor.RUNNERS`)."""
+    if scene.startswith("regions-mms-var-"):
+        return "regions-mms-var"
     return "regions-mms" if scene.startswith("regions-mms-") else "regions"
 
 
@@ -103,3 +146,55 @@ def variable_studies() -> list[Study]:
         ]
     return [replace(st, runner="variable") for st in out]  # studies.variable_study runs them
 
+
+
+# issue 16 item 1 for Cattaneo (F_T = 0) and Jeffreys (F_T = 0.5): k = 1 + T^2/2,
+# c = 1 + T/5, tau = 0.05 (1 + T/2) in the block [T, qC] (verification.studies.
+# variable_cf_study). Measured, relative L2 of T: space at 20 ... 160 divisions (dt 1e-3):
+# MPS C 2.483e-4 ... 3.854e-6 (2.003), J 2.410e-4 ... 3.745e-6 (2.002); FEM C 4.514e-4 ...
+# 7.076e-6 (1.999), J 3.320e-4 ... 5.208e-6 (1.998); time at 2000 divisions, dt 0.04 ...
+# 0.005: MPS C 6.813e-4 ... 1.001e-5 (2.031), J 2.935e-4 ... 4.452e-6 (2.016), FEM C 2.044,
+# J 2.043; unit square at 10, 20, 40 (dt 2e-3): MPS C 7.758e-4 ... 4.837e-5 (2.002), J
+# 5.836e-4 ... 3.638e-5 (2.002), FEM C 3.560e-3 ... 2.373e-4 (1.954), J 2.517e-3 ...
+# 1.632e-4 (1.973; pairwise 1.92, 1.98 and 1.96, 1.99: rising). Radiating bar with tau(T),
+# F_T = 0.5 (20 divisions, dt 1): stored - injected 3.0e-15 (MPS), 2.3e-15 (FEM); with
+# c(T) the enthalpy defect at dt 1, 0.5, 0.25: MPS 1.40e-6, 3.74e-7, 9.72e-8 (1.92), FEM
+# 2.10e-6, 5.98e-7, 1.62e-7 (1.85), as for Fourier.
+def variable_cf_studies() -> list[Study]:
+    """C/F MMS with k(T), c(T), tau(T): space and time orders; the energy balance."""
+    from verification.studies import variable_cf_study as cs
+
+    order, out = VARIABLE_BOUNDS["order"], []
+    for solver, label in (("mps", "MPS pairwise"), ("fem", "FEM P1")):
+        form = "pairwise" if solver == "mps" else None
+        for model in cs.MODELS:
+            out += [
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, space",
+                      scene=f"cfvar-mms-space-{model}", solver=solver, kind="space",
+                      expected_order=2.0, resolutions=cs.CF_SPACE_RES,
+                      dts=(cs.CF_SPACE_DT,), formulation=form, min_order=order,
+                      note="bar, quasi-static qC, both rows forced (sympy)"),
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, square, space",
+                      scene=f"cfvar-mms-square-{model}", solver=solver, kind="space",
+                      expected_order=2.0, resolutions=cs.CF_SQUARE_RES,
+                      dts=(cs.CF_SQUARE_DT,), formulation=form, min_order=order,
+                      note="unit square, quasi-static qC, both rows forced (sympy)"),
+                Study(name=f"MMS {model} k(T), c(T), tau(T) {label}, time",
+                      scene=f"cfvar-mms-time-{model}", solver=solver, kind="time",
+                      expected_order=2.0, resolutions=(cs.CF_TIME_RES,),
+                      dts=cs.CF_TIME_DTS, formulation=form, min_order=order,
+                      note="bar at 2000 divisions: GS4 (gear) second order with Newton"),
+            ]
+        out += [
+            Study(name=f"Jeffreys tau(T) radiating bar energy balance, {label}",
+                  scene="cfvar-energy", solver=solver, kind="energy", norm="energy",
+                  resolutions=(cs.CF_ENERGY_RES,), dts=(1.0,), formulation=form,
+                  max_error=VARIABLE_BOUNDS["radiation_conservation"],
+                  note="stored - injected (GS4 recursion of P_n with the radiated power)"),
+            Study(name=f"Jeffreys tau(T), c(T) enthalpy balance {label}, time",
+                  scene="cfvar-enthalpy", solver=solver, kind="time", norm="defect",
+                  expected_order=2.0, resolutions=(cs.CF_ENERGY_RES,), dts=cs.CF_ENERGY_DTS,
+                  formulation=form, min_order=VARIABLE_BOUNDS["enthalpy_order"],
+                  note="|int rho H(T) - stored_0 - injected| / |stored change|: O(dt^2)"),
+        ]
+    return [replace(st, runner="variable-cf") for st in out]
