@@ -48,7 +48,7 @@ def lattice_cells(points: np.ndarray, spacing: tuple[float, ...], lower: np.ndar
     return (np.maximum(points - half, lower), np.minimum(points + half, upper))
 
 
-def _row(shape: str, radius: float, reach: float, cx: float, rho2: np.ndarray,
+def _row(shape: str, radius: float, reach: float, cx: float | np.ndarray, rho2: np.ndarray,
          lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """int over x in [lo, hi] of g at transverse offset^2 rho2 (arrays broadcast)."""
     s = np.sqrt(np.maximum(reach**2 - rho2, 0.0))
@@ -62,26 +62,42 @@ def _row(shape: str, radius: float, reach: float, cx: float, rho2: np.ndarray,
     return np.where(inside, val, 0.0)
 
 
+def _per_cell(c: np.ndarray) -> np.ndarray | float:
+    """A centre coordinate broadcast against (N, pieces, nodes): one per cell, or a scalar."""
+    return float(c) if np.ndim(c) == 0 else np.reshape(c, (-1, 1, 1))
+
+
 def _pieces_2d(shape, radius, centre, lo, hi) -> np.ndarray:
-    cx, cy = float(centre[0]), float(centre[1])
+    cx, cy = centre[..., 0], centre[..., 1]  # scalars, or one per cell (N,)
     R = radius
-    cands = [lo[:, 1], hi[:, 1], np.full(lo.shape[0], cy - R), np.full(lo.shape[0], cy + R)]
+    zero = np.zeros(lo.shape[0])
+    cands = [lo[:, 1], hi[:, 1], cy - R + zero, cy + R + zero]
     for side in (lo[:, 0], hi[:, 0]):
         dy = np.sqrt(np.maximum(R**2 - (side - cx) ** 2, 0.0))
         cands += [cy - dy, cy + dy]
     bp = np.sort(np.clip(np.stack(cands, axis=1), lo[:, 1:2], hi[:, 1:2]), axis=1)
     mid, half = 0.5 * (bp[:, 1:] + bp[:, :-1]), 0.5 * (bp[:, 1:] - bp[:, :-1])  # (N, 7)
-    y = mid[:, :, None] + half[:, :, None] * _XI  # (N, 7, NODES)
-    f = _row(shape, radius, R, cx, (y - cy) ** 2, lo[:, 0, None, None], hi[:, 0, None, None])
-    return np.sum(f * _WQ * half[:, :, None], axis=(1, 2))
+    # the pieces of nonzero width only: a cell the circle does not cut has one of its 7, and
+    # the empty ones were 80% of a moving source's evaluation (2D square path, measured)
+    cell, piece = np.nonzero(half > 0.0)
+    h = half[cell, piece]
+    y = mid[cell, piece][:, None] + h[:, None] * _XI  # (pieces, NODES)
+    f = _row(shape, radius, R, _per_piece(cx, cell), (y - _per_piece(cy, cell)) ** 2,
+             lo[cell, 0, None], hi[cell, 0, None])
+    return np.bincount(cell, np.sum(f * _WQ * h[:, None], axis=1), minlength=lo.shape[0])
+
+
+def _per_piece(c, cell: np.ndarray):
+    """A centre coordinate against (pieces, NODES): a scalar, or the cell's (one per cell)."""
+    return float(c) if np.ndim(c) == 0 else c[cell][:, None]
 
 
 def _tensor_3d(shape, radius, centre, lo, hi) -> np.ndarray:
-    cx = float(centre[0])
+    cx = _per_cell(centre[..., 0])
     mid, half = 0.5 * (hi[:, 1:] + lo[:, 1:]), 0.5 * (hi[:, 1:] - lo[:, 1:])  # (N, 2)
     y = mid[:, 0, None, None] + half[:, 0, None, None] * _XI[:, None]
     z = mid[:, 1, None, None] + half[:, 1, None, None] * _XI[None, :]
-    rho2 = (y - centre[1]) ** 2 + (z - centre[2]) ** 2  # (N, NODES, NODES)
+    rho2 = (y - _per_cell(centre[..., 1])) ** 2 + (z - _per_cell(centre[..., 2])) ** 2
     f = _row(shape, radius, radius, cx, rho2, lo[:, 0, None, None], hi[:, 0, None, None])
     w = np.outer(_WQ, _WQ) * (half[:, 0] * half[:, 1])[:, None, None]
     return np.sum(f * w, axis=(1, 2))
@@ -89,13 +105,15 @@ def _tensor_3d(shape, radius, centre, lo, hi) -> np.ndarray:
 
 def cell_average(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
                  hi: np.ndarray) -> np.ndarray:
-    """g averaged over each cell [lo_i, hi_i] (N,), for the HARD_EDGED shapes of radius r_s."""
+    """g averaged over each cell [lo_i, hi_i] (N,), for the HARD_EDGED shapes of radius r_s
+    (centre (d,), or (N, d): one per cell, as a batch of steps of a moving source needs)."""
     lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
     centre = np.asarray(centre, dtype=float)
     dim = lo.shape[1]
     if dim == 1:
-        total = _row(shape, radius, radius, float(centre[0]), np.zeros(lo.shape[0]),
-                     lo[:, 0], hi[:, 0])
+        cx = centre[..., 0]
+        total = _row(shape, radius, radius, float(cx) if np.ndim(cx) == 0 else cx,
+                     np.zeros(lo.shape[0]), lo[:, 0], hi[:, 0])
     elif dim == 2:
         total = _pieces_2d(shape, radius, centre, lo, hi)
     else:

@@ -73,6 +73,10 @@ class LinearSystem:
         """1^T F of an evaluated load."""
         return float(np.sum(F))
 
+    def power_of_loads(self, F: np.ndarray) -> np.ndarray:
+        """1^T F of each row of F."""
+        return np.sum(F, axis=1)
+
 
 @dataclass
 class Trajectory:
@@ -273,27 +277,6 @@ def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray
     return u_full, np.array(u, dtype=float), np.array(v, dtype=float), R, F0
 
 
-def _python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
-                 guard: StepGuard, state: tuple[np.ndarray, np.ndarray, np.ndarray, float],
-                 t0: float, steps: int, power: np.ndarray,
-                 on_step: Callable[[int, int], None] | None) -> None:
-    """Steps 1..steps one at a time (per-step hooks, algebraic rows, non-banded solves)."""
-    u, v, R, rate = state
-    dt = stepper.dt
-    for k in range(1, steps + 1):
-        t = t0 + k * dt
-        R_new = stepper.reduced_load(t)
-        old_rate = rate
-        u, v, biggest, rate = stepper.advance(u, v, R, R_new, guard.rate_w)
-        guard.advance(dt, old_rate, rate, stepper.last_g)
-        guard.check(k, t, u, biggest, rate, R_new)
-        R = R_new
-        power[k] = system.power_of_load(stepper.last_load, t)
-        rec.record(k, t, u, stepper.last_g)
-        if on_step is not None:
-            on_step(k, steps)
-
-
 def integrate(
     system: FirstOrderSystem,
     scheme: GS4FirstOrder,
@@ -332,7 +315,8 @@ def integrate(
         step_loop.CompiledLoop(stepper, system, rec, guard).run(u, v, R, rate, t0, dt, steps,
                                                                 power)
     else:
-        _python_loop(stepper, system, rec, guard, (u, v, R, rate), t0, steps, power, on_step)
+        step_loop.python_loop(stepper, system, rec, guard, (u, v, R, rate), t0, steps,
+                              power, on_step)
     wall = _time.perf_counter() - wall0
     return Trajectory(
         times=rec.times(), states=rec.states(), probe_times=t0 + dt * np.arange(steps + 1),

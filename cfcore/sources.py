@@ -143,6 +143,12 @@ class SourceEvaluator:
             self.touched += idx.size
         return out
 
+    def batch_add(self, times: np.ndarray, out: np.ndarray) -> None:
+        """out[j] += the heat input at times[j] (`cfcore.source_batch`)."""
+        from cfcore.source_batch import evaluate
+
+        evaluate(self, times, out)
+
     def power(self, t: float) -> float:
         """Power the body receives from the active sources at t [W] (uniform generation: q
         times the volume; a profile: the share inside the body, `body_power`)."""

@@ -16,10 +16,12 @@ resuming), so the checks are those of the Python loop. At 401 unknowns the Pytho
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cfcore import load_batch
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve, band_solve
 from cfcore.divergence import StepGuard
@@ -31,6 +33,7 @@ if TYPE_CHECKING:
 
 njit = kern.njit
 CHUNK_VALUES = 2_000_000  # loads held per chunk (16 MB of float64)
+PY_CHUNK = 256  # steps whose loads the step-by-step loop evaluates at once
 
 
 @njit(cache=True, nogil=True)
@@ -88,6 +91,7 @@ class CompiledLoop:
         assert isinstance(inner, BandedSolve), "the compiled loop steps banded factors only"
         self.parts: BandedSolve = inner
         self.probe_parts = self._probe_parts(recorder)
+        self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
@@ -113,16 +117,11 @@ class CompiledLoop:
         self.guard.unpack(state, rate)
 
     def _loads(self, t0: float, dt: float, k: int, end: int, R: np.ndarray, power: np.ndarray):
-        st, system = self.st, self.system
         m = end - k + 1
         Rs = np.empty((m + 1, len(R)))
-        G = np.empty((m, len(st.c)))
         Rs[0] = R
-        for j in range(m):
-            t = t0 + (k + j) * dt
-            Rs[j + 1] = st.reduced_load(t)
-            G[j] = st.last_g
-            power[k + j] = system.power_of_load(st.last_load, t)
+        Rs[1:], G, power[k:end + 1] = chunk_loads(self.st, self.system, t0, dt, k, end,
+                                                  self.buf)
         return Rs, G
 
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
@@ -148,6 +147,65 @@ class CompiledLoop:
         self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
         return Rs[m].copy(), float(rates[m])
+
+
+def chunk_loads(st: GS4Stepper, system: FirstOrderSystem, t0: float, dt: float, k: int,
+                end: int, buf: list | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(R, G, P) of steps k..end, one row a step: in one batch when the system's loads
+    batch (`cfcore.load_batch`; F in buf[0], reused while large enough), else one
+    `reduced_load` call per step; `st.last_g` and `st.last_load` are those of step `end`."""
+    m = end - k + 1
+    if load_batch.fully_batched(system):
+        times = t0 + (k + np.arange(m)) * dt
+        out = None
+        if buf is not None:
+            if not buf or buf[0].shape[0] < m:
+                buf[:] = [np.zeros((m, st.n))]
+            out = buf[0][:m]
+        R, G, F = load_batch.reduced_loads(st, times, out)
+        st.last_g, st.last_load = G[-1], F[-1]
+        return R, G, load_batch.powers(system, F, times)
+    R = np.empty((m, len(st.f)))
+    G = np.empty((m, len(st.c)))
+    P = np.empty(m)
+    for j in range(m):
+        t = t0 + (k + j) * dt
+        R[j] = st.reduced_load(t)
+        G[j] = st.last_g
+        P[j] = system.power_of_load(st.last_load, t)
+    return R, G, P
+
+
+def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
+                guard: StepGuard, state: tuple[np.ndarray, np.ndarray, np.ndarray, float],
+                t0: float, steps: int, power: np.ndarray,
+                on_step: Callable[[int, int], None] | None) -> None:
+    """Steps 1..steps one at a time (per-step hooks, algebraic rows, non-banded solves);
+    the loads of up to PY_CHUNK steps at a time when they batch, else one step's."""
+    u, v, R, rate = state
+    dt = stepper.dt
+    cap = max(min(CHUNK_VALUES // max(stepper.n, 1), PY_CHUNK), 1)
+    if not load_batch.fully_batched(system):
+        cap = 1
+    k, buf = 1, []  # type: tuple[int, list[np.ndarray]]
+    while k <= steps:
+        end = min(steps, k + cap - 1)
+        Rs, G, P = chunk_loads(stepper, system, t0, dt, k, end, buf)
+        for j in range(end - k + 1):
+            t = t0 + (k + j) * dt
+            R_new = Rs[j]
+            stepper.last_g = G[j]
+            old_rate = rate
+            u, v, biggest, rate = stepper.advance(u, v, R, R_new, guard.rate_w)
+            guard.advance(dt, old_rate, rate, G[j])
+            guard.check(k + j, t, u, biggest, rate, R_new)
+            R = R_new
+            power[k + j] = P[j]
+            rec.record(k + j, t, u, G[j])
+            if on_step is not None:
+                on_step(k + j, steps)
+        R = R.copy()  # a row of the load buffer, which the next chunk overwrites
+        k = end + 1
 
 
 def _empty(rows: int, cols: int):

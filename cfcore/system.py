@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore.load_batch import batchable
 from cfcore.material import Material
 
 Load = Callable[[float], np.ndarray]
@@ -43,6 +44,24 @@ def _zero_rates(values: Load) -> Load:
     return rates
 
 
+def _rows(vals: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """times -> the constant `vals` in every row."""
+    return lambda times: np.broadcast_to(vals, (len(times), len(vals))).copy()
+
+
+def _joined(fa: Callable[[np.ndarray], np.ndarray] | None,
+            fb: Callable[[np.ndarray], np.ndarray] | None):
+    """times -> [fa(times), fb(times)] side by side; None unless both batch."""
+    if fa is None or fb is None:
+        return None
+    return lambda times: np.hstack([fa(times), fb(times)])
+
+
+def _at(fn: Callable[[float], float], times: np.ndarray) -> np.ndarray:
+    """A scalar time function at each of the times."""
+    return np.array([fn(float(t)) for t in times], dtype=float)
+
+
 @dataclass(frozen=True)
 class Constraint:
     """Essential values u[dofs] = values(t), rates d/dt values(t) (finite differences if None)."""
@@ -50,11 +69,15 @@ class Constraint:
     dofs: np.ndarray
     values: Load
     rates: Load | None = None
+    # the same at many times, (m,) -> (m, n_dofs), where known (`cfcore.load_batch`)
+    batch_values: Callable[[np.ndarray], np.ndarray] | None = None
+    batch_rates: Callable[[np.ndarray], np.ndarray] | None = None
 
     @classmethod
     def none(cls) -> Constraint:
         """No constraint (no dofs)."""
-        return cls(np.zeros(0, dtype=np.int64), lambda t: np.zeros(0), lambda t: np.zeros(0))
+        return cls(np.zeros(0, dtype=np.int64), lambda t: np.zeros(0), lambda t: np.zeros(0),
+                   _rows(np.zeros(0)), _rows(np.zeros(0)))
 
     @classmethod
     def constant(cls, dofs: np.ndarray, values: np.ndarray | float) -> Constraint:
@@ -62,7 +85,7 @@ class Constraint:
         dofs = np.asarray(dofs, dtype=np.int64)
         vals = np.broadcast_to(np.asarray(values, dtype=float), dofs.shape).copy()
         zeros = np.zeros_like(vals)
-        return cls(dofs, lambda t: vals, lambda t: zeros)
+        return cls(dofs, lambda t: vals, lambda t: zeros, _rows(vals), _rows(zeros))
 
     @classmethod
     def timed(cls, dofs: np.ndarray, base: np.ndarray, terms) -> Constraint:
@@ -72,8 +95,16 @@ class Constraint:
             return cls.constant(dofs, base)
         dofs = np.asarray(dofs, dtype=np.int64)
         base = np.asarray(base, dtype=float).copy()
+
+        def values(times: np.ndarray) -> np.ndarray:  # the per-t sums in the same order
+            return base + sum(_at(f.at, times)[:, None] * w for f, w in terms)
+
+        def rates(times: np.ndarray) -> np.ndarray:
+            return sum(_at(f.rate, times)[:, None] * w for f, w in terms) + np.zeros_like(base)
+
         return cls(dofs, lambda t: base + sum(f.at(t) * w for f, w in terms),
-                   lambda t: sum(f.rate(t) * w for f, w in terms) + np.zeros_like(base))
+                   lambda t: sum(f.rate(t) * w for f, w in terms) + np.zeros_like(base),
+                   values, rates)
 
     def rate(self, t: float) -> np.ndarray:
         """The rates d/dt values(t) (central differences when none were given)."""
@@ -81,7 +112,8 @@ class Constraint:
 
     def shifted(self, offset: int) -> Constraint:
         """The same constraint on dofs numbered from `offset` in a larger vector."""
-        return Constraint(self.dofs + offset, self.values, self.rates)
+        return Constraint(self.dofs + offset, self.values, self.rates, self.batch_values,
+                          self.batch_rates)
 
     @staticmethod
     def join(a: Constraint, b: Constraint) -> Constraint:
@@ -94,6 +126,7 @@ class Constraint:
             np.concatenate([a.dofs, b.dofs]),
             lambda t: np.concatenate([a.values(t), b.values(t)]),
             lambda t: np.concatenate([a.rate(t), b.rate(t)]),
+            _joined(a.batch_values, b.batch_values), _joined(a.batch_rates, b.batch_rates),
         )
 
 
@@ -184,6 +217,34 @@ class CFSystem:
         """P from an already evaluated load vector F (its energy rows + the offset)."""
         return float(np.sum(F[: self.n_T])) + self.operators.power_offset
 
+    def power_of_loads(self, F: np.ndarray) -> np.ndarray:
+        """`power_of_load` of each row of F (m, n)."""
+        return np.sum(F[:, : self.n_T], axis=1) + self.operators.power_offset
+
+
+class JoinedLoad:
+    """[load_T(t), load_q(t)] (zeros for a missing flux load), per time or added into the
+    rows of an array (`cfcore.load_batch`)."""
+
+    def __init__(self, load_T: Load, load_q: Load | None, n_q: int):
+        """Prepare from the arguments (see the class docstring)."""
+        self.load_T, self.load_q, self.zeros_q = load_T, load_q, np.zeros(n_q)
+        n_T = getattr(load_T, "size", None)
+        # only when each part batches: a plain callable keeps its one call per step
+        if n_T is not None and batchable(load_T) and (load_q is None or batchable(load_q)):
+            self.size, self.n_T = int(n_T) + n_q, int(n_T)
+            self.batch_add = self._batch_add
+
+    def __call__(self, t: float) -> np.ndarray:
+        """The load at t."""
+        f_q = self.load_q(t) if self.load_q is not None else self.zeros_q
+        return np.concatenate([self.load_T(t), f_q])
+
+    def _batch_add(self, times: np.ndarray, out: np.ndarray) -> None:
+        self.load_T.batch_add(times, out[:, : self.n_T])  # type: ignore[attr-defined]
+        if self.load_q is not None:
+            self.load_q.batch_add(times, out[:, self.n_T:])  # type: ignore[attr-defined]
+
 
 def build_cf_system(ops: Operators, material: Material) -> CFSystem:
     """Assemble M, K, load for the fields the model needs (qF eliminated, qC only if tau > 0)."""
@@ -218,11 +279,6 @@ def build_cf_system(ops: Operators, material: Material) -> CFSystem:
     M = sp.block_diag([M_TT, M_qq], format="csr")
     K = sp.bmat([[K_TT, ops.div], [K_qT, K_qq]], format="csr")
     n_T, n_q = ops.n_T, ops.n_q
-    zeros_q = np.zeros(n_q)
-
-    def load(t: float) -> np.ndarray:
-        f_q = ops.load_q(t) if ops.load_q is not None else zeros_q
-        return np.concatenate([ops.load_T(t), f_q])
-
+    load = JoinedLoad(ops.load_T, ops.load_q, n_q)
     constraint = Constraint.join(ops.constraint_T, ops.constraint_q.shifted(n_T))
     return CFSystem(M, K, load, constraint, n_T, n_q, material, ops, tuple(notes))

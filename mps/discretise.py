@@ -15,6 +15,7 @@ from scipy.spatial import Delaunay, cKDTree
 
 from cfcore.cell_sampling import DualCells, LatticeCells, lattice_cells
 from cfcore.discretisation import Discretisation
+from cfcore.load_batch import TimedLoad
 from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
@@ -82,13 +83,7 @@ def _load(s: SetUp, built: Built, evaluator: SourceEvaluator):
     if s.variant.E1 and s.material.has_cattaneo_flux:  # eq. (85)'s rate term: of S only
         source = rate_load(evaluator, s.scene)
 
-    def load_T(t: float) -> np.ndarray:
-        out = source(t) + bload if has_volumetric else bload.copy()
-        for f, unit in timed:
-            out += f.at(t) * unit
-        return out
-
-    return load_T
+    return TimedLoad(source if has_volumetric else None, bload, timed)
 
 
 def probe_matrix(points: np.ndarray, probes: np.ndarray) -> sp.csr_matrix:

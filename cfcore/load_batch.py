@@ -1,0 +1,127 @@
+"""Loads of many steps at once: F(t_j), g(t_j), R(t_j) as arrays the compiled loop reads.
+
+A march's loads depend on t only, so those of a chunk of steps t_1..t_m can be evaluated
+before the chunk is stepped. Loads that know their structure carry `batch_add(times, out)`, adding
+the rows F(t_j) into out (m, n):
+
+    F(t) = F_0 + sum_j f_j(t) w_j + S(t)          (boundary load, timed sides, sources)
+
+(`mps.discretise.TimedLoad`, `cfcore.system.JoinedLoad`; the sources' S(t_j) by
+`cfcore.source_batch`), and constraints `batch_values` / `batch_rates`. The reduced load of
+`cfcore.march` is then one product per chunk,
+
+    R = F[:, f] - G K_fc^T - G' M_fc^T,
+
+instead of a Python call per step (7.5 of 13.6 us of a 401-unknown step, measured). A load
+without `batch` is called once per step as before (`stack`), so any callable still serves;
+the batch equals the per-step loads to round-off (tests/cfcore/test_load_batch.py).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from cfcore.march import GS4Stepper
+    from cfcore.protocols import FirstOrderSystem
+    from cfcore.system import Constraint
+
+
+def batchable(fn: Callable) -> bool:
+    """True when `fn` evaluates many times in one call (`batch_add`)."""
+    return callable(getattr(fn, "batch_add", None))
+
+
+def stack(fn: Callable[[float], np.ndarray], times: np.ndarray,
+          out: np.ndarray | None = None) -> np.ndarray:
+    """(m, n): fn(t_j) row by row, by `fn.batch_add` when it has one (into `out`, zeroed
+    here, when given: a buffer reused between chunks is not page-faulted again)."""
+    times = np.asarray(times, dtype=float)
+    if batchable(fn):
+        if out is None:
+            out = np.zeros((len(times), _width(fn, times)))
+        else:
+            out[...] = 0.0
+        fn.batch_add(times, out)  # type: ignore[attr-defined]
+        return out
+    rows = np.array([np.asarray(fn(float(t)), dtype=float) for t in times]).reshape(
+        len(times), -1)
+    if out is None:
+        return rows
+    out[...] = rows
+    return out
+
+
+def _width(fn, times: np.ndarray) -> int:
+    n = getattr(fn, "size", None)
+    return int(n) if n is not None else len(fn(float(times[0])))
+
+
+def constraint_rows(con: Constraint, times: np.ndarray, rates: bool = False) -> np.ndarray:
+    """(m, n_c): the essential values (or their rates) at each time."""
+    fn = con.batch_rates if rates else con.batch_values
+    if fn is not None:
+        return fn(np.asarray(times, dtype=float))
+    one = con.rate if rates else con.values
+    return np.array([np.asarray(one(float(t)), dtype=float) for t in times]).reshape(
+        len(times), len(con.dofs))
+
+
+def fully_batched(system: FirstOrderSystem) -> bool:
+    """True when the load and the constraint of `system` both evaluate in batches."""
+    con = system.constraint
+    return batchable(system.load) and (len(con.dofs) == 0 or con.batch_values is not None)
+
+
+def powers(system: FirstOrderSystem, F: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """P(t_j) of evaluated loads (rows of F): `power_of_loads` where the system has it."""
+    many = getattr(system, "power_of_loads", None)
+    if many is not None:
+        return np.asarray(many(F), dtype=float)
+    return np.array([system.power_of_load(F[j], float(t)) for j, t in enumerate(times)])
+
+
+def reduced_loads(stepper: GS4Stepper, times: np.ndarray, out: np.ndarray | None = None):
+    """(R (m, n_f), G (m, n_c), F (m, n)) at the times: `GS4Stepper.reduced_load` per row
+    (F into `out` when given; R is F itself when nothing is constrained)."""
+    system = stepper.system
+    F = stack(system.load, times, out)
+    if stepper.all_free:
+        return F, np.zeros((len(times), 0)), F
+    con = system.constraint
+    G = constraint_rows(con, times)
+    R = F[:, stepper.f] - stepper.K_fc.dot(G.T).T
+    if stepper.needs_rate:
+        R = R - stepper.M_fc.dot(constraint_rows(con, times, rates=True).T).T
+    return np.ascontiguousarray(R), G, F
+
+
+class TimedLoad:
+    """F(t) = S(t) + F_0 + sum_j f_j(t) w_j: sources S (None: none), a fixed load F_0 and
+    terms (f_j, w_j) of scalar time functions (`f.at`) times fixed vectors, per time or
+    added into the rows of an array (`batch_add`, when S has one)."""
+
+    def __init__(self, source: Callable[[float], np.ndarray] | None, base: np.ndarray,
+                 terms):
+        """Prepare from the arguments (see the class docstring)."""
+        self.source, self.base, self.terms = source, np.asarray(base, dtype=float), list(terms)
+        self.size = len(self.base)
+        if source is None or batchable(source):
+            self.batch_add = self._batch_add
+
+    def __call__(self, t: float) -> np.ndarray:
+        """The load at t."""
+        out = self.source(t) + self.base if self.source is not None else self.base.copy()
+        for f, unit in self.terms:
+            out += f.at(t) * unit
+        return out
+
+    def _batch_add(self, times: np.ndarray, out: np.ndarray) -> None:
+        if self.source is not None:
+            self.source.batch_add(times, out)  # type: ignore[attr-defined]
+        out += self.base
+        for f, unit in self.terms:
+            out += np.array([f.at(float(t)) for t in times])[:, None] * unit

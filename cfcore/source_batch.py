@@ -1,0 +1,131 @@
+"""The heat input of `cfcore.sources.SourceEvaluator` at many times in one pass.
+
+Per step the evaluator finds the points within a source's reach of its centre c(t), samples
+(or cell-averages, `cfcore.cell_sampling`) the profile there and renormalises the row to the
+body's share of the power (erratum E6),
+
+    P_i(t_j) = P_body(c_j) g(x_i - c_j) w_i / sum_k g(x_k - c_j) w_k,
+
+about 300 us of Python a step on the 1e4-particle square path (measured), twice its lattice
+solve. Here the steps of a chunk share one candidate set while their centres stay within half
+a reach of the first (the per-step anchor rule of `SourceEvaluator._within`), every
+(step, point) pair within reach is evaluated in one array and the rows are renormalised by
+a segmented sum. A still source's cached distribution is scaled per row. What this module
+does not batch (goldak, the cylindrical and expression profiles, dual cells of clouds) is
+evaluated step by step as before. Both ways agree to round-off (the row sums are summed in
+another order; tests/cfcore/test_load_batch.py).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from cfcore.cell_sampling import HARD_EDGED, LatticeCells
+
+if TYPE_CHECKING:
+    from cfcore.scene import Source
+    from cfcore.sources import SourceEvaluator
+
+POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
+
+
+def positions(s: Source, times: np.ndarray) -> np.ndarray:
+    """(m, d) centres: `Source.position_at` at every time (the legs summed in its order)."""
+    x = np.broadcast_to(np.asarray(s.position, dtype=float), (len(times), len(s.position)))
+    t_prev = 0.0
+    for leg in s.path:
+        span = np.maximum(np.minimum(times, leg.until) - t_prev, 0.0)
+        x = x + span[:, None] * np.asarray(leg.velocity[: x.shape[1]], dtype=float)
+        t_prev = leg.until
+    return x
+
+
+def _batches(ev: SourceEvaluator, s: Source) -> bool:
+    """True when the moving source's rows are evaluated here rather than step by step."""
+    if s.shape not in POINT_SAMPLED or not np.isfinite(s.reach):
+        return False
+    if s.shape == "uniform" and s.radius == 0.0:
+        return False
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    return not hard or isinstance(ev.cells, LatticeCells)
+
+
+def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
+    """out[j] += ev(t_j) for every time (out: (m, N), any strides)."""
+    times = np.asarray(times, dtype=float)
+    for i, s in enumerate(ev.sources):
+        on = np.flatnonzero([s.active(float(t)) for t in times])
+        if not on.size:
+            continue
+        f = ev.histories[i]
+        scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
+        still = not s.moving
+        if still or not _batches(ev, s):
+            from cfcore import profiles
+
+            if still and not profiles.varies_in_time(s):
+                idx, q = ev._distribution(i, s, float(times[on[0]]))
+                rows = q[None, :] if scale is None else q[None, :] * scale[:, None]
+                out[on[:, None], idx[None, :]] += rows
+                continue
+            for n, j in enumerate(on):
+                idx, q = ev._distribution(i, s, float(times[j]))
+                out[j, idx] += q if scale is None else q * scale[n]
+            continue
+        _moving(ev, s, times[on], on, scale, out)
+
+
+def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
+            scale: np.ndarray | None, out: np.ndarray) -> None:
+    """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows]."""
+    dim = ev.dim
+    c = positions(s, times)[:, :dim]
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+    j = 0
+    while j < len(c):
+        anchor = c[j]
+        far = np.flatnonzero(np.sum((c[j:] - anchor) ** 2, axis=1) > (0.5 * reach) ** 2)
+        end = j + (int(far[0]) if far.size else len(c) - j)
+        cand = np.asarray(ev.tree.query_ball_point(anchor, 1.5 * reach), dtype=np.intp)
+        cand.sort()
+        _group(ev, s, c[j:end], cand, reach, hard,
+               rows[j:end], None if scale is None else scale[j:end], out)
+        j = end
+
+
+def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reach: float,
+           hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
+    """One candidate set's steps: every (step, point) within reach at once."""
+    from cfcore.sources import power_to_peak
+
+    r2 = np.sum((ev.points[cand][None, :, :] - c[:, None, :]) ** 2, axis=2)  # (m, n_cand)
+    step, col = np.nonzero(r2 <= reach**2)  # row-major: per step in the candidates' order
+    idx = cand[col]
+    if hard:
+        assert isinstance(ev.cells, LatticeCells)
+        d = ev.cells.lo.shape[1]
+        from cfcore.cell_sampling import cell_average
+
+        g = cell_average(s.shape, s.radius, c[step][:, :d], ev.cells.lo[idx], ev.cells.hi[idx])
+    elif s.shape == "uniform":
+        g = np.ones(idx.size)
+    else:
+        g = np.exp(-r2[step, col] / s.radius**2)
+    gw = g * ev.weights[idx]
+    if not ev.normalise:
+        q = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
+                          thickness=ev.thickness) * gw
+    else:
+        total = np.bincount(step, gw, minlength=len(c))
+        target = np.array([ev.body_power(s, centre) for centre in c])
+        empty = np.flatnonzero(total <= 0.0)
+        for e in empty:  # no point within reach: the power on the nearest point
+            _, near = ev.tree.query(c[e])
+            out[rows[e], near] += target[e] if scale is None else target[e] * scale[e]
+        q = target[step] * gw / np.where(total <= 0.0, 1.0, total)[step]
+    if scale is not None:
+        q = q * scale[step]
+    out[rows[step], idx] += q  # each (step, point) pair once
