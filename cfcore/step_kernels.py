@@ -66,7 +66,9 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
     p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
     B_ptr, B_idx, B_val = _seg(I, io, 6), _seg(I, io, 7), _seg(F, fo, 2)
     w, r, b = _seg(work, wo, 0), _seg(work, wo, 1), _seg(work, wo, 2)
+    M_d = _seg(F, fo, 5)
     w_new, w_old, c_v = scal[0], scal[1], scal[2]
+    diagonal, natural = scal[5] > 0.0, scal[6] > 0.0
     n = r.shape[0]
     rate = 0.0
     for i in range(n):
@@ -76,12 +78,15 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
         acc = 0.0
         for k in range(K_ptr[i], K_ptr[i + 1]):
             acc += K_val[k] * w[K_idx[k]]
-        for k in range(M_ptr[i], M_ptr[i + 1]):
-            acc += M_val[k] * v[M_idx[k]]
+        if diagonal:  # M_d: the diagonal of M, every stored entry of M on it
+            acc += M_d[i] * v[i]
+        else:
+            for k in range(M_ptr[i], M_ptr[i + 1]):
+                acc += M_val[k] * v[M_idx[k]]
         r[i] = w_new * R_new[i] + w_old * R_n[i] - acc
     for i in range(b.shape[0]):
-        row = perm[i]
-        acc = r[p[row]]
+        row = i if natural else perm[i]
+        acc = r[i] if natural else r[p[row]]
         for k in range(B_ptr[row], B_ptr[row + 1]):
             acc -= B_val[k] * r[q[B_idx[k]]]
         b[i] = acc
@@ -96,8 +101,12 @@ def back_update(I, io, F, fo, work, wo, y, u, v, scal):  # pragma: no cover
     C_ptr, C_idx, C_val = _seg(I, io, 11), _seg(I, io, 12), _seg(F, fo, 4)
     r, dv = _seg(work, wo, 1), _seg(work, wo, 3)
     c_v, c_dv = scal[3], scal[4]
-    for i in range(y.shape[0]):
-        dv[p[perm[i]]] = y[i]
+    if scal[6] > 0.0:  # p and perm the identity: y is dv's first rows
+        for i in range(y.shape[0]):
+            dv[i] = y[i]
+    else:
+        for i in range(y.shape[0]):
+            dv[p[perm[i]]] = y[i]
     for i in range(q.shape[0]):
         acc = 0.0
         for k in range(Q_ptr[i], Q_ptr[i + 1]):
@@ -129,18 +138,26 @@ class PackedStep:
     """The fused step of one stepper: K, M and the prepared solve's parts packed once."""
 
     def __init__(self, K, M, parts, scal: Sequence[float] | np.ndarray):
-        """Prepare from the arguments (see the class docstring)."""
+        """Prepare from the arguments (see the class docstring); a diagonal M is applied
+        as a vector and identity maps p, perm skip their gathers (scal[5], scal[6]): the
+        row loop over M and the two index levels were a third of rhs_reduced (1e4, 2D)."""
         n = K.shape[0]
+        M_d = M.diagonal()
+        diagonal = M.nnz == np.count_nonzero(M_d)  # every stored entry a nonzero diagonal
         K, M = csr_parts(K), csr_parts(M)
+        nb = len(parts.perm)
+        natural = bool(np.array_equal(parts.p[:nb], np.arange(nb))
+                       and np.array_equal(parts.perm, np.arange(nb)) and len(parts.p) == nb)
         self.I, self.io = _pack([K[0], K[1], M[0], M[1], parts.p, parts.q, parts.B[0],
                                  parts.B[1], parts.perm, parts.Q[0], parts.Q[1], parts.C[0],
                                  parts.C[1]], INDEX)
-        self.F, self.fo = _pack([K[2], M[2], parts.B[2], parts.Q[2], parts.C[2]], np.float64)
-        nb = len(parts.perm)
+        self.F, self.fo = _pack([K[2], M[2], parts.B[2], parts.Q[2], parts.C[2],
+                                 M_d if diagonal else np.zeros(0)], np.float64)
         self.work, self.wo = _pack([np.zeros(n), np.zeros(n), np.zeros(nb), np.zeros(n)],
                                    np.float64)
         self.b = self.work[self.wo[2]:self.wo[3]]
-        self.scal = np.ascontiguousarray(scal, dtype=np.float64)
+        self.scal = np.ascontiguousarray(
+            list(scal) + [1.0 if diagonal else 0.0, 1.0 if natural else 0.0], dtype=np.float64)
         self.solve = parts.solve_permuted
 
     def __call__(self, u, v, R_n, R_new, rate_w) -> tuple[float, float]:
@@ -171,6 +188,18 @@ def reduced_load(F, f, ptr, idx, val, g, out):  # pragma: no cover
         for k in range(ptr[i], ptr[i + 1]):
             acc -= val[k] * g[idx[k]]
         out[i] = acc
+
+
+@njit(cache=True, nogil=True)
+def reduced_rows(F, f, ptr, idx, val, G, out):  # pragma: no cover
+    """out[j] = F[j, f] - A G[j] for every row j (`reduced_load` of a chunk of steps)."""
+    for j in range(out.shape[0]):
+        Fj, gj, oj = F[j], G[j], out[j]
+        for i in range(oj.shape[0]):
+            acc = Fj[f[i]]
+            for k in range(ptr[i], ptr[i + 1]):
+                acc -= val[k] * gj[idx[k]]
+            oj[i] = acc
 
 
 def indices(a) -> np.ndarray:

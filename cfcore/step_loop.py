@@ -32,8 +32,10 @@ if TYPE_CHECKING:
     from cfcore.march import GS4Stepper
 
 njit = kern.njit
-CHUNK_VALUES = 2_000_000  # loads held per chunk (16 MB of float64)
-PY_CHUNK = 256  # steps whose loads the step-by-step loop evaluates at once
+# loads held per chunk: 64k values (512 kB) stay in the cache between their evaluation and
+# the steps (2e6, 16 MB, made the loads 7 us of a 14 us step at 401 unknowns, measured)
+CHUNK_VALUES = 1 << 16
+PY_CHUNK = (8, 256)  # fewest and most steps whose loads the step-by-step loop batches
 
 
 @njit(cache=True, nogil=True)
@@ -45,39 +47,68 @@ def _csr_row_dot(ptr, idx, val, x, i):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
+def after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big, probe_parts,
+                probes, j, rate):  # pragma: no cover
+    """Complete step j from the solve's y: u, v, the growth guard's bound and the probes;
+    False when the step goes to Python's checks (a non-finite rate, max |u| past the
+    guard's global trigger)."""
+    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
+    biggest = kern.back_update(I, io, F, fo, work, wo, y, u, v, scal)
+    gj = G[j]
+    for i in range(gj.shape[0]):
+        a = abs(gj[i])
+        if a > gp[1]:
+            gp[1] = a
+    gp[0] += gp[6] * max(rates[j], rate)
+    rates[j + 1] = rate
+    big[j] = biggest
+    for i in range(probes.shape[1]):
+        probes[j, i] = (_csr_row_dot(Pf_ptr, Pf_idx, Pf_val, u, i)
+                        + _csr_row_dot(Pc_ptr, Pc_idx, Pc_val, gj, i))
+    limit = gp[3] * (gp[1] + gp[2] * gp[0]) if gp[5] > 0.0 else gp[4]
+    return abs(rate) < np.inf and biggest <= limit
+
+
+@njit(cache=True, nogil=True)
 def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, scal, gp,
                 rates, big, probe_parts, probes, j0):  # pragma: no cover
     """Steps j0.. of a chunk (R[j], R[j+1]: loads at t_n, t_{n+1}; G[j]: g at t_{n+1});
     returns the first step to hand to Python's checks, or the chunk length."""
-    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
     b = kern._seg(work, wo, 2)
     m = R.shape[0] - 1
     for j in range(j0, m):
         rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
         band_solve(band, kl, ku, piv, b)
-        biggest = kern.back_update(I, io, F, fo, work, wo, b, u, v, scal)
-        gj = G[j]
-        for i in range(gj.shape[0]):
-            a = abs(gj[i])
-            if a > gp[1]:
-                gp[1] = a
-        gp[0] += gp[6] * max(rates[j], rate)
-        rates[j + 1] = rate
-        big[j] = biggest
-        for i in range(probes.shape[1]):
-            probes[j, i] = (_csr_row_dot(Pf_ptr, Pf_idx, Pf_val, u, i)
-                            + _csr_row_dot(Pc_ptr, Pc_idx, Pc_val, gj, i))
-        limit = gp[3] * (gp[1] + gp[2] * gp[0]) if gp[5] > 0.0 else gp[4]
-        if not (abs(rate) < np.inf and biggest <= limit):
+        if not after_solve(I, io, F, fo, work, wo, b, u, v, G, scal, gp, rates, big,
+                           probe_parts, probes, j, rate):
+            return j
+    return m
+
+
+def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) -> int:
+    """`march_chunk` around a solve called from Python (CHOLMOD, SuperLU, the lattice
+    solve, AMG-CG): two compiled calls a step instead of the per-step Python checks."""
+    m = R.shape[0] - 1
+    for j in range(j0, m):
+        rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R[j], R[j + 1],
+                                rate_w, p.scal)
+        y = p.solve(p.b)
+        if not after_solve(p.I, p.io, p.F, p.fo, p.work, p.wo, y, u, v, G, p.scal, gp, rates,
+                           big, probe_parts, probes, j, rate):
             return j
     return m
 
 
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
-    """True when the compiled loop serves: banded inner solve, fused step, no per-step hook."""
+    """True when the chunked loop serves: a fused step (compiled kernels, no algebraic rows)
+    and no per-step hook; the whole step is compiled when the inner solve is banded."""
+    return not per_step_hooks and stepper.solve.inner is not None and stepper.fused()
+
+
+def compiled_solve(stepper: GS4Stepper) -> bool:
+    """True when the chunked loop's solve is compiled too (the banded LU, 1D)."""
     inner = stepper.solve.inner
-    return (not per_step_hooks and inner is not None and inner.kind == "banded"
-            and stepper.fused())
+    return inner is not None and inner.kind == "banded"
 
 
 class CompiledLoop:
@@ -88,10 +119,10 @@ class CompiledLoop:
         """Prepare from the arguments (see the class docstring)."""
         self.st, self.system, self.rec, self.guard = stepper, system, recorder, guard
         inner = stepper.solve.inner
-        assert isinstance(inner, BandedSolve), "the compiled loop steps banded factors only"
-        self.parts: BandedSolve = inner
+        self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
+        self.Rs = np.empty((0, len(stepper.f)))
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
@@ -108,7 +139,7 @@ class CompiledLoop:
         """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
         k = 1
         nf = len(u)
-        cap = max(CHUNK_VALUES // max(nf, 1) - 1, 1)
+        cap = max(CHUNK_VALUES // max(nf, 1) - 1, PY_CHUNK[0])
         state = self.guard.packed(dt)
         while k <= steps:
             end = min(self.rec.next_output(k, steps), k + cap - 1)
@@ -118,10 +149,12 @@ class CompiledLoop:
 
     def _loads(self, t0: float, dt: float, k: int, end: int, R: np.ndarray, power: np.ndarray):
         m = end - k + 1
-        Rs = np.empty((m + 1, len(R)))
+        if self.Rs.shape[0] < m + 1:  # one buffer for all chunks (fresh pages cost faults)
+            self.Rs = np.empty((m + 1, len(R)))
+        Rs = self.Rs[:m + 1]
         Rs[0] = R
-        Rs[1:], G, power[k:end + 1] = chunk_loads(self.st, self.system, t0, dt, k, end,
-                                                  self.buf)
+        _, G, power[k:end + 1] = chunk_loads(self.st, self.system, t0, dt, k, end, self.buf,
+                                             Rs[1:])
         return Rs, G
 
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
@@ -135,9 +168,13 @@ class CompiledLoop:
         hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
-            j = march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku, u, v,
-                            Rs, G, self.guard.rate_w, p.scal, state, rates, big,
-                            self.probe_parts, probes, j)
+            if b is None:
+                j = solve_chunk(p, u, v, Rs, G, self.guard.rate_w, state, rates, big,
+                                self.probe_parts, probes, j)
+            else:
+                j = march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku,
+                                u, v, Rs, G, self.guard.rate_w, p.scal, state, rates, big,
+                                self.probe_parts, probes, j)
             if j < m:  # a step the compiled trigger hands back: Python's checks decide
                 self.guard.recent = (hist + [float(x) for x in big[:j]])[-3:]
                 self.guard.unpack(state, float(rates[j + 1]))
@@ -150,22 +187,24 @@ class CompiledLoop:
 
 
 def chunk_loads(st: GS4Stepper, system: FirstOrderSystem, t0: float, dt: float, k: int,
-                end: int, buf: list | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(R, G, P) of steps k..end, one row a step: in one batch when the system's loads
-    batch (`cfcore.load_batch`; F in buf[0], reused while large enough), else one
-    `reduced_load` call per step; `st.last_g` and `st.last_load` are those of step `end`."""
+                end: int, buf: list | None = None, out_R: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(R, G, P) of steps k..end, one row a step (R into out_R when given): in one batch
+    when the system's loads batch (`cfcore.load_batch`; F in buf[0], reused while large
+    enough), else one `reduced_load` call per step; `st.last_g` and `st.last_load` are
+    those of step `end`."""
     m = end - k + 1
     if load_batch.fully_batched(system):
         times = t0 + (k + np.arange(m)) * dt
-        out = None
-        if buf is not None:
+        out_F = None
+        if buf is not None and not st.all_free:
             if not buf or buf[0].shape[0] < m:
                 buf[:] = [np.zeros((m, st.n))]
-            out = buf[0][:m]
-        R, G, F = load_batch.reduced_loads(st, times, out)
+            out_F = buf[0][:m]
+        R, G, F = load_batch.reduced_loads(st, times, out_F, out_R)
         st.last_g, st.last_load = G[-1], F[-1]
         return R, G, load_batch.powers(system, F, times)
-    R = np.empty((m, len(st.f)))
+    R = np.empty((m, len(st.f))) if out_R is None else out_R
     G = np.empty((m, len(st.c)))
     P = np.empty(m)
     for j in range(m):
@@ -184,13 +223,14 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
     the loads of up to PY_CHUNK steps at a time when they batch, else one step's."""
     u, v, R, rate = state
     dt = stepper.dt
-    cap = max(min(CHUNK_VALUES // max(stepper.n, 1), PY_CHUNK), 1)
+    cap = min(max(CHUNK_VALUES // max(stepper.n, 1), PY_CHUNK[0]), PY_CHUNK[1])
     if not load_batch.fully_batched(system):
         cap = 1
     k, buf = 1, []  # type: tuple[int, list[np.ndarray]]
+    R_buf = np.empty((cap, len(stepper.f)))
     while k <= steps:
         end = min(steps, k + cap - 1)
-        Rs, G, P = chunk_loads(stepper, system, t0, dt, k, end, buf)
+        Rs, G, P = chunk_loads(stepper, system, t0, dt, k, end, buf, R_buf[:end - k + 1])
         for j in range(end - k + 1):
             t = t0 + (k + j) * dt
             R_new = Rs[j]

@@ -90,7 +90,8 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     return {"model": model, "dim": dim, "scene": scene.id, "n_particles": int(system.n_T),
             "unknowns": int(system.n), "condensed": bool(stepper.solve.condensed),
             "solver": stepper.solve.method, "fused": stepper.fused(),
-            "compiled_loop": step_loop.applies(stepper, False), "setup_s": setup,
+            "compiled_loop": step_loop.applies(stepper, False) and step_loop.compiled_solve(
+                stepper), "chunked_loop": step_loop.applies(stepper, False), "setup_s": setup,
             "per_step_s": per_step, "solve_s": t_solve, "bare_solve_s": t_bare,
             "matvec_s": t_matvec, "fast_matvec_s": t_fast, "floor_s": floor,
             "ratio": per_step / floor, "solve_ratio": per_step / (t_solve + t_matvec),
@@ -140,7 +141,8 @@ def run(quick: bool) -> dict:
                  ["model", "dim", "N", "unknowns", "solver", "loop", "step [s]",
                   "solve [s]", "K u [s]", "ratio", "vs prepared solve"],
                  [[r["model"], r["dim"], r["n_particles"], r["unknowns"], r["solver"],
-                   "compiled" if r["compiled_loop"] else ("fused" if r["fused"] else "numpy"),
+                   "compiled" if r["compiled_loop"] else ("chunked" if r["chunked_loop"] else
+                                                          "fused" if r["fused"] else "numpy"),
                    r["per_step_s"], r["bare_solve_s"], min(r["fast_matvec_s"], r["matvec_s"]),
                    r["ratio"], r["solve_ratio"]] for r in rows])
     return {"rows": rows, "step_cost_ratio": worst, "step_cost_ratio_max": worst,
