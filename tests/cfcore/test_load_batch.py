@@ -1,4 +1,4 @@
-"""Loads evaluated in batches (cfcore.load_batch, cfcore.source_batch) against the per-step path."""
+"""Loads in batches (cfcore.load_batch, cfcore.source_batch) against the per-step path."""
 
 from __future__ import annotations
 
