@@ -35,10 +35,13 @@ import math
 import numpy as np
 from scipy.special import erf
 
+from cfcore.step_kernels import AVAILABLE
+
 HARD_EDGED = ("truncated-gaussian", "uniform")
 NODES = 8  # Gauss-Legendre points per piece (2D) or per transverse axis (3D)
 DEPTH = 7  # halvings of a cut dual triangle on a cloud (leaves 1/128 of its size)
 _XI, _WQ = np.polynomial.legendre.leggauss(NODES)
+COMPILED = AVAILABLE  # the compiled cell loops of `cfcore.cell_kernels` (numba present)
 
 
 def lattice_cells(points: np.ndarray, spacing: tuple[float, ...], lower: np.ndarray,
@@ -114,6 +117,14 @@ def cell_average(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
         cx = centre[..., 0]
         total = _row(shape, radius, radius, float(cx) if np.ndim(cx) == 0 else cx,
                      np.zeros(lo.shape[0]), lo[:, 0], hi[:, 0])
+    elif COMPILED:  # one loop over the cells (`cfcore.cell_kernels`)
+        from cfcore import cell_kernels
+
+        c = np.ascontiguousarray(np.broadcast_to(centre, lo.shape), dtype=float)
+        total = np.empty(lo.shape[0])
+        kernel = cell_kernels.pieces_2d if dim == 2 else cell_kernels.tensor_3d
+        kernel(shape == "uniform", float(radius), c, np.ascontiguousarray(lo, dtype=float),
+               np.ascontiguousarray(hi, dtype=float), _XI, _WQ, total)
     elif dim == 2:
         total = _pieces_2d(shape, radius, centre, lo, hi)
     else:

@@ -120,7 +120,7 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
                           thickness=ev.thickness) * gw
     else:
         total = np.bincount(step, gw, minlength=len(c))
-        target = np.array([ev.body_power(s, centre) for centre in c])
+        target = _targets(ev, s, c)
         empty = np.flatnonzero(total <= 0.0)
         for e in empty:  # no point within reach: the power on the nearest point
             _, near = ev.tree.query(c[e])
@@ -129,3 +129,21 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
     if scale is not None:
         q = q * scale[step]
     out[rows[step], idx] += q  # each (step, point) pair once
+
+
+def _targets(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:
+    """`SourceEvaluator.body_power` at each centre: the full power where the profile's
+    support lies inside a box-shaped body (`source_support._support_inside`, vectorised;
+    its per-step call was half the batch on the square path), else the per-step call."""
+    out = np.empty(len(c))
+    dom = ev.domain
+    inside = np.zeros(len(c), dtype=bool)
+    if dom is not None and dom.shape in ("interval", "rectangle", "box"):
+        rho = 9.0 * s.radius if s.shape == "gaussian" else s.radius
+        size = np.asarray(dom.size, dtype=float)[: c.shape[1]]
+        if len(size) == c.shape[1]:
+            inside = np.all(c - rho >= 0.0, axis=1) & np.all(c + rho <= size, axis=1)
+    out[inside] = float(s.power) * 1.0  # body_power: P times the share 1
+    for j in np.flatnonzero(~inside):
+        out[j] = ev.body_power(s, c[j])
+    return out

@@ -66,3 +66,28 @@ def test_dual_cells_of_a_cloud():
                         ("truncated-gaussian", np.pi * 0.3**2 * (1.0 - np.exp(-1.0)))):
         got = float(np.sum(cells.mean(shape, 0.3, np.array([0.5, 0.5]), idx) * cells.area))
         assert abs(got - want) < 1e-4 * want, (shape, got, want)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("shape", ["uniform", "truncated-gaussian"])
+def test_compiled_cell_average_equals_numpy(shape, dim, monkeypatch):
+    """cfcore.cell_kernels against the numpy quadrature, one centre per cell (a batch of
+    steps) and one for all: equal to round-off; a shifted centre is told apart."""
+    from cfcore import cell_sampling
+    from cfcore.step_kernels import AVAILABLE
+
+    if not AVAILABLE:
+        pytest.skip("numba absent: only the numpy quadrature runs")
+    rng = np.random.default_rng(10 + dim)
+    lo = rng.uniform(-1.2, 1.0, (300, dim))
+    hi = lo + rng.uniform(0.05, 0.4, (300, dim))
+    centres = rng.uniform(-0.3, 0.3, (300, dim))
+    got = [cell_average(shape, 1.0, c, lo, hi) for c in (centres, centres[0])]
+    monkeypatch.setattr(cell_sampling, "COMPILED", False)
+    want = [cell_average(shape, 1.0, c, lo, hi) for c in (centres, centres[0])]
+    for g, w in zip(got, want, strict=True):
+        assert np.abs(w).max() > 0.1
+        err = float(np.abs(g - w).max() / np.abs(w).max())
+        assert err < 1e-13, f"compiled vs numpy: {err:.3g}"
+    shifted = cell_average(shape, 1.0, centres + 1e-6, lo, hi)
+    assert float(np.abs(shifted - want[0]).max()) > 1e-10

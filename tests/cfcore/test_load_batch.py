@@ -48,6 +48,12 @@ def _ramped(sc: Scene) -> Scene:
     return replace(sc, sources=srcs)
 
 
+def _at_edge(sc: Scene) -> Scene:
+    """The source started 3.5 mm from the left edge: its disc (r_s = 3 mm) crosses it."""
+    return replace(sc, sources=tuple(replace(s, position=(0.0035, s.position[1]))
+                                     for s in sc.sources))
+
+
 CASES = {  # id: (scene, model) covering F/C/J, 1D/2D/3D, still and moving sources, g(t)
     "erf-bar F 1D timed ends": (lambda: _timed_ends(_scene("erf-bar", 60, 40)), "F"),
     "carey-tsai C 1D": (lambda: _scene("carey-tsai", 60, 40), "C"),
@@ -58,6 +64,8 @@ CASES = {  # id: (scene, model) covering F/C/J, 1D/2D/3D, still and moving sourc
                                                "F"),
     "two-sources J 2D ramped": (lambda: _ramped(_scene("two-sources-jeffreys", 20, 30)), "J"),
     "thin-plate F 2D point-sampled gaussian": (lambda: _scene("thin-plate-2d", 20, 20), "F"),
+    "edge-approach C 2D (body share < 1)": (lambda: _at_edge(_scene("cattaneo-edge-approach",
+                                                                     20, 200)), "C"),
     "square-pulsed C 2D still": (lambda: _scene("square-pulsed-cattaneo", 20, 20), "C"),
     "box C 3D moving": (lambda: _scene("square-path-cattaneo", 8, 20, box=True), "C"),
     "goldak J 3D (per-step inside the batch)": (lambda: _scene("goldak-weld-jeffreys", 8, 10),
@@ -134,3 +142,21 @@ def test_positions_equal_position_at():
     expected = np.array([src.position_at(float(t)) for t in times])
     got = source_batch.positions(src, times)
     assert np.array_equal(got, expected), f"max diff {np.abs(got - expected).max():.3g}"
+
+
+@pytest.mark.parametrize("case", ["square-path F 2D moving, cell averaged", "carey-tsai C 1D"])
+def test_step_by_step_loop_with_batched_loads(case):
+    """With an `observe` hook the march steps one at a time (cfcore.step_loop.python_loop),
+    still reading batched loads: the same run as the chunked loop, to round-off."""
+    sc = CASES[case][0]()
+    d, system, _ = _systems(sc)
+    scheme = first_order_scheme(sc.integrator)
+    steps = int(round(sc.time.end / sc.time.dt))
+    seen = []
+    runs = [integrate(system, scheme, sc.time.dt, steps, d.initial_T,
+                      probe_matrix=d.probe_matrix, observe=obs)
+            for obs in (None, lambda k, t, u: seen.append(k))]
+    assert seen == list(range(steps + 1))
+    for name in ("states", "probes", "power"):
+        err = _close(getattr(runs[0], name), getattr(runs[1], name))
+        assert err <= RTOL, f"{case}: {name} differ by {err:.3g}"
