@@ -37,6 +37,7 @@ SOURCE_SHAPES = ("gaussian", "truncated-gaussian", "uniform", "plane-pulse", "go
                  "gaussian-column", "laser", "expression")
 FORMULATIONS = ("collocated", "pairwise", "pairwise-upwind")
 FRAMES = ("lab", "source")
+WEIGHTS = ("thesis", "quadratic")  # MPS kernel: eq. (3) r_e / r - 1, or (1 - r / r_e)^2
 
 
 def _history(x) -> TimeFunction | None:
@@ -314,6 +315,12 @@ class DiscretizationChoice:
     frame: str = "lab"
     weight: str = "thesis"
     variant: str = "ours"  # `cfcore.variant.Variant.parse`: ours, thesis or a flag list
+
+    def __post_init__(self):
+        """Refuse a kernel weight that is not one of `WEIGHTS` (the MPS solver has no other)."""
+        if self.weight not in WEIGHTS:
+            raise SceneError(f"discretization.weight must be one of {', '.join(WEIGHTS)}, "
+                             f"got {self.weight!r}")
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,7 @@ from cfcore.scene import (
     FORMULATIONS,
     FRAMES,
     SHAPES,
+    WEIGHTS,
     Boundary,
     DiscretizationChoice,
     Domain,
@@ -274,9 +275,7 @@ def _discretization(r: Reader, material: Material, sources, time) -> Discretizat
     kernel_radius = r.number("kernel_radius", 2.1, minimum=1.0)
     formulation = r.choice("formulation", FORMULATIONS, "collocated")
     frame = r.choice("frame", FRAMES, "lab")
-    weight = r.string("weight", "thesis")
-    if not ID_RE.fullmatch(weight):
-        raise SceneError(f"discretization.weight must match [a-z0-9-]+, got {weight!r}")
+    weight = r.choice("weight", WEIGHTS, "thesis")
     variant = r.string("variant", "ours")
     from cfcore.variant import Variant
 

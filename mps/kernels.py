@@ -14,7 +14,7 @@ import itertools
 
 import numpy as np
 
-WEIGHTS = ("thesis", "quadratic")
+from cfcore.scene import WEIGHTS  # the scene file checks against the same list
 
 
 def weight(r: np.ndarray, r_e: float, kind: str = "thesis") -> np.ndarray:

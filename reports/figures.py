@@ -32,7 +32,8 @@ def convergence_plot(study: dict, path: Path) -> Path:
     e = np.array([r["error"] for r in runs], dtype=float)
     if len(x):
         p_obs = study.get("observed_order")
-        obs = "-" if p_obs is None else f"{p_obs:.3f}"
+        obs = (("n/a, round-off" if study.get("order_note") else "-") if p_obs is None
+               else f"{p_obs:.3f}")
         ax.loglog(x, e, "o-", label=f"{study['solver']} (observed {obs})")
         p = study.get("expected_order")
         if p:

@@ -112,6 +112,23 @@ def verdict_counts(studies: list[dict]) -> str:
             f"{n['info']} info (no gate).")
 
 
+def order_cell(study: dict):
+    """The observed order for the gates table: the number, or "n/a (round-off)" when the
+    study's errors sit at round-off (`verification.studies.study.fitted_orders`)."""
+    if study["observed_order"] is None and study.get("order_note"):
+        return "n/a (round-off)"
+    return study["observed_order"]
+
+
+def _order_text(study: dict) -> str:
+    if study.get("order_note"):
+        return f"Observed order {study['order_note']}. "
+    if study["observed_order"] is None:
+        return ""
+    return (f"Observed order {fmt(study['observed_order'])} (pairwise "
+            + ", ".join(fmt(p) for p in study["pairwise_orders"]) + "). ")
+
+
 def _studies(doc: _Doc, results: dict) -> None:
     studies = results.get("studies", [])
     doc.section("Verification gates")
@@ -119,7 +136,7 @@ def _studies(doc: _Doc, results: dict) -> None:
              "shown for reference and never counted as passed.")
     doc.table(["study", "scene", "solver", "norm", "observed order", "expected", "gate",
                "verdict"],
-              [[s["name"], s["scene"], s["solver"], s["norm"], s["observed_order"],
+              [[s["name"], s["scene"], s["solver"], s["norm"], order_cell(s),
                 s["expected_order"], s["gate"], verdict(s).upper()] for s in studies])
     for s in studies:
         if s["kind"] == "agreement":  # shown in the per-scene sections
@@ -129,16 +146,15 @@ def _studies(doc: _Doc, results: dict) -> None:
                  + (f", formulation {s['formulation']}" if s.get("formulation") else "")
                  + (f", integrator {s['integrator']}" if s.get("integrator") else "")
                  + f", {s['kind']} study, norm {s['norm']}, reference {s['reference']}. "
-                 + (f"Observed order {fmt(s['observed_order'])} (pairwise "
-                    + ", ".join(fmt(p) for p in s["pairwise_orders"]) + "). "
-                    if s["observed_order"] is not None else "")
+                 + _order_text(s)
                  + (f"GCI {fmt(s.get('gci'))}. " if s.get("gci") is not None else "")
                  + s.get("note", ""))
         doc.table(STUDY_HEADERS, _study_rows(s))
         if s["kind"] in ("space", "time"):
             _output_time_table(doc, s)
             _oscillation_table(doc, s)
-        if s["kind"] in ("space", "time") and s["observed_order"] is not None:
+        if s["kind"] in ("space", "time") and (s["observed_order"] is not None
+                                               or s.get("order_note")):
             path = convergence_plot(s, doc.fig_dir / f"conv-{_slug(s['name'])}.png")
             doc.figure(path, s["name"])
 

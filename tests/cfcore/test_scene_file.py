@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from cfcore.catalogue import SceneCatalogue
-from cfcore.scene import SceneError
+from cfcore.scene import WEIGHTS, DiscretizationChoice, SceneError
 from cfcore.scene_file import (
     KEYS,
     load_scene,
@@ -107,6 +107,8 @@ BAD = [
     (edit("discretization.kernel_radius", 0.9), "discretization.kernel_radius must be >= 1"),
     (edit("discretization.formulation", "upwind"), "discretization.formulation must be one"),
     (edit("discretization.frame", "moving"), "discretization.frame must be one of"),
+    (edit("discretization.weight", "cubic"),
+     "discretization.weight must be one of thesis, quadratic, got 'cubic'"),
     (edit("source.0.shape", "cone"), "source[0].shape must be one of"),
     (edit("source.0.position", [0.06, 0.01]), "source[0].position"),
     (edit("source.0.position", [0.01]), "source[0].position must have 2 component(s)"),
@@ -152,6 +154,27 @@ def test_bad_input_names_the_key(mutate, message):
     text = str(err.value)
     assert message in text, text
     assert "\n" not in text
+
+
+@pytest.mark.parametrize("weight", ["cubic", "Thesis", ""])
+def test_discretization_choice_refuses_an_unknown_weight(weight):
+    """Built in code, not read from a file: the same one-line refusal listing the options."""
+    with pytest.raises(SceneError) as err:
+        DiscretizationChoice(weight=weight)
+    text = str(err.value)
+    assert text == f"discretization.weight must be one of thesis, quadratic, got {weight!r}"
+
+
+@pytest.mark.parametrize("weight", WEIGHTS)
+def test_every_listed_weight_is_accepted_and_built(weight):
+    """Each listed option is one the MPS kernel computes (no list drifts from the solver)."""
+    import numpy as np
+
+    from mps.kernels import weight as kernel
+
+    assert DiscretizationChoice(weight=weight).weight == weight
+    w = kernel(np.array([0.5, 1.0, 2.5]), 2.1, weight)
+    assert w[0] > w[1] > 0.0 == w[2], w
 
 
 def test_distinct_bad_inputs_count():

@@ -144,3 +144,21 @@ def test_volume_figures_render_with_or_without_pyvista(tmp_path, monkeypatch, py
     assert bool(called) is not pyvista_off
     if pyvista_off:  # the matplotlib section
         assert (tmp_path / "v.png").stat().st_size > 1000
+
+
+def test_an_order_at_round_off_is_shown_not_applicable(tmp_path):
+    """A study whose errors sit at round-off shows "n/a (round-off)" and the reason, in the
+    gates table, the study text and the convergence figure's legend, never a number."""
+    res = synthetic_results()
+    note = "not applicable: differences at round-off (2 of 2 errors <= 1e-12, largest 5.40e-15)"
+    flat = dict(res["studies"][0], name="flat space", observed_order=None, pairwise_orders=[],
+                order_note=note, runs=[dict(r, error=e) for r, e in
+                                       zip(res["studies"][0]["runs"], [1.38e-15, 5.40e-15])])
+    res["studies"] = [res["studies"][0], flat]
+    (tmp_path / "results.json").write_text(json.dumps(res))
+    render_report(tmp_path / "results.json", tmp_path)
+    md = (tmp_path / "summary.md").read_text()
+    assert "| flat space | erf-bar | mps | relative_l2 | n/a (round-off) |" in md, md[:2000]
+    assert f"Observed order {note}." in md
+    assert "| demo space | erf-bar | mps | relative_l2 | 2 |" in md, md[:2000]
+    assert (tmp_path / "figures" / "conv-flat-space.png").exists()

@@ -20,7 +20,7 @@ from verification.driver.safe_io import write_json_atomic
 from verification.studies.executor import RunSpec, load_fields, run_specs
 from verification.studies.extras import report_extras
 from verification.studies.matrix import study_matrix
-from verification.studies.study import Study, gate, gci, observed_orders, run_error
+from verification.studies.study import Study, fitted_orders, gate, gci, run_error
 
 
 def field_transfer(source: dict, target_points: np.ndarray):
@@ -93,13 +93,14 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
     valid = [r for r in runs if r["error"] is not None]
     x = np.array([r[x_key] for r in valid], dtype=float)
     e = np.array([r["error"] for r in valid], dtype=float)
-    slope, pairs = (None, []) if study.kind == "energy" else observed_orders(x, e)
-    out = asdict(study) | {"runs": runs, "observed_order": slope, "pairwise_orders": pairs}
+    slope, pairs, note = (None, [], "") if study.kind == "energy" else fitted_orders(x, e)
+    out = asdict(study) | {"runs": runs, "observed_order": slope, "pairwise_orders": pairs,
+                           "order_note": note}
     if study.reference == "finest" and slope is not None and len(x) >= 2:
         # the finest pair: its difference is e[-1] (run N-1 vs N), ratio x_{N-1} / x_N
         x_all = [r[x_key] for r in runs]
         out["gci"] = gci(e[-1], x_all[-2] / x_all[-1], slope)
-    out["verdict"], out["gate"] = gate(study, slope, [float(v) for v in e], runs)
+    out["verdict"], out["gate"] = gate(study, slope, [float(v) for v in e], runs, note)
     out["passed"] = out["verdict"] == "pass"
     return out
 

@@ -18,6 +18,25 @@ from dataclasses import dataclass
 from cfcore.norms import observed_orders as observed_orders  # the fit lives in cfcore.norms
 from verification.studies.executor import RunSpec
 
+# a study error at or below this sits at round-off, and a slope through it measures noise:
+# the MPS thin-plate d_23 (1.38e-15, 5.40e-15 at 20, 40) fitted order -1.96, the
+# steady-generation exactness studies (4.4e-16 .. 1.0e-14) -0.79 and -2.46. Such an order
+# is "not applicable" (None, which fails any order gate), never a number.
+ORDER_ROUND_OFF = 1e-12
+ROUND_OFF_NOTE = "not applicable: differences at round-off"
+
+
+def fitted_orders(x, e) -> tuple[float | None, list[float], str]:
+    """(least-squares slope, pairwise orders, "") of errors e against x (`observed_orders`);
+    (None, [], reason) when any error is at or below `ORDER_ROUND_OFF`."""
+    floor = [float(v) for v in e if abs(v) <= ORDER_ROUND_OFF]
+    if floor:
+        worst = max(abs(v) for v in floor)
+        return None, [], (f"{ROUND_OFF_NOTE} ({len(floor)} of {len(e)} errors <= "
+                          f"{ORDER_ROUND_OFF:.0e}, largest {worst:.2e})")
+    slope, pairs = observed_orders(x, e)
+    return slope, pairs, ""
+
 
 @dataclass(frozen=True)
 class Study:
@@ -91,13 +110,14 @@ def _check(msgs: list[str], good: bool, text: str) -> bool:
 
 
 def gate(study: Study, observed: float | None, errors: list[float],
-         runs: list[dict] | None = None) -> tuple[str, str]:
-    """("pass" | "fail" | "info", message with the measured values)."""
+         runs: list[dict] | None = None, order_note: str = "") -> tuple[str, str]:
+    """("pass" | "fail" | "info", message with the measured values); an order that is not
+    applicable (`order_note`) fails every order gate."""
     if not gated(study):
         return "info", "no gate: " + (study.note or "shown for reference")
     msgs: list[str] = []
     ok = True
-    obs = "None" if observed is None else f"{observed:.3f}"
+    obs = ("n/a (round-off)" if order_note else "None") if observed is None else f"{observed:.3f}"
     if study.min_order is not None:
         good = observed is not None and observed >= study.min_order
         ok &= _check(msgs, good, f"order {obs} {'>=' if good else '<'} {study.min_order}")
