@@ -24,8 +24,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from cfcore import csr, step_loop
 from cfcore import step_kernels as kern
-from cfcore import step_loop
 from cfcore.divergence import DivergenceError, GrowthBound, StepGuard  # noqa: F401
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import as_slice, factorise
@@ -97,6 +97,15 @@ class Trajectory:
     unknowns: int
 
 
+def _canonical(A: sp.spmatrix) -> sp.csr_matrix:
+    """A as CSR with sorted, summed indices (what `cfcore.csr.select` reads)."""
+    A = sp.csr_matrix(A)
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
+    return A
+
+
 def _free_dofs(n: int, constraint: Constraint) -> np.ndarray:
     mask = np.ones(n, dtype=bool)
     mask[constraint.dofs] = False
@@ -113,28 +122,32 @@ class GS4Stepper:
             raise ValueError(f"dt must be > 0, got {dt}")
         t0 = _time.perf_counter()
         self.system, self.scheme, self.dt = system, scheme, float(dt)
-        M, K = sp.csr_matrix(system.M), sp.csr_matrix(system.K)
+        M, K = _canonical(system.M), _canonical(system.K)
         self.n = M.shape[0]
         con = system.constraint
         self.c = np.asarray(con.dofs, dtype=np.int64)
         self.f = _free_dofs(self.n, con)
         f, c = self.f, self.c
         self.all_free = len(c) == 0
-        # one row selection per matrix, by slices where f is a contiguous range (the fancy
-        # selections were half the set-up at 401 unknowns)
+        # the sub-matrices straight from the CSR arrays (`cfcore.csr`): the scipy row and
+        # column selections and the sum below were ~1 ms of a 1.4 ms stepper set-up at 50
+        # unknowns (measured); slices where f is a contiguous range
         if self.all_free:
             M_f, K_f, self.M_ff, self.K_ff = M, K, M, K
         else:
             rows = as_slice(f)
-            M_f, K_f = sp.csr_matrix(M[rows]), sp.csr_matrix(K[rows])
-            self.M_ff, self.K_ff = sp.csr_matrix(M_f[:, rows]), sp.csr_matrix(K_f[:, rows])
-        self.M_fc, self.K_fc = M_f[:, c].tocsr(), K_f[:, c].tocsr()
+            M_f, K_f = csr.select(M, rows, slice(None)), csr.select(K, rows, slice(None))
+            self.M_ff, self.K_ff = csr.select(M_f, slice(None), rows), \
+                csr.select(K_f, slice(None), rows)
+        self.M_fc, self.K_fc = csr.select(M_f, slice(None), c), csr.select(K_f, slice(None), c)
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None
-        # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM)
-        self.alg = np.flatnonzero(np.diff(M_f.indptr) == 0)
-        self.diff = np.setdiff1d(np.arange(len(f)), self.alg)
+        # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM);
+        # boolean masks (np.setdiff1d sorted 1e6 indices: 0.8 s of a 2D set-up, measured)
+        is_alg = np.diff(M_f.indptr) == 0
+        self.alg = np.flatnonzero(is_alg)
+        self.diff = np.flatnonzero(~is_alg)
         s = scheme
         row_K = np.full(len(f), s.L5W2)
         row_K[self.alg] = s.lam5
@@ -145,8 +158,10 @@ class GS4Stepper:
         if len(self.alg):
             A = s.L6W1 * self.M_ff + sp.diags(self.dt * row_K) @ self.K_ff
         else:  # one scalar per matrix (the diagonal scaling was a third sparse product)
-            A = s.L6W1 * self.M_ff + (s.L5W2 * self.dt) * self.K_ff
-        local = np.flatnonzero(np.isin(f, system.flux_dofs))
+            A = csr.combine(s.L6W1, self.M_ff, s.L5W2 * self.dt, self.K_ff, self.M_diag)
+        is_flux = np.zeros(self.n, dtype=bool)
+        is_flux[np.asarray(system.flux_dofs, dtype=np.int64)] = True
+        local = np.flatnonzero(is_flux[f])
         # prepared once per (operator, dt, scheme) and cached across runs (cfcore.linsolve)
         self.solve = factorise(A, local, method=solver, steps=steps)
         # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore import csr
 from mps.particles import ParticleSet
 
 
@@ -114,14 +115,23 @@ class PairwiseOperators:
 
 def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
                        ) -> PairwiseOperators:
-    """grad = diag(1/l) B, div = -B^T diag(a), L = div grad (compact two-point Laplacian)."""
-    B = edges.incidence()
+    """grad = diag(1/l) B, div = -B^T diag(a), L = div grad (compact two-point Laplacian).
+
+    Each built once from its CSR arrays (`cfcore.csr`): the scipy products took 1.4 ms of a
+    3 ms erf-bar run at 51 particles (measured); L_ij = a_e / l_e, L_ii = -sum_e a_e / l_e."""
+    i, j, n = edges.i, edges.j, edges.n_points
     a = edges.a * thickness
-    grad = (sp.diags(1.0 / edges.length) @ B).tocsr()
-    div = (-(B.T @ sp.diags(a))).tocsr()
-    mass_q = sp.diags(a * edges.length / particles.dim).tocsr()
-    mass_T = sp.diags(particles.volumes * thickness).tocsr()
-    return PairwiseOperators(mass_T, mass_q, grad, div, (div @ grad).tocsr())
+    inv_l = 1.0 / edges.length
+    grad = csr.two_point_rows(i, j, -inv_l, inv_l, n)
+    e = np.arange(edges.n)
+    div = csr.from_entries(np.r_[i, j], np.r_[e, e], np.r_[a, -a], (n, edges.n))
+    w = a * inv_l
+    diag = -np.bincount(np.r_[i, j], np.r_[w, w], minlength=n)
+    ar = np.arange(n)
+    lap = csr.from_entries(np.r_[i, j, ar], np.r_[j, i, ar], np.r_[w, w, diag], (n, n))
+    mass_q = csr.diagonal(a * edges.length / particles.dim)
+    mass_T = csr.diagonal(particles.volumes * thickness)
+    return PairwiseOperators(mass_T, mass_q, grad, div, lap)
 
 
 def upwind_dissipation(ops: PairwiseOperators, edges: Edges, rc: float, nu: float,

@@ -100,3 +100,38 @@ def test_upwind_front_is_monotone(res, scheme):
     if scheme is not BACKWARD_EULER:  # BE's own damping nearly hides the central ringing
         T_c = _cattaneo_bar("pairwise", res, scheme)
         assert T_c.max() > 1.1, T_c.max()
+
+
+def _scipy_operators(p, edges, thick):
+    """The products of the pairwise docstring by scipy: grad = diag(1/l) B, div = -B^T
+    diag(a), L = div grad, the reference for the direct CSR build."""
+    import scipy.sparse as sp
+
+    B = edges.incidence()
+    a = edges.a * thick
+    grad = sp.diags(1.0 / edges.length) @ B
+    div = -(B.T @ sp.diags(a))
+    return tuple(sp.csr_matrix(m) for m in (sp.diags(p.volumes * thick),
+                                            sp.diags(a * edges.length / p.dim), grad, div,
+                                            div @ grad))
+
+
+@pytest.mark.parametrize("domain", [Domain("interval", (1.0,)),
+                                    Domain("rectangle", (1.0, 0.6), thickness=0.02),
+                                    Domain("box", (1.0, 0.5, 0.4)), Domain("disc", radius=0.1)],
+                         ids=lambda d: d.shape)
+def test_direct_operators_equal_the_scipy_products(domain):
+    from mps.geometry import particles_for
+    from mps.pairwise import edges_for, pairwise_operators
+
+    p = particles_for(domain, 10)
+    edges = edges_for(p)
+    thick = domain.plate_thickness(p.dim)
+    got = pairwise_operators(p, edges, thick)
+    ref = _scipy_operators(p, edges, thick)
+    for name, g, r in zip(("mass_T", "mass_q", "grad", "div", "laplacian"),
+                          (got.mass_T, got.mass_q, got.grad, got.div, got.laplacian), ref):
+        scale = abs(r).max()
+        err = abs(g - r).max() / scale
+        assert err <= 4e-16, f"{name}: max |direct - scipy| / max |scipy| = {err:.3g}"
+        assert g.has_sorted_indices and g.format == "csr", name

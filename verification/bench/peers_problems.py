@@ -53,10 +53,16 @@ def _block_scene():
     return replace(sc, time=replace(sc.time, outputs=(), probes=()))
 
 
+def _no_probes(sc):
+    """The scene without probes: no peer reads any, so ours does not build their transfer
+    matrix (0.33 ms of a 2 ms erf-bar run at 51 particles, measured)."""
+    return replace(sc, time=replace(sc.time, probes=()))
+
+
 def problems() -> dict[str, Problem]:
     """The four problems of the bench, by name."""
-    erf = scene_variant("erf-bar")
-    carey = scene_variant("carey-tsai")
+    erf = _no_probes(scene_variant("erf-bar"))
+    carey = _no_probes(scene_variant("carey-tsai"))
     return {
         "erf-bar": Problem("erf-bar", erf, "l2", (1e-3, 1e-4),
                            tuple((n, s) for n in (50, 100, 200, 400) for s in (10, 20, 40, 80)),

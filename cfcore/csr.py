@@ -1,0 +1,175 @@
+"""Sparse matrices built straight from their CSR arrays: one scipy object per result.
+
+Every scipy construction (`diags`, a product, a COO conversion, a fancy selection) costs
+tens of microseconds of Python whatever its size: on the 51-particle erf bar `diags(1/l) @ B`
+took 680 us, a COO-to-CSR constructor 226 us and a CSR constructor from finished arrays
+11 us (timeit, loaded 2-core machine), and a set-up made ~50 such objects for a 1 ms march.
+The helpers here compute the index arrays with numpy and wrap them once; each result is
+canonical CSR (sorted column indices per row, no duplicates), with int32 indices where they
+fit (scipy's own choice). Values are the same products and sums as scipy's to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+INT32_MAX = np.iinfo(np.int32).max
+
+
+def _index_dtype(*bounds: int) -> type:
+    return np.int32 if max(bounds, default=0) < INT32_MAX else np.int64
+
+
+def _plain(data, indices, indptr, shape) -> sp.csr_matrix:
+    return sp.csr_matrix((data, indices, indptr), shape=shape, copy=False)
+
+
+def _direct(data, indices, indptr, shape) -> sp.csr_matrix:
+    """The object scipy's constructor makes from finished arrays, without its checks (the
+    constructor took 40 us a call, measured at load 16 on 2 cores)."""
+    A = sp.csr_matrix.__new__(sp.csr_matrix)
+    A.__dict__.update(_shape=shape, maxprint=_MAXPRINT, indices=indices, indptr=indptr,
+                      data=data)
+    return A
+
+
+def _probe():
+    """`_direct` when it makes what the constructor makes on this scipy, else `_plain`."""
+    args = (np.ones(2), np.array([1, 0], np.int32), np.array([0, 1, 2], np.int32), (2, 2))
+    ref = _plain(*args)
+    fast = _direct(*args)
+    same = vars(fast).keys() == vars(ref).keys() and (fast != ref).nnz == 0 and \
+        fast.shape == ref.shape and fast.format == "csr"
+    return _direct if same else _plain
+
+
+_MAXPRINT = sp.csr_matrix((1, 1)).maxprint
+_make = _probe()
+
+
+def wrap(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray,
+         shape: tuple[int, int]) -> sp.csr_matrix:
+    """A CSR matrix of canonical arrays (sorted, no duplicates: the caller's promise)."""
+    dt = _index_dtype(shape[0], shape[1], len(data))
+    A = _make(np.ascontiguousarray(data, dtype=float), np.ascontiguousarray(indices, dtype=dt),
+              np.ascontiguousarray(indptr, dtype=dt), (int(shape[0]), int(shape[1])))
+    A.has_sorted_indices = True
+    A.has_canonical_format = True
+    return A
+
+
+def diagonal(d: np.ndarray) -> sp.csr_matrix:
+    """diag(d) in CSR; zeros not stored, as `scipy.sparse.diags(d).tocsr()` (a row without
+    an entry is what `cfcore.march` reads as an algebraic row)."""
+    d = np.asarray(d, dtype=float)
+    n = d.size
+    keep = np.flatnonzero(d)
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    indptr[1:] = np.cumsum(d != 0.0)
+    return wrap(d[keep], keep, indptr, (n, n))
+
+
+def from_entries(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray,
+                 shape: tuple[int, int], summed: bool = False) -> sp.csr_matrix:
+    """CSR of entries (rows, cols, vals); positions must be distinct unless `summed`, where
+    repeated positions are added (in the order given)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    cols = np.asarray(cols, dtype=np.int64)
+    vals = np.asarray(vals, dtype=float)
+    key = rows * shape[1] + cols
+    order = np.argsort(key, kind="stable")
+    key, vals = key[order], vals[order]
+    if summed and key.size:
+        first = np.r_[True, key[1:] != key[:-1]]
+        start = np.flatnonzero(first)
+        vals = np.add.reduceat(vals, start)
+        key = key[start]
+    r = key // shape[1]
+    indptr = np.zeros(shape[0] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(r, minlength=shape[0]), out=indptr[1:])
+    return wrap(vals, key - r * shape[1], indptr, shape)
+
+
+def two_point_rows(i: np.ndarray, j: np.ndarray, vi: np.ndarray, vj: np.ndarray,
+                   n_cols: int) -> sp.csr_matrix:
+    """Row e holds vi[e] at column i[e] and vj[e] at column j[e], i[e] < j[e]: an incidence
+    matrix scaled per row (the pairwise gradient)."""
+    n = len(i)
+    indices = np.empty(2 * n, dtype=np.int64)
+    indices[0::2], indices[1::2] = i, j
+    data = np.empty(2 * n)
+    data[0::2], data[1::2] = vi, vj
+    return wrap(data, indices, np.arange(0, 2 * n + 1, 2), (n, n_cols))
+
+
+def select(A: sp.csr_matrix, rows: np.ndarray | slice, cols: np.ndarray | slice
+           ) -> sp.csr_matrix:
+    """A[rows][:, cols] of a canonical CSR matrix, rows and cols as index arrays or slices
+    of step 1; cols distinct (sorted per row afterwards unless they increase)."""
+    n_r, n_c = A.shape
+    indptr = A.indptr
+    if isinstance(rows, slice):
+        r0, r1, _ = rows.indices(n_r)
+        ptr = indptr[r0:r1 + 1]
+        pos = np.arange(ptr[0], ptr[-1])
+        counts = np.diff(ptr)
+    else:
+        rows = np.asarray(rows, dtype=np.int64)
+        counts = indptr[rows + 1] - indptr[rows]
+        starts = np.zeros(len(rows) + 1, dtype=np.int64)
+        np.cumsum(counts, out=starts[1:])
+        pos = np.repeat(indptr[rows] - starts[:-1], counts) + np.arange(starts[-1])
+    col = A.indices[pos]
+    if isinstance(cols, slice):
+        c0, c1, _ = cols.indices(n_c)
+        new = col.astype(np.int64) - c0
+        keep = (new >= 0) & (new < c1 - c0)
+        width = c1 - c0
+    else:
+        cols = np.asarray(cols, dtype=np.int64)
+        remap = np.full(n_c, -1, dtype=np.int64)
+        remap[cols] = np.arange(len(cols))
+        new = remap[col]
+        keep = new >= 0
+        width = len(cols)
+    row_of = np.repeat(np.arange(len(counts)), counts)
+    out_ptr = np.zeros(len(counts) + 1, dtype=np.int64)
+    np.cumsum(np.bincount(row_of[keep], minlength=len(counts)), out=out_ptr[1:])
+    out = wrap(A.data[pos[keep]], new[keep], out_ptr, (len(counts), width))
+    if not isinstance(cols, slice) and not is_increasing(cols):
+        out.has_sorted_indices = False
+        out.sort_indices()
+    return out
+
+
+def is_increasing(idx: np.ndarray) -> bool:
+    """True when idx is strictly increasing (a selection that keeps columns sorted)."""
+    return bool(np.all(np.diff(idx) > 0))
+
+
+def diagonal_positions(A: sp.csr_matrix) -> np.ndarray | None:
+    """Position in A.data of each row's diagonal entry, None unless every row stores one."""
+    n = A.shape[0]
+    if A.shape[1] != n:
+        return None
+    row_of = np.repeat(np.arange(n), np.diff(A.indptr))
+    pos = np.flatnonzero(A.indices == row_of)
+    return pos if pos.size == n else None
+
+
+def combine(a: float, A: sp.csr_matrix, b: float, B: sp.csr_matrix,
+            A_diag: np.ndarray | None = None) -> sp.csr_matrix:
+    """a A + b B for canonical CSR of one shape: on B's pattern when A is diagonal
+    (`A_diag` its diagonal) and B stores every diagonal entry, on the shared pattern when
+    the two are equal; scipy's sum otherwise."""
+    if A_diag is not None:
+        pos = diagonal_positions(B)
+        if pos is not None:
+            data = b * B.data
+            data[pos] += a * A_diag
+            return wrap(data, B.indices, B.indptr, B.shape)
+    elif (A.nnz == B.nnz and np.array_equal(A.indptr, B.indptr)
+          and np.array_equal(A.indices, B.indices)):
+        return wrap(a * A.data + b * B.data, B.indices, B.indptr, B.shape)
+    return sp.csr_matrix(a * A + b * B)
