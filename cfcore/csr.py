@@ -103,26 +103,32 @@ def two_point_rows(i: np.ndarray, j: np.ndarray, vi: np.ndarray, vj: np.ndarray,
     return wrap(data, indices, np.arange(0, 2 * n + 1, 2), (n, n_cols))
 
 
+def _row_positions(indptr: np.ndarray, rows: np.ndarray | slice, n_r: int):
+    """(positions in data, entries per selected row) of the rows selected."""
+    if isinstance(rows, slice):
+        r0, r1, _ = rows.indices(n_r)
+        ptr = indptr[r0:r1 + 1]
+        return np.arange(ptr[0], ptr[-1]), np.diff(ptr)
+    rows = np.asarray(rows, dtype=np.int64)
+    counts = indptr[rows + 1] - indptr[rows]
+    starts = np.zeros(len(rows) + 1, dtype=np.int64)
+    np.cumsum(counts, out=starts[1:])
+    return np.repeat(indptr[rows] - starts[:-1], counts) + np.arange(starts[-1]), counts
+
+
 def select(A: sp.csr_matrix, rows: np.ndarray | slice, cols: np.ndarray | slice
            ) -> sp.csr_matrix:
     """A[rows][:, cols] of a canonical CSR matrix, rows and cols as index arrays or slices
     of step 1; cols distinct (sorted per row afterwards unless they increase)."""
     n_r, n_c = A.shape
-    indptr = A.indptr
-    if isinstance(rows, slice):
-        r0, r1, _ = rows.indices(n_r)
-        ptr = indptr[r0:r1 + 1]
-        pos = np.arange(ptr[0], ptr[-1])
-        counts = np.diff(ptr)
-    else:
-        rows = np.asarray(rows, dtype=np.int64)
-        counts = indptr[rows + 1] - indptr[rows]
-        starts = np.zeros(len(rows) + 1, dtype=np.int64)
-        np.cumsum(counts, out=starts[1:])
-        pos = np.repeat(indptr[rows] - starts[:-1], counts) + np.arange(starts[-1])
+    pos, counts = _row_positions(A.indptr, rows, n_r)
     col = A.indices[pos]
     if isinstance(cols, slice):
         c0, c1, _ = cols.indices(n_c)
+        if c0 == 0 and c1 == n_c:  # every column: the rows as they are
+            ptr = np.zeros(len(counts) + 1, dtype=np.int64)
+            np.cumsum(counts, out=ptr[1:])
+            return wrap(A.data[pos], col, ptr, (len(counts), n_c))
         new = col.astype(np.int64) - c0
         keep = (new >= 0) & (new < c1 - c0)
         width = c1 - c0
@@ -156,6 +162,11 @@ def diagonal_positions(A: sp.csr_matrix) -> np.ndarray | None:
     row_of = np.repeat(np.arange(n), np.diff(A.indptr))
     pos = np.flatnonzero(A.indices == row_of)
     return pos if pos.size == n else None
+
+
+def scaled(c: float, A: sp.csr_matrix) -> sp.csr_matrix:
+    """c A of a canonical CSR matrix (the product of every stored value, zeros kept)."""
+    return wrap(c * A.data, A.indices, A.indptr, A.shape)
 
 
 def combine(a: float, A: sp.csr_matrix, b: float, B: sp.csr_matrix,

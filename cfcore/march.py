@@ -99,7 +99,7 @@ class Trajectory:
 
 def _canonical(A: sp.spmatrix) -> sp.csr_matrix:
     """A as CSR with sorted, summed indices (what `cfcore.csr.select` reads)."""
-    A = sp.csr_matrix(A)
+    A = A if type(A) is sp.csr_matrix else sp.csr_matrix(A)
     if not A.has_canonical_format:
         A = A.copy()
         A.sum_duplicates()
@@ -132,20 +132,18 @@ class GS4Stepper:
         # the sub-matrices straight from the CSR arrays (`cfcore.csr`): the scipy row and
         # column selections and the sum below were ~1 ms of a 1.4 ms stepper set-up at 50
         # unknowns (measured); slices where f is a contiguous range
+        rows = as_slice(f)
         if self.all_free:
-            M_f, K_f, self.M_ff, self.K_ff = M, K, M, K
+            self.M_ff, self.K_ff = M, K
         else:
-            rows = as_slice(f)
-            M_f, K_f = csr.select(M, rows, slice(None)), csr.select(K, rows, slice(None))
-            self.M_ff, self.K_ff = csr.select(M_f, slice(None), rows), \
-                csr.select(K_f, slice(None), rows)
-        self.M_fc, self.K_fc = csr.select(M_f, slice(None), c), csr.select(K_f, slice(None), c)
+            self.M_ff, self.K_ff = csr.select(M, rows, rows), csr.select(K, rows, rows)
+        self.M_fc, self.K_fc = csr.select(M, rows, c), csr.select(K, rows, c)
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None
         # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM);
         # boolean masks (np.setdiff1d sorted 1e6 indices: 0.8 s of a 2D set-up, measured)
-        is_alg = np.diff(M_f.indptr) == 0
+        is_alg = np.diff(M.indptr)[rows] == 0
         self.alg = np.flatnonzero(is_alg)
         self.diff = np.flatnonzero(~is_alg)
         s = scheme

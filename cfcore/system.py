@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore import csr
 from cfcore.material import Material
 
 Load = Callable[[float], np.ndarray]
@@ -185,6 +186,16 @@ class CFSystem:
         return float(np.sum(F[: self.n_T])) + self.operators.power_offset
 
 
+def _as_csr(A: sp.spmatrix) -> sp.csr_matrix:
+    """A as a CSR matrix (itself when it is one)."""
+    return A if type(A) is sp.csr_matrix else sp.csr_matrix(A)
+
+
+def _times(c: float, A: sp.spmatrix) -> sp.spmatrix:
+    """c A; a CSR operand is scaled in its arrays (`cfcore.csr`: one object, not three)."""
+    return csr.scaled(c, A) if type(A) is sp.csr_matrix and A.has_sorted_indices else c * A
+
+
 def build_cf_system(ops: Operators, material: Material) -> CFSystem:
     """Assemble M, K, load for the fields the model needs (qF eliminated, qC only if tau > 0)."""
     rc = material.rho * material.c
@@ -196,16 +207,16 @@ def build_cf_system(ops: Operators, material: Material) -> CFSystem:
         k_F = material.k
         if material.tau == 0.0 and material.F_T < 1.0:
             notes.append(material.note())
-    K_TT = -k_F * lap
+    K_TT = _times(-k_F, lap)
     if ops.robin is not None:
         K_TT = K_TT + ops.robin
     if ops.advect_T is not None:
         K_TT = K_TT - rc * ops.advect_T
-    M_TT = rc * ops.mass_T
+    M_TT = _times(rc, ops.mass_T)
 
     if not material.has_cattaneo_flux:
         return CFSystem(
-            sp.csr_matrix(M_TT), sp.csr_matrix(K_TT), ops.load_T, ops.constraint_T,
+            _as_csr(M_TT), _as_csr(K_TT), ops.load_T, ops.constraint_T,
             ops.n_T, 0, material, ops, tuple(notes),
         )
 

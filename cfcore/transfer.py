@@ -23,6 +23,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import Delaunay, cKDTree
 
+from cfcore import csr
+
 COINCIDE = 1e-9  # relative to the source's bounding-box diagonal
 BARY_EPS = 1e-10
 
@@ -114,8 +116,9 @@ def transfer_matrix(source, target, simplices=None, tol: float | None = None) ->
     n_s, d = source.shape
     target = target[:, :d]
     n_t = len(target)
-    if n_t == 0 or n_s == 0:
-        return sp.csr_matrix((n_t, n_s))
+    if n_t == 0 or n_s == 0:  # no probes: one object, not scipy's checked empty matrix
+        return csr.wrap(np.zeros(0), np.zeros(0, np.int64), np.zeros(n_t + 1, np.int64),
+                        (n_t, n_s))
     rows, cols, vals = [], [], []
 
     def add(r, c, v):

@@ -63,7 +63,11 @@ class BoundaryData:
         return sp.diags(np.bincount(self.index[idx], (self.h * self.area)[idx], minlength=n))
 
     def _free_faces(self) -> np.ndarray:
-        return ~np.isin(self.index, self.fixed)
+        if not self.fixed.size:
+            return np.ones(self.index.size, dtype=bool)
+        fixed = np.zeros(max(int(self.index.max(initial=-1)), int(self.fixed.max())) + 1, bool)
+        fixed[self.fixed] = True
+        return ~fixed[self.index]
 
 
 def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> BoundaryData:
@@ -76,14 +80,19 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
                              f"(sides: {', '.join(sorted(known))})")
     sides = faces.side
     conds = {s: scene.boundary_on(s) for s in known}
-    kind = np.array([conds[s].kind for s in sides], dtype=object).astype(str)
+    # per side, not per face row (a Python loop over 4e3 rows at 1e6 particles)
+    width = max((len(c.kind) for c in conds.values()), default=1)
+    kind = np.empty(len(sides), dtype=f"<U{width}")
     # value + gradient . x at each face's particle (Boundary.value_at: T(x, 0) = x etc.)
     value = np.zeros(len(sides))
+    h, T_inf = np.zeros(len(sides)), np.zeros(len(sides))
     for s in known:
         rows = faces.on(s)
-        value[rows] = conds[s].value_at(particles.points[faces.index[rows]])
-    h = np.array([conds[s].h if conds[s].kind == "convection" else 0.0 for s in sides])
-    T_inf = np.array([conds[s].T_inf if conds[s].kind == "convection" else 0.0 for s in sides])
+        c = conds[s]
+        kind[rows] = c.kind
+        value[rows] = c.value_at(particles.points[faces.index[rows]])
+        if c.kind == "convection":
+            h[rows], T_inf[rows] = c.h, c.T_inf
     g = np.where(kind == "flux", value, 0.0)
     g_terms = []
     for s in known:

@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import Delaunay, cKDTree
 
+from cfcore import csr
 from cfcore.cell_sampling import DualCells, LatticeCells, lattice_cells
 from cfcore.discretisation import Discretisation
 from cfcore.nonlinear import nonlinear_scene
@@ -182,7 +183,7 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     info = _info(s, form, built, weights)
     return Discretisation(
         operators=ops, points=p.points, weights=weights, initial_T=initial,
-        probe_matrix=probes, point_values=sp.identity(p.n, format="csr"),
+        probe_matrix=probes, point_values=csr.diagonal(np.ones(p.n)),
         flux_at_points=built.flux_at_points, cells=[], info=info,
         system=_system(s, ops, form, built, info),
     )

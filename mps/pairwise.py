@@ -124,11 +124,14 @@ def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
     inv_l = 1.0 / edges.length
     grad = csr.two_point_rows(i, j, -inv_l, inv_l, n)
     e = np.arange(edges.n)
-    div = csr.from_entries(np.r_[i, j], np.r_[e, e], np.r_[a, -a], (n, edges.n))
+    ends = np.concatenate([i, j])
+    div = csr.from_entries(ends, np.concatenate([e, e]), np.concatenate([a, -a]),
+                           (n, edges.n))
     w = a * inv_l
-    diag = -np.bincount(np.r_[i, j], np.r_[w, w], minlength=n)
+    ww = np.concatenate([w, w])
     ar = np.arange(n)
-    lap = csr.from_entries(np.r_[i, j, ar], np.r_[j, i, ar], np.r_[w, w, diag], (n, n))
+    lap = csr.from_entries(np.concatenate([ends, ar]), np.concatenate([j, i, ar]),
+                           np.concatenate([ww, -np.bincount(ends, ww, minlength=n)]), (n, n))
     mass_q = csr.diagonal(a * edges.length / particles.dim)
     mass_T = csr.diagonal(particles.volumes * thickness)
     return PairwiseOperators(mass_T, mass_q, grad, div, lap)
