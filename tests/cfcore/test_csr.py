@@ -30,7 +30,7 @@ def _canonical(A):
 
 
 @pytest.mark.parametrize("summed", [False, True])
-@pytest.mark.parametrize("shape", [(1, 1), (7, 5), (40, 60)])
+@pytest.mark.parametrize("shape", [(1, 1), (7, 5), (40, 60), (90, 120)])
 def test_from_entries_equals_coo(shape, summed):
     rng = np.random.default_rng(3)
     m = 3 * shape[0] * shape[1] // 2 + 1

@@ -116,15 +116,19 @@ def _scipy_operators(p, edges, thick):
                                             div @ grad))
 
 
-@pytest.mark.parametrize("domain", [Domain("interval", (1.0,)),
-                                    Domain("rectangle", (1.0, 0.6), thickness=0.02),
-                                    Domain("box", (1.0, 0.5, 0.4)), Domain("disc", radius=0.1)],
-                         ids=lambda d: d.shape)
-def test_direct_operators_equal_the_scipy_products(domain):
+@pytest.mark.parametrize("domain,res", [(Domain("interval", (1.0,)), 10),
+                                        (Domain("rectangle", (1.0, 0.6), thickness=0.02), 10),
+                                        (Domain("rectangle", (1.0, 1.0)), 70),
+                                        (Domain("box", (1.0, 0.5, 0.4)), 10),
+                                        (Domain("disc", radius=0.1), 10)],
+                         ids=["interval", "rectangle", "rectangle-large", "box", "disc"])
+def test_direct_operators_equal_the_scipy_products(domain, res):
+    """Both builds (direct arrays, scipy products above csr.SORT_MAX edges) give the
+    matrices of the docstring."""
     from mps.geometry import particles_for
     from mps.pairwise import edges_for, pairwise_operators
 
-    p = particles_for(domain, 10)
+    p = particles_for(domain, res)
     edges = edges_for(p)
     thick = domain.plate_thickness(p.dim)
     got = pairwise_operators(p, edges, thick)
