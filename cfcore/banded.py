@@ -16,6 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
+from cfcore import csr
 from cfcore.step_kernels import AVAILABLE, njit
 
 BAND_MAX = 8  # largest half-bandwidth taken (1D pairwise: 1, 1D collocated: 2-4)
@@ -81,10 +82,11 @@ def band_solve(ab, kl, ku, piv, b):  # pragma: no cover
 
 def bandwidths(A: sp.csr_matrix) -> tuple[int, int]:
     """(kl, ku): the lower and upper half-bandwidths of A."""
-    A = sp.coo_matrix(A)
+    A = sp.csr_matrix(A)
     if A.nnz == 0:
         return 0, 0
-    d = A.col.astype(np.int64) - A.row.astype(np.int64)
+    # from the CSR arrays: a COO copy was most of a 1D stepper's band search (measured)
+    d = A.indices[: A.nnz].astype(np.int64) - csr.row_ids(A)
     return int(max(-d.min(), 0)), int(max(d.max(), 0))
 
 
@@ -115,12 +117,13 @@ class BandedSolve:
         self.perm, self.kl, self.ku = order
         natural = bool(np.array_equal(self.perm, np.arange(len(self.perm))))
         A = sp.csr_matrix(A)
-        P = sp.coo_matrix(A if natural else A[self.perm][:, self.perm])
+        P = A if natural else sp.csr_matrix(A[self.perm][:, self.perm])
         n = P.shape[0]
+        row, data = csr.row_ids(P), P.data[: P.nnz]
         self.ab = np.zeros((n, 2 * self.kl + self.ku + 1))
-        self.ab[P.row, P.col - P.row + self.kl] = P.data
+        self.ab[row, P.indices[: P.nnz] - row + self.kl] = data
         self.piv = np.zeros(n, dtype=np.int64)
-        scale = float(np.abs(P.data).max(initial=0.0))
+        scale = float(np.abs(data).max(initial=0.0))
         smallest = band_factor(self.ab, self.kl, self.ku, self.piv)
         if not smallest > 1e-14 * scale:
             raise np.linalg.LinAlgError(f"banded LU: pivot {smallest:.3g} (scale {scale:.3g})")

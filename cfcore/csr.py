@@ -161,6 +161,31 @@ def select(A: sp.csr_matrix, rows: np.ndarray | slice, cols: np.ndarray | slice
     return out
 
 
+def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
+          ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """(A[rows][:, f], A[rows][:, c]) for the column mask in_c (c = its True columns, f the
+    others, each in increasing order): both blocks in one pass over the selected rows."""
+    n_r, n_c = A.shape
+    pos, counts = _row_positions(A.indptr, rows, n_r)
+    col = A.indices[pos]
+    to_c = np.cumsum(in_c) - 1
+    to_f = np.arange(n_c) - to_c - 1
+    hit = in_c[col]
+    row_of = np.repeat(np.arange(len(counts)), counts)
+    out = []
+    for keep, remap, width in ((~hit, to_f, n_c - int(to_c[-1]) - 1 if n_c else 0),
+                               (hit, to_c, int(to_c[-1]) + 1 if n_c else 0)):
+        ptr = np.zeros(len(counts) + 1, dtype=np.int64)
+        np.cumsum(np.bincount(row_of[keep], minlength=len(counts)), out=ptr[1:])
+        out.append(wrap(A.data[pos[keep]], remap[col[keep]], ptr, (len(counts), width)))
+    return out[0], out[1]
+
+
+def row_ids(A: sp.csr_matrix) -> np.ndarray:
+    """The row of every stored entry (int64), as a COO copy's `row` (the same order)."""
+    return np.repeat(np.arange(A.shape[0], dtype=np.int64), np.diff(A.indptr))
+
+
 def is_increasing(idx: np.ndarray) -> bool:
     """True when idx is strictly increasing (a selection that keeps columns sorted)."""
     return bool(np.all(np.diff(idx) > 0))

@@ -131,13 +131,12 @@ class GS4Stepper:
         self.all_free = len(c) == 0
         # the sub-matrices straight from the CSR arrays (`cfcore.csr`): the scipy row and
         # column selections and the sum below were ~1 ms of a 1.4 ms stepper set-up at 50
-        # unknowns (measured); slices where f is a contiguous range
+        # unknowns (measured); a slice where f is a contiguous range
         rows = as_slice(f)
-        if self.all_free:
-            self.M_ff, self.K_ff = M, K
-        else:
-            self.M_ff, self.K_ff = csr.select(M, rows, rows), csr.select(K, rows, rows)
-        self.M_fc, self.K_fc = csr.select(M, rows, c), csr.select(K, rows, c)
+        in_c = np.zeros(self.n, dtype=bool)
+        in_c[c] = True
+        self.M_ff, self.M_fc = csr.split(M, rows, in_c)
+        self.K_ff, self.K_fc = csr.split(K, rows, in_c)
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None

@@ -106,3 +106,18 @@ def test_wrap_makes_what_the_constructor_makes():
     _same(W.T @ W, A.T @ A)
     with pytest.raises(ValueError):  # a broken input is caught by the check, not hidden
         csr.wrap(A.data, A.indices, A.indptr[:-1], A.shape).check_format(full_check=True)
+
+
+@pytest.mark.parametrize("c", [[], [0], [3, 7, 24], list(range(25))])
+@pytest.mark.parametrize("rows", ["slice", "array"])
+def test_split_equals_fancy_indexing(c, rows):
+    A = _random(25, 25, 0.3, 6)
+    in_c = np.zeros(25, bool)
+    in_c[c] = True
+    f = np.flatnonzero(~in_c)
+    r = slice(2, 25) if rows == "slice" else f
+    A_f, A_c = csr.split(A, r, in_c)
+    _same(A_f, A[r][:, f])
+    _same(A_c, A[r][:, np.asarray(c, int)])
+    _canonical(A_f)
+    _canonical(A_c)
