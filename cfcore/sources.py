@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import cached_property
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -117,7 +118,6 @@ class SourceEvaluator:
         self.normalise = bool(normalise)
         self.thickness = float(thickness)
         self.domain = domain
-        self.tree = cKDTree(self.points)
         # the column and the laser reach every depth: candidates by their plan distance
         self.plan_tree = (cKDTree(self.points[:, :2]) if self.dim == 3 and any(
             s.shape in profiles.CYLINDRICAL for s in self.sources) else None)
@@ -129,6 +129,12 @@ class SourceEvaluator:
         self.touched = 0
         self._static: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._near: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    @cached_property
+    def tree(self) -> cKDTree:
+        """KD-tree of the points, built on first use (a scene without volumetric sources
+        never queries it: 1 s of a 1e6-particle set-up)."""
+        return cKDTree(self.points)
 
     def __call__(self, t: float) -> np.ndarray:
         """Heat input per point [W] at time t (the active sources summed)."""

@@ -18,7 +18,7 @@ from cfcore.cell_sampling import DualCells, LatticeCells, lattice_cells
 from cfcore.discretisation import Discretisation
 from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import Scene, SceneError
-from cfcore.sources import SourceEvaluator, pulse_deposit
+from cfcore.sources import PULSE, SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
 from cfcore.transfer import coincident, transfer_matrix
 from cfcore.variant import Variant, rate_load
@@ -170,9 +170,12 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     weights = p.volumes * s.thick
     built = scheme.build(s)
     sources = frame_sources(scene) if s.v is not None else scene.sources
+    # cells only for volumetric sources (the lattice cells of a source-free run unused)
+    volumetric = any(src.shape != PULSE for src in sources)
     evaluator = SourceEvaluator(sources, p.points, weights, thickness=s.thick,
                                 domain=scene.domain, normalise=not variant.E6,
-                                cells=None if variant.pointwise else source_cells(p))
+                                cells=source_cells(p) if volumetric and not variant.pointwise
+                                else None)
     initial = scene.initial.evaluate(p.points) + pulse_deposit(scene.sources, p.points,
                                                                weights)
     if s.bc.fixed.size:

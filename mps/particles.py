@@ -127,12 +127,12 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
             normal = np.zeros((idx.size, dim))
             normal[:, k] = -1.0 if end == 0 else 1.0
             rows_i.append(idx)
-            rows_s.append(np.full(idx.size, name, dtype=object))
+            rows_s.append(np.full(idx.size, name))
             rows_n.append(normal)
             rows_a.append(face[tuple(sl)].ravel())
     faces = BoundaryFaces(
         np.concatenate(rows_i),
-        np.concatenate(rows_s).astype(str),
+        np.concatenate(rows_s),
         np.concatenate(rows_n),
         np.concatenate(rows_a),
     )

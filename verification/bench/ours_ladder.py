@@ -31,7 +31,12 @@ CANDIDATES = {
     2: (("mps", "pairwise", None), ("mps", "collocated", 100), ("fem", "P1", 150)),
     3: (("mps", "pairwise", None), ("mps", "collocated", 20), ("fem", "P1", 40)),
 }
-QUICK_CANDIDATES = (("mps", "pairwise", None), ("fem", "P1", 100))
+# quick: pairwise and P1 FEM; FEM capped in 2D/3D only (in 1D it is the fastest to carey-tsai's
+# targets: L1 1.05e-2 at 200 nodes and 250 steps, where pairwise needs 1600 nodes and 2000
+# steps for 8.95e-3; the cap had left carey-tsai to pairwise in the quick bench)
+QUICK_CANDIDATES = {1: (("mps", "pairwise", None), ("fem", "P1", None)),
+                    2: (("mps", "pairwise", None), ("fem", "P1", 100)),
+                    3: (("mps", "pairwise", None), ("fem", "P1", 100))}
 PRESETS = {"fourier": ("gear", "crank-nicolson"), "cattaneo": ("gear", "generalized-alpha(0.5)")}
 
 
@@ -72,7 +77,7 @@ def _timed_march(scene, d, preset, steps, repeat):
 def ours_runs(problem: Problem, quick: bool, repeat: int) -> list[dict]:
     """Every rung of ours' ladder on the problem: wall time, set-up share and exact error."""
     dim = problem.scene.dim
-    cands = QUICK_CANDIDATES if quick else CANDIDATES[dim]
+    cands = (QUICK_CANDIDATES if quick else CANDIDATES)[dim]
     presets = PRESETS[problem.scene.material.model][: 1 if quick else 2]
     ladder = problem.quick if quick else problem.ladder
     runs = []
