@@ -166,6 +166,10 @@ def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
     """(A[rows][:, f], A[rows][:, c]) for the column mask in_c (c = its True columns, f the
     others, each in increasing order): both blocks in one pass over the selected rows."""
     n_r, n_c = A.shape
+    if not in_c.any() and isinstance(rows, slice) and rows.indices(n_r) == (0, n_r, 1):
+        # nothing constrained (insulated bodies): A itself, no copy (1.4 ms at 5e4 entries)
+        return A, wrap(np.zeros(0), np.zeros(0, np.int64), np.zeros(n_r + 1, np.int64),
+                       (n_r, 0))
     pos, counts = _row_positions(A.indptr, rows, n_r)
     col = A.indices[pos]
     to_c = np.cumsum(in_c) - 1

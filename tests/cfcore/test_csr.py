@@ -115,7 +115,7 @@ def test_split_equals_fancy_indexing(c, rows):
     in_c = np.zeros(25, bool)
     in_c[c] = True
     f = np.flatnonzero(~in_c)
-    r = slice(2, 25) if rows == "slice" else f
+    r = (slice(0, 25) if not c else slice(2, 25)) if rows == "slice" else f
     A_f, A_c = csr.split(A, r, in_c)
     _same(A_f, A[r][:, f])
     _same(A_c, A[r][:, np.asarray(c, int)])
