@@ -152,3 +152,18 @@ def test_exact_solutions_differ_from_moved_ones():
         shift[0] = 0.05 * sc.domain.size[0]
         a, b = exact_at(prob, pts, t), exact_at(prob, pts + shift, t)
         assert np.abs(a - b).max() > 1e-2 * np.abs(a).max(), prob.name
+
+
+@pytest.mark.parametrize("quick", [True, False])
+def test_ours_ladder_keeps_p1_fem_uncapped_in_1d(quick):
+    """carey-tsai's targets are reached first by P1 FEM (L1 1.05e-2 at 200 nodes, 250 steps):
+    a cap on FEM resolution in 1D would leave them to pairwise, which needs 1600 nodes."""
+    from verification.bench.ours_ladder import candidates
+
+    assert ("fem", "P1", None) in candidates(1, quick), candidates(1, quick)
+
+
+@pytest.mark.parametrize("name", ["erf-bar", "carey-tsai", "gaussian-plate", "goldak-block"])
+def test_problems_have_no_probes(name):
+    """No peer reads probes, so ours builds no probe transfer either (a fair set-up)."""
+    assert PROBLEMS[name].scene.time.probes == (), PROBLEMS[name].scene.time.probes

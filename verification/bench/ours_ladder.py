@@ -40,6 +40,11 @@ QUICK_CANDIDATES = {1: (("mps", "pairwise", None), ("fem", "P1", None)),
 PRESETS = {"fourier": ("gear", "crank-nicolson"), "cattaneo": ("gear", "generalized-alpha(0.5)")}
 
 
+def candidates(dim: int, quick: bool) -> tuple:
+    """(solver, formulation or element, largest resolution) ours tries in `dim` dimensions."""
+    return (QUICK_CANDIDATES if quick else CANDIDATES)[dim]
+
+
 def _discretise(scene, solver: str, form: str):
     """The run's discretisation by the solver package named `solver`."""
     if solver == "mps":
@@ -77,7 +82,7 @@ def _timed_march(scene, d, preset, steps, repeat):
 def ours_runs(problem: Problem, quick: bool, repeat: int) -> list[dict]:
     """Every rung of ours' ladder on the problem: wall time, set-up share and exact error."""
     dim = problem.scene.dim
-    cands = (QUICK_CANDIDATES if quick else CANDIDATES)[dim]
+    cands = candidates(dim, quick)
     presets = PRESETS[problem.scene.material.model][: 1 if quick else 2]
     ladder = problem.quick if quick else problem.ladder
     runs = []
