@@ -117,24 +117,23 @@ def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
                        ) -> PairwiseOperators:
     """grad = diag(1/l) B, div = -B^T diag(a), L = div grad (compact two-point Laplacian).
 
-    Up to `csr.SORT_MAX` edges each matrix is built once from its CSR arrays
-    (L_ij = a_e / l_e, L_ii = -sum_e a_e / l_e): the scipy products took 0.60 ms against
-    0.063 ms at 51 particles; above, scipy's compiled products are faster (28.5 against
-    38.5 ms at 90601 particles, CPU, measured)."""
+    grad (two entries a row, i < j) and div (its transposed pattern) straight from their
+    arrays (`cfcore.csr`); L_ij = a_e / l_e, L_ii = -sum_e a_e / l_e from its entries up to
+    `csr.SORT_MAX` edges, by scipy's compiled product above. The scipy build (incidence,
+    diags, three products) took 0.60 ms against 0.063 ms at 51 particles, and its COO
+    incidence alone 0.4-1.0 s of a 1e6-particle 3D set-up (CPU, measured)."""
+    i, j, n = edges.i, edges.j, edges.n_points
     a = edges.a * thickness
     inv_l = 1.0 / edges.length
     mass_q = csr.diagonal(a * edges.length / particles.dim)
     mass_T = csr.diagonal(particles.volumes * thickness)
-    if edges.n > csr.SORT_MAX:
-        B = edges.incidence()
-        grad = (sp.diags(inv_l) @ B).tocsr()
-        div = (-(B.T @ sp.diags(a))).tocsr()
-        lap = (div @ grad).tocsr()
-        for m in (grad, div, lap):
-            m.sort_indices()
-        return PairwiseOperators(mass_T, mass_q, grad, div, lap)
-    i, j, n = edges.i, edges.j, edges.n_points
     grad = csr.two_point_rows(i, j, -inv_l, inv_l, n)
+    if edges.n > csr.SORT_MAX:
+        div = sp.csr_matrix(csr.two_point_rows(i, j, a, -a, n).T)  # compiled transpose
+        div.has_sorted_indices = True  # CSC -> CSR by counting sort: rows in order
+        lap = (div @ grad).tocsr()
+        lap.sort_indices()
+        return PairwiseOperators(mass_T, mass_q, grad, div, lap)
     e = np.arange(edges.n)
     ends = np.concatenate([i, j])
     div = csr.from_entries(ends, np.concatenate([e, e]), np.concatenate([a, -a]),

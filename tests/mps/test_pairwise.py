@@ -125,6 +125,8 @@ def _scipy_operators(p, edges, thick):
 def test_direct_operators_equal_the_scipy_products(domain, res):
     """Both builds (direct arrays, scipy products above csr.SORT_MAX edges) give the
     matrices of the docstring."""
+    import scipy.sparse as sp
+
     from mps.geometry import particles_for
     from mps.pairwise import edges_for, pairwise_operators
 
@@ -138,4 +140,5 @@ def test_direct_operators_equal_the_scipy_products(domain, res):
         scale = abs(r).max()
         err = abs(g - r).max() / scale
         assert err <= 4e-16, f"{name}: max |direct - scipy| / max |scipy| = {err:.3g}"
-        assert g.has_sorted_indices and g.format == "csr", name
+        fresh = sp.csr_matrix((g.data, g.indices, g.indptr), shape=g.shape)  # flag recomputed
+        assert g.format == "csr" and fresh.has_canonical_format, f"{name}: not canonical"
