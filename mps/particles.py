@@ -11,6 +11,7 @@ clipped to the box), and the faces are the clipped cells' boundary faces.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import reduce
 
 import numpy as np
 
@@ -111,15 +112,16 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
     grids = np.meshgrid(*axes, indexing="ij")
     points = np.stack([g.ravel() for g in grids], axis=1)
     weights = [_trapezoid(n, s) for n, s in zip(counts, spacing)]
-    wgrids = np.meshgrid(*weights, indexing="ij")
-    volumes = np.prod(np.stack([w.ravel() for w in wgrids], axis=1), axis=1)
+    # tensor products by outer products (the same products in the same order as the
+    # meshgrids they replace, without full-size grids per axis)
+    volumes = reduce(np.multiply.outer, weights).ravel().copy()
 
     index = np.arange(points.shape[0]).reshape(tuple(n + 1 for n in counts))
     rows_i, rows_s, rows_n, rows_a = [], [], [], []
     for k in range(dim):
         # face measure of a particle on side k = product of the other axes' trapezoid weights
-        others = [wgrids[m] for m in range(dim) if m != k]
-        face = np.prod(np.stack(others), axis=0) if others else np.ones(index.shape)
+        others = [weights[m] for m in range(dim) if m != k]
+        face = reduce(np.multiply.outer, others).ravel() if others else np.ones(1)
         for end, name in zip((0, counts[k]), _AXIS_SIDES[k]):
             sl = [slice(None)] * dim
             sl[k] = end
@@ -129,7 +131,7 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
             rows_i.append(idx)
             rows_s.append(np.full(idx.size, name))
             rows_n.append(normal)
-            rows_a.append(face[tuple(sl)].ravel())
+            rows_a.append(face)
     faces = BoundaryFaces(
         np.concatenate(rows_i),
         np.concatenate(rows_s),
