@@ -168,8 +168,7 @@ def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
     n_r, n_c = A.shape
     if not in_c.any() and isinstance(rows, slice) and rows.indices(n_r) == (0, n_r, 1):
         # nothing constrained (insulated bodies): A itself, no copy (1.4 ms at 5e4 entries)
-        return A, wrap(np.zeros(0), np.zeros(0, np.int64), np.zeros(n_r + 1, np.int64),
-                       (n_r, 0))
+        return A, empty((n_r, 0))
     pos, counts = _row_positions(A.indptr, rows, n_r)
     col = A.indices[pos]
     to_c = np.cumsum(in_c) - 1
@@ -183,6 +182,22 @@ def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
         np.cumsum(np.bincount(row_of[keep], minlength=len(counts)), out=ptr[1:])
         out.append(wrap(A.data[pos[keep]], remap[col[keep]], ptr, (len(counts), width)))
     return out[0], out[1]
+
+
+def diagonal_block(A: sp.csr_matrix, keep: np.ndarray) -> sp.csr_matrix | None:
+    """A[keep][:, keep] when A stores exactly its diagonal (a lumped mass), else None:
+    the entries as they are (explicit zeros kept), without a selection pass."""
+    n = A.shape[0]
+    if A.shape[1] != n or A.nnz != n or not np.array_equal(A.indices, np.arange(n)):
+        return None
+    m = len(keep)
+    ar = np.arange(m + 1)
+    return wrap(A.data[keep], ar[:m], ar, (m, m))
+
+
+def empty(shape: tuple[int, int]) -> sp.csr_matrix:
+    """A CSR matrix without entries."""
+    return wrap(np.zeros(0), np.zeros(0, np.int64), np.zeros(shape[0] + 1, np.int64), shape)
 
 
 def row_ids(A: sp.csr_matrix) -> np.ndarray:

@@ -135,7 +135,9 @@ class GS4Stepper:
         rows = as_slice(f)
         in_c = np.zeros(self.n, dtype=bool)
         in_c[c] = True
-        self.M_ff, self.M_fc = csr.split(M, rows, in_c)
+        lumped = None if self.all_free else csr.diagonal_block(M, f)
+        self.M_ff, self.M_fc = (lumped, csr.empty((len(f), len(c)))) if lumped is not None \
+            else csr.split(M, rows, in_c)
         self.K_ff, self.K_fc = csr.split(K, rows, in_c)
         # a diagonal (lumped) M is applied as a vector product
         d = self.M_ff.diagonal()

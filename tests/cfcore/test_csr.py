@@ -121,3 +121,13 @@ def test_split_equals_fancy_indexing(c, rows):
     _same(A_c, A[r][:, np.asarray(c, int)])
     _canonical(A_f)
     _canonical(A_c)
+
+
+def test_diagonal_block():
+    d = np.array([1.0, 0.0, 3.0, 4.0])
+    D = csr.wrap(d, np.arange(4), np.arange(5), (4, 4))  # an explicit zero kept
+    keep = np.array([0, 1, 3])
+    B = csr.diagonal_block(D, keep)
+    _same(B, D[keep][:, keep])
+    assert B.nnz == 3, B.nnz  # the stored zero stays stored (an algebraic row needs none)
+    assert csr.diagonal_block(_random(4, 4, 0.5, 1), keep) is None
