@@ -139,6 +139,21 @@ def test_tte_rows_pick_the_fastest_that_reaches():
     assert by[1e-3]["ours_s"] == 1.0 and by[1e-3]["peer_s"] == 2.0, by[1e-3]
     assert by[1e-3]["speedup"] == 2.0 and by[1e-3]["ours_config"].startswith("a"), by[1e-3]
     assert by[1e-4]["ours_s"] == 3.0 and math.isnan(by[1e-4]["peer_s"]), by[1e-4]
+    assert math.isnan(by[1e-3]["speedup_cpu"]), by[1e-3]  # no CPU times recorded
+
+
+def test_tte_rows_cpu_columns_pick_by_cpu_time():
+    """The CPU columns take the least CPU time among the runs that reach the target (which
+    need not be the fastest by wall)."""
+    prob = PROBLEMS["erf-bar"]
+    ours = [{"peer": "ours", "config": "a", "n": 1, "steps": 1, "wall_s": 1.0, "cpu_s": 0.9,
+             "error": 5e-4},
+            {"peer": "ours", "config": "b", "n": 2, "steps": 2, "wall_s": 1.5, "cpu_s": 0.4,
+             "error": 5e-4}]
+    peers = [{"peer": "p", "n": 1, "steps": 1, "wall_s": 2.0, "cpu_s": 1.2, "error": 8e-4}]
+    by = {r["target"]: r for r in tte_rows(prob, ours, peers)}
+    assert by[1e-3]["ours_cpu_s"] == 0.4 and by[1e-3]["peer_cpu_s"] == 1.2, by[1e-3]
+    assert abs(by[1e-3]["speedup_cpu"] - 3.0) < 1e-12 and by[1e-3]["speedup"] == 2.0, by[1e-3]
 
 
 def test_exact_solutions_differ_from_moved_ones():

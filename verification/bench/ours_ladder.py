@@ -3,9 +3,9 @@
 Every rung is one (solver, formulation/element, resolution, preset, steps). Its wall time is
 the set-up (mesh or particles, operators: `discretise`, min over the repeats, done once per
 resolution) plus the system build, the factorisation and the stepping (`integrate`, min over
-the repeats (one run when it takes over 5 s), the factor cache cleared every time). The
-error is `field_error` of the output field against the exact solution at the run's own
-points with its own weights.
+the repeats (one run when it takes over 5 s), the factor cache cleared every time), with
+the CPU time of the same parts beside it (`cpu_s`). The error is `field_error` of the
+output field against the exact solution at the run's own points with its own weights.
 """
 
 from __future__ import annotations
@@ -53,30 +53,34 @@ def _discretise(scene, solver: str, form: str):
 
 
 def _timed_setup(scene, solver, form, repeat):
-    best, d = np.inf, None
+    """(discretisation, min wall, min CPU time) of `repeat` discretisations."""
+    best, cpu, d = np.inf, np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         d = _discretise(scene, solver, form)
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
         if best > LONG_RUN_S:
             break
-    return d, best
+    return d, best, cpu
 
 
 def _timed_march(scene, d, preset, steps, repeat):
-    best, tr, system = np.inf, None, None
+    """(final field at the points, min wall, min CPU time) of system build + march."""
+    best, cpu, tr, system = np.inf, np.inf, None, None
     scheme = first_order_scheme(IntegratorChoice(preset))
     end = scene.time.end
     for _ in range(repeat):
         clear_cache()  # the factorisation counts every time
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         system = d.system if d.system is not None else build_cf_system(d.operators,
                                                                        scene.material)
         tr = integrate(system, scheme, end / steps, steps, d.initial_T, output_steps=[steps])
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
         if best > LONG_RUN_S:
             break
-    return d.point_values @ tr.states[-1][: system.n_T], best
+    return d.point_values @ tr.states[-1][: system.n_T], best, cpu
 
 
 def ours_runs(problem: Problem, quick: bool, repeat: int) -> list[dict]:
@@ -91,13 +95,13 @@ def ours_runs(problem: Problem, quick: bool, repeat: int) -> list[dict]:
         for solver, form, cap in cands:
             if cap is not None and res > cap:
                 continue
-            d, t_setup = _timed_setup(scene, solver, form, repeat)
+            d, t_setup, c_setup = _timed_setup(scene, solver, form, repeat)
             exact = exact_at(problem, d.points, scene.time.end)
             for preset in presets:
                 for steps in sorted(s for n, s in ladder if n == res):
-                    T, t_march = _timed_march(scene, d, preset, steps, repeat)
+                    T, t_march, c_march = _timed_march(scene, d, preset, steps, repeat)
                     runs.append({"peer": "ours", "config": f"{solver} {form} {preset}",
                                  "n": res, "steps": steps, "setup_s": t_setup,
-                                 "wall_s": t_setup + t_march,
+                                 "wall_s": t_setup + t_march, "cpu_s": c_setup + c_march,
                                  "error": field_error(T, exact, d.weights, problem.norm)})
     return runs

@@ -40,25 +40,28 @@ def _fd_build(problem: Problem, res: int):
     return lambda: fn(problem.scene, res)
 
 
-def _record(problem, peer, n, steps, wall, T, pts, w, t) -> dict:
+def _record(problem, peer, n, steps, wall, T, pts, w, t, cpu=math.nan) -> dict:
     exact = exact_at(problem, pts, t)
     shift = np.zeros(pts.shape[1])
     shift[0] = 0.05 * problem.scene.domain.size[0]  # the known wrong answer
     moved = exact_at(problem, pts + shift, t)
-    return {"peer": peer, "n": n, "steps": steps, "wall_s": wall,
+    return {"peer": peer, "n": n, "steps": steps, "wall_s": wall, "cpu_s": cpu,
             "error": field_error(T, exact, w, problem.norm),
             "error_moved": field_error(T, moved, w, problem.norm)}
 
 
 def _best_of(fn, repeat: int) -> dict:
-    """The fastest of `repeat` calls of fn (one call if it takes over LONG_RUN_S)."""
+    """The fastest of `repeat` calls of fn (one call if it takes over LONG_RUN_S), with the
+    least CPU time of the calls as its `cpu_s`."""
     best = fn()
+    cpu = best.get("cpu_s", math.nan)
     for _ in range(repeat - 1):
         if best["wall_s"] > LONG_RUN_S:
             break
         r = fn()
+        cpu = min(cpu, r.get("cpu_s", math.nan))
         best = r if r["wall_s"] < best["wall_s"] else best
-    return best
+    return best | {"cpu_s": cpu}
 
 
 def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict], list[str]]:
@@ -73,7 +76,7 @@ def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict
         for n, s in ladder:
             best = _best_of(lambda n=n, s=s: skfem_run(problem.scene, n, s), repeat)
             runs.append(_record(problem, "scikit-fem P1 BDF2", n, s, best["wall_s"], best["T"],
-                                best["points"], best["weights"], best["t"]))
+                                best["points"], best["weights"], best["t"], best["cpu_s"]))
     if py is None:
         notes.append("PETSc TS skipped: no system python with petsc4py (apt-get install "
                      "python3-petsc4py-real; tools/ensure_system.sh with CFHEAT_PEERS=1)")
@@ -89,25 +92,30 @@ def peer_runs(problem: Problem, quick: bool, repeat: int, py) -> tuple[list[dict
                 fd = r["fd"]
                 runs.append(_record(problem, f"PETSc TS {method.upper()} (FD)", n, s,
                                     r["wall_s"], fd.field(r["u"]), fd.points, fd.weights,
-                                    r["t"]))
+                                    r["t"], r["cpu_s"]))
     except (RuntimeError, ValueError, OSError) as exc:
         notes.append(f"PETSc TS failed on {problem.name}: {str(exc)[:200]}")
     return runs, notes
 
 
-def _fastest(runs: list[dict], target: float) -> dict | None:
-    ok = [r for r in runs if math.isfinite(r["error"]) and r["error"] <= target]
-    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+def _fastest(runs: list[dict], target: float, key: str = "wall_s") -> dict | None:
+    ok = [r for r in runs if math.isfinite(r["error"]) and r["error"] <= target
+          and math.isfinite(r.get(key, math.nan))]
+    return min(ok, key=lambda r: r[key]) if ok else None
 
 
 def tte_rows(problem: Problem, ours: list[dict], peers: list[dict]) -> list[dict]:
-    """{problem, target, ours_s, ours_config, peer, peer_s, speedup} per target and peer."""
+    """{problem, target, ours_s, ours_config, peer, peer_s, speedup} per target and peer
+    (wall time; the CPU times of the same winning runs beside them, and the fastest by CPU
+    time as `speedup_cpu`)."""
     rows = []
     for target in problem.targets:
         o = _fastest(ours, target)
+        o_cpu = _fastest(ours, target, "cpu_s")
         t_ours = o["wall_s"] if o else math.nan
         for peer in sorted({r["peer"] for r in peers}):
-            p = _fastest([r for r in peers if r["peer"] == peer], target)
+            mine = [r for r in peers if r["peer"] == peer]
+            p, p_cpu = _fastest(mine, target), _fastest(mine, target, "cpu_s")
             t_peer = p["wall_s"] if p else math.nan
             rows.append({"problem": problem.name, "target": target, "norm": problem.norm,
                          "ours_s": t_ours,
@@ -115,7 +123,11 @@ def tte_rows(problem: Problem, ours: list[dict], peers: list[dict]) -> list[dict
                          if o else "not reached",
                          "peer": peer, "peer_s": t_peer,
                          "peer_config": f"n={p['n']} steps={p['steps']}" if p else "-",
-                         "speedup": t_peer / t_ours if o and p else math.nan})
+                         "speedup": t_peer / t_ours if o and p else math.nan,
+                         "ours_cpu_s": o_cpu["cpu_s"] if o_cpu else math.nan,
+                         "peer_cpu_s": p_cpu["cpu_s"] if p_cpu else math.nan,
+                         "speedup_cpu": p_cpu["cpu_s"] / o_cpu["cpu_s"] if o_cpu and p_cpu
+                         else math.nan})
     return rows
 
 
@@ -144,10 +156,13 @@ def run(quick: bool) -> dict:
                if "error_moved" in r and r["error"] < 1e-2)
     ran = [a for a in tte if math.isfinite(a["peer_s"])]
     text = table("Time to an EXACT error: ours (fastest rung of its ladder) vs peers by hand, "
-                 "wall = set-up + stepping, min of repeats; nan: not reached on the ladder",
-                 ["problem", "target", "ours [s]", "ours rung", "peer", "peer [s]", "speedup"],
+                 "wall = set-up + stepping, min of repeats; nan: not reached on the ladder; "
+                 "CPU: this process's CPU time (PETSc: its subprocess's), fastest by CPU",
+                 ["problem", "target", "ours [s]", "ours rung", "peer", "peer [s]", "speedup",
+                  "ours CPU [s]", "peer CPU [s]", "CPU speedup"],
                  [[a["problem"], a["target"], a["ours_s"], a["ours_config"], a["peer"],
-                   a["peer_s"], a["speedup"]] for a in tte])
+                   a["peer_s"], a["speedup"], a["ours_cpu_s"], a["peer_cpu_s"],
+                   a["speedup_cpu"]] for a in tte])
     if not single_threaded():
         notes.append("not single-threaded: run with OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1")
     if not sane:

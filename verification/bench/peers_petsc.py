@@ -9,7 +9,8 @@ ksponly, KSP preonly with LU: the Jacobian shift I - A is rebuilt only when the 
 (TS's shift varies in the last bits from step to step, which refactorised 15 times in 50
 steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix
 to the end of TSSolve, measured inside the subprocess (its interpreter start and imports are
-not counted), plus the parent's scipy assembly. The source g(t) is the closed form of
+not counted), plus the parent's scipy assembly; the CPU time of the same two parts beside
+it (`cpu_s`, min over the repeats). The source g(t) is the closed form of
 `verification.bench.peers_problems.GaussianSource`, re-implemented in the script (numpy only).
 """
 
@@ -97,14 +98,15 @@ def solve():
     return u.getArray().copy(), ts.getTime(), ts.getStepNumber()
 
 
-best = float("inf")
+best = best_cpu = float("inf")
 for _ in range(repeat):
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     u, t_end, nsteps = solve()
     best = min(best, time.perf_counter() - t0)
+    best_cpu = min(best_cpu, time.process_time() - c0)
     if best > float(d["long"]):  # one run of a long one: its noise is a small share
         break
-np.savez(sys.argv[2], u=u, t=t_end, steps=nsteps, wall=best)
+np.savez(sys.argv[2], u=u, t=t_end, steps=nsteps, wall=best, cpu=best_cpu)
 '''
 
 
@@ -137,11 +139,12 @@ def petsc_run(build, end: float, steps: int, source, py: tuple[str, dict],
               repeat: int = 3, method: str = "bdf2") -> dict:
     """Assemble with `build()` (timed, min of `repeat`), march in PETSc (TSBDF order 2 or,
     method 'cn', TSCN); the final state."""
-    t_asm = np.inf
+    t_asm = c_asm = np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fd = build()
         t_asm = min(t_asm, time.perf_counter() - t0)
+        c_asm = min(c_asm, time.process_time() - c0)
     A = _with_diagonal(fd.A)
     data = dict(shape=np.array(A.shape), indptr=A.indptr.astype(np.int32),
                 indices=A.indices.astype(np.int32), data=A.data, b=fd.b, u0=fd.u0,
@@ -165,4 +168,4 @@ def petsc_run(build, end: float, steps: int, source, py: tuple[str, dict],
     if int(out["steps"]) != steps:
         raise ValueError(f"PETSc took {int(out['steps'])} steps, asked for {steps}")
     return {"fd": fd, "u": out["u"], "t": float(out["t"]),
-            "wall_s": float(out["wall"]) + t_asm}
+            "wall_s": float(out["wall"]) + t_asm, "cpu_s": float(out["cpu"]) + c_asm}

@@ -65,7 +65,7 @@ def _bdf2(B, C, r, u, dt, steps):
 
 def skfem_run(scene, res: int, steps: int) -> dict:
     """One run: the node field at the end, its points and weights, and the wall time."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     mesh, M, K = _assemble(scene, res)
     pts = mesh.p.T.copy()
     n, dt, m = len(pts), scene.time.end / steps, scene.material
@@ -93,8 +93,8 @@ def skfem_run(scene, res: int, steps: int) -> dict:
         C = sp.bmat([[Z, -Mff], [m.alpha * Kff, Mff]], format="csr")
         rhs = np.concatenate([np.zeros(nf), -m.alpha * (Kfc @ g)])
         u = _bdf2(B, C, lambda t: rhs, np.zeros(2 * nf), dt, steps)[:nf]
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     T = np.empty(n)
     T[free], T[fixed] = u, g
     return {"points": pts, "weights": np.asarray(M.sum(axis=1)).ravel(), "T": T, "t": steps * dt,
-            "wall_s": wall}
+            "wall_s": wall, "cpu_s": cpu}
