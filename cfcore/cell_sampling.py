@@ -87,19 +87,45 @@ def _tensor_3d(shape, radius, centre, lo, hi) -> np.ndarray:
     return np.sum(f * w, axis=(1, 2))
 
 
+def _separable(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
+               hi: np.ndarray) -> np.ndarray:
+    """int over boxes [lo_i, hi_i] wholly inside r < r_s: the volume (uniform) or the
+    product of the axes' erf differences (the gaussian factorises by axis)."""
+    if shape == "uniform":
+        return np.prod(hi - lo, axis=1)
+    r = radius
+    total = np.ones(lo.shape[0])
+    for k in range(lo.shape[1]):
+        total *= 0.5 * math.sqrt(math.pi) * r * (erf((hi[:, k] - centre[k]) / r)
+                                                 - erf((lo[:, k] - centre[k]) / r))
+    return total
+
+
 def cell_average(shape: str, radius: float, centre: np.ndarray, lo: np.ndarray,
                  hi: np.ndarray) -> np.ndarray:
-    """g averaged over each cell [lo_i, hi_i] (N,), for the HARD_EDGED shapes of radius r_s."""
+    """g averaged over each cell [lo_i, hi_i] (N,), for the HARD_EDGED shapes of radius r_s.
+
+    Only the cells the edge r = r_s cuts take the quadrature of the module doc: a cell
+    whose farthest corner is inside takes the closed form of `_separable`, one whose
+    nearest point is outside 0 (the quadrature on every cell in reach cost 10 ms a step of
+    the 1e6-particle plate, ~7900 cells of which ~300 are cut; measured)."""
     lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
     centre = np.asarray(centre, dtype=float)
     dim = lo.shape[1]
     if dim == 1:
         total = _row(shape, radius, radius, float(centre[0]), np.zeros(lo.shape[0]),
                      lo[:, 0], hi[:, 0])
-    elif dim == 2:
-        total = _pieces_2d(shape, radius, centre, lo, hi)
-    else:
-        total = _tensor_3d(shape, radius, centre, lo, hi)
+        return total / np.prod(hi - lo, axis=1)
+    below, above = lo - centre, hi - centre
+    far2 = np.sum(np.maximum(below**2, above**2), axis=1)
+    near2 = np.sum(np.maximum(np.maximum(below, -above), 0.0) ** 2, axis=1)
+    R2 = radius**2
+    inner, cut = far2 <= R2, (near2 < R2) & (far2 > R2)
+    total = np.zeros(lo.shape[0])
+    total[inner] = _separable(shape, radius, centre, lo[inner], hi[inner])
+    if np.any(cut):
+        pieces = _pieces_2d if dim == 2 else _tensor_3d
+        total[cut] = pieces(shape, radius, centre, lo[cut], hi[cut])
     return total / np.prod(hi - lo, axis=1)
 
 

@@ -144,7 +144,8 @@ class FactorisedSolve:
         band, form = _structure(A, method, self.symmetric)
         if method == "auto":
             method = "banded" if band is not None else (
-                choose_method(A, steps, self.symmetric, form is not None) if A.shape[0]
+                choose_method(A, steps, self.symmetric, form is not None,
+                              len(form.shape) if form is not None else None) if A.shape[0]
                 else "superlu")
         self.method = "superlu" if method == "direct" else method
         self.inner = None

@@ -30,9 +30,24 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
+from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
+
+from cfcore import step_kernels
+from cfcore.cg_kernel import jacobi_cg
 
 AMG_RTOL = 1e-8
 AMG_MAXITER = 300
+
+
+_CONTROLLER: list[ThreadpoolController] = []
+
+
+def _blas() -> ThreadpoolController:
+    """The process's thread-pool controller, built once (a bare `threadpool_limits` call
+    scanned the loaded libraries each time: 0.3 ms, against 3 us; measured)."""
+    if not _CONTROLLER:
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
 
 
 class SolverError(RuntimeError):
@@ -150,8 +165,11 @@ class AMGSolve:
         if norm_b == 0.0:
             self.last = np.zeros_like(r)
             return self.last.copy()
-        x = self.ml.solve(r, x0=self.last, tol=self.rtol, accel=self.accel,
-                          maxiter=AMG_MAXITER, residuals=residuals)
+        # its Krylov loop's dot products on one BLAS thread: threaded OpenBLAS made a solve
+        # of 3e4 unknowns 4.8x slower on the two shared cores (88 vs 18.6 ms, measured)
+        with _blas().limit(limits=1, user_api="blas"):
+            x = self.ml.solve(r, x0=self.last, tol=self.rtol, accel=self.accel,
+                              maxiter=AMG_MAXITER, residuals=residuals)
         self.iterations.append(max(len(residuals) - 1, 0))
         achieved = float(np.linalg.norm(r - self.A @ x)) / norm_b
         if not achieved <= 10.0 * self.rtol:  # pyamg's stopping test is on its own norm
@@ -173,7 +191,11 @@ class JacobiCGSolve:
 
     def __init__(self, A: sp.spmatrix, rtol: float = AMG_RTOL):
         """Prepare from the arguments (see the class docstring)."""
-        self.A = sp.csr_matrix(A)
+        # an own canonical copy: the compiled loop holds A's data array, and scipy sorts a
+        # matrix with unsorted indices in place on abs() or sum_duplicates(), which left the
+        # kernel with permuted values under its copied indices (CG diverged, 9e17; measured)
+        self.A = sp.csr_matrix(A, copy=True)
+        self.A.sum_duplicates()
         self.inv_diag = 1.0 / self.A.diagonal()
         self.rtol = rtol
         self.factor_nnz = int(self.A.shape[0])
@@ -181,15 +203,14 @@ class JacobiCGSolve:
         self.iterations: list[int] = []
         self.solve_permuted = self.__call__
         n = self.A.shape[0]
+        # the compiled loop of `cfcore.cg_kernel` when numba is present (scipy's cg otherwise)
+        self.compiled = step_kernels.AVAILABLE
+        self.parts = step_kernels.csr_parts(self.A) if self.compiled else None
+        self.work = np.zeros((3, n)) if self.compiled else None
         self.precond = spla.LinearOperator((n, n), matvec=lambda x: self.inv_diag * x,
                                            dtype=float)
 
-    def __call__(self, r: np.ndarray) -> np.ndarray:
-        """Apply to the argument (see the class docstring)."""
-        norm_b = float(np.linalg.norm(r))
-        if norm_b == 0.0:
-            self.last = np.zeros_like(r)
-            return self.last.copy()
+    def _scipy(self, r: np.ndarray, norm_b: float) -> tuple[np.ndarray, int, float]:
         count = [0]
 
         def tick(_):
@@ -197,11 +218,26 @@ class JacobiCGSolve:
 
         x, _ = spla.cg(self.A, r, x0=self.last, rtol=self.rtol, atol=0.0, M=self.precond,
                        maxiter=AMG_MAXITER, callback=tick)
-        self.iterations.append(count[0])
-        achieved = float(np.linalg.norm(r - self.A @ x)) / norm_b
+        return x, count[0], float(np.linalg.norm(r - self.A @ x)) / norm_b
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
+        if self.compiled:
+            x = np.zeros_like(r) if self.last is None else self.last.copy()
+            assert self.parts is not None
+            ptr, idx, val = self.parts
+            its, achieved = jacobi_cg(ptr, idx, val, self.inv_diag, np.ascontiguousarray(r), x,
+                                      self.rtol, AMG_MAXITER, self.work)
+        else:
+            norm_b = float(np.linalg.norm(r))
+            if norm_b == 0.0:
+                self.last = np.zeros_like(r)
+                return self.last.copy()
+            x, its, achieved = self._scipy(r, norm_b)
+        self.iterations.append(int(its))
         if not achieved <= 10.0 * self.rtol:
             raise SolverError(f"Jacobi-CG reached relative residual {achieved:.3g} > "
-                              f"{self.rtol:.3g} in {count[0]} iterations")
+                              f"{self.rtol:.3g} in {its} iterations")
         self.last = x
         return x.copy()
 
@@ -216,22 +252,33 @@ def dominance(A: sp.spmatrix) -> float:
     return float(np.max(off / d))
 
 
-# Cost model, seconds (single core, pairwise lattice Laplacians; fitted to the quick run of
-# `verification.bench.solvers`: SuperLU factor 0.21 s / 2.2 s at 1e4 / 1e5 in 2D, 10.4 s at
-# 27k in 3D; CHOLMOD 1.2-1.5x faster to factor in 2D, 3.1x in 3D; SA-AMG CG 2.4-3.1 us per
-# unknown and step warm-started, set-up ~1e-5 s per unknown): factor ~ a n^p, solve ~ b n^s.
+# Cost model, CPU seconds on one core with BLAS on one thread, fitted to the quick run of
+# `verification.bench.solvers` (2D Fourier 1e4 / 2D Cattaneo 3e4 condensed / 3D 27k, each
+# candidate warm): SuperLU factor 0.034 / 0.22 / 2.6 s and solve 0.65 / 4.5 / 18 ms; CHOLMOD
+# factor 1.3x / 2.5x faster in 2D / 3D (solve ~1x); SA-AMG CG set-up 0.019 / 0.081 / 0.059 s
+# and a warm solve 6.1 / 10.5 / 16 ms (1-2 cycles): factor ~ a n^p, solve ~ b n^s. An earlier
+# fit to wall times on the loaded cores put every constant 2-5x higher and picked a CG whose
+# scipy dot products ran on two OpenBLAS threads (0.68 s a step against CHOLMOD's 0.10 s).
 _DIRECT = {  # dim: (factor a, p, solve b, s)
     1: (2e-7, 1.0, 5e-8, 1.0),
-    2: (2.2e-6, 1.2, 3e-8, 1.15),
-    3: (1.4e-8, 2.0, 2.7e-8, 1.45),
+    2: (1e-6, 1.2, 3e-8, 1.15),
+    3: (3.6e-9, 2.0, 7e-9, 1.45),
 }
-_CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 3.0}  # factor time SuperLU / CHOLMOD (solve ~1x)
-_AMG = (1e-5, 2.5e-6)  # set-up and warm-started solve per unknown (x stencil width)
-_CG_ITERATION = 3e-8  # one Jacobi-CG iteration per unknown (matvec + five vector updates)
-CG_WARM = 0.3
+_CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 2.5}  # factor time SuperLU / CHOLMOD (solve ~1x)
+_AMG = (2.2e-6, 5e-7)  # set-up and warm-started solve per unknown (x stencil width)
+# one Jacobi-CG pass per unknown (matvec + vector updates): the compiled loop of
+# `cfcore.cg_kernel` 5.5-7.4 ns (solves of 0.55 / 0.96 / 1.2 ms at 8.1 / 3 / 4.1 iterations
+# above, each plus two residual passes); scipy's cg ~28 ns with one BLAS thread
+_CG_PASS = 6.5e-9 if step_kernels.AVAILABLE else 2.8e-8
+# Iterations of the warm-started CG against the Gershgorin estimate from zero,
+# log(rtol / 2) / log((sqrt(kappa) - 1) / (sqrt(kappa) + 1)), kappa = (1 + r) / (1 - r):
+# 2D Fourier 1e4 / 3e4 / 1e5 / 3e5 (r = 0.21 / 0.44 / 0.73 / 0.89): 8.0 / 13 / 22 / 38
+# measured against 8.5 / 13.1 / 22.6 / 38.6; 2D Cattaneo 1e5 3.0 vs 2.8; 3D Fourier 8e3 /
+# 6.4e4 3.6 / 5.0 vs 3.9 / 5.4; 3D Cattaneo 27k 2.0 vs 2.8. The predictor's warm start saves
+# nothing measurable (the estimate of an earlier fit, 0.3x from zero, was 3x too low).
+CG_WARM = 1.0
 # the lattice solve: its set-up (recognising S, the Thomas coefficients) and one solve per
-# unknown (x log2 n); 2D 1e4-1e6 measured 0.8 ms / 2.8 ms / 0.195 s a solve with the two
-# cores loaded ~5x (CHOLMOD in the same run: 0.9 ms / 114 ms / 1.58 s)
+# unknown (x log2 n): 0.26 / 2.75 / 1.2 ms in the cases above, 27 ms at 2D 1e6
 _LATTICE = (1e-6, 3e-9)
 
 
@@ -254,10 +301,8 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
     if symmetric and dominance_ratio < 0.9:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
-        # iterations from zero, times the measured warm-start saving (5-18 iterations seen
-        # against 17-60 predicted from zero, 2D 1e4-3e5 in `verification.bench.scaling`)
         its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
-        out["cg"] = (1e-8 * n, its * _CG_ITERATION * n * width)
+        out["cg"] = (1e-8 * n, (its + 2.0) * _CG_PASS * n * width)
     if lattice:
         out["lattice"] = (_LATTICE[0] * n, _LATTICE[1] * n * math.log2(max(n, 2)))
     return out
@@ -279,12 +324,15 @@ def effective_dimension(A: sp.spmatrix) -> int:
     return min(max(int(round(1.0 / max(1.0 - frac, 1e-9))), 1), 3)
 
 
-def choose_method(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False) -> str:
-    """The candidate with the least predicted set-up + steps x per-step cost."""
+def choose_method(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False,
+                  dim: int | None = None) -> str:
+    """The candidate with the least predicted set-up + steps x per-step cost (`dim` when
+    known, e.g. a lattice's: its bandwidth estimate took 0.2 s at 1e6)."""
     n = A.shape[0]
     if n < 5000:  # small systems: a factor is always cheap and exact
         return "superlu"
-    dim, nnz_per_row = effective_dimension(A), A.nnz / n
+    dim = effective_dimension(A) if dim is None else dim
+    nnz_per_row = A.nnz / n
     # iterative candidates need a symmetric matrix with a positive diagonal: SA-AMG GMRES on
     # the dual mixed FEM's saddle point stalled at residual 1e-2 (measured)
     costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,

@@ -4,7 +4,14 @@ sums, and the evaluator's energy rule with cells."""
 import numpy as np
 import pytest
 
-from cfcore.cell_sampling import DualCells, LatticeCells, cell_average, lattice_cells
+from cfcore.cell_sampling import (
+    DualCells,
+    LatticeCells,
+    _pieces_2d,
+    _tensor_3d,
+    cell_average,
+    lattice_cells,
+)
 from cfcore.scene import Domain, Source
 from cfcore.sources import SourceEvaluator
 
@@ -28,6 +35,25 @@ def test_cell_average_matches_brute_force(shape, dim, m, tol):
     got = cell_average(shape, 1.0, np.zeros(dim), lo, hi)
     want = np.array([_brute(shape, lo[i], hi[i], m) for i in range(12)])
     assert np.max(np.abs(got - want)) < tol, (got, want)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("shape", ["uniform", "truncated-gaussian"])
+def test_closed_form_cells_match_the_quadrature(shape, dim):
+    """Cells wholly inside (closed form) or outside (0) the edge r = r_s take the values the
+    edge quadrature gives them: the split changes the cost, not the average."""
+    h = 0.05
+    axis = np.arange(-1.3, 1.3, h)
+    pts = np.stack(np.meshgrid(*[axis] * dim, indexing="ij"), -1).reshape(-1, dim)
+    lo, hi = pts - h / 2, pts + h / 2
+    centre = np.array([0.013, -0.021, 0.007][:dim])
+    got = cell_average(shape, 1.0, centre, lo, hi)
+    quadrature = (_pieces_2d if dim == 2 else _tensor_3d)(shape, 1.0, centre, lo, hi)
+    want = quadrature / np.prod(hi - lo, axis=1)
+    far = np.sum(np.maximum((lo - centre) ** 2, (hi - centre) ** 2), axis=1)
+    assert np.count_nonzero(far <= 1.0) > 0.4 * np.count_nonzero(want), "few inner cells"
+    worst = float(np.max(np.abs(got - want)))
+    assert worst < 1e-13, f"{shape} {dim}D: closed form vs quadrature {worst:.2e}"
 
 
 def test_cells_tile_the_box_and_keep_the_power():

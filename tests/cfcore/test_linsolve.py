@@ -11,6 +11,7 @@ from cfcore.march import GS4Stepper, LinearSystem, integrate
 from cfcore.solvers import (
     AMG_RTOL,
     AMGSolve,
+    JacobiCGSolve,
     SolverError,
     cholmod_available,
     choose_method,
@@ -121,3 +122,40 @@ def test_fused_step_matches_numpy_step(method):
 def test_cost_model_picks_jacobi_cg_when_strongly_diagonally_dominant():
     A = (sp.identity(60**3) + 0.1 * laplacian(60, 3)).tocsr()  # alpha dt / h^2 = 0.1
     assert choose_method(A, 100, True) == "cg"
+
+
+def unsorted(A: sp.csr_matrix) -> sp.csr_matrix:
+    """A with every row's column indices reversed (the same matrix, unsorted storage)."""
+    A = sp.csr_matrix(A)
+    ind, dat = A.indices.copy(), A.data.copy()
+    for i in range(A.shape[0]):
+        lo, hi = A.indptr[i], A.indptr[i + 1]
+        ind[lo:hi], dat[lo:hi] = ind[lo:hi][::-1], dat[lo:hi][::-1]
+    out = sp.csr_matrix((dat, ind, A.indptr.copy()), shape=A.shape)
+    out.has_sorted_indices = False
+    return out
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_jacobi_cg_paths_reach_the_answer(compiled):
+    """The compiled loop and scipy's cg reach the tolerance from a warm start, and the
+    compiled one survives its source matrix being sorted in place afterwards."""
+    if compiled and not step_kernels.AVAILABLE:
+        pytest.skip("numba absent")
+    S = unsorted(sp.identity(900) + 0.2 * laplacian(30, 2))
+    solver = JacobiCGSolve(S)
+    solver.compiled = compiled
+    abs(S)  # scipy sorts S's index arrays (and data) in place here
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        r = rng.standard_normal(900)
+        x = solver(r)
+        res = np.linalg.norm(S @ x - r) / np.linalg.norm(r)
+        assert res <= 10 * AMG_RTOL, f"compiled={compiled}: residual {res:.2e}"
+    assert max(solver.iterations) < 40, solver.iterations
+
+
+def test_jacobi_cg_raises_when_not_converged():
+    A = (sp.identity(900) + 0.2 * laplacian(30, 2)).tocsr()
+    with pytest.raises(SolverError, match="relative residual"):
+        JacobiCGSolve(A, rtol=1e-30)(np.ones(900))

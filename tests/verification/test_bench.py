@@ -6,7 +6,7 @@ import math
 import pytest
 
 from verification.bench.registry import run_bench
-from verification.bench.solvers import measure
+from verification.bench.solvers import WITHIN, cases, measure
 from verification.bench.step import step_cost
 
 KEYS = ("step_cost_ratio", "speedup_vs_solve_ivp", "speedup_vs_thesis", "step_growth_exponent",
@@ -44,3 +44,13 @@ def test_solver_candidates_agree():
     r = measure("fourier", 2, 2500, steps=3)
     assert r["max_rel_difference"] < 1e-6, r["max_rel_difference"]
     assert r["auto"] in r["candidates"] or r["auto"] == "superlu", r
+
+
+@pytest.mark.parametrize("model,dim,n,skip", [
+    pytest.param(*c, marks=pytest.mark.slow) if c[1] == 3 else c for c in cases(quick=True)])
+def test_cost_model_pick_is_near_the_measured_best(model, dim, n, skip):
+    """On each of the bench's quick solver cases the cost model's pick costs (set-up + 100
+    steps, CPU) at most WITHIN x the measured cheapest candidate."""
+    r = measure(model, dim, n, skip=skip)
+    totals = {k: round(c["total_100_s"], 4) for k, c in r["candidates"].items()}
+    assert r["regret"] <= WITHIN, f"{model} {dim}D: auto {r['auto']} vs best {r['best']}: {totals}"

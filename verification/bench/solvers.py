@@ -1,9 +1,13 @@
-"""Inner solvers by measurement: set-up and per-step cost of SuperLU, CHOLMOD and SA-AMG CG.
+"""Inner solvers by measurement: set-up and per-step cost of each candidate of `cfcore.solvers`.
 
-Each candidate of `cfcore.solvers` prepares the condensed effective matrix of the same
-pairwise scene and marches it; the cost model's pick (`method="auto"`) is set against the
-measured cheapest for `STEPS` steps, and the states of all candidates are compared (they
-agree to the AMG tolerance).
+Each candidate prepares the condensed effective matrix of the same pairwise scene and marches
+it; the cost model's pick (`method="auto"`) is set against the measured cheapest for `STEPS`
+steps, and the states of all candidates are compared (they agree to the AMG tolerance).
+Times are process CPU times with BLAS on one thread (`bench_common.single_threaded`, as every
+benchmark here), after each candidate has marched a small copy of the scene once: the first
+lattice solve of a process loads its compiled kernels (~1 s), which charged 2 s of set-up
+and 86 ms a step to the lattice on a 1e4 plate whose warm steps take 1.4 ms (measured).
+`solve_per_step_s` is the inner solve alone as the march calls it (warm starts included).
 """
 
 from __future__ import annotations
@@ -20,10 +24,11 @@ from cfcore.presets import first_order_scheme
 from cfcore.solvers import cholmod_available, dominance, effective_dimension, predicted_costs
 from cfcore.system import build_cf_system
 from mps import discretise
-from verification.bench.common import table, warm_up
-from verification.bench.step import _scene
+from verification.bench.common import single_threaded, table, warm_up
+from verification.bench.step import _in_march_solve, _scene
 
 STEPS = 100
+WITHIN = 1.3  # the pick is good when its measured total is within this factor of the best
 
 
 def candidates() -> tuple[str, ...]:
@@ -32,9 +37,45 @@ def candidates() -> tuple[str, ...]:
     return (*base, "amg", "cg", "lattice")  # lattice: SuperLU where S is not a lattice sum
 
 
+def _march_candidate(system, scheme, dt, steps, initial, method):
+    clear_cache()
+    t0 = time.process_time()
+    st = GS4Stepper(system, scheme, dt, solver=method, steps=STEPS)
+    setup = time.process_time() - t0
+
+    def march():
+        return integrate(system, scheme, dt, steps, initial, output_steps=[steps], stepper=st)
+
+    t1 = time.process_time()
+    tr = march()
+    per_step = (time.process_time() - t1) / steps
+    solve = _in_march_solve(st, march, steps)
+    its = getattr(st.solve.inner, "iterations", [])
+    return st, tr.states[-1], {"setup_s": setup, "per_step_s": per_step,
+                               "solve_per_step_s": solve, "total_100_s": setup + STEPS * per_step,
+                               "used": st.solve.method,
+                               "iterations_mean": float(np.mean(its)) if its else None}
+
+
+def _warm(model: str, dim: int, skip: tuple) -> None:
+    """Every candidate marches a small copy of the scene (its kernels loaded, module doc)."""
+    scene = _scene(dim, model, 900 if dim == 2 else 216)
+    d = discretise(scene)
+    system = build_cf_system(d.operators, scene.material)
+    scheme = first_order_scheme(scene.integrator)
+    for method in candidates():
+        if method not in skip:
+            _march_candidate(system, scheme, scene.time.dt, 2, d.initial_T, method)
+
+
 def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -> dict:
     """Set-up and per-step cost of every candidate on one scene, and their agreement."""
+    with single_threaded():
+        _warm(model, dim, skip)
+        return _measure(model, dim, n, steps, skip)
 
+
+def _measure(model: str, dim: int, n: float, steps: int, skip: tuple) -> dict:
     scene = _scene(dim, model, n)
     d = discretise(scene)
     system = build_cf_system(d.operators, scene.material)
@@ -44,26 +85,22 @@ def measure(model: str, dim: int, n: float, steps: int = 10, skip: tuple = ()) -
     for method in candidates():
         if method in skip:
             continue
-        clear_cache()
-        t0 = time.perf_counter()
-        st = GS4Stepper(system, scheme, dt, solver=method, steps=STEPS)
-        setup = time.perf_counter() - t0
-        t1 = time.perf_counter()
-        tr = integrate(system, scheme, dt, steps, d.initial_T, output_steps=[steps], stepper=st)
-        per_step = (time.perf_counter() - t1) / steps
-        finals[method] = tr.states[-1]
-        out["candidates"][method] = {"setup_s": setup, "per_step_s": per_step,
-                                     "total_100_s": setup + STEPS * per_step,
-                                     "used": st.solve.method}
+        _, finals[method], out["candidates"][method] = _march_candidate(
+            system, scheme, dt, steps, d.initial_T, method)
     clear_cache()
     st = GS4Stepper(system, scheme, dt, steps=STEPS)
     out["auto"] = st.solve.method
     S = st.solve.reduced
+    out["reduced_unknowns"] = int(S.shape[0])
+    out["dominance"] = dominance(S)
     out["predicted"] = predicted_costs(S.shape[0], effective_dimension(S), S.nnz / S.shape[0],
-                                       STEPS, st.solve.symmetric, dominance(S),
+                                       STEPS, st.solve.symmetric, out["dominance"],
                                        lattice_form(S) is not None)
     best = min(out["candidates"], key=lambda k: out["candidates"][k]["total_100_s"])
     out["best"] = best
+    picked = out["candidates"].get(out["auto"])
+    out["regret"] = (picked["total_100_s"] / out["candidates"][best]["total_100_s"]
+                     if picked else math.nan)
     ref = next(finals[k] for k in ("superlu", "cholmod", "amg", "cg") if k in finals)
     scale = float(np.abs(ref).max()) or 1.0
     out["max_rel_difference"] = max(float(np.abs(f - ref).max()) / scale
@@ -90,18 +127,19 @@ def run(quick: bool) -> dict:
         for k, c in r["candidates"].items():
             name = k if c["used"] == k else f"{k} ({c['used']})"  # a fallback shows
             lines.append([r["model"], r["dim"], r["unknowns"], name, c["setup_s"], c["per_step_s"],
-                          c["total_100_s"], "<- auto" if k == r["auto"] else "",
+                          c["solve_per_step_s"], c["iterations_mean"], c["total_100_s"],
+                          "<- auto" if k == r["auto"] else "",
                           "best" if k == r["best"] else ""])
     agree = sum(r["auto"] == r["best"] for r in rows)
-    text = table(f"Inner solvers: set-up and per-step cost (auto = cost model's pick for "
-                 f"{STEPS} steps)",
-                 ["model", "dim", "unknowns", "solver", "set-up [s]", "step [s]",
-                  f"{STEPS} steps [s]", "auto", "measured"], lines)
+    near = sum(r["regret"] <= WITHIN for r in rows)
+    text = table(f"Inner solvers: CPU set-up and per-step cost, BLAS on one thread (auto = cost "
+                 f"model's pick for {STEPS} steps)",
+                 ["model", "dim", "unknowns", "solver", "set-up [s]", "step [s]", "solve [s]",
+                  "iterations", f"{STEPS} steps [s]", "auto", "measured"], lines)
     worst = max(r["max_rel_difference"] for r in rows)
-    text += (f"\ncost model picked the measured best in {agree}/{len(rows)} cases; largest "
-             f"difference between candidates' final states {worst:.2g} (relative)")
-    regret = [r["candidates"][r["auto"]]["total_100_s"] / r["candidates"][r["best"]][
-        "total_100_s"] for r in rows if r["auto"] in r["candidates"]]
-    return {"rows": rows, "auto_is_best": agree, "cases": len(rows),
-            "auto_regret_max": max(regret, default=math.nan),
-            "max_rel_difference": worst, "text": text}
+    regret = max((r["regret"] for r in rows), default=math.nan)
+    text += (f"\ncost model picked the measured best in {agree}/{len(rows)} cases, within "
+             f"{WITHIN}x of it in {near}/{len(rows)} (worst {regret:.2f}x); largest difference "
+             f"between candidates' final states {worst:.2g} (relative)")
+    return {"rows": rows, "auto_is_best": agree, "auto_within": near, "cases": len(rows),
+            "auto_regret_max": regret, "max_rel_difference": worst, "text": text}

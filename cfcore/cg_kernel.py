@@ -1,0 +1,80 @@
+"""Diagonal-preconditioned conjugate gradients in one compiled loop (no BLAS, no allocation).
+
+For S y = b with S symmetric positive definite and D = diag(S), from a warm start y_0:
+
+    r_0 = b - S y_0,  z_0 = D^-1 r_0,  p_0 = z_0
+    alpha_k = (r_k, z_k) / (p_k, S p_k),  y += alpha_k p_k,  r -= alpha_k S p_k
+    z_{k+1} = D^-1 r_{k+1},  p_{k+1} = z_{k+1} + (r_{k+1}, z_{k+1}) / (r_k, z_k) p_k
+
+stopping at ||r_k|| <= rtol ||b||, then the true residual ||b - S y|| / ||b|| is returned so
+the caller can check it. scipy's `cg` spends its time outside the arithmetic: its dot
+products go to OpenBLAS, which threads them above ~1e4 entries, and on the two shared cores
+of this machine a 3-iteration solve of 3e4 unknowns took 170 ms against 4 ms with one BLAS
+thread (`verification.bench.solvers`, measured); this loop has no BLAS call at all.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cfcore.step_kernels import njit
+
+
+@njit(cache=True, nogil=True)
+def _matvec(ptr, idx, val, x, out):  # pragma: no cover
+    for i in range(out.shape[0]):
+        acc = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            acc += val[k] * x[idx[k]]
+        out[i] = acc
+
+
+@njit(cache=True, nogil=True)
+def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work):  # pragma: no cover
+    """y <- S^-1 b in place from the warm start y (module doc); work is (3, n) scratch.
+
+    Returns (iterations, true relative residual ||b - S y|| / ||b||)."""
+    n = b.shape[0]
+    r, p, q = work[0], work[1], work[2]
+    _matvec(ptr, idx, val, y, q)
+    norm_b2, rr, rz = 0.0, 0.0, 0.0
+    for i in range(n):
+        norm_b2 += b[i] * b[i]
+        ri = b[i] - q[i]
+        r[i] = ri
+        rr += ri * ri
+        zi = inv_diag[i] * ri
+        p[i] = zi
+        rz += ri * zi
+    if norm_b2 == 0.0:
+        for i in range(n):
+            y[i] = 0.0
+        return 0, 0.0
+    stop2 = rtol * rtol * norm_b2
+    its = 0
+    while rr > stop2 and its < maxiter:
+        _matvec(ptr, idx, val, p, q)
+        pq = 0.0
+        for i in range(n):
+            pq += p[i] * q[i]
+        if not pq > 0.0:  # not positive definite (or p = 0): the caller's check fails
+            break
+        alpha = rz / pq
+        rr, rz_new = 0.0, 0.0
+        for i in range(n):
+            y[i] += alpha * p[i]
+            ri = r[i] - alpha * q[i]
+            r[i] = ri
+            rr += ri * ri
+            rz_new += ri * inv_diag[i] * ri
+        beta = rz_new / rz
+        rz = rz_new
+        for i in range(n):
+            p[i] = inv_diag[i] * r[i] + beta * p[i]
+        its += 1
+    _matvec(ptr, idx, val, y, q)
+    res2 = 0.0
+    for i in range(n):
+        d = b[i] - q[i]
+        res2 += d * d
+    return its, np.sqrt(res2 / norm_b2)
