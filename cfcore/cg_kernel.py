@@ -1,5 +1,7 @@
 """Diagonal-preconditioned conjugate gradients in one compiled loop (no BLAS, no allocation).
 
+(With `asymmetry`, the compiled symmetry test of `cfcore.solvers.is_symmetric`.)
+
 For S y = b with S symmetric positive definite and D = diag(S), from a warm start y_0:
 
     r_0 = b - S y_0,  z_0 = D^-1 r_0,  p_0 = z_0
@@ -78,3 +80,18 @@ def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work):  # pragma: no
         d = b[i] - q[i]
         res2 += d * d
     return its, np.sqrt(res2 / norm_b2)
+
+
+@njit(cache=True, nogil=True)
+def asymmetry(indptr, indices, data):  # pragma: no cover
+    """max |A_ij - A_ji| over the stored entries of a canonical CSR matrix (sorted, no
+    duplicates), an absent A_ji counting as 0; one binary search per entry."""
+    worst = 0.0
+    for i in range(indptr.shape[0] - 1):
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            lo, hi = indptr[j], indptr[j + 1]
+            m = lo + np.searchsorted(indices[lo:hi], i)
+            other = data[m] if m < hi and indices[m] == i else 0.0
+            worst = max(worst, abs(data[k] - other))
+    return worst

@@ -245,10 +245,10 @@ def matrix_key(A: sp.spmatrix, local: np.ndarray | None, method: str) -> tuple:
     """Content hash of (A, local dofs, method): equal operators, dt and scheme give equal A."""
     A = sp.csr_matrix(A)
     h = hashlib.blake2b(digest_size=16)
-    for arr in (A.indptr, A.indices, A.data):
-        h.update(np.ascontiguousarray(arr).tobytes())
+    for arr in (A.indptr, A.indices, A.data):  # the buffers themselves, not bytes copies
+        h.update(np.ascontiguousarray(arr).data.cast("B"))
     if local is not None:
-        h.update(np.ascontiguousarray(local, dtype=np.int64).tobytes())
+        h.update(np.ascontiguousarray(local, dtype=np.int64).data.cast("B"))
     return (A.shape, A.nnz, h.hexdigest(), method)
 
 

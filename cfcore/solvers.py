@@ -33,7 +33,7 @@ import scipy.sparse.linalg as spla
 from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
 
 from cfcore import step_kernels
-from cfcore.cg_kernel import jacobi_cg
+from cfcore.cg_kernel import asymmetry, jacobi_cg
 
 AMG_RTOL = 1e-8
 AMG_MAXITER = 300
@@ -67,6 +67,11 @@ def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
     if not A.nnz:
         return True
     scale = float(np.abs(A.data).max())
+    if step_kernels.AVAILABLE:  # no transpose: 0.02 s against 0.3-0.57 s at 1e6 (measured)
+        if not A.has_canonical_format:
+            A = A.copy()
+            A.sum_duplicates()
+        return bool(asymmetry(A.indptr, A.indices, A.data) <= rtol * scale)
     A = A.sorted_indices()
     T = A.T.tocsr().sorted_indices()
     if np.array_equal(A.indptr, T.indptr) and np.array_equal(A.indices, T.indices):

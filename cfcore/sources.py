@@ -100,13 +100,13 @@ class SourceEvaluator:
         self.histories = tuple(s.history for s in kept)
         self.sources = tuple(s if f is None else replace(s, power=1.0)
                              for s, f in zip(kept, self.histories, strict=True))
+        extent = float(np.ptp(self.points, axis=0).max(initial=0.0)) if len(self.points) else 0.0
         for k, s in enumerate(self.sources):  # scenes built in code skip the TOML checks
             if s.shape in ("gaussian", "truncated-gaussian") and not s.radius > 0.0:
                 raise SceneError(f"source[{k}].radius must be > 0 for a {s.shape} source, "
                                  f"got {s.radius:g}")
             # a radius this small makes the profile's integral underflow (r^2 -> 0 at
             # r = 1e-308 was a ZeroDivisionError in the in-body share)
-            extent = float(np.ptp(self.points, axis=0).max(initial=0.0))
             if 0.0 < s.radius < 1e-12 * extent:
                 raise SceneError(f"source[{k}].radius = {s.radius:g} m is below 1e-12 of the "
                                  f"body's extent ({extent:g} m): use a larger radius")

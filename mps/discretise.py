@@ -19,7 +19,7 @@ from cfcore.nonlinear import nonlinear_scene
 from cfcore.scene import Scene, SceneError
 from cfcore.sources import SourceEvaluator, pulse_deposit
 from cfcore.system import Operators
-from cfcore.transfer import coincident, transfer_matrix
+from cfcore.transfer import COINCIDE, transfer_matrix
 from cfcore.variant import Variant, rate_load
 from mps.boundary import boundary_data
 from mps.checks import check_particles
@@ -94,16 +94,24 @@ def _load(s: SetUp, built: Built, evaluator: SourceEvaluator):
 def probe_matrix(points: np.ndarray, probes: np.ndarray) -> sp.csr_matrix:
     """`cfcore.transfer.transfer_matrix` onto the probes; on large sets the simplices are a
     Delaunay triangulation of each probe's nearest particles (the Delaunay simplex holding
-    a probe depends only on the points near it, up to the choice among co-circular ones)."""
+    a probe depends only on the points near it, up to the choice among co-circular ones),
+    and the transfer runs on those particles and the probes' coincident ones alone: on the
+    whole set it built two more KD-trees of every particle (0.5 of 0.74 s CPU at 1e6)."""
     n, d = points.shape
     if n <= LOCAL_PROBE_TRIANGULATION or d == 1 or not len(probes):
         return transfer_matrix(points, probes)
-    off = np.flatnonzero(coincident(points, probes) < 0)
-    if not off.size:
-        return transfer_matrix(points, probes)
-    _, near = cKDTree(points).query(probes[off, :d], k=PROBE_NEIGHBOURS[d])
-    local = np.unique(near)
-    return transfer_matrix(points, probes, simplices=local[Delaunay(points[local]).simplices])
+    tree = cKDTree(points)
+    tol = COINCIDE * max(float(np.ptp(points, axis=0).max()), 1e-300)
+    dist, nearest = tree.query(probes[:, :d], k=1)
+    off = np.flatnonzero(dist > tol)
+    near = (tree.query(probes[off, :d], k=PROBE_NEIGHBOURS[d])[1].ravel() if off.size
+            else np.zeros(0, np.int64))
+    triangulated = np.unique(near)
+    local = np.unique(np.concatenate([triangulated, nearest[dist <= tol]]))
+    simplices = (np.searchsorted(local, triangulated)[Delaunay(points[triangulated]).simplices]
+                 if off.size else None)
+    sub = transfer_matrix(points[local], probes, simplices=simplices, tol=tol).tocsr()
+    return sp.csr_matrix((sub.data, local[sub.indices], sub.indptr), shape=(len(probes), n))
 
 
 def _operators(s: SetUp, built: Built, evaluator: SourceEvaluator) -> Operators:

@@ -16,6 +16,7 @@ from cfcore.solvers import (
     cholmod_available,
     choose_method,
     effective_dimension,
+    is_symmetric,
 )
 from cfcore.system import Constraint
 
@@ -159,3 +160,21 @@ def test_jacobi_cg_raises_when_not_converged():
     A = (sp.identity(900) + 0.2 * laplacian(30, 2)).tocsr()
     with pytest.raises(SolverError, match="relative residual"):
         JacobiCGSolve(A, rtol=1e-30)(np.ones(900))
+
+
+@pytest.mark.parametrize("case,want", [("symmetric", True), ("perturbed", False),
+                                       ("one-sided", False), ("stored-zero", True),
+                                       ("unsorted", True)])
+def test_is_symmetric(case, want):
+    """Values compared to 1e-12 of the largest entry; an absent A_ji counts as 0."""
+    S = (laplacian(20, 2) + sp.identity(400)).tocsr()
+    if case == "perturbed":
+        S = S.copy()
+        S.data[S.indptr[7]] *= 1 + 1e-9  # A_(7,6): off the diagonal
+    elif case == "one-sided":
+        S = (S + sp.csr_matrix(([0.5], ([3], [200])), shape=S.shape)).tocsr()
+    elif case == "stored-zero":
+        S = (S + sp.csr_matrix(([1e-20], ([3], [200])), shape=S.shape)).tocsr()
+    elif case == "unsorted":
+        S = unsorted(S)
+    assert is_symmetric(S) is want, case

@@ -123,3 +123,28 @@ def test_probe_at_a_particle_reads_the_particle(domain, formulation):
     T = np.random.default_rng(4).random(len(points))
     err = np.abs(d.probe_matrix @ T - T[idx]).max()
     assert err < 1e-9, f"{domain} {formulation}: probe at particles off by {err:.3e}"
+
+
+def test_local_probe_matrix_interpolates_linear_fields():
+    """Above LOCAL_PROBE_TRIANGULATION particles the probe rows come from a local
+    triangulation: linear fields exact, coincident probes take their particle's value,
+    others convex weights on nearby particles."""
+    from mps.discretise import LOCAL_PROBE_TRIANGULATION, probe_matrix
+
+    m = 240
+    axis = np.linspace(0.0, 1.0, m)
+    points = np.stack(np.meshgrid(axis, axis, indexing="ij"), -1).reshape(-1, 2)
+    assert len(points) > LOCAL_PROBE_TRIANGULATION
+    rng = np.random.default_rng(5)
+    probes = np.concatenate([rng.uniform(0.0, 1.0, (40, 2)), points[[0, 777, 30000]]])
+    P = probe_matrix(points, probes)
+    f = 2.0 * points[:, 0] - 3.0 * points[:, 1] + 1.0
+    want = 2.0 * probes[:, 0] - 3.0 * probes[:, 1] + 1.0
+    worst = float(np.abs(P @ f - want).max())
+    assert worst < 1e-12, f"linear field at the probes: {worst:.2e}"
+    for row, j in zip(range(40, 43), [0, 777, 30000]):
+        assert P[row].nnz == 1 and P[row, j] == 1.0, P[row]
+    assert P.data.min() >= -1e-10 and np.allclose(P.sum(axis=1), 1.0), P.data.min()
+    reach = max(float(np.abs(points[P.indices[P.indptr[i]:P.indptr[i + 1]]] - probes[i]).max())
+                for i in range(40))
+    assert reach < 2.0 / (m - 1), f"a probe row uses a particle {reach:.3g} away"
