@@ -29,6 +29,11 @@ import scipy.sparse as sp
 from cfcore.step_kernels import AVAILABLE, njit
 
 MATCH_RTOL = 1e-12  # entries of S and the rebuilt Kronecker sum agree to this (x max |S|)
+# Subnormal numbers (|x| < 2.2e-308) are flushed to zero before the forward and after the
+# tridiagonal sweep: the far field of a localised source underflows gradually, and 2-3 % of
+# subnormal entries made the DCT 3x and the sweep 3.4x slower (2.9 against 0.74 ms a solve
+# on the 173^2 Cattaneo plate, measured); the change is below 2.2e-308 absolute.
+TINY = float(np.finfo(float).tiny)
 
 
 @dataclass(frozen=True)
@@ -228,7 +233,13 @@ class LatticeSolve:
     def __call__(self, b: np.ndarray) -> np.ndarray:
         """S^-1 b (a new array)."""
         shape = self.form.shape
-        f = np.asarray(b, dtype=float).reshape(shape) * self.inv_w_rest
+        if AVAILABLE:
+            f = np.empty(shape)
+            _scaled_flushed(np.asarray(b, dtype=float).reshape(shape[0], -1),
+                            self.inv_w_rest.reshape(-1), f.reshape(shape[0], -1))
+        else:
+            f = np.asarray(b, dtype=float).reshape(shape) * self.inv_w_rest
+            f[np.abs(f) < TINY] = 0.0
         if self.rest_axes:
             f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
         g = f.reshape(shape[0], -1)
@@ -238,6 +249,10 @@ class LatticeSolve:
             _thomas(g, self.inv_den, self.cp, self.c1)
         if self.rest_axes:
             f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
+            if AVAILABLE:
+                _flushed(f.reshape(-1))
+            else:
+                f[np.abs(f) < TINY] = 0.0
         return f.ravel()
 
 
@@ -249,17 +264,40 @@ def _thomas(g: np.ndarray, inv_den: np.ndarray, cp: np.ndarray, c1: float) -> No
         g[i] *= inv_den[i]
     for i in range(g.shape[0] - 2, -1, -1):
         g[i] -= cp[i] * g[i + 1]
+    g[np.abs(g) < TINY] = 0.0
 
 
 @njit(cache=True, nogil=True)
 def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
-    """`_thomas` compiled: the numpy loop cost ~3 us a row, most of a 1e4-1e5 solve."""
+    """`_thomas` compiled: the numpy loop cost ~3 us a row, most of a 1e4-1e5 solve.
+    Subnormal results are flushed to zero (module doc)."""
     m, modes = g.shape
     for j in range(modes):
         g[0, j] *= inv_den[0, j]
     for i in range(1, m):
         for j in range(modes):
             g[i, j] = (g[i, j] + c1 * g[i - 1, j]) * inv_den[i, j]
+    for j in range(modes):
+        if abs(g[m - 1, j]) < TINY:
+            g[m - 1, j] = 0.0
     for i in range(m - 2, -1, -1):
         for j in range(modes):
-            g[i, j] -= cp[i, j] * g[i + 1, j]
+            v = g[i, j] - cp[i, j] * g[i + 1, j]
+            g[i, j] = v if abs(v) >= TINY else 0.0
+
+
+@njit(cache=True, nogil=True)
+def _scaled_flushed(b, w, out):  # pragma: no cover
+    """out[i, j] = b[i, j] w[j], subnormal products flushed to zero."""
+    for i in range(b.shape[0]):
+        for j in range(b.shape[1]):
+            v = b[i, j] * w[j]
+            out[i, j] = v if abs(v) >= TINY else 0.0
+
+
+@njit(cache=True, nogil=True)
+def _flushed(a):  # pragma: no cover
+    """Subnormal entries of a set to zero, in place."""
+    for i in range(a.shape[0]):
+        if abs(a[i]) < TINY:
+            a[i] = 0.0

@@ -6,8 +6,9 @@ Schur complement S = A_TT - A_Tq A_qq^-1 A_qT is prepared once and every solve i
 
     y = A_qq^-1 r_q,  x_T = S^-1 (r_T - A_Tq y),  x_q = A_qq^-1 (r_q - A_qT x_T).
 
-S^-1 is one of the inner solvers of `cfcore.solvers` (SuperLU, CHOLMOD, SA-AMG CG), picked
-by its cost model unless `method` names one. `factorise` caches prepared solvers by the
+S^-1 is one of the inner solvers of `cfcore.solvers` (SuperLU, CHOLMOD, SA-AMG CG, Jacobi-CG,
+the lattice solve), picked by its cost model, close calls settled by a trial on S
+(`cfcore.solver_trial`), unless `method` names one. `factorise` caches prepared solvers by the
 matrix content (so by operator, dt and scheme). `kernel_parts` hands the folded matrices to
 the compiled step of `cfcore.step_kernels`.
 """
@@ -17,6 +18,7 @@ from __future__ import annotations
 import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -24,14 +26,16 @@ import scipy.sparse.csgraph as csgraph
 
 from cfcore.banded import BandedSolve, banded_order
 from cfcore.lattice_solve import LatticeForm, LatticeSolve, lattice_form
+from cfcore.solver_trial import settle
 from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve, SolverError)
+    SMALL,
     AMGSolve,
     CholmodSolve,
     DirectSolve,
     JacobiCGSolve,
     SolverError,
-    choose_method,
     is_symmetric,
+    predicted_totals,
     structurally_symmetric,
 )
 from cfcore.step_kernels import csr_parts, indices
@@ -40,7 +44,7 @@ MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
 CACHE_MAX_NNZ = 120_000_000  # ~1.4 GB of factor entries kept across runs at most
 METHODS = ("auto", "direct", "superlu", "cholmod", "amg", "cg", "banded", "lattice")
-LATTICE_MIN = 5000  # the cost model's small-system floor (`cfcore.solvers.choose_method`)
+LATTICE_MIN = SMALL  # the cost model's small-system floor
 
 
 def block_diagonal_inverse(A: sp.spmatrix,
@@ -108,7 +112,7 @@ def _empty_csr(rows: int) -> tuple:
 class FactorisedSolve:
     """x = A^-1 r with A prepared once; condensed onto `primary` dofs when the rest is local.
 
-    steps feeds the cost model of `cfcore.solvers.choose_method` (method "auto").
+    steps feeds the cost model of `cfcore.solvers.predicted_totals` (method "auto").
     """
 
     def __init__(self, A: sp.spmatrix, local: np.ndarray | None = None,
@@ -142,17 +146,24 @@ class FactorisedSolve:
         self.reduced_n = A.shape[0]
         self.symmetric = bool(A.shape[0]) and is_symmetric(A)
         band, form = _structure(A, method, self.symmetric)
+        if permc_spec is None and self.symmetric:  # no second pattern check
+            permc_spec = "MMD_AT_PLUS_A"
+        self.inner: Any = None
+        self.trial: dict[str, float] = {}  # measured totals of a trial (`cfcore.solver_trial`)
         if method == "auto":
-            method = "banded" if band is not None else (
-                choose_method(A, steps, self.symmetric, form is not None,
-                              len(form.shape) if form is not None else None) if A.shape[0]
-                else "superlu")
+            if band is not None:
+                method = "banded"
+            elif A.shape[0] < SMALL:
+                method = "superlu"
+            else:
+                totals = predicted_totals(A, steps, self.symmetric, form is not None,
+                                          len(form.shape) if form is not None else None)
+                method, self.inner, self.trial = settle(
+                    totals, steps, A.shape[0], lambda k: _inner(A, k, permc_spec, band, form))
         self.method = "superlu" if method == "direct" else method
-        self.inner = None
         if A.shape[0]:
-            if permc_spec is None and self.symmetric:  # no second pattern check
-                permc_spec = "MMD_AT_PLUS_A"
-            self.inner = _inner(A, self.method, permc_spec, band, form)
+            if self.inner is None:
+                self.inner = _inner(A, self.method, permc_spec, band, form)
             self.method = self.inner.kind
         self.factor_nnz = self.inner.factor_nnz if self.inner is not None else 0
         self.reduced = A  # for the cost model's report (`verification.bench.solvers`)

@@ -17,9 +17,11 @@ Three candidates, each prepared once and applied every step:
   lam5 dt AMG_RTOL |dv|, a 1e-8 fraction of the step's own change, far below its truncation
   error. A solve that does not reach it raises `SolverError`.
 
-`choose_method` predicts set-up + steps x per-solve cost of each from (unknowns, dimension,
-nonzeros per row, steps) with constants fitted to `verification.bench.solvers`, and picks
-the cheapest; the bench prints each candidate's measured set-up and per-step cost.
+`predicted_totals` predicts set-up + steps x per-solve cost of each from (unknowns, dimension,
+nonzeros per row, steps) with constants fitted to `verification.bench.solvers`;
+`choose_method` picks the cheapest, and `cfcore.linsolve` settles the close calls between
+the factor-free candidates by a trial (`cfcore.solver_trial`). The bench prints each
+candidate's measured set-up and per-step cost.
 """
 
 from __future__ import annotations
@@ -273,8 +275,11 @@ _CHOLMOD_SPEEDUP = {1: 1.0, 2: 1.3, 3: 2.5}  # factor time SuperLU / CHOLMOD (so
 _AMG = (2.2e-6, 5e-7)  # set-up and warm-started solve per unknown (x stencil width)
 # one Jacobi-CG pass per unknown (matvec + vector updates): the compiled loop of
 # `cfcore.cg_kernel` 5.5-7.4 ns (solves of 0.55 / 0.96 / 1.2 ms at 8.1 / 3 / 4.1 iterations
-# above, each plus two residual passes); scipy's cg ~28 ns with one BLAS thread
+# above, each plus two residual passes; scipy's cg ~28 ns with one BLAS thread), 11-13 ns
+# from 1e5 unknowns on, its vectors out of cache (2D 1e5 / 1e6, 3D 125k: 6.5 / 849 /
+# 10.8 ms at 3 / 68 / 6 iterations)
 _CG_PASS = 6.5e-9 if step_kernels.AVAILABLE else 2.8e-8
+_CG_PASS_LARGE, _CG_CACHED = 1.2e-8 if step_kernels.AVAILABLE else 2.8e-8, 5e4
 # Iterations of the warm-started CG against the Gershgorin estimate from zero,
 # log(rtol / 2) / log((sqrt(kappa) - 1) / (sqrt(kappa) + 1)), kappa = (1 + r) / (1 - r):
 # 2D Fourier 1e4 / 3e4 / 1e5 / 3e5 (r = 0.21 / 0.44 / 0.73 / 0.89): 8.0 / 13 / 22 / 38
@@ -283,7 +288,9 @@ _CG_PASS = 6.5e-9 if step_kernels.AVAILABLE else 2.8e-8
 # nothing measurable (the estimate of an earlier fit, 0.3x from zero, was 3x too low).
 CG_WARM = 1.0
 # the lattice solve: its set-up (recognising S, the Thomas coefficients) and one solve per
-# unknown (x log2 n): 0.26 / 2.75 / 1.2 ms in the cases above, 27 ms at 2D 1e6
+# unknown (x log2 n): 0.26 / 2.75 / 1.2 ms in the cases above, 1.8 / 27 ms at 2D 1e5 / 1e6
+# (1.1-3e-9 n log2 n; 6e-9 on the 173^2 lattice, whose prime length slows the DCT): the
+# upper value, so an iterative candidate is not passed over where the two are close
 _LATTICE = (1e-6, 3e-9)
 
 
@@ -307,7 +314,8 @@ def predicted_costs(n: int, dim: int, nnz_per_row: float, steps: int, symmetric:
         kappa = (1.0 + dominance_ratio) / (1.0 - dominance_ratio)
         rate = (math.sqrt(kappa) - 1.0) / (math.sqrt(kappa) + 1.0)
         its = CG_WARM * math.log(AMG_RTOL / 2.0) / math.log(max(rate, 1e-3))
-        out["cg"] = (1e-8 * n, (its + 2.0) * _CG_PASS * n * width)
+        per_pass = _CG_PASS if n <= _CG_CACHED else _CG_PASS_LARGE
+        out["cg"] = (1e-8 * n, (its + 2.0) * per_pass * n * width)
     if lattice:
         out["lattice"] = (_LATTICE[0] * n, _LATTICE[1] * n * math.log2(max(n, 2)))
     return out
@@ -329,18 +337,26 @@ def effective_dimension(A: sp.spmatrix) -> int:
     return min(max(int(round(1.0 / max(1.0 - frac, 1e-9))), 1), 3)
 
 
-def choose_method(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False,
-                  dim: int | None = None) -> str:
-    """The candidate with the least predicted set-up + steps x per-step cost (`dim` when
-    known, e.g. a lattice's: its bandwidth estimate took 0.2 s at 1e6)."""
+SMALL = 5000  # below this many unknowns a factor is always cheap and exact: SuperLU
+
+
+def predicted_totals(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False,
+                     dim: int | None = None) -> dict[str, float]:
+    """{method: predicted set-up + steps x per-step cost} of each candidate for S = A (`dim`
+    when known, e.g. a lattice's: its bandwidth estimate took 0.2 s at 1e6)."""
     n = A.shape[0]
-    if n < 5000:  # small systems: a factor is always cheap and exact
-        return "superlu"
     dim = effective_dimension(A) if dim is None else dim
-    nnz_per_row = A.nnz / n
     # iterative candidates need a symmetric matrix with a positive diagonal: SA-AMG GMRES on
     # the dual mixed FEM's saddle point stalled at residual 1e-2 (measured)
-    costs = predicted_costs(n, dim, nnz_per_row, steps, symmetric,
+    costs = predicted_costs(n, dim, A.nnz / n, steps, symmetric,
                             dominance(A) if symmetric else math.inf, lattice)
-    return min(costs, key=lambda k: costs[k][0] + steps * costs[k][1] if math.isfinite(
-        costs[k][0]) else math.inf)
+    return {k: c[0] + steps * c[1] for k, c in costs.items() if math.isfinite(c[0])}
+
+
+def choose_method(A: sp.spmatrix, steps: int, symmetric: bool, lattice: bool = False,
+                  dim: int | None = None) -> str:
+    """The candidate with the least predicted set-up + steps x per-step cost."""
+    if A.shape[0] < SMALL:
+        return "superlu"
+    totals = predicted_totals(A, steps, symmetric, lattice, dim)
+    return min(totals, key=lambda k: totals[k])

@@ -118,3 +118,20 @@ def test_cost_model_picks_the_lattice_solve_and_every_path_agrees(tiny_scene):
     ref = finals["superlu"]
     assert np.abs(finals["lattice"] - ref).max() < 1e-12 * np.abs(ref).max()
     assert np.abs(finals["amg"] - ref).max() < 1e-6 * np.abs(ref).max()
+
+
+def test_subnormal_far_field_is_flushed():
+    """A point load under a heavy mass term decays by ~1e-4 a cell: the far field underflows
+    into subnormal numbers, which the solve returns as zeros (they slowed it 3x) while the
+    near field keeps the residual at rounding."""
+    form = LatticeForm((120, 120), 1e4, (1.0, 1.0))
+    S = kronecker_sum(form)
+    b = np.zeros(S.shape[0])
+    b[0] = 1.0
+    y = LatticeSolve(form)(b)
+    tiny = np.finfo(float).tiny
+    sub = int(np.count_nonzero((y != 0.0) & (np.abs(y) < tiny)))
+    assert sub == 0, f"{sub} subnormal entries in the solution"
+    assert np.count_nonzero(y == 0.0) > 0.3 * y.size, "the test's far field did not underflow"
+    res = float(np.abs(S @ y - b).max())
+    assert res < 1e-15, f"residual {res:.2e}"

@@ -1,0 +1,69 @@
+"""The cost model's close calls settled by a trial on S itself: measured set-up + steps x solve.
+
+`cfcore.solvers.predicted_totals` ranks the candidates from (unknowns, dimension, stencil
+width, steps). Where the cheapest and another candidate within TRIAL_BAND of it can both be
+prepared in a moment (Jacobi-CG and the lattice solve: no factor), each is prepared and
+solves TRIAL_SOLVES random right-hand sides, the first not counted (it loads the compiled
+kernel); the pick is the least
+
+    measured set-up + steps x min(solve times)       (process CPU time).
+
+The model alone cannot rank these two: the lattice solve's cost follows the prime factors
+of the lattice's axis lengths (its DCT-I has length 2 (m - 1): 2.6e-8 s per unknown on
+100^2 points, 9.2e-8 on 173^2), and CG's passes slow down once its vectors leave the cache
+(6.5 -> 12 ns per unknown from 1e5 on). On the 3D Fourier box of 125k unknowns the model
+picked CG at 1.63x the lattice's measured total (`verification.bench.solvers`, full run).
+CG's iteration count on a random right-hand side from zero is the one the march sees: the
+warm start from the predictor saved no iterations (`cfcore.solvers`, CG_WARM).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+TRIALLED = ("cg", "lattice")
+TRIAL_BAND = 2.0
+TRIAL_SOLVES = 3
+
+
+def close_calls(totals: dict[str, float], band: float = TRIAL_BAND) -> list[str]:
+    """The trialled candidates within `band` of the cheapest predicted total, when the
+    cheapest is one of them and there are at least two (else [])."""
+    best = min(totals, key=lambda k: totals[k])
+    close = [k for k in TRIALLED if k in totals and totals[k] <= band * totals[best]]
+    return close if best in TRIALLED and len(close) >= 2 else []
+
+
+def _timed(build: Callable[[str], object], method: str, n: int, steps: int):
+    t0 = time.process_time()
+    inner = build(method)
+    setup = time.process_time() - t0
+    rng = np.random.default_rng(0)
+    solve = np.inf
+    for k in range(TRIAL_SOLVES):
+        r = rng.standard_normal(n)
+        t1 = time.process_time()
+        inner(r)  # type: ignore[operator]
+        if k:
+            solve = min(solve, time.process_time() - t1)
+    for name, fresh in (("last", None), ("iterations", [])):  # forget the trial's solves
+        if hasattr(inner, name):
+            setattr(inner, name, fresh)
+    return inner, setup + steps * solve
+
+
+def settle(totals: dict[str, float], steps: int, n: int,
+           build: Callable[[str], object]) -> tuple[str, object | None, dict[str, float]]:
+    """(method, its prepared inner solver or None, measured totals): the cheapest
+    predicted unless `close_calls` names a trial, then the cheapest measured."""
+    close = close_calls(totals)
+    if not close:
+        return min(totals, key=lambda k: totals[k]), None, {}
+    prepared, measured = {}, {}
+    for method in close:
+        prepared[method], measured[method] = _timed(build, method, n, steps)
+    pick = min(measured, key=lambda k: measured[k])
+    return pick, prepared[pick], measured

@@ -1,0 +1,35 @@
+"""cfcore.solver_trial: close calls of the cost model settled by timing the candidates."""
+
+import numpy as np
+import pytest
+
+from cfcore.lattice_solve import LatticeForm, kronecker_sum
+from cfcore.linsolve import FactorisedSolve, clear_cache
+from cfcore.solver_trial import close_calls
+
+
+@pytest.mark.parametrize("totals,want", [
+    ({"superlu": 3.0, "cg": 1.0, "lattice": 1.5}, ["cg", "lattice"]),
+    ({"superlu": 3.0, "cg": 1.0, "lattice": 2.5}, []),  # lattice beyond the band
+    ({"superlu": 0.5, "cg": 0.6, "lattice": 0.7}, []),  # the cheapest is a factor
+    ({"superlu": 3.0, "lattice": 1.0}, []),  # one factor-free candidate only
+    ({"amg": 1.0, "cg": 1.9, "lattice": 1.1}, []),  # amg (not trialled) is the cheapest
+])
+def test_close_calls(totals, want):
+    assert close_calls(totals) == want, totals
+
+
+def test_auto_settles_a_close_call_by_measurement():
+    """A 3D lattice Kronecker sum with a heavy mass term: CG and the lattice solve are both
+    candidates within the band; the pick is the cheaper measured one and solves S."""
+    form = LatticeForm((30, 30, 30), 50.0, (1.0, 1.0, 1.0))  # predicted 0.15 s / 0.146 s
+    S = kronecker_sum(form)
+    clear_cache()
+    solve = FactorisedSolve(S, method="auto", steps=100)
+    assert set(solve.trial) == {"cg", "lattice"}, solve.trial
+    assert solve.method == min(solve.trial, key=solve.trial.get), (solve.method, solve.trial)
+    r = np.random.default_rng(2).standard_normal(S.shape[0])
+    res = np.linalg.norm(S @ solve(r) - r) / np.linalg.norm(r)
+    assert res < 1e-7, f"{solve.method}: residual {res:.2e}"
+    if solve.method == "cg":
+        assert solve.inner.last is not None and len(solve.inner.iterations) == 1, "trial kept"
