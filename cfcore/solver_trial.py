@@ -15,6 +15,10 @@ of the lattice's axis lengths (its DCT-I has length 2 (m - 1): 2.6e-8 s per unkn
 picked CG at 1.63x the lattice's measured total (`verification.bench.solvers`, full run).
 CG's iteration count on a random right-hand side from zero is the one the march sees: the
 warm start from the predictor saved no iterations (`cfcore.solvers`, CG_WARM).
+
+A pick by timing can differ between runs on a busy machine; the two candidates agree to the
+CG tolerance (a 1e-8 fraction of each step's increment, `cfcore.solvers`), and a stepper
+built with a named inner solver (`cfcore.march.GS4Stepper(solver="lattice")`) takes none.
 """
 
 from __future__ import annotations

@@ -1,13 +1,14 @@
 """The inner solvers of S y = b (the condensed GS4 effective matrix) and the cost model.
 
-Three candidates, each prepared once and applied every step:
+The candidates, each prepared once and applied every step:
 
 - `superlu`: scipy's SuperLU after reverse Cuthill-McKee, order MMD_AT_PLUS_A on symmetric
   patterns (~1.7x faster to factor than COLAMD on Laplacians, `verification.bench.scaling`).
 - `cholmod`: CHOLMOD's supernodal Cholesky (scikit-sparse) for symmetric positive definite S
   (Fourier pairwise/FEM, condensed pairwise Cattaneo); SuperLU when the import or the
   factorisation fails.
-- `cg`: diagonal-preconditioned CG, warm-started, where S is strongly diagonally dominant.
+- `cg`: diagonal-preconditioned CG, warm-started, where S is strongly diagonally dominant
+  (compiled without BLAS, `cfcore.cg_kernel`).
 - `lattice`: the spectral solve of `cfcore.lattice_solve` when S is a rectangle or box
   lattice's Kronecker sum (pairwise Laplacian, trapezoid volumes, insulated or flux walls):
   no factor, one cosine transform pair and a tridiagonal sweep a step, exact to rounding.
@@ -265,7 +266,8 @@ def dominance(A: sp.spmatrix) -> float:
 # factor 1.3x / 2.5x faster in 2D / 3D (solve ~1x); SA-AMG CG set-up 0.019 / 0.081 / 0.059 s
 # and a warm solve 6.1 / 10.5 / 16 ms (1-2 cycles): factor ~ a n^p, solve ~ b n^s. An earlier
 # fit to wall times on the loaded cores put every constant 2-5x higher and picked a CG whose
-# scipy dot products ran on two OpenBLAS threads (0.68 s a step against CHOLMOD's 0.10 s).
+# scipy dot products ran on two OpenBLAS threads (0.125 s a step against CHOLMOD's 0.029 s on
+# the 89k-unknown Cattaneo plate; measured).
 _DIRECT = {  # dim: (factor a, p, solve b, s)
     1: (2e-7, 1.0, 5e-8, 1.0),
     2: (1e-6, 1.2, 3e-8, 1.15),

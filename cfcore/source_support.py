@@ -8,7 +8,10 @@ the points that discretise it:
     1D interval, 2D rectangle, 3D box, gaussian: products of erf differences (separable);
     rectangle, disc, annulus, other shapes:     int dx int_{y in D, |x - c| <= reach} g dy,
                                                 the inner integral in closed form (erf or a
-                                                length), the outer one by adaptive quadrature.
+                                                length), the outer one by adaptive quadrature;
+                                                on a rectangle in x = c_x + r sin(theta), by
+                                                Gauss-Legendre between the angles where the
+                                                chord meets an edge (`_rectangle_integral`).
 
 gmsh geometry files have no analytic outline here: `inside_share` returns None for them.
 """
@@ -94,6 +97,42 @@ def _planar_integral(shape: str, radius: float, centre: Sequence[float] | np.nda
     return float(value)
 
 
+_XI, _WQ = np.polynomial.legendre.leggauss(24)
+
+
+def _rectangle_integral(shape: str, radius: float, cx: float, cy: float, width: float,
+                        height: float) -> float:
+    """int over [0, W] x [0, H] of a hard-edged profile of radius r (uniform or truncated
+    gaussian), in x = c_x + r sin(theta): the chord's half-length r cos(theta) is smooth in
+    theta, and breaking at the angles where the chord reaches y = 0 or y = H leaves analytic
+    pieces, each integrated by 24-point Gauss-Legendre (the adaptive quadrature of
+    `_planar_integral` took 0.4-2 ms a call near an edge, against ~30 us; their values agree
+    to 1e-13, `tests/cfcore/test_source_support.py`)."""
+    r = radius
+    lo, hi = max(0.0, cx - r), min(width, cx + r)
+    if hi <= lo:
+        return 0.0
+    t_lo, t_hi = math.asin(max(-1.0, (lo - cx) / r)), math.asin(min(1.0, (hi - cx) / r))
+    cuts = {t_lo, t_hi}
+    for d in (abs(cy), abs(height - cy)):  # a chord end meets y = 0 or y = H
+        if 0.0 < d < r:
+            a = math.acos(d / r)
+            cuts.update(t for t in (-a, a) if t_lo < t < t_hi)
+    edges = np.array(sorted(cuts))
+    mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * (edges[1:] - edges[:-1])
+    theta = (mid[:, None] + half[:, None] * _XI).ravel()
+    chord = r * np.cos(theta)
+    y0, y1 = np.maximum(0.0, cy - chord), np.minimum(height, cy + chord)
+    if shape == "uniform":
+        section = np.maximum(y1 - y0, 0.0)
+    else:
+        dx2 = (r * np.sin(theta)) ** 2
+        section = np.where(y1 > y0, np.exp(-dx2 / r**2) * 0.5 * SQRT_PI * r
+                           * (erf((y1 - cy) / r) - erf((y0 - cy) / r)), 0.0)
+    weights = (half[:, None] * _WQ).ravel()
+    return float(np.sum(weights * section * chord))
+
+
 def inside_integral(shape: str, radius: float, centre: Sequence[float] | np.ndarray,
                     domain: Domain) -> float | None:
     """int_D g(x - c) dx (per unit thickness in 2D); None where D has no analytic outline."""
@@ -108,6 +147,8 @@ def inside_integral(shape: str, radius: float, centre: Sequence[float] | np.ndar
             return float(np.prod([_gauss_1d(0.0, float(L), float(c[k]), r)
                                   for k, L in enumerate(size)]))
         return _segment(shape, 0.0, float(size[0]), float(c[0]), r, r)
+    if domain.shape == "rectangle" and shape in ("uniform", "truncated-gaussian"):
+        return _rectangle_integral(shape, r, float(c[0]), float(c[1]), *map(float, domain.size))
     if domain.shape in ("rectangle", "disc", "annulus"):
         return _planar_integral(shape, r, c, domain)
     return None
