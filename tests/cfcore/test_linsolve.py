@@ -11,10 +11,12 @@ from cfcore.march import GS4Stepper, LinearSystem, integrate
 from cfcore.solvers import (
     AMG_RTOL,
     AMGSolve,
+    JacobiCGSolve,
     SolverError,
     cholmod_available,
     choose_method,
     effective_dimension,
+    is_symmetric,
 )
 from cfcore.system import Constraint
 
@@ -121,3 +123,58 @@ def test_fused_step_matches_numpy_step(method):
 def test_cost_model_picks_jacobi_cg_when_strongly_diagonally_dominant():
     A = (sp.identity(60**3) + 0.1 * laplacian(60, 3)).tocsr()  # alpha dt / h^2 = 0.1
     assert choose_method(A, 100, True) == "cg"
+
+
+def unsorted(A: sp.csr_matrix) -> sp.csr_matrix:
+    """A with every row's column indices reversed (the same matrix, unsorted storage)."""
+    A = sp.csr_matrix(A)
+    ind, dat = A.indices.copy(), A.data.copy()
+    for i in range(A.shape[0]):
+        lo, hi = A.indptr[i], A.indptr[i + 1]
+        ind[lo:hi], dat[lo:hi] = ind[lo:hi][::-1], dat[lo:hi][::-1]
+    out = sp.csr_matrix((dat, ind, A.indptr.copy()), shape=A.shape)
+    out.has_sorted_indices = False
+    return out
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_jacobi_cg_paths_reach_the_answer(compiled):
+    """The compiled loop and scipy's cg reach the tolerance from a warm start, and the
+    compiled one survives its source matrix being sorted in place afterwards."""
+    if compiled and not step_kernels.AVAILABLE:
+        pytest.skip("numba absent")
+    S = unsorted(sp.identity(900) + 0.2 * laplacian(30, 2))
+    solver = JacobiCGSolve(S)
+    solver.compiled = compiled
+    abs(S)  # scipy sorts S's index arrays (and data) in place here
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        r = rng.standard_normal(900)
+        x = solver(r)
+        res = np.linalg.norm(S @ x - r) / np.linalg.norm(r)
+        assert res <= 10 * AMG_RTOL, f"compiled={compiled}: residual {res:.2e}"
+    assert max(solver.iterations) < 40, solver.iterations
+
+
+def test_jacobi_cg_raises_when_not_converged():
+    A = (sp.identity(900) + 0.2 * laplacian(30, 2)).tocsr()
+    with pytest.raises(SolverError, match="relative residual"):
+        JacobiCGSolve(A, rtol=1e-30)(np.ones(900))
+
+
+@pytest.mark.parametrize("case,want", [("symmetric", True), ("perturbed", False),
+                                       ("one-sided", False), ("stored-zero", True),
+                                       ("unsorted", True)])
+def test_is_symmetric(case, want):
+    """Values compared to 1e-12 of the largest entry; an absent A_ji counts as 0."""
+    S = (laplacian(20, 2) + sp.identity(400)).tocsr()
+    if case == "perturbed":
+        S = S.copy()
+        S.data[S.indptr[7]] *= 1 + 1e-9  # A_(7,6): off the diagonal
+    elif case == "one-sided":
+        S = (S + sp.csr_matrix(([0.5], ([3], [200])), shape=S.shape)).tocsr()
+    elif case == "stored-zero":
+        S = (S + sp.csr_matrix(([1e-20], ([3], [200])), shape=S.shape)).tocsr()
+    elif case == "unsorted":
+        S = unsorted(S)
+    assert is_symmetric(S) is want, case
