@@ -4,6 +4,7 @@ With weights w_i (particle volumes or lumped P1 masses, times the plate thicknes
 e = u - u_ref (docs/reading-the-report.md#norms):
 
     relative_l2 = sqrt(sum w e^2) / sqrt(sum w u_ref^2)   (absolute when u_ref vanishes)
+    relative_l1 = sum w |e| / sum w |u_ref|               (absolute when u_ref vanishes)
     l1          = sum w |e| / sum w                       (mean absolute error)
     max         = max |e|
 
@@ -31,6 +32,15 @@ def relative_l2(u: ArrayLike, ref: ArrayLike, w: ArrayLike | None = None) -> flo
     w = _weights(ref, w)
     norm = float(np.sqrt(np.sum(w * ref**2)))
     return float(np.sqrt(np.sum(w * (u - ref) ** 2))) / (norm if norm > 0.0 else 1.0)
+
+
+def relative_l1(u: ArrayLike, ref: ArrayLike, w: ArrayLike | None = None) -> float:
+    """Weighted relative L1 error (a moving front's norm, e.g. carey-tsai's); the same zero
+    guard as relative_l2: a vanishing reference gives the absolute weighted L1 error."""
+    u, ref = np.asarray(u, dtype=float), np.asarray(ref, dtype=float)
+    w = _weights(ref, w)
+    norm = float(np.sum(w * np.abs(ref)))
+    return float(np.sum(w * np.abs(u - ref))) / (norm if norm > 0.0 else 1.0)
 
 
 def l1(u: ArrayLike, ref: ArrayLike, w: ArrayLike | None = None) -> float:

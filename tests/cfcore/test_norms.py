@@ -5,7 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from cfcore.norms import errors, l1, max_error, observed_order, observed_orders, relative_l2
+from cfcore.norms import (
+    errors,
+    l1,
+    max_error,
+    observed_order,
+    observed_orders,
+    relative_l1,
+    relative_l2,
+)
 
 U = np.array([1.0, 2.0, 4.0])
 REF = np.array([1.0, 1.0, 2.0])
@@ -20,6 +28,15 @@ def test_weighted_norms_by_hand():
     assert max_error(U, REF) == 2.0
     assert errors(U, REF, W) == {"relative_l2": relative_l2(U, REF, W),
                                  "l1": l1(U, REF, W), "max": 2.0}
+
+
+def test_relative_l1_by_hand():
+    # sum w |e| = 1 + 0.5 = 1.5; sum w |ref| = 0.5 + 1 + 0.5 = 2
+    assert relative_l1(U, REF, W) == pytest.approx(1.5 / 2.0, rel=1e-15)
+    # the sign of the reference does not enter its norm: sum w |-ref| is the same 2
+    assert relative_l1(-U, -REF, W) == pytest.approx(0.75, rel=1e-15)
+    # zero guard: sum w |e| / 1 = 0.5 + 2 + 1
+    assert relative_l1(U, np.zeros(3), W) == pytest.approx(3.5, rel=1e-15)
 
 
 def test_unit_weights_by_default():

@@ -9,28 +9,34 @@ time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
 
 from __future__ import annotations
 
+import importlib
 import time
 from pathlib import Path
 
-from verification.bench import (
-    adaptive,
-    ivp,
-    mpsfem,
-    peers,
-    scaling,
-    skips,
-    solvers,
-    step,
-    thesis,
-)
 from verification.driver.safe_io import jsonable, write_json_atomic
 
 # The registry: each benchmark's name (its JSON file and summary key) and its module, whose
-# run(quick) returns the benchmark's dict; `run_bench` runs them in this order.
-REGISTRY = {"step_cost": step, "solvers": solvers, "ivp": ivp, "peers": peers,
-            "thesis": thesis, "scaling": scaling, "mps_fem": mpsfem, "skips": skips,
-            "adaptive": adaptive}
+# run(quick) returns the benchmark's dict; `run_bench` runs them in this order. The modules
+# are imported when run, so the names are known without importing scipy and the solvers
+# (`bench --only` checks them before anything runs).
+REGISTRY = {"step_cost": "step", "solvers": "solvers", "ivp": "ivp", "peers": "peers",
+            "thesis": "thesis", "scaling": "scaling", "mps_fem": "mpsfem", "skips": "skips",
+            "adaptive": "adaptive"}
 BENCHMARKS = tuple(REGISTRY)
+
+
+def check_names(names) -> tuple[str, ...]:
+    """The benchmark names, unchanged; ValueError (one line, the known names) for any other."""
+    unknown = [n for n in names if n not in REGISTRY]
+    if unknown or not names:
+        raise ValueError(f"unknown benchmark {', '.join(unknown) or '(none given)'}; known: "
+                         f"{', '.join(BENCHMARKS)}")
+    return tuple(names)
+
+
+def module(name: str):
+    """The module of benchmark `name` (imported on first use)."""
+    return importlib.import_module(f"verification.bench.{REGISTRY[name]}")
 
 
 NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the JSON
@@ -39,13 +45,15 @@ NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the 
 def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
               only: tuple[str, ...] | None = None) -> dict:
     """Run the benchmarks (`only`; default all), write each as JSON in `out`; the summary."""
+    names = BENCHMARKS if only is None else check_names(only)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results, texts = {}, []
-    for name in only or BENCHMARKS:
-        t0 = time.perf_counter()
-        res = REGISTRY[name].run(quick)
+    for name in names:
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = module(name).run(quick)
         res["bench_wall_s"] = time.perf_counter() - t0
+        res["bench_cpu_s"] = time.process_time() - c0  # this process only (not subprocesses)
         results[name] = res
         texts.append(res["text"])
         write_json_atomic(out / f"{name}.json", jsonable(res, NOT_STORED))
@@ -60,6 +68,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "step_cost_ratio_max": get("step_cost", "step_cost_ratio_max"),
         "speedup_vs_solve_ivp": get("ivp", "speedup_vs_solve_ivp"),
         "speedup_vs_solve_ivp_min": get("ivp", "speedup_vs_solve_ivp_min"),
+        "speedup_vs_solve_ivp_per_problem": get("ivp", "speedup_per_problem"),
         "speedup_vs_thesis": get("thesis", "speedup_vs_thesis"),
         "speedup_vs_thesis_min": get("thesis", "speedup_vs_thesis"),
         "step_growth_exponent": get("scaling", "step_growth_exponent"),

@@ -93,6 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--quick", action="store_true")
     s.add_argument("--json", action="store_true")
     s.add_argument("--out", type=Path, default=Path("build/bench"))
+    s.add_argument("--only", metavar="NAME[,NAME]",
+                   help="run only these benchmarks (comma-separated; e.g. ivp,thesis)")
     return p
 
 
@@ -244,12 +246,18 @@ def _check_selection(studies: str | None, quick: bool) -> None:
 
 
 def cmd_bench(args) -> int:
-    """`bench`: every benchmark, printed as tables or JSON."""
-    check_out_dir(args.out)
-    from verification.bench.registry import run_bench  # lazy: start-up time
+    """`bench`: every benchmark (or those of --only), printed as tables or JSON."""
+    from verification.bench.registry import check_names, run_bench  # lazy: start-up time
 
+    only = None
+    if args.only is not None:
+        try:
+            only = check_names([n.strip() for n in args.only.split(",") if n.strip()])
+        except ValueError as exc:
+            raise UserError(f"--only: {exc}") from None
+    check_out_dir(args.out)
     try:
-        summary = run_bench(quick=args.quick, out=args.out)
+        summary = run_bench(quick=args.quick, out=args.out, only=only)
     except OSError as exc:
         raise _cannot_write(args.out, exc) from None
     print(dumps(summary) if args.json else summary["text"])
