@@ -117,4 +117,6 @@ def test_cli_only_runs_just_those(tmp_path, capsys):
     assert main(["bench", "--quick", "--json", "--only", "mps_fem", "--out", str(out)]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert list(summary["benchmarks"]) == ["mps_fem"], list(summary["benchmarks"])
+    times = summary["bench_times"]["mps_fem"]
+    assert times["cpu_s"] > 0 and times["wall_s"] > 0 and times["child_cpu_s"] >= 0, times
     assert sorted(p.name for p in out.iterdir()) == ["mps_fem.json", "summary.json"]

@@ -8,9 +8,11 @@ at rtol 1e-10 on the same semi-discrete system, restarted at every window edge (
 the time error counts, and the reference is not GS4). Fixed dt: dt0 2^-j, j = 0, 1, ...;
 adaptive (`cfcore.adaptive`): an rtol sweep. For each adaptive run the best fixed dt is the
 largest reaching its error; the ratio of wall times (min of REPEAT runs each, factor caches
-cleared before every run, so factorisations count) is the result; the plain fixed-dt march
-(no restart at the window edges) is reported beside it. PETSc TS adaptive BDF2 runs where
-the system python imports petsc4py (`verification.bench.adaptive_petsc`; not in the project venv).
+cleared before every run, so factorisations count) is the result (a fixed level no ratio
+uses runs once, for its error: the quick sweep ran 18 fixed marches for the 2 it compares);
+the plain fixed-dt march (no restart at the window edges) is reported beside it. PETSc TS
+adaptive BDF2 runs where the system python imports petsc4py
+(`verification.bench.adaptive_petsc`; not in the project venv).
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ SCENES = {  # name: (end, outputs, adaptive dt0, largest fixed dt, fixed levels 
     #               rtols (quick, full))
     "pulsed": (150.0, (1.0, 25.0, 51.0, 75.0, 101.0, 150.0), 0.05, 0.5, (6, 8),
                ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
-    "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (6, 10),
+    # steady quick: 7 levels, dt 64 .. 1 (dt 2 reached 3.87e-5, the rtol 1e-4 run 3.48e-5)
+    "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (7, 10),
                ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
 }
 
@@ -114,9 +117,9 @@ def fixed_segmented(scene: Scene, system, scheme, dt: float, u0: np.ndarray) -> 
     return np.array(states)
 
 
-def _timed(fn):
+def _timed(fn, repeat: int = REPEAT):
     best, out = math.inf, None
-    for _ in range(REPEAT):
+    for _ in range(repeat):
         clear_cache()
         t0 = time.perf_counter()
         out = fn()
@@ -125,7 +128,9 @@ def _timed(fn):
 
 
 def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doubling") -> dict:
-    """Errors and wall times of the fixed-dt ladder and of the adaptive rtol sweep."""
+    """Errors and wall times of the adaptive rtol sweep and of the fixed-dt ladder (quick:
+    down to the first level as accurate as every adaptive run; no finer one is the largest
+    dt reaching an adaptive error, so no ratio changes)."""
     end, _, dt0, top, levels, sweep = SCENES[name]
     scene = pulsed_scene(name)
     d, system, scheme = _parts(scene)
@@ -136,37 +141,54 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
     def err(states):
         return float(np.abs(np.asarray(states)[:, :n_T] - ref).max() / size)
 
+    adaptive = []
+    for rtol in rtols or sweep[0 if quick else 1]:
+        tr, wall = _timed(lambda rtol=rtol: integrate_adaptive(
+            system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0, output_times=outs,
+            breaks=break_times(scene), estimator=estimator))
+        adaptive.append((rtol, tr, wall, err(tr.states)))
+    floor = min(a[3] for a in adaptive) if quick else -math.inf
+
+    def fixed_run(dt):
+        return fixed_segmented(scene, system, scheme, dt, d.initial_T)
+
     fixed, plain = [], []
     for j in range(levels[0 if quick else 1]):
         dt = top * 2.0**-j
-        states, wall = _timed(lambda dt=dt: fixed_segmented(scene, system, scheme, dt,
-                                                              d.initial_T))
+        # one run for the error; the level a ratio uses is timed REPEAT times below
+        states, wall = _timed(lambda dt=dt: fixed_run(dt), 1)
         fixed.append({"dt": dt, "steps": round(end / dt), "error": err(states),
-                      "wall_s": wall})
+                      "wall_s": wall, "repeats": 1})
         if not quick and name == "pulsed":  # the plain march: steps straddle no edge, but
             # F_n at an edge is the closed window's value on both sides
             tr, wall = _timed(lambda dt=dt: integrate(
                 system, scheme, dt, round(end / dt), d.initial_T,
                 output_steps=[round(t / dt) for t in outs]))
             plain.append({"dt": dt, "error": err(tr.states), "wall_s": wall})
-    runs = []
-    for rtol in rtols or sweep[0 if quick else 1]:
-        tr, wall = _timed(lambda rtol=rtol: integrate_adaptive(
-            system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0, output_times=outs,
-            breaks=break_times(scene), estimator=estimator))
-        e = err(tr.states)
-        ok = [f for f in fixed if f["error"] <= e]
-        best = max(ok, key=lambda f: f["dt"]) if ok else None
-        runs.append({"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
-                     "steps": len(tr.dt_history),
-                     "rejected": tr.rejected, "factorisations": tr.factorisations,
-                     "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
-                     "dt_max": float(tr.dt_history.max()),
-                     "best_fixed_dt": None if best is None else best["dt"],
-                     "best_fixed_wall_s": None if best is None else best["wall_s"],
-                     "wall_ratio": None if best is None else wall / best["wall_s"]})
+        if fixed[-1]["error"] <= floor:
+            break
+    runs = [_compare(a, fixed, estimator, fixed_run) for a in adaptive]
     return {"scene": name, "unknowns": int(system.M.shape[0]), "fixed": fixed,
             "fixed_plain": plain, "adaptive": runs}
+
+
+def _compare(a, fixed: list[dict], estimator: str, fixed_run) -> dict:
+    """One adaptive run against the largest fixed dt reaching its error (that level timed
+    REPEAT times in all)."""
+    rtol, tr, wall, e = a
+    ok = [f for f in fixed if f["error"] <= e]
+    best = max(ok, key=lambda f: f["dt"]) if ok else None
+    if best is not None and best["repeats"] < REPEAT:
+        _, again = _timed(lambda dt=best["dt"]: fixed_run(dt), REPEAT - best["repeats"])
+        best["wall_s"], best["repeats"] = min(best["wall_s"], again), REPEAT
+    return {"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
+            "steps": len(tr.dt_history),
+            "rejected": tr.rejected, "factorisations": tr.factorisations,
+            "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
+            "dt_max": float(tr.dt_history.max()),
+            "best_fixed_dt": None if best is None else best["dt"],
+            "best_fixed_wall_s": None if best is None else best["wall_s"],
+            "wall_ratio": None if best is None else wall / best["wall_s"]}
 
 
 OFF_GRID = (0.37, 13.3, 25.7, 50.55, 77.7, 100.61, 123.4)  # outputs on no ladder grid

@@ -10,6 +10,7 @@ time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
 from __future__ import annotations
 
 import importlib
+import resource
 import time
 from pathlib import Path
 
@@ -39,6 +40,13 @@ def module(name: str):
     return importlib.import_module(f"verification.bench.{REGISTRY[name]}")
 
 
+def __getattr__(name: str):
+    """`from verification.bench.registry import adaptive` (a benchmark module) still works."""
+    if name in REGISTRY.values():
+        return importlib.import_module(f"verification.bench.{name}")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 NOT_STORED = frozenset({"points"})  # large per-particle arrays stay out of the JSON
 
 
@@ -50,10 +58,12 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
     out.mkdir(parents=True, exist_ok=True)
     results, texts = {}, []
     for name in names:
-        t0, c0 = time.perf_counter(), time.process_time()
+        t0, c0, k0 = time.perf_counter(), time.process_time(), _children_cpu()
         res = module(name).run(quick)
         res["bench_wall_s"] = time.perf_counter() - t0
-        res["bench_cpu_s"] = time.process_time() - c0  # this process only (not subprocesses)
+        res["bench_cpu_s"] = time.process_time() - c0  # this process
+        res["bench_child_cpu_s"] = _children_cpu() - k0  # its finished subprocesses (PETSc,
+        # the scaling points): CPU time is the measure of the bench's own cost on shared cores
         results[name] = res
         texts.append(res["text"])
         write_json_atomic(out / f"{name}.json", jsonable(res, NOT_STORED))
@@ -78,10 +88,28 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "adaptive_wall_ratio_max": get("adaptive", "wall_ratio_max"),
         "time_to_error": [{k: a.get(k) for k in ("problem", "target", "ours_s", "peer",
                                                   "peer_s")} for a in tte],
+        "bench_times": {k: {t: v[f"bench_{t}"] for t in ("wall_s", "cpu_s", "child_cpu_s")}
+                        for k, v in results.items()},
         "benchmarks": {k: {kk: vv for kk, vv in v.items() if kk != "text"}
                        for k, v in results.items()},
     }
     summary = jsonable(summary, NOT_STORED)
     write_json_atomic(out / "summary.json", summary)
-    summary["text"] = "\n\n".join(texts)
+    summary["text"] = "\n\n".join([*texts, _times_text(summary["bench_times"])])
     return summary
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _times_text(times: dict) -> str:
+    """The cost of each part: wall time, and CPU time (this process + subprocesses)."""
+    from verification.bench.common import table  # lazy: scipy
+
+    rows = [[k, v["wall_s"], v["cpu_s"], v["child_cpu_s"], v["cpu_s"] + v["child_cpu_s"]]
+            for k, v in times.items()]
+    rows.append(["total", *(sum(r[i] for r in rows) for i in range(1, 5))])
+    return table("Bench parts: wall and CPU time [s] (CPU: load-independent)",
+                 ["part", "wall", "CPU", "subprocess CPU", "CPU total"], rows)
