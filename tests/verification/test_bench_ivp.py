@@ -120,3 +120,26 @@ def test_cli_only_runs_just_those(tmp_path, capsys):
     times = summary["bench_times"]["mps_fem"]
     assert times["cpu_s"] > 0 and times["wall_s"] > 0 and times["child_cpu_s"] >= 0, times
     assert sorted(p.name for p in out.iterdir()) == ["mps_fem.json", "summary.json"]
+
+
+def test_ode_rhs_is_the_system_with_a_cached_forcing():
+    """rhs(t, u) = M^-1 (F(t) - K u) on every call, the forcing computed once per t."""
+    from cfcore.march import LinearSystem
+
+    n = 6
+    K = sp.diags([2.0 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1],
+                 format="csr")
+    m = np.linspace(1.0, 2.0, n)
+    calls = []
+
+    def load(t):
+        calls.append(t)
+        return np.sin(t + np.arange(n))
+
+    rhs, J, f = ivp._ode(LinearSystem(sp.diags(m, format="csr"), K, load))
+    u = np.random.default_rng(1).standard_normal(n)
+    for t in (0.3, 0.3, 0.7, 0.3):
+        assert np.allclose(rhs(t, u), (load(t) - K @ u) / m, rtol=1e-14, atol=1e-14), t
+    assert calls.count(0.3) == 1 + 3 and calls.count(0.7) == 1 + 1, calls  # + the checks
+    assert np.allclose(J.toarray(), -(K.toarray() / m[:, None])), J.toarray()
+    assert list(f) == list(range(n))

@@ -66,7 +66,7 @@ class OverBudget(Exception):
 
 
 def _ode(system):
-    """(f, jac, free dofs) of the free-dof ODE u' = M^-1 (R(t) - K u)."""
+    """(f, jac, free dofs) of the free-dof ODE u' = M^-1 (R(t) - K u) = A u + c(t)."""
     n = system.M.shape[0]
     con = system.constraint
     f_idx, c_idx = _free_dofs(n, con), np.asarray(con.dofs, np.int64)
@@ -76,11 +76,20 @@ def _ode(system):
     K_ff, K_fc = K[f_idx][:, f_idx], K[f_idx][:, c_idx]
     g = con.values(0.0) if len(c_idx) else np.zeros(0)  # constant essential values here
     Kg = K_fc @ g if len(c_idx) else 0.0
-    J = (-(sp.diags(1.0 / m) @ K_ff)).tocsc()
-    load = system.load
+    A = (-(sp.diags(1.0 / m) @ K_ff)).tocsr()
+    J = A.tocsc()
+    load, cache = system.load, {}
 
     def rhs(t, u):
-        return (load(t)[f_idx] - Kg - K_ff @ u) / m
+        # the forcing at t is kept for the next calls: solve_ivp's Newton iterations (BDF)
+        # and stages (Radau) ask for the same few t again, and on the plate the
+        # cell-averaged source dominated the right-hand side (py-spy)
+        c = cache.get(t)
+        if c is None:
+            if len(cache) >= 8:
+                cache.clear()
+            c = cache[t] = (load(t)[f_idx] - Kg) / m
+        return A @ u + c
 
     return rhs, J, f_idx
 
