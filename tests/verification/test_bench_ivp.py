@@ -49,19 +49,25 @@ def test_ladder_stops(monkeypatch, errors, over, expected_tols, cut):
     assert (c or {}).get("tol") == cut, c
 
 
-def test_solve_within_stops_at_its_budget():
-    """A stiff 200-unknown heat system at rtol 1e-10 needs thousands of rhs calls: with a
-    zero budget the attempt is stopped (OverBudget), not run to the end."""
-    n = 200
+def _heat(n: int):
     K = sp.diags([2.0 * np.ones(n), -np.ones(n - 1), -np.ones(n - 1)], [0, 1, -1],
                  format="csc") * n**2
-    J = -K
+    return K, (lambda t, u: -(K @ u) + 1.0)
 
-    def rhs(t, u):
-        return -(K @ u) + 1.0
 
+@pytest.mark.parametrize("n", [200, 2500])  # the clock read every 32nd call / every call
+def test_solve_within_stops_at_its_budget(n):
+    """A stiff heat system at rtol 1e-10 needs thousands of rhs calls: with a zero budget
+    the attempt is stopped (OverBudget), not run to the end."""
+    K, rhs = _heat(n)
     with pytest.raises(ivp.OverBudget):
-        ivp.solve_within(rhs, J, np.zeros(n), 1.0, "BDF", 1e-10, 0.0, 1.0)
+        ivp.solve_within(rhs, -K, np.zeros(n), 1.0, "BDF", 1e-10, 0.0, 1.0)
+
+
+def test_solve_within_returns_the_state():
+    n = 200
+    K, rhs = _heat(n)
+    J = -K
     wall, y = ivp.solve_within(rhs, J, np.zeros(n), 1.0, "BDF", 1e-4, 60.0, 1.0)
     assert y is not None and 0.0 < wall < 60.0, wall
     # by t = 1 the slowest mode (rate pi^2) has decayed to 5e-5: u = K^-1 1, the discrete

@@ -102,15 +102,16 @@ def solve_within(rhs, J, u0, t_end: float, method: str, tol: float, budget: floa
                  scale: float) -> tuple[float, np.ndarray | None]:
     """(CPU time, final free-dof state or None on failure) of one solve_ivp setting (the
     fastest of REPEAT runs when under SHORT_S); raises OverBudget once a run has used
-    `budget` CPU seconds (tested every 32 rhs calls: a clock read costs ~1 us, a
-    200-unknown rhs ~10 us)."""
+    `budget` CPU seconds, tested at every rhs call from 2000 unknowns, every 32nd below (a
+    clock read costs ~1 us, a 200-unknown rhs ~10 us; at 160k unknowns Radau's complex LU
+    between two calls took seconds: tested every 32nd, a 60 s budget ended at 64.5 s)."""
     t0 = time.process_time()
-    deadline, calls = t0 + budget, 0
+    deadline, calls, stride = t0 + budget, 0, 0 if len(u0) >= 2000 else 31
 
     def guarded(t, u):
         nonlocal calls
         calls += 1
-        if not calls & 31 and time.process_time() > deadline:
+        if not calls & stride and time.process_time() > deadline:
             raise OverBudget
         return rhs(t, u)
 
