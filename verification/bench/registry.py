@@ -4,7 +4,9 @@ Each benchmark returns a dict with a printable table under "text"; all are writt
 `out` and summarised by the headline keys: step_cost_ratio(_max), speedup_vs_solve_ivp(_min),
 speedup_vs_thesis(_min), step_growth_exponent, scale_2d_1e6_s, scale_3d_1e6_s, peak_rss_gb,
 adaptive_wall_ratio_max (adaptive over the best fixed dt at the same error) and
-time_to_error (a list of {problem, target, ours_s, peer, peer_s}).
+time_to_error (a list of {problem, target, ours_s, peer, peer_s}); beside them the
+solve_ivp speedup per problem and over the parabolic ones, and each part's wall and CPU time
+(`bench_times`).
 """
 
 from __future__ import annotations
@@ -79,6 +81,7 @@ def run_bench(quick: bool = False, out: Path | str = Path("build/bench"),
         "speedup_vs_solve_ivp": get("ivp", "speedup_vs_solve_ivp"),
         "speedup_vs_solve_ivp_min": get("ivp", "speedup_vs_solve_ivp_min"),
         "speedup_vs_solve_ivp_per_problem": get("ivp", "speedup_per_problem"),
+        "speedup_vs_solve_ivp_parabolic_min": get("ivp", "speedup_parabolic_min"),
         "speedup_vs_thesis": get("thesis", "speedup_vs_thesis"),
         "speedup_vs_thesis_min": get("thesis", "speedup_vs_thesis"),
         "step_growth_exponent": get("scaling", "step_growth_exponent"),
