@@ -12,6 +12,9 @@ interleaved, factor caches cleared before every run, so factorisations count; CP
 beside) is the result; the plain fixed-dt march
 (no restart at the window edges) is reported beside it. PETSc TS adaptive BDF2 runs where
 the system python imports petsc4py (`verification.bench.adaptive_petsc`; not in the project venv).
+In quick mode the fixed ladder stops at the first level as accurate as every adaptive run
+(no finer level can be the largest dt reaching an adaptive error, so no ratio changes; the
+quick sweep ran 18 fixed marches for the 2 it compares).
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ SCENES = {  # name: (end, outputs, adaptive dt0, largest fixed dt, fixed levels 
     #               rtols (quick, full))
     "pulsed": (150.0, (1.0, 25.0, 51.0, 75.0, 101.0, 150.0), 0.05, 0.5, (6, 8),
                ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
-    "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (6, 10),
+    # steady quick: 7 levels, dt 64 .. 1 (dt 2 reached 3.87e-5, the rtol 1e-4 run 3.48e-5)
+    "steady": (1536.0, (128.0, 512.0, 1536.0), 0.5, 64.0, (7, 10),
                ((1e-4,), (1e-3, 1e-4, 1e-5, 1e-6))),
 }
 
@@ -115,9 +119,9 @@ def fixed_segmented(scene: Scene, system, scheme, dt: float, u0: np.ndarray) -> 
     return np.array(states)
 
 
-def _timed(fn):
+def _timed(fn, repeat: int = REPEAT):
     best, out = math.inf, None
-    for _ in range(REPEAT):
+    for _ in range(repeat):
         clear_cache()
         t0 = time.perf_counter()
         out = fn()
@@ -141,8 +145,9 @@ def _interleaved(fns) -> list[tuple[float, float]]:
 
 
 def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doubling") -> dict:
-    """Errors of the fixed-dt ladder and of the adaptive rtol sweep; each adaptive run timed
-    against the largest fixed dt reaching its error, interleaved (`_interleaved`)."""
+    """Errors of the adaptive rtol sweep and of the fixed-dt ladder (quick: down to the first
+    level as accurate as every adaptive run); each adaptive run timed against the largest
+    fixed dt reaching its error, interleaved (`_interleaved`)."""
     end, _, dt0, top, levels, sweep = SCENES[name]
     scene = pulsed_scene(name)
     d, system, scheme = _parts(scene)
@@ -156,6 +161,14 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
     def fixed_run(dt):
         return fixed_segmented(scene, system, scheme, dt, d.initial_T)
 
+    def adaptive_run(rtol):
+        return integrate_adaptive(system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0,
+                                  output_times=outs, breaks=break_times(scene),
+                                  estimator=estimator)
+
+    first = [(rtol, adaptive_run(rtol)) for rtol in rtols or sweep[0 if quick else 1]]
+    errors = [err(tr.states) for _, tr in first]
+    floor = min(errors) if quick else -math.inf
     fixed, plain = [], []
     for j in range(levels[0 if quick else 1]):
         dt = top * 2.0**-j
@@ -166,32 +179,33 @@ def measure(name: str, quick: bool = True, rtols=None, estimator: str = "doublin
                 system, scheme, dt, round(end / dt), d.initial_T,
                 output_steps=[round(t / dt) for t in outs]))
             plain.append({"dt": dt, "error": err(tr.states), "wall_s": wall})
-    runs = []
-    for rtol in rtols or sweep[0 if quick else 1]:
-        def adaptive(rtol=rtol):
-            return integrate_adaptive(system, scheme, end, d.initial_T, rtol=rtol, dt0=dt0,
-                                      output_times=outs, breaks=break_times(scene),
-                                      estimator=estimator)
-
-        tr = adaptive()
-        e = err(tr.states)
-        ok = [f for f in fixed if f["error"] <= e]
-        best = max(ok, key=lambda f: f["dt"]) if ok else None
-        fns = [adaptive] + ([lambda dt=best["dt"]: fixed_run(dt)] if best else [])
-        times = _interleaved(fns)
-        (wall, cpu), (f_wall, f_cpu) = times[0], times[1] if best else (None, None)
-        runs.append({"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
-                     "cpu_s": cpu, "steps": len(tr.dt_history), "setup_s": tr.setup_time,
-                     "rejected": tr.rejected, "factorisations": tr.factorisations,
-                     "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
-                     "dt_max": float(tr.dt_history.max()),
-                     "best_fixed_dt": None if best is None else best["dt"],
-                     "best_fixed_error": None if best is None else best["error"],
-                     "best_fixed_wall_s": f_wall, "best_fixed_cpu_s": f_cpu,
-                     "wall_ratio": None if best is None else wall / f_wall,
-                     "cpu_ratio": None if best is None else cpu / f_cpu})
+        if fixed[-1]["error"] <= floor:
+            break
+    runs = [_compare(rtol, tr, e, estimator, fixed, lambda rtol=rtol: adaptive_run(rtol),
+                     fixed_run) for (rtol, tr), e in zip(first, errors, strict=True)]
     return {"scene": name, "unknowns": int(system.M.shape[0]), "fixed": fixed,
             "fixed_plain": plain, "adaptive": runs}
+
+
+def _compare(rtol: float, tr, e: float, estimator: str, fixed: list[dict], adaptive,
+             fixed_run) -> dict:
+    """One adaptive run (trajectory tr, error e) against the largest fixed dt reaching its
+    error, the two timed interleaved (`_interleaved`)."""
+    ok = [f for f in fixed if f["error"] <= e]
+    best = max(ok, key=lambda f: f["dt"]) if ok else None
+    fns = [adaptive] + ([lambda dt=best["dt"]: fixed_run(dt)] if best else [])
+    times = _interleaved(fns)
+    (wall, cpu), (f_wall, f_cpu) = times[0], times[1] if best else (None, None)
+    return {"rtol": rtol, "estimator": estimator, "error": e, "wall_s": wall,
+            "cpu_s": cpu, "steps": len(tr.dt_history), "setup_s": tr.setup_time,
+            "rejected": tr.rejected, "factorisations": tr.factorisations,
+            "levels": list(tr.levels), "dt_min": float(tr.dt_history.min()),
+            "dt_max": float(tr.dt_history.max()),
+            "best_fixed_dt": None if best is None else best["dt"],
+            "best_fixed_error": None if best is None else best["error"],
+            "best_fixed_wall_s": f_wall, "best_fixed_cpu_s": f_cpu,
+            "wall_ratio": None if best is None else wall / f_wall,
+            "cpu_ratio": None if best is None else cpu / f_cpu}
 
 
 OFF_GRID = (0.37, 13.3, 25.7, 50.55, 77.7, 100.61, 123.4)  # outputs on no ladder grid
