@@ -35,7 +35,11 @@ njit = kern.njit
 # loads held per chunk: 64k values (512 kB) stay in the cache between their evaluation and
 # the steps (2e6, 16 MB, made the loads 7 us of a 14 us step at 401 unknowns, measured)
 CHUNK_VALUES = 1 << 16
-PY_CHUNK = (8, 256)  # fewest and most steps whose loads the step-by-step loop batches
+# fewest steps a chunk holds (the source's candidates and the Python around a chunk cost
+# ~0.4 ms: 16 steps instead of 8 took the 1e4 plate from 453 to 399 us a step, measured),
+# and most steps whose loads the step-by-step loop batches
+PY_CHUNK = (16, 256)
+VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
 
 
 @njit(cache=True, nogil=True)
@@ -139,7 +143,7 @@ class CompiledLoop:
         """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
         k = 1
         nf = len(u)
-        cap = max(CHUNK_VALUES // max(nf, 1) - 1, PY_CHUNK[0])
+        cap = _cap(nf + 1, PY_CHUNK[0])
         state = self.guard.packed(dt)
         while k <= steps:
             end = min(self.rec.next_output(k, steps), k + cap - 1)
@@ -223,7 +227,7 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
     the loads of up to PY_CHUNK steps at a time when they batch, else one step's."""
     u, v, R, rate = state
     dt = stepper.dt
-    cap = min(max(CHUNK_VALUES // max(stepper.n, 1), PY_CHUNK[0]), PY_CHUNK[1])
+    cap = min(_cap(stepper.n, PY_CHUNK[0]), PY_CHUNK[1])
     if not load_batch.fully_batched(system):
         cap = 1
     k, buf = 1, []  # type: tuple[int, list[np.ndarray]]
@@ -246,6 +250,12 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
                 on_step(k + j, steps)
         R = R.copy()  # a row of the load buffer, which the next chunk overwrites
         k = end + 1
+
+
+def _cap(n: int, fewest: int) -> int:
+    """Steps a chunk holds: CHUNK_VALUES loads, at least `fewest` steps, VALUES_MAX at most."""
+    n = max(n, 1)
+    return max(min(max(CHUNK_VALUES // n - 1, fewest), VALUES_MAX // n), 1)
 
 
 def _empty(rows: int, cols: int):
