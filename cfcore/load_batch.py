@@ -44,9 +44,12 @@ def stack(fn: Callable[[float], np.ndarray], times: np.ndarray,
     times = np.asarray(times, dtype=float)
     if batchable(fn):
         if out is None:
-            out = np.zeros((len(times), _width(fn, times)))
-        else:
-            out[...] = 0.0
+            out = np.empty((len(times), _width(fn, times)))
+        fill = getattr(fn, "batch_fill", None)
+        if fill is not None:  # sets every entry: no zeroing pass
+            fill(times, out)
+            return out
+        out[...] = 0.0
         fn.batch_add(times, out)  # type: ignore[attr-defined]
         return out
     rows = np.array([np.asarray(fn(float(t)), dtype=float) for t in times]).reshape(
@@ -120,7 +123,7 @@ class TimedLoad:
         self.source, self.base, self.terms = source, np.asarray(base, dtype=float), list(terms)
         self.size = len(self.base)
         if source is None or batchable(source):
-            self.batch_add = self._batch_add
+            self.batch_add, self.batch_fill = self._batch_add, self._batch_fill
 
     def __call__(self, t: float) -> np.ndarray:
         """The load at t."""
@@ -128,6 +131,15 @@ class TimedLoad:
         for f, unit in self.terms:
             out += f.at(t) * unit
         return out
+
+    def _batch_fill(self, times: np.ndarray, out: np.ndarray) -> None:
+        """out = the rows F(t_j): F_0 first, then S and the terms (F_0 + S equals S + F_0
+        bitwise for one source; several sources add in another order, round-off)."""
+        out[...] = self.base
+        if self.source is not None:
+            self.source.batch_add(times, out)  # type: ignore[attr-defined]
+        for f, unit in self.terms:
+            out += np.array([f.at(float(t)) for t in times])[:, None] * unit
 
     def _batch_add(self, times: np.ndarray, out: np.ndarray) -> None:
         if self.source is not None:

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from cfcore.load_batch import batchable
+from cfcore.load_batch import batchable, stack
 from cfcore.material import Material
 
 Load = Callable[[float], np.ndarray]
@@ -233,12 +233,19 @@ class JoinedLoad:
         # only when each part batches: a plain callable keeps its one call per step
         if n_T is not None and batchable(load_T) and (load_q is None or batchable(load_q)):
             self.size, self.n_T = int(n_T) + n_q, int(n_T)
-            self.batch_add = self._batch_add
+            self.batch_add, self.batch_fill = self._batch_add, self._batch_fill
 
     def __call__(self, t: float) -> np.ndarray:
         """The load at t."""
         f_q = self.load_q(t) if self.load_q is not None else self.zeros_q
         return np.concatenate([self.load_T(t), f_q])
+
+    def _batch_fill(self, times: np.ndarray, out: np.ndarray) -> None:
+        stack(self.load_T, times, out[:, : self.n_T])
+        if self.load_q is None:
+            out[:, self.n_T:] = 0.0
+        else:
+            stack(self.load_q, times, out[:, self.n_T:])
 
     def _batch_add(self, times: np.ndarray, out: np.ndarray) -> None:
         self.load_T.batch_add(times, out[:, : self.n_T])  # type: ignore[attr-defined]
