@@ -1,17 +1,20 @@
-"""The GS4-1 time loop compiled for banded systems: Python evaluates loads, numba steps.
+"""The GS4-1 time loop in chunks: loads evaluated per chunk, the steps compiled around the solve.
 
-For a system whose condensed effective matrix is banded (`cfcore.banded`, 1D) the march is
-cut into chunks ending at output steps. Python evaluates each chunk's reduced loads R_k,
-essential values g_k and powers P_k (the system's callables); one compiled call then makes
-the chunk's steps, each the fused step of `cfcore.step_kernels` around the banded solve,
+A march of a fused step (`cfcore.step_kernels`: no algebraic rows) without per-step hooks is
+cut into chunks ending at output steps. Each chunk's reduced loads R_k, essential values g_k
+and powers P_k are evaluated at once (`cfcore.load_batch`; one call per step for loads that
+do not batch); then every step is the fused step of `cfcore.step_kernels` around the solve,
 
     r = W1 R_{n+1} + (1-W1) R_n - M v_n - K (u_n + L4W1 dt v_n),   dv = A^-1 r, ...
 
 with the probes P_f u + P_c g and the growth guard's sqrt E += dt max(rate_n, rate_{n+1})
-(`cfcore.divergence`). A step whose load rate is not finite or whose max |u| passes the
-guard's global trigger returns to Python, which runs `StepGuard.check` on it (raising or
-resuming), so the checks are those of the Python loop. At 401 unknowns the Python loop spent
-20 us a step around a 4 us solve; the compiled chunk leaves the load callbacks.
+(`cfcore.divergence`) compiled (`after_solve`). A banded solve (`cfcore.banded`, 1D) runs
+inside one compiled call per chunk (`march_chunk`); any other solve is called from Python
+between two compiled calls (`solve_chunk`). A step whose load rate is not finite or whose
+max |u| passes the guard's global trigger returns to Python, which runs `StepGuard.check` on
+it (raising or resuming), so the checks are those of the step-by-step loop (`python_loop`,
+kept for per-step hooks and algebraic rows). At 401 unknowns the step-by-step loop spent
+20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step.
 """
 
 from __future__ import annotations
