@@ -1,17 +1,20 @@
-"""The GS4-1 time loop compiled for banded systems: Python evaluates loads, numba steps.
+"""The GS4-1 time loop in chunks: loads evaluated per chunk, the steps compiled around the solve.
 
-For a system whose condensed effective matrix is banded (`cfcore.banded`, 1D) the march is
-cut into chunks ending at output steps. Python evaluates each chunk's reduced loads R_k,
-essential values g_k and powers P_k (the system's callables); one compiled call then makes
-the chunk's steps, each the fused step of `cfcore.step_kernels` around the banded solve,
+A march of a fused step (`cfcore.step_kernels`: no algebraic rows) without per-step hooks is
+cut into chunks ending at output steps. Each chunk's reduced loads R_k, essential values g_k
+and powers P_k are evaluated at once (`cfcore.load_batch`; one call per step for loads that
+do not batch); then every step is the fused step of `cfcore.step_kernels` around the solve,
 
     r = W1 R_{n+1} + (1-W1) R_n - M v_n - K (u_n + L4W1 dt v_n),   dv = A^-1 r, ...
 
 with the probes P_f u + P_c g and the growth guard's sqrt E += dt max(rate_n, rate_{n+1})
-(`cfcore.divergence`). A step whose load rate is not finite or whose max |u| passes the
-guard's global trigger returns to Python, which runs `StepGuard.check` on it (raising or
-resuming), so the checks are those of the Python loop. At 401 unknowns the Python loop spent
-20 us a step around a 4 us solve; the compiled chunk leaves the load callbacks.
+(`cfcore.divergence`) compiled (`after_solve`). A banded solve (`cfcore.banded`, 1D) runs
+inside one compiled call per chunk (`march_chunk`); any other solve is called from Python
+between two compiled calls (`solve_chunk`). A step whose load rate is not finite or whose
+max |u| passes the guard's global trigger returns to Python, which runs `StepGuard.check` on
+it (raising or resuming), so the checks are those of the step-by-step loop (`python_loop`,
+kept for per-step hooks and algebraic rows). At 401 unknowns the step-by-step loop spent
+20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step.
 """
 
 from __future__ import annotations
@@ -35,7 +38,11 @@ njit = kern.njit
 # loads held per chunk: 64k values (512 kB) stay in the cache between their evaluation and
 # the steps (2e6, 16 MB, made the loads 7 us of a 14 us step at 401 unknowns, measured)
 CHUNK_VALUES = 1 << 16
-PY_CHUNK = (8, 256)  # fewest and most steps whose loads the step-by-step loop batches
+# fewest steps a chunk holds (the source's candidates and the Python around a chunk cost
+# ~0.4 ms: 16 steps instead of 8 took the 1e4 plate from 453 to 399 us a step, measured),
+# and most steps whose loads the step-by-step loop batches
+PY_CHUNK = (16, 256)
+VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
 
 
 @njit(cache=True, nogil=True)
@@ -139,7 +146,7 @@ class CompiledLoop:
         """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
         k = 1
         nf = len(u)
-        cap = max(CHUNK_VALUES // max(nf, 1) - 1, PY_CHUNK[0])
+        cap = _cap(nf + 1, PY_CHUNK[0])
         state = self.guard.packed(dt)
         while k <= steps:
             end = min(self.rec.next_output(k, steps), k + cap - 1)
@@ -223,7 +230,7 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
     the loads of up to PY_CHUNK steps at a time when they batch, else one step's."""
     u, v, R, rate = state
     dt = stepper.dt
-    cap = min(max(CHUNK_VALUES // max(stepper.n, 1), PY_CHUNK[0]), PY_CHUNK[1])
+    cap = min(_cap(stepper.n, PY_CHUNK[0]), PY_CHUNK[1])
     if not load_batch.fully_batched(system):
         cap = 1
     k, buf = 1, []  # type: tuple[int, list[np.ndarray]]
@@ -246,6 +253,12 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
                 on_step(k + j, steps)
         R = R.copy()  # a row of the load buffer, which the next chunk overwrites
         k = end + 1
+
+
+def _cap(n: int, fewest: int) -> int:
+    """Steps a chunk holds: CHUNK_VALUES loads, at least `fewest` steps, VALUES_MAX at most."""
+    n = max(n, 1)
+    return max(min(max(CHUNK_VALUES // n - 1, fewest), VALUES_MAX // n), 1)
 
 
 def _empty(rows: int, cols: int):
