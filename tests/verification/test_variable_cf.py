@@ -121,6 +121,7 @@ def test_a_frozen_tau_fails_the_space_gate(solver):
 def test_energy_balance_with_tau_of_T(solver):
     r = cs.cf_energy(solver, cs.CF_ENERGY_RES, 1.0)
     assert r["defect"] <= VARIABLE_BOUNDS["radiation_conservation"], r
+    assert r["trapezoid_error"] <= VARIABLE_BOUNDS["radiation_trapezoid"], r
     assert r["stored_change"] < 0.0, r
 
 

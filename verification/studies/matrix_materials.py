@@ -114,7 +114,8 @@ def variable_studies() -> list[Study]:
 # J 2.043; unit square at 10, 20, 40 (dt 2e-3): MPS C 7.758e-4 ... 4.837e-5 (2.002), J
 # 5.836e-4 ... 3.638e-5 (2.002), FEM C 3.560e-3 ... 2.373e-4 (1.954), J 2.517e-3 ...
 # 1.632e-4 (1.973; pairwise 1.92, 1.98 and 1.96, 1.99: rising). Radiating bar with tau(T),
-# F_T = 0.5 (20 divisions, dt 1): stored - injected 3.0e-15 (MPS), 2.3e-15 (FEM); with
+# F_T = 0.5 (20 divisions, dt 1): stored - injected 3.0e-15 (MPS), 2.3e-15 (FEM), against
+# the trapezoid rule of P_n 6.73e-7 (both); with
 # c(T) the enthalpy defect at dt 1, 0.5, 0.25: MPS 1.40e-6, 3.74e-7, 9.72e-8 (1.92), FEM
 # 2.10e-6, 5.98e-7, 1.62e-7 (1.85), as for Fourier.
 def variable_cf_studies() -> list[Study]:
@@ -147,7 +148,9 @@ def variable_cf_studies() -> list[Study]:
                   scene="cfvar-energy", solver=solver, kind="energy", norm="energy",
                   resolutions=(cs.CF_ENERGY_RES,), dts=(1.0,), formulation=form,
                   max_error=VARIABLE_BOUNDS["radiation_conservation"],
-                  note="stored - injected (GS4 recursion of P_n with the radiated power)"),
+                  max_source_error=VARIABLE_BOUNDS["radiation_trapezoid"],
+                  note="conservation: stored - injected (GS4 recursion of P_n with the "
+                       "radiated power); source: against the trapezoid rule of P_n"),
             Study(name=f"Jeffreys tau(T), c(T) enthalpy balance {label}, time",
                   scene="cfvar-enthalpy", solver=solver, kind="time", norm="defect",
                   expected_order=2.0, resolutions=(cs.CF_ENERGY_RES,), dts=cs.CF_ENERGY_DTS,

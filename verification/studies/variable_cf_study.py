@@ -6,7 +6,8 @@
     cf-mms-time   the same bar at a fine resolution, T oscillating in t, dt halved
     square        the unit square (2D), space as cf-mms-space
     cf-energy     bar at 1000 K radiating from x = 0 with k(T), tau(T): stored - stored_0
-                  against the injected energy (the GS4 recursion of the step's P_n);
+                  against the injected energy (the GS4 recursion of the step's P_n) and
+                  against the trapezoid rule of P_n (the source error);
                   with c(T) as well, the enthalpy defect (O(dt^2), as for Fourier)
 
 The flux-row forcing is mass_q (S_q . e) at each flux dof's location and direction
@@ -102,8 +103,10 @@ def cf_energy(solver: str, resolution: int, dt: float, c_of_T: bool = False) -> 
     tr = integrate_nonlinear(d.system, first_order_scheme(IntegratorChoice("gear")), dt, steps,
                              d.initial_T, output_steps=[0, steps])
     change = d.system.stored_energy(tr.states[-1]) - d.system.stored_energy(tr.states[0])
+    trapezoid = float(np.sum(0.5 * (tr.power[1:] + tr.power[:-1])) * dt)
     return {"dt": dt, "stored_change": change, "injected": float(tr.injected_energy[-1]),
             "defect": float(abs(change - tr.injected_energy[-1]) / abs(change)),
+            "trapezoid_error": abs(change - trapezoid) / abs(change),
             "unknowns": int(d.system.n), "steps": steps,
             "newton_iterations": tr.iterations / max(steps, 1)}
 
@@ -120,7 +123,8 @@ def execute_variable_cf(spec) -> tuple[dict, dict]:
         r = cf_energy(spec.solver, spec.resolution, spec.dt, c_of_T=parts[1] == "enthalpy")
         h = vs.RADIATION["L"] / spec.resolution
         errors = {"defect": r["defect"]} if parts[1] == "enthalpy" else {}
-        energy = {} if parts[1] == "enthalpy" else {"conservation_error": r["defect"]}
+        energy = {} if parts[1] == "enthalpy" else {"conservation_error": r["defect"],
+                                                    "source_error": r["trapezoid_error"]}
     numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
                "h": h, "dt": spec.dt, "integrator": "gear",
                "formulation": spec.formulation or "", "unknowns": r["unknowns"],
