@@ -29,6 +29,12 @@ class DivergenceError(RuntimeError):
         super().__init__(f"run diverged at step {step} (t = {t:.6g}): {field_name} {cause}")
 
 
+class NewtonError(ValueError):
+    """A nonlinear step did not converge, or its properties could not be evaluated (one
+    line: step, time, why, what to do; raised by `cfcore.newton`, defined here so that the
+    command line can catch it without importing the compiled stepping code)."""
+
+
 class GrowthBound:
     """Per-dof bound from initial/boundary data and the injected energy (module docstring)."""
 

@@ -24,13 +24,15 @@ P_n = 1^T F_n - 1^T r(u_n), so stored - injected closes to the Newton tolerance.
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from cfcore.divergence import NewtonError
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.march import Trajectory, injected_energy
 from cfcore.nonlinear import NonlinearSystem
@@ -39,10 +41,6 @@ RTOL = 1e-9  # update / step change: far below GS4's O(dt^3) local error
 ATOL = 1e-11  # times max |u|: the round-off floor (1e-13 stalled at 2e-13 K, measured)
 CONTRACTION = 0.5  # slower than this: rebuild the factor
 MAX_ITERATIONS = 30
-
-
-class NewtonError(ValueError):
-    """The nonlinear step did not converge (one line: step, time, update, what to do)."""
 
 
 @dataclass
@@ -95,6 +93,11 @@ class NewtonStepper:
     def step(self, k: int, t: float, u: np.ndarray, v: np.ndarray, N_n: np.ndarray,
              F_n: np.ndarray, guess: np.ndarray) -> tuple[np.ndarray, ...]:
         """(u_{n+1}, v_{n+1}, N(u_{n+1}), F_{n+1}, dv) of the step from t to t + dt."""
+        with evaluable(k, t + self.dt):
+            return self._iterate(k, t, u, v, N_n, F_n, guess)
+
+    def _iterate(self, k: int, t: float, u: np.ndarray, v: np.ndarray, N_n: np.ndarray,
+                 F_n: np.ndarray, guess: np.ndarray) -> tuple[np.ndarray, ...]:
         s, dt, sysm, f, c = self.s, self.dt, self.system, self.f, self.c
         t1 = t + dt
         con = sysm.constraint
@@ -146,6 +149,19 @@ class NewtonStepper:
                           "reduce dt")
 
 
+@contextmanager
+def evaluable(k: int, t: float) -> Iterator[None]:
+    """A property expression failing at the temperatures a step reaches (log or sqrt of a
+    negative, overflow: `cfcore.properties` raises FloatingPointError) as a one-line
+    `NewtonError` instead of a traceback (the scene check sees only the initial state)."""
+    try:
+        yield
+    except (FloatingPointError, ZeroDivisionError, OverflowError) as err:
+        raise NewtonError(f"Newton step {k} (t = {t:.6g}): a T-dependent property cannot be "
+                          f"evaluated at the temperatures of the step ({err}); check its "
+                          "expression over the range the run reaches") from None
+
+
 def _blocks(system, f: np.ndarray) -> list[tuple[slice, np.ndarray, str]]:
     """Per field: (its slice of u, its positions among the free dofs f, its unit)."""
     n_T = system.n_T
@@ -185,7 +201,8 @@ def integrate_nonlinear(
     con = system.constraint
     u[st.c] = con.values(t0)
     if start == "consistent":
-        v = st.initial_rate(u, t0)
+        with evaluable(0, t0):
+            v = st.initial_rate(u, t0)
     else:
         v = np.zeros(system.n)
         v[st.c] = con.rate(t0)
@@ -235,6 +252,13 @@ def solve_steady_nonlinear(system: NonlinearSystem, u0: np.ndarray, t: float = 0
     u[: len(u0)] = u0
     u[c] = con.values(t)
     F = system.load(t)
+    with evaluable(0, t):
+        return _steady_iterations(system, u, F, f, blocks, rtol)
+
+
+def _steady_iterations(system: NonlinearSystem, u: np.ndarray, F: np.ndarray, f: np.ndarray,
+                       blocks, rtol: float) -> np.ndarray:
+    """The iterations of `solve_steady_nonlinear` (a one-line `NewtonError` after 50)."""
     size = np.inf
     for _ in range(50):
         K = sp.csr_matrix(system.conduction(u))

@@ -122,3 +122,17 @@ def test_a_flux_starting_at_zero_converges_on_its_own_tolerance():
                     scheme, 0.1, 20, np.array([0.0, 0.0]), output_steps=[20])
     assert tr.states.shape == (1, 2) and abs(tr.states[-1, 1]) > 0.1, tr.states
     assert np.abs(tr.states[-1] - lin.states[-1]).max() < 1e-12, (tr.states, lin.states)
+
+
+def test_a_property_failing_during_the_run_is_a_one_line_error():
+    """k = log(T) is fine at T0 = 1 (the scene check) but not below T = 0, which the cooling
+    load drives the state to: a FloatingPointError traceback before (review of issue 16)."""
+    from cfcore.properties import Property
+
+    k = Property.parse("log(T)", "material.k")
+    sysm = _scalar(lambda u: 1.0, lambda u: float(k(np.array([u]))[0]), lambda t: -5.0)
+    with pytest.raises(NewtonError) as err:
+        integrate_nonlinear(sysm, GS4FirstOrder.from_spectral_radii(0.0, 0.0), 0.1, 20,
+                            np.array([1.0]))
+    text = str(err.value)
+    assert "cannot be evaluated" in text and "log" in text and "\n" not in text, text

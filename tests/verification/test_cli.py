@@ -152,3 +152,44 @@ def test_ctrl_c_inside_an_import_is_an_interrupt(monkeypatch, capsys):
     monkeypatch.setitem(cli.COMMANDS, "list", _raise_plain_import_error)
     with pytest.raises(ImportError, match="nowhere"):  # a real import error stays one
         main(["list"])
+
+
+STEEP = """id = "steep-jeffreys"
+[material]
+k = "20*exp((T - 1000)/3)"
+c = 500
+tau = 2
+F_T = 0.5
+rho = 7800
+[domain]
+shape = "interval"
+size = [0.1]
+[initial]
+T = 1000
+[[boundary]]
+side = "left"
+kind = "radiation"
+emissivity = 0.8
+T_inf = 300
+[[boundary]]
+side = "right"
+kind = "insulated"
+[time]
+end = 100
+dt = 50
+[discretization]
+resolution = 10
+formulation = "pairwise"
+"""
+
+
+@pytest.mark.parametrize("k,message", [("20*exp((T - 1000)/3)", "did not converge"),
+                                       ("20*log(T - 995)", "cannot be evaluated")])
+def test_a_failing_nonlinear_step_exits_1_with_one_line(k, message, tmp_path, capsys):
+    """A NewtonError (steep k(T) at dt = 50 s; log(T - 995) once T falls below 996 K) was a
+    traceback from `run` (review of issue 16)."""
+    scene = tmp_path / "steep.toml"
+    scene.write_text(STEEP.replace("20*exp((T - 1000)/3)", k))
+    assert main(["run", str(scene), "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err

@@ -13,7 +13,8 @@ import sys
 from dataclasses import asdict
 from pathlib import Path
 
-from cfcore.divergence import DivergenceError  # not from cfcore.march: numba slows --help
+# not from cfcore.march or cfcore.newton: numba slows --help
+from cfcore.divergence import DivergenceError, NewtonError
 from cfcore.gs4 import IntegratorError
 from cfcore.material import MaterialError
 from cfcore.scene import SceneError
@@ -24,7 +25,8 @@ class UserError(Exception):
     """Bad command-line input: reported in one line, exit 1."""
 
 
-USER_ERRORS = (UserError, SceneError, MaterialError, IntegratorError, DivergenceError, FolderBusy)
+USER_ERRORS = (UserError, SceneError, MaterialError, IntegratorError, DivergenceError,
+               NewtonError, FolderBusy)
 STUDIES_ENV = "CF_HEAT_STUDIES"  # `all`: keep only studies whose name contains this text
 
 
