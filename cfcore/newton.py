@@ -36,6 +36,7 @@ from cfcore.divergence import NewtonError
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.march import Trajectory, injected_energy
 from cfcore.nonlinear import NonlinearSystem
+from cfcore.properties import PropertyRangeError
 
 RTOL = 1e-9  # update / step change: far below GS4's O(dt^3) local error
 ATOL = 1e-11  # times max |u|: the round-off floor (1e-13 stalled at 2e-13 K, measured)
@@ -152,14 +153,16 @@ class NewtonStepper:
 @contextmanager
 def evaluable(k: int, t: float) -> Iterator[None]:
     """A property expression failing at the temperatures a step reaches (log or sqrt of a
-    negative, overflow: `cfcore.properties` raises FloatingPointError) as a one-line
-    `NewtonError` instead of a traceback (the scene check sees only the initial state)."""
+    negative, overflow: `cfcore.properties` raises FloatingPointError; a value <= 0:
+    `PropertyRangeError`) as a one-line `NewtonError` instead of a traceback or a silent run
+    (the scene check sees only the initial state)."""
     try:
         yield
-    except (FloatingPointError, ZeroDivisionError, OverflowError) as err:
+    except (FloatingPointError, ZeroDivisionError, OverflowError, PropertyRangeError) as err:
         raise NewtonError(f"Newton step {k} (t = {t:.6g}): a T-dependent property cannot be "
                           f"evaluated at the temperatures of the step ({err}); check its "
-                          "expression over the range the run reaches") from None
+                          "expression or table over the range the run reaches, or reduce "
+                          "dt") from None
 
 
 def _blocks(system, f: np.ndarray) -> list[tuple[slice, np.ndarray, str]]:

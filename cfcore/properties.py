@@ -72,6 +72,10 @@ def _pow(a, b):
     return node
 
 
+class PropertyRangeError(ValueError):
+    """A T-dependent property not > 0 at the temperatures of a run (one line)."""
+
+
 GAUSS = np.polynomial.legendre.leggauss(8)
 PANELS = 8  # 64 points: smooth c to round-off; a kink (min, max) inside: 1.3e-5 measured
 
@@ -136,8 +140,15 @@ class Property:
         return np.interp(T, ts, vs), slopes[np.searchsorted(ts, T, side="right")]
 
     def __call__(self, T) -> np.ndarray:
-        """p(T)."""
-        return self.evaluate(T)[0]
+        """p(T); a varying property that is not > 0 there raises `PropertyRangeError` (k, c
+        and tau are checked at the initial state only, and a run may leave that range: a
+        tau(T) at -0.36 s ran on without a word before, review of issue 16)."""
+        p = self.evaluate(T)[0]
+        if self.constant is None and p.size and not np.all(p > 0.0):  # NaN too
+            i = int(np.argmin(np.where(np.isnan(p), -np.inf, p)))
+            raise PropertyRangeError(f"{self.text or 'the table'!r} = {p.flat[i]:g} at T = "
+                                     f"{np.asarray(T, float).flat[i]:g}, must stay > 0")
+        return p
 
     def check(self, T, key: str) -> None:
         """p finite and > 0 at the temperatures T (the initial state): else a one-line error."""

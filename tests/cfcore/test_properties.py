@@ -113,3 +113,16 @@ def test_bad_radiation_sides(row, message):
     d = _scene_dict(boundary=[{"side": "left", "kind": "radiation"} | row])
     with pytest.raises(SceneError, match=message):
         scene_from_dict(d)
+
+
+@pytest.mark.parametrize("data", ["0.01*(T - 990)", {"T": [900.0, 1000.0], "values": [-1.0, 1.0]}])
+def test_a_property_leaving_its_positive_range_raises(data):
+    """Checked > 0 at T_ref = 1000 only: at 950 K the run must stop, not go on with a
+    negative tau or k (review of issue 16)."""
+    from cfcore.properties import PropertyRangeError
+
+    p = Property.parse(data, "material.tau")
+    p.check(np.array([1000.0]), "material.tau")
+    with pytest.raises(PropertyRangeError, match="must stay > 0") as err:
+        p(np.array([1000.0, 950.0]))
+    assert "950" in str(err.value) and "\n" not in str(err.value), err.value

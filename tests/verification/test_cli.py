@@ -183,13 +183,19 @@ formulation = "pairwise"
 """
 
 
-@pytest.mark.parametrize("k,message", [("20*exp((T - 1000)/3)", "did not converge"),
-                                       ("20*log(T - 995)", "cannot be evaluated")])
-def test_a_failing_nonlinear_step_exits_1_with_one_line(k, message, tmp_path, capsys):
+@pytest.mark.parametrize("k,tau,message", [
+    ("20*exp((T - 1000)/3)", "2", "did not converge"),
+    ("20*log(T - 995)", "2", "cannot be evaluated"),
+    ("20", '"0.1*(T - 999)"', "must stay > 0"),
+    ("20", "{ T = [990, 1000], values = [-1, 2] }", "must stay > 0")])
+def test_a_failing_nonlinear_step_exits_1_with_one_line(k, tau, message, tmp_path, capsys):
     """A NewtonError (steep k(T) at dt = 50 s; log(T - 995) once T falls below 996 K) was a
-    traceback from `run` (review of issue 16)."""
+    traceback from `run`, and a tau(T) expression or table falling to <= 0 (below 999 K,
+    993.3 K) ran on silently (review of issue 16)."""
     scene = tmp_path / "steep.toml"
-    scene.write_text(STEEP.replace("20*exp((T - 1000)/3)", k))
+    text = STEEP.replace("tau = 2", f"tau = {tau}")
+    scene.write_text(text.replace('"20*exp((T - 1000)/3)"',
+                                  k if k.startswith("{") else f'"{k}"'))
     assert main(["run", str(scene), "--out", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err, err
