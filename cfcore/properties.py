@@ -72,8 +72,9 @@ def _pow(a, b):
     return node
 
 
-class PropertyRangeError(ValueError):
-    """A T-dependent property not > 0 at the temperatures of a run (one line)."""
+class PropertyRangeError(SceneError):
+    """A T-dependent property not > 0 at the temperatures of a run (one line: a scene error
+    wherever it surfaces; inside a step `cfcore.newton` adds the step and time)."""
 
 
 GAUSS = np.polynomial.legendre.leggauss(8)
@@ -177,7 +178,7 @@ class Property:
         x, w = GAUSS  # on PANELS equal panels of [T_ref, T]
         width = (T - T_ref) / PANELS
         s = T_ref + width[..., None] * (np.arange(PANELS)[:, None] + 0.5 * (1.0 + x)).ravel()
-        return 0.5 * width * (self(s) @ np.tile(w, PANELS))
+        return 0.5 * width * (self.evaluate(s)[0] @ np.tile(w, PANELS))
 
     def to_data(self):
         """The scene-file form."""

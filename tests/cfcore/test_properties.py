@@ -126,3 +126,13 @@ def test_a_property_leaving_its_positive_range_raises(data):
     with pytest.raises(PropertyRangeError, match="must stay > 0") as err:
         p(np.array([1000.0, 950.0]))
     assert "950" in str(err.value) and "\n" not in str(err.value), err.value
+
+
+def test_a_property_range_error_is_a_scene_error():
+    """Outside a Newton step (outputs: the FEM nodal flux) it still reaches the command line
+    as one line, as every SceneError does."""
+    from cfcore.properties import PropertyRangeError
+
+    with pytest.raises(SceneError, match="must stay > 0"):
+        Property.parse("T - 1", "material.k")(np.array([0.5]))
+    assert issubclass(PropertyRangeError, SceneError)
