@@ -72,6 +72,11 @@ def _pow(a, b):
     return node
 
 
+class PropertyRangeError(SceneError):
+    """A T-dependent property not > 0 at the temperatures of a run (one line: a scene error
+    wherever it surfaces; inside a step `cfcore.newton` adds the step and time)."""
+
+
 GAUSS = np.polynomial.legendre.leggauss(8)
 PANELS = 8  # 64 points: smooth c to round-off; a kink (min, max) inside: 1.3e-5 measured
 
@@ -136,8 +141,15 @@ class Property:
         return np.interp(T, ts, vs), slopes[np.searchsorted(ts, T, side="right")]
 
     def __call__(self, T) -> np.ndarray:
-        """p(T)."""
-        return self.evaluate(T)[0]
+        """p(T); a varying property that is not > 0 there raises `PropertyRangeError` (k, c
+        and tau are checked at the initial state only, and a run may leave that range: a
+        tau(T) at -0.36 s ran on without a word before, review of issue 16)."""
+        p = self.evaluate(T)[0]
+        if self.constant is None and p.size and not np.all(p > 0.0):  # NaN too
+            i = int(np.argmin(np.where(np.isnan(p), -np.inf, p)))
+            raise PropertyRangeError(f"{self.text or 'the table'!r} = {p.flat[i]:g} at T = "
+                                     f"{np.asarray(T, float).flat[i]:g}, must stay > 0")
+        return p
 
     def check(self, T, key: str) -> None:
         """p finite and > 0 at the temperatures T (the initial state): else a one-line error."""
@@ -166,7 +178,7 @@ class Property:
         x, w = GAUSS  # on PANELS equal panels of [T_ref, T]
         width = (T - T_ref) / PANELS
         s = T_ref + width[..., None] * (np.arange(PANELS)[:, None] + 0.5 * (1.0 + x)).ravel()
-        return 0.5 * width * (self(s) @ np.tile(w, PANELS))
+        return 0.5 * width * (self.evaluate(s)[0] @ np.tile(w, PANELS))
 
     def to_data(self):
         """The scene-file form."""
