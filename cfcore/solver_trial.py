@@ -4,9 +4,11 @@
 width, steps). Where the cheapest and another candidate within TRIAL_BAND of it can both be
 prepared in a moment (Jacobi-CG and the lattice solve: no factor), each is prepared and
 solves TRIAL_SOLVES random right-hand sides, the first not counted (it loads the compiled
-kernel); the pick is the least
+kernel); the cheapest predicted stays the pick unless another's
 
-    measured set-up + steps x min(solve times)       (process CPU time).
+    measured set-up + steps x min(solve times)       (process CPU time)
+
+is TRIAL_MARGIN times lower.
 
 The model alone cannot rank these two: the lattice solve's cost follows the prime factors
 of the lattice's axis lengths (its DCT-I has length 2 (m - 1): 2.6e-8 s per unknown on
@@ -31,6 +33,10 @@ import numpy as np
 TRIALLED = ("cg", "lattice")
 TRIAL_BAND = 2.0
 TRIAL_SOLVES = 3
+# the model's pick stands unless the trial measures another faster by this factor: on the
+# 173^2 Cattaneo plate the lattice's solves were 1.2x faster than CG's on random data, its
+# steps 1.6x slower in the march (subnormal numbers in the state; measured)
+TRIAL_MARGIN = 1.3
 
 
 def close_calls(totals: dict[str, float], band: float = TRIAL_BAND) -> list[str]:
@@ -62,12 +68,15 @@ def _timed(build: Callable[[str], object], method: str, n: int, steps: int):
 def settle(totals: dict[str, float], steps: int, n: int,
            build: Callable[[str], object]) -> tuple[str, object | None, dict[str, float]]:
     """(method, its prepared inner solver or None, measured totals): the cheapest
-    predicted unless `close_calls` names a trial, then the cheapest measured."""
+    predicted unless a trial (`close_calls`) measures another TRIAL_MARGIN x cheaper."""
     close = close_calls(totals)
     if not close:
         return min(totals, key=lambda k: totals[k]), None, {}
     prepared, measured = {}, {}
     for method in close:
         prepared[method], measured[method] = _timed(build, method, n, steps)
-    pick = min(measured, key=lambda k: measured[k])
+    pick = min(totals, key=lambda k: totals[k])
+    fastest = min(measured, key=lambda k: measured[k])
+    if measured[fastest] * TRIAL_MARGIN < measured[pick]:
+        pick = fastest
     return pick, prepared[pick], measured

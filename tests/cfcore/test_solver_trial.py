@@ -5,7 +5,7 @@ import pytest
 
 from cfcore.lattice_solve import LatticeForm, kronecker_sum
 from cfcore.linsolve import FactorisedSolve, clear_cache
-from cfcore.solver_trial import close_calls
+from cfcore.solver_trial import TRIAL_MARGIN, close_calls
 
 
 @pytest.mark.parametrize("totals,want", [
@@ -27,7 +27,9 @@ def test_auto_settles_a_close_call_by_measurement():
     clear_cache()
     solve = FactorisedSolve(S, method="auto", steps=100)
     assert set(solve.trial) == {"cg", "lattice"}, solve.trial
-    assert solve.method == min(solve.trial, key=solve.trial.get), (solve.method, solve.trial)
+    fastest = min(solve.trial, key=solve.trial.get)
+    assert solve.method == fastest or solve.trial[solve.method] <= TRIAL_MARGIN * solve.trial[
+        fastest], (solve.method, solve.trial)
     r = np.random.default_rng(2).standard_normal(S.shape[0])
     res = np.linalg.norm(S @ solve(r) - r) / np.linalg.norm(r)
     assert res < 1e-7, f"{solve.method}: residual {res:.2e}"
