@@ -12,6 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
 
@@ -77,19 +78,48 @@ def spectral_radius_plot(curves: dict[str, tuple[Sequence[float], Sequence[float
     return _save(fig, path)
 
 
+# line style per solver, colour per curve family (the label after the solver: "t=1",
+# "at (0.1,)"): with one colour cycle over every label, "mps t=1" and "fem t=10" shared a
+# colour once a figure had more than 10 curves (square-pulsed-*, square-path-*)
+SOLVER_STYLE = {"mps": "-", "fem": ":", "exact": "--"}
+
+
+def curve_styles(labels: Sequence[str]) -> dict[str, dict]:
+    """matplotlib styles: the same colour for the same time or probe, a style per solver."""
+    families = list(dict.fromkeys(label.partition(" ")[2] for label in labels))
+    cmap = plt.get_cmap("tab10" if len(families) <= 10 else "tab20")
+    out = {}
+    for label in labels:
+        solver, _, family = label.partition(" ")
+        out[label] = {"color": cmap(families.index(family) % cmap.N),
+                      "linestyle": SOLVER_STYLE.get(solver, "-"),
+                      "lw": 1.0 if solver == "exact" else 1.5}
+    return out
+
+
 def profile_plot(lines: dict[str, tuple[Sequence[float], Sequence[float]]], title: str,
                  xlabel: str, path: Path, ylabel: str = "T") -> Path:
-    """Centreline or time-history curves: {label: (x, y)}."""
+    """Centreline or time-history curves: {label: (x, y)}; NaN values break a line (the
+    hole of an annulus)."""
     fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    styles = curve_styles(list(lines))
     for label, (x, y) in lines.items():
-        style = "k--" if label.startswith("exact") else "-"
-        ax.plot(x, y, style, label=label, lw=1.2)
+        ax.plot(x, y, label=label, **styles[label])
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     return _save(fig, path)
+
+
+def long_triangles(tri, factor: float = 4.0) -> np.ndarray:
+    """Mask of the Delaunay triangles with an edge over `factor` x the median edge: they
+    bridge a hole or a concave notch (an annulus's hole was drawn filled, interpolated
+    from its inner wall), never the body of a cloud of near-uniform spacing."""
+    xy = np.column_stack([tri.x, tri.y])[tri.triangles]  # (n, 3, 2)
+    edges = np.linalg.norm(xy - np.roll(xy, 1, axis=1), axis=2)  # (n, 3)
+    return edges.max(axis=1) > factor * np.median(edges)
 
 
 def field_snapshots(panels: dict[str, tuple[np.ndarray, np.ndarray]], title: str,
@@ -101,8 +131,9 @@ def field_snapshots(panels: dict[str, tuple[np.ndarray, np.ndarray]], title: str
     lo = min(float(np.min(v)) for v in vals)
     hi = max(float(np.max(v)) for v in vals)
     for ax, (label, (pts, v)) in zip(axes[0], panels.items()):
-        im = ax.tripcolor(pts[:, 0], pts[:, 1], v, shading="gouraud", vmin=lo, vmax=hi,
-                          cmap="inferno")
+        tri = mtri.Triangulation(pts[:, 0], pts[:, 1])
+        tri.set_mask(long_triangles(tri))
+        im = ax.tripcolor(tri, v, shading="gouraud", vmin=lo, vmax=hi, cmap="inferno")
         ax.set_aspect("equal")
         ax.set_title(label, fontsize=9)
     fig.colorbar(im, ax=list(axes[0]), shrink=0.8)

@@ -125,14 +125,17 @@ def _snapshots(scene, fields: dict, ref, data: FigureData) -> dict:
         t = float(f["times"][-1])
         top = _top_face(scene, f["points"])
         panels[f"exact t={t:g}"] = _thin(data, f["points"][top], ref(f["points"][top], t))
-    return {"kind": "snapshot", "title": f"{scene.id}: T at the last output", "panels": panels}
+    where = f" (top face z = {scene.domain.size[2]:g} m)" if scene.dim == 3 else ""
+    return {"kind": "snapshot", "title": f"{scene.id}: T at the last output{where}",
+            "panels": panels}
 
 
 def _probe_histories(scene, fields: dict, data: FigureData) -> list[dict]:
     """The time histories at the first three probes of both solvers ([] without probes)."""
     hist = {}
     for solver, f in fields.items():
-        if f["probes"].size:
+        # a steady run has one sample: its "history" drew an empty figure (steady-square)
+        if f["probes"].size and len(f["probe_times"]) >= 2:
             for j, p in enumerate(scene.time.probes[:3]):
                 hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = data.put(
                     f["probe_times"], f["probes"][:, j])
@@ -180,20 +183,28 @@ def _centreline(scene, fields: dict, ref, data: FigureData) -> dict:
     line = np.stack([xs, np.full_like(xs, y)], axis=1)
     if dom.dim == 3:  # 3D scenes: the centreline of the heated top face z = L_z
         line = np.column_stack([line, np.full_like(xs, dom.size[2])])
-    if dom.shape == "annulus":
-        line = line[np.abs(xs) >= dom.inner_radius]
+    # an annulus's hole holds no body: NaN there breaks the plotted line (dropping the points
+    # drew a straight segment across the hole)
+    body = np.abs(xs) >= dom.inner_radius if dom.shape == "annulus" else np.ones(len(xs), bool)
+
+    def on_line(values_in_body) -> np.ndarray:
+        out = np.full(len(xs), np.nan)
+        out[body] = values_in_body
+        return out
+
     lines = {}
     for solver, f in fields.items():
-        W = transfer_matrix(f["points"][:, : line.shape[1]], line, _simplices(f))
+        W = transfer_matrix(f["points"][:, : line.shape[1]], line[body], _simplices(f))
         for k, t in enumerate(f["times"]):
-            vals = W @ f["T"][k]
-            lines[f"{solver} t={t:g}"] = data.put(line[:, 0], np.nan_to_num(vals))
+            vals = np.nan_to_num(W @ f["T"][k])
+            lines[f"{solver} t={t:g}"] = data.put(xs, on_line(vals))
     if ref is not None:
         for t in fields["mps"]["times"]:
             if t > 0 or scene.time.steady:
-                lines[f"exact t={t:g}"] = data.put(line[:, 0], ref(line, float(t)))
-    return {"kind": "profile", "title": f"{scene.id}: centreline y = {y:g} m", "lines": lines,
-            "xlabel": "x [m]"}
+                lines[f"exact t={t:g}"] = data.put(xs, on_line(ref(line[body], float(t))))
+    where = f", top face z = {dom.size[2]:g} m" if dom.dim == 3 else ""
+    return {"kind": "profile", "title": f"{scene.id}: centreline y = {y:g} m{where}",
+            "lines": lines, "xlabel": "x [m]"}
 
 
 FIGURE_DATA = "figures.npz"

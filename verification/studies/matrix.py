@@ -271,28 +271,41 @@ AGREEMENT_QUICK: dict[str, float] = {
     "thin-plate-3d": 2.4e-2, "laser-film-fourier": 2.8e-2, "laser-film-cattaneo": 3.3e-2,
 }
 # the same at the full resolution (2D: 80; 1D: the scene's own, which for steady-generation
-# (50) is coarser than the quick 100, so no quick bound can stand in for a full one)
+# (50) is coarser than the quick 100, so no quick bound can stand in for a full one).
+# Re-measured on the full run of 2026-12-16 (pairwise default, cell-averaged hard-edged
+# sources), value x 1.2; "was" = the value measured at fc08b96 (its tree reproduces each):
+# collocated on lattices, untruncated Gaussian sources, glass-flux-bar at dt 1e-3
 AGREEMENT_FULL: dict[str, float] = {
-    "steady-square": 2.1e-2, "steady-square-cattaneo": 2.1e-2,  # 1.73e-2
-    "erf-bar": 2.8e-5, "carey-tsai": 0.11,  # 2.32e-5 (400), 8.91e-2 (200)
-    "jeffreys-bar-ft0": 1.7e-2, "jeffreys-bar-ft02": 2.9e-5,  # 1.36e-2, 2.38e-5 (200)
-    "jeffreys-bar-ft1": 2.5e-5,  # 2.08e-5 (200)
-    "disc-fourier": 4.9e-4, "disc-cattaneo": 2.3e-3, "disc-jeffreys": 4.9e-4,  # 4.07e-4,
-    # 1.93e-3, 4.07e-4; annuli 3.52e-4, 3.50e-4; square cases 3.75e-4, 3.61e-4
+    "steady-square": 1.9e-2, "steady-square-cattaneo": 1.9e-2,  # 1.599e-2 (was 1.73e-2)
+    "erf-bar": 9.5e-6, "carey-tsai": 8.2e-2,  # 7.904e-6 (400; was 2.32e-5), 6.856e-2 (200;
+    # was 8.91e-2)
+    "jeffreys-bar-ft0": 1.4e-2, "jeffreys-bar-ft02": 4.1e-5,  # 1.141e-2 (was 1.36e-2),
+    # 3.393e-5 (200; was 2.38e-5 collocated on fc08b96's scene, whose final field differs
+    # from today's by 27 %; against the exact now MPS 4.31e-5, FEM 3.46e-5; collocated
+    # 7.55e-5 from FEM)
+    "jeffreys-bar-ft1": 1.8e-5,  # 1.519e-5 (200; was 2.08e-5)
+    "disc-fourier": 4.9e-4, "disc-cattaneo": 2.3e-3, "disc-jeffreys": 4.9e-4,  # 4.066e-4,
+    # 1.930e-3, 4.067e-4; annuli 3.523e-4, 3.496e-4 (clouds: unchanged)
     "annulus-cattaneo": 4.3e-4, "annulus-jeffreys": 4.2e-4,
-    "square-case-a": 4.5e-4, "square-case-b": 4.4e-4,
-    "steady-generation": 2.6e-4, "plane-pulse": 1.3e-5,  # 2.17e-4 (50), 1.07e-5 (500)
-    "glass-flux-bar": 3.8e-2,  # 3.17e-2 (500)
-    # measured with MPS point samples; cell-averaged (cfcore.cell_sampling) remeasured for
-    # disc-source-fourier 2.82e-3 and square-pulsed-fourier 2.83e-3 (was 6.84e-3), the rest
-    # not yet
-    "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 6.4e-3,  # 2.70e-3, 5.32e-3
-    "disc-source-jeffreys": 3.8e-3,  # 3.17e-3
-    "square-pulsed-fourier": 3.4e-3, "square-pulsed-cattaneo": 1.6e-2,  # 2.83e-3, 1.34e-2
-    "square-pulsed-jeffreys": 1.1e-2,  # 8.65e-3
-    # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.46e-2, gaussian-block
-    # 4.56e-2, goldak-weld-* 3.07e-2, 3.28e-2, 3.17e-2, thin-plate-2d / 3d 1.64e-3 / 6.92e-3,
-    # laser-film-* 6.88e-3, 8.44e-3
+    "square-case-a": 1.5e-4, "square-case-b": 1.45e-4,  # 1.256e-4, 1.204e-4 (was 3.75e-4,
+    # 3.61e-4 collocated)
+    "steady-generation": 1e-10, "plane-pulse": 1.3e-5,  # 1.74e-14 (50; both nodally exact
+    # now, was 2.17e-4 collocated), 1.070e-5 (500)
+    # 5.132e-2 (500) at eq. (137)'s dt = 1e-5 (was 3.17e-2 at dt 1e-3; today's tree at 1e-3:
+    # 3.16e-2): against the exact, MPS collocated 3.64e-2 (3.36e-2 at 1e-3), FEM 4.06e-2
+    # (2.06e-2 at 1e-3: its front over- and undershoots more at the small step)
+    "glass-flux-bar": 6.2e-2,
+    # eq. (156)'s truncated sources, MPS averaging them over its cells (were measured on the
+    # untruncated Gaussian: 2.70e-3, 5.32e-3, 3.17e-3, 6.84e-3, 1.34e-2, 8.65e-3).
+    # disc-source-cattaneo's difference is both solvers' error: against the 160 MPS run,
+    # MPS 80 5.16e-3, FEM 80 7.96e-3 (point samples give 1.76e-2, square-pulsed 3.01e-2)
+    "disc-source-fourier": 3.3e-3, "disc-source-cattaneo": 1.3e-2,  # 2.824e-3, 1.059e-2
+    "disc-source-jeffreys": 3.8e-3,  # 3.189e-3
+    "square-pulsed-fourier": 3.4e-3, "square-pulsed-cattaneo": 3.2e-2,  # 2.830e-3, 2.626e-2
+    "square-pulsed-jeffreys": 5.9e-3,  # 4.890e-3
+    # 3D at the scenes' 40 (thin-plate-2d at 80): goldak-check 3.459e-2, gaussian-block
+    # 4.561e-2, goldak-weld-* 3.069e-2, 3.282e-2, 3.165e-2, thin-plate-2d / 3d 1.644e-3 /
+    # 6.924e-3, laser-film-* 6.879e-3, 8.440e-3 (unchanged)
     "goldak-check": 4.2e-2, "gaussian-block": 5.5e-2, "goldak-weld-fourier": 3.7e-2,
     "goldak-weld-cattaneo": 3.9e-2, "goldak-weld-jeffreys": 3.8e-2, "thin-plate-2d": 2.0e-3,
     "thin-plate-3d": 8.3e-3, "laser-film-fourier": 8.3e-3, "laser-film-cattaneo": 1.0e-2,
@@ -345,6 +358,8 @@ def thesis_runs(quick: bool) -> list[Study]:
     """Thesis runs that are not the scene defaults (issue 11): Carey-Tsai undamped, Figs. 18 a,
     c, e (eq. 105: Crank-Nicolson, eq. 103: dt = 1e-3, collocated as the thesis)."""
     res = (100, 200, 400) if quick else (100, 200, 400, 800)
+    # full run of 2026-12-16: the values in the note give order 0.389 over 100-800, below the
+    # 0.4 the front's L1 claims (0.427 over the quick 100-400): the full study fails
     return [_space("carey-tsai Crank-Nicolson (Figs. 18 a, c, e), L1", "carey-tsai", "mps", res,
                    formulation="collocated", dt=1e-3, norm="l1", expected=0.5, min_order=0.4,
                    max_error=2e-2, integrator="crank-nicolson",

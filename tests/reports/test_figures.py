@@ -1,0 +1,89 @@
+"""Report figures match their headings: curve colours, holes, steady runs, 3D faces."""
+
+import numpy as np
+import pytest
+from matplotlib.colors import to_hex
+
+from cfcore.catalogue import SceneCatalogue
+from reports.figures import curve_styles, long_triangles
+from verification.studies.extras import FigureData, _centreline, _probe_histories, _snapshots
+
+
+def test_same_time_same_colour_and_a_style_per_solver():
+    times = [0.25, 1, 1.5, 2.5, 3.5, 4, 5, 6, 7, 8, 9, 10]  # 12 families: past one cycle
+    labels = [f"{s} t={t:g}" for s in ("mps", "fem", "exact") for t in times]
+    st = curve_styles(labels)
+    colours = {lab: to_hex(st[lab]["color"]) for lab in labels}
+    for t in times:
+        trio = {colours[f"{s} t={t:g}"] for s in ("mps", "fem", "exact")}
+        assert len(trio) == 1, (t, trio)
+    assert len({colours[f"mps t={t:g}"] for t in times}) == len(times), colours
+    assert [st[f"{s} t=1"]["linestyle"] for s in ("mps", "fem", "exact")] == ["-", ":", "--"]
+
+
+def _ring(r_in, r_out, n):
+    pts = []
+    for r in np.linspace(r_in, r_out, n):
+        m = max(8, int(2 * np.pi * r / ((r_out - r_in) / (n - 1))))
+        a = np.linspace(0.0, 2 * np.pi, m, endpoint=False)
+        pts.append(np.column_stack([r * np.cos(a), r * np.sin(a)]))
+    return np.vstack(pts)
+
+
+@pytest.mark.parametrize("r_in, masked", [(0.05, True), (0.0, False)])
+def test_triangles_bridging_a_hole_are_masked(r_in, masked):
+    """annulus-cattaneo's snapshot drew its hole filled (tripcolor's Delaunay triangles
+    interpolated across it); a full disc keeps every triangle."""
+    import matplotlib.tri as mtri
+
+    pts = _ring(r_in, 0.1, 13) if r_in else np.vstack([[0.0, 0.0], _ring(0.1 / 12, 0.1, 12)])
+    tri = mtri.Triangulation(pts[:, 0], pts[:, 1])
+    mask = long_triangles(tri)
+    centre = pts[tri.triangles].mean(axis=1)
+    r = np.hypot(centre[:, 0], centre[:, 1])
+    kept_in_hole = int(np.sum(~mask & (r < r_in - 1e-3)))
+    assert kept_in_hole == 0, f"{kept_in_hole} triangles drawn inside the hole"
+    assert bool(mask.any()) == masked, f"{int(mask.sum())} of {len(mask)} masked"
+    assert np.mean(mask) < 0.2, f"{np.mean(mask):.2f} of the triangles masked"
+
+
+def _fields(scene, points, times, probes=True):
+    T = np.array([np.full(len(points), 1.0 + t) for t in times])
+    p = np.ones((len(times), 3)) if probes else np.zeros((len(times), 0))
+    return {"points": points, "T": T, "times": np.asarray(times, float),
+            "probe_times": np.asarray(times, float), "probes": p, "cells": None}
+
+
+def test_a_steady_run_draws_no_probe_history():
+    """steady-square's 'probe time histories' was an empty figure: one sample per probe."""
+    scene = SceneCatalogue().get("steady-square")
+    pts = np.random.default_rng(0).random((50, 2))
+    data = FigureData()
+    assert _probe_histories(scene, {"mps": _fields(scene, pts, [0.0])}, data) == []
+    hist = _probe_histories(scene, {"mps": _fields(scene, pts, [0.0, 1.0])}, data)
+    assert len(hist) == 1 and len(hist[0]["lines"]) == 3, hist
+
+
+def test_the_annulus_centreline_breaks_at_the_hole():
+    scene = SceneCatalogue().get("annulus-cattaneo")
+    dom = scene.domain
+    pts = _ring(dom.inner_radius, dom.radius, 9)
+    data = FigureData()
+    fig = _centreline(scene, {"mps": _fields(scene, pts, [0.0, 5.0])}, None, data)
+    x, y = data.arrays[fig["lines"]["mps t=5"]].T
+    gap = np.isnan(y)
+    assert gap[np.abs(x) < dom.inner_radius - 1e-6].all(), y  # the whole hole is a gap
+    assert (np.abs(x[gap]) <= dom.inner_radius + 1e-6).all(), x[gap]  # and only the hole
+    assert np.allclose(y[~gap], 6.0, atol=1e-5), y[~gap]
+
+
+def test_3d_figures_name_the_face_they_show():
+    scene = SceneCatalogue().get("gaussian-block")
+    lz = scene.domain.size[2]
+    g = np.linspace(0.0, 1.0, 4)
+    pts = np.array([[x * scene.domain.size[0], y * scene.domain.size[1], z * lz]
+                    for x in g for y in g for z in g])
+    data = FigureData()
+    fields = {"mps": _fields(scene, pts, [0.0, 1.0])}
+    assert _snapshots(scene, fields, None, data)["title"].endswith(f"(top face z = {lz:g} m)")
+    assert _centreline(scene, fields, None, data)["title"].endswith(f"top face z = {lz:g} m")
