@@ -19,8 +19,9 @@ from cfcore.norms import observed_orders as observed_orders  # the fit lives in 
 from verification.studies.executor import RunSpec
 
 # a study error at or below this sits at round-off, and a slope through it measures noise:
-# the MPS thin-plate d_23 (1.38e-15, 5.40e-15 at 20, 40) fitted order -1.96, the
-# steady-generation exactness studies (4.4e-16 .. 1.0e-14) -0.79 and -2.46. Such an order
+# the MPS thin-plate d_23 (1.38e-15, 5.40e-15 at 20, 40; 1.47e-15, 5.45e-15 in the quick
+# run of 2026-12-16) fitted order -1.96 (-1.89), the steady-generation exactness studies
+# (4.4e-16 .. 1.0e-14) -0.79 and -2.46; no order-gated study has an error there. Such an order
 # is "not applicable" (None, which fails any order gate), never a number.
 ORDER_ROUND_OFF = 1e-12
 ROUND_OFF_NOTE = "not applicable: differences at round-off"
