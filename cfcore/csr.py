@@ -70,7 +70,7 @@ def diagonal(d: np.ndarray) -> sp.csr_matrix:
     n = d.size
     nonzero = d != 0.0
     if nonzero.all():  # the usual mass matrix: no index search (2.4x faster at 1e6)
-        ar = np.arange(n + 1, dtype=_index_dtype(n, n))
+        ar: np.ndarray = np.arange(n + 1, dtype=_index_dtype(n, n))
         return wrap(d.copy(), ar[:n], ar, (n, n))
     keep = np.flatnonzero(nonzero)
     indptr = np.zeros(n + 1, dtype=np.int64)
