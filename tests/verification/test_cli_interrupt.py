@@ -155,7 +155,10 @@ def test_sigkill_at_random_moments_of_the_write(previous):
                 and time.monotonic() < t_end:
             time.sleep(0.0005)
         time.sleep(rng.uniform(0.0, 0.6))
-        _signal(p, signal.SIGKILL)
+        try:
+            _signal(p, signal.SIGKILL)
+        except ProcessLookupError:  # the run had already finished (and been reaped by poll):
+            assert p.returncode == 0, p.returncode  # a kill after the end is no kill at all
         seen.add(_the_set(previous))
         assert seen <= {OLD, NEW}, seen
         if _the_set(previous) == NEW:  # start each round from the previous set again

@@ -10,6 +10,7 @@ import hashlib
 import json
 import multiprocessing
 import signal
+import threading
 from collections.abc import Callable, Iterable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
@@ -216,7 +217,18 @@ def _run_pool(todo: list[tuple[RunSpec, str]], cache: str, jobs: int, finish: Fi
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=_ignore_sigint,
                                mp_context=multiprocessing.get_context("spawn"))
     try:
-        futures = {pool.submit(_cached_execute, s, cache, k): (s, k) for s, k in todo}
+        # the workers are spawned by these submits; started with SIGINT ignored they keep it
+        # ignored from their first instruction (Python installs its Ctrl-C handler only over
+        # SIG_DFL). The initializer alone left a window: a Ctrl-C while a worker was still
+        # importing the study modules printed that worker's traceback (measured, `all`).
+        # A Ctrl-C in the few milliseconds of submitting is ignored; the next one counts.
+        main = threading.current_thread() is threading.main_thread()  # signal's own rule
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            futures = {pool.submit(_cached_execute, s, cache, k): (s, k) for s, k in todo}
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
         for fut in as_completed(futures):
             finish(*futures[fut], fut.result())
     except KeyboardInterrupt:  # Ctrl-C: stop the other runs now
