@@ -19,16 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from cfcore.step_kernels import matvec_into as _matvec  # out = A x, one compiled loop
 from cfcore.step_kernels import njit
-
-
-@njit(cache=True, nogil=True)
-def _matvec(ptr, idx, val, x, out):  # pragma: no cover
-    for i in range(out.shape[0]):
-        acc = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            acc += val[k] * x[idx[k]]
-        out[i] = acc
 
 
 @njit(cache=True, nogil=True)
