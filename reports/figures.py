@@ -12,6 +12,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import matplotlib.tri as mtri  # noqa: E402
 import numpy as np  # noqa: E402
 
@@ -22,6 +23,18 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _ticks_at(ax, x: np.ndarray) -> None:
+    """Label the x axis at the refinement's own h or dt (log axes label minor ticks inside
+    one decade, and 3e-2 and 4e-2 overlapped); the values are the table's."""
+    x = np.unique(x[np.isfinite(x) & (x > 0)])
+    if not 1 < len(x) <= 10:
+        return
+    ax.xaxis.set_major_locator(matplotlib.ticker.FixedLocator(x))
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FixedFormatter([f"{v:.3g}" for v in x]))
+    ax.tick_params(axis="x", labelsize=8, labelrotation=30)
 
 
 def convergence_plot(study: dict, path: Path) -> Path:
@@ -39,6 +52,7 @@ def convergence_plot(study: dict, path: Path) -> Path:
         p = study.get("expected_order")
         if p:
             ax.loglog(x, e[0] * (x / x[0]) ** p, "k--", lw=0.8, label=f"slope {p}")
+    _ticks_at(ax, x)
     ax.set_xlabel("dt" if x_key == "dt" else "h")
     ax.set_ylabel(study.get("norm", "error"))
     ax.set_title(study["name"], fontsize=9)

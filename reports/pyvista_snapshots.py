@@ -81,8 +81,9 @@ def volume(points: np.ndarray, T: np.ndarray, tets: np.ndarray, slice_y: float, 
                                np.asarray(points, dtype=float))
     grid["T"] = np.asarray(T, dtype=float)
     clim = (float(np.min(T)), float(np.max(T)))
+    # the bar's title sits above its top label: a 0.7 high bar from 0.15 put "T" on "900"
     bar = {"fmt": "%.3g", "title": "T", "vertical": True, "position_x": 0.86,
-           "position_y": 0.15, "height": 0.7}
+           "position_y": 0.12, "height": 0.62, "title_font_size": 14, "label_font_size": 12}
     plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=(1100, 420))
     plotter.subplot(0, 0)
     section = grid.slice(normal="y", origin=(0.0, slice_y, 0.0))

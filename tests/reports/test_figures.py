@@ -87,3 +87,42 @@ def test_3d_figures_name_the_face_they_show():
     fields = {"mps": _fields(scene, pts, [0.0, 1.0])}
     assert _snapshots(scene, fields, None, data)["title"].endswith(f"(top face z = {lz:g} m)")
     assert _centreline(scene, fields, None, data)["title"].endswith(f"top face z = {lz:g} m")
+
+
+def test_a_steady_scene_labels_its_curves_steady_not_t0():
+    """steady-square's centreline legend read "mps t=0": its one output is not a time."""
+    scene = SceneCatalogue().get("steady-square")
+    pts = np.random.default_rng(1).random((60, 2))
+    data = FigureData()
+    fig = _centreline(scene, {"mps": _fields(scene, pts, [0.0])}, lambda x, t: x[:, 0], data)
+    assert set(fig["lines"]) == {"mps steady", "exact steady"}, fig["lines"]
+    panels = _snapshots(scene, {"mps": _fields(scene, pts, [0.0])}, None, data)["panels"]
+    assert set(panels) == {"mps steady"}, panels
+    transient = SceneCatalogue().get("annulus-cattaneo")
+    ring = _ring(transient.domain.inner_radius, transient.domain.radius, 9)
+    fig = _centreline(transient, {"mps": _fields(transient, ring, [0.0, 5.0])}, None, data)
+    assert set(fig["lines"]) == {"mps t=0", "mps t=5"}, fig["lines"]
+
+
+def test_convergence_axis_labelled_at_the_refinement(tmp_path):
+    """Inside one decade log axes labelled minor ticks (3e-2 and 4e-2 overlapped); the x
+    ticks are now the study's own h values."""
+    from reports.figures import convergence_plot
+
+    study = {"name": "s", "solver": "mps", "kind": "space", "observed_order": 2.0,
+             "expected_order": 2, "runs": [{"h": h, "error": h * h} for h in
+                                          (0.05, 0.025, 0.0125, 0.00625)]}
+    import matplotlib.pyplot as plt
+
+    captured = {}
+    real_close = plt.close
+    plt.close = lambda fig: captured.setdefault("fig", fig)
+    try:
+        convergence_plot(study, tmp_path / "c.png")
+    finally:
+        plt.close = real_close
+    ax = captured["fig"].axes[0]
+    labels = [t.get_text() for t in ax.get_xticklabels()]
+    assert labels == ["0.00625", "0.0125", "0.025", "0.05"], labels
+    real_close(captured["fig"])
+

@@ -97,18 +97,24 @@ def scene_figures(studies: list[Study], numbers: dict[RunSpec, dict], cache: Pat
     return groups
 
 
+def _when(scene, t: float) -> str:
+    """A curve's time label: "steady" for a steady scene (its one output is not a time)."""
+    return "steady" if scene.time.steady else f"t={float(t):g}"
+
+
 def _profiles(scene, fields: dict, ref, data: FigureData) -> dict:
     """1D: T(x) of each solver at every output time, and the exact one at t > 0."""
     lines = {}
     for solver, f in fields.items():
         order = np.argsort(f["points"][:, 0])
         for k, t in enumerate(f["times"]):
-            lines[f"{solver} t={t:g}"] = data.put(f["points"][order, 0], f["T"][k][order])
+            lines[f"{solver} {_when(scene, t)}"] = data.put(f["points"][order, 0],
+                                                            f["T"][k][order])
     if ref is not None:
         x = np.linspace(0.0, scene.domain.size[0], 801)[:, None]
         for t in fields["mps"]["times"]:
             if t > 0 or scene.time.steady:
-                lines[f"exact t={t:g}"] = data.put(x[:, 0], ref(x, float(t)))
+                lines[f"exact {_when(scene, t)}"] = data.put(x[:, 0], ref(x, float(t)))
     return {"kind": "profile", "title": f"{scene.id}: T(x) MPS / FEM / exact",
             "lines": lines, "xlabel": "x [m]"}
 
@@ -118,13 +124,14 @@ def _snapshots(scene, fields: dict, ref, data: FigureData) -> dict:
     panels = {}
     for solver, f in fields.items():
         top = _top_face(scene, f["points"])
-        panels[f"{solver} t={f['times'][-1]:g}"] = _thin(data, f["points"][top],
+        panels[f"{solver} {_when(scene, f['times'][-1])}"] = _thin(data, f["points"][top],
                                                          f["T"][-1][top])
     if ref is not None:
         f = fields["mps"]
         t = float(f["times"][-1])
         top = _top_face(scene, f["points"])
-        panels[f"exact t={t:g}"] = _thin(data, f["points"][top], ref(f["points"][top], t))
+        panels[f"exact {_when(scene, t)}"] = _thin(data, f["points"][top],
+                                                   ref(f["points"][top], t))
     where = f" (top face z = {scene.domain.size[2]:g} m)" if scene.dim == 3 else ""
     return {"kind": "snapshot", "title": f"{scene.id}: T at the last output{where}",
             "panels": panels}
@@ -197,11 +204,12 @@ def _centreline(scene, fields: dict, ref, data: FigureData) -> dict:
         W = transfer_matrix(f["points"][:, : line.shape[1]], line[body], _simplices(f))
         for k, t in enumerate(f["times"]):
             vals = np.nan_to_num(W @ f["T"][k])
-            lines[f"{solver} t={t:g}"] = data.put(xs, on_line(vals))
+            lines[f"{solver} {_when(scene, t)}"] = data.put(xs, on_line(vals))
     if ref is not None:
         for t in fields["mps"]["times"]:
             if t > 0 or scene.time.steady:
-                lines[f"exact t={t:g}"] = data.put(xs, on_line(ref(line[body], float(t))))
+                exact = ref(line[body], float(t))
+                lines[f"exact {_when(scene, t)}"] = data.put(xs, on_line(exact))
     where = f", top face z = {dom.size[2]:g} m" if dom.dim == 3 else ""
     return {"kind": "profile", "title": f"{scene.id}: centreline y = {y:g} m{where}",
             "lines": lines, "xlabel": "x [m]"}
