@@ -193,9 +193,9 @@ def integrate_nonlinear(
     output_steps: Sequence[int] | None = None, start: str = "consistent",
     probe_matrix: sp.spmatrix | None = None, on_step: Callable[[int, int], None] | None = None,
     t0: float = 0.0, observe: Callable[[int, float, np.ndarray], None] | None = None,
-    **_ignored,
 ) -> NonlinearTrajectory:
-    """March `steps` nonlinear GS4-1 steps (the signature of `cfcore.march.integrate`)."""
+    """March `steps` nonlinear GS4-1 steps (the arguments of `cfcore.march.integrate` that a
+    Newton step reads; a linear stepper or growth limit is refused, not silently dropped)."""
     wall0 = _time.perf_counter()
     st = NewtonStepper(system, scheme, dt)
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}

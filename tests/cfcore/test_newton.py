@@ -136,3 +136,11 @@ def test_a_property_failing_during_the_run_is_a_one_line_error():
                             np.array([1.0]))
     text = str(err.value)
     assert "cannot be evaluated" in text and "log" in text and "\n" not in text, text
+
+
+def test_arguments_a_newton_march_cannot_honour_are_refused():
+    """`integrate_nonlinear` swallowed unknown keywords (**_ignored): a linear `stepper=` or a
+    `growth_limit=` was dropped without a word."""
+    scheme = GS4FirstOrder.from_spectral_radii(1.0, 1.0)
+    with pytest.raises(TypeError, match="growth_limit"):
+        integrate_nonlinear(_ode(), scheme, 0.1, 2, np.array([_exact(0.0)]), growth_limit=1.0)
