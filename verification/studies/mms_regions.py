@@ -34,6 +34,7 @@ from cfcore.system import Constraint
 from fem_reference.regions import element_index
 from mps.regions import lattice_cells
 from verification.driver.run import discretise
+from verification.studies.mms_study import final_state_record
 
 MMS_TOML = """
 id = "{sid}"
@@ -154,17 +155,8 @@ def execute_region_mms(spec) -> tuple[dict, dict]:
     dt = spec.dt or scene.time.dt
     steps = int(round(scene.time.end / dt))
     tr = integrate(system, scheme, dt, steps, T_at(0.0), output_steps=[steps])
-    T, ref, w = system.temperature(tr.states[-1]), T_at(scene.time.end), d.weights
-    errors = norm_errors(T, ref, w)
-    numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
-               "h": scene.domain.extent / spec.resolution, "dt": dt,
-               "integrator": scheme.name, "formulation": d.info.get("formulation", ""),
-               "unknowns": system.n, "steps": steps,
-               "wall_time": _time.perf_counter() - wall0, "errors": errors, "energy": {},
-               "mach": []}
-    fields = {"points": d.points, "weights": w, "times": np.array([scene.time.end]),
-              "T": T[None], "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
-    return numbers, fields
+    return final_state_record(spec, scene, d, system, scheme.name, dt, steps,
+                              system.temperature(tr.states[-1]), T_at(scene.time.end), wall0)
 
 
 def execute_region_cells(spec) -> tuple[dict, dict]:

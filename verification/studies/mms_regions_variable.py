@@ -18,7 +18,6 @@ import numpy as np
 from skfem import LinearForm
 
 from cfcore.newton import integrate_nonlinear
-from cfcore.norms import errors as norm_errors
 from cfcore.presets import first_order_scheme
 from cfcore.regions import RegionMap
 from cfcore.scene import IntegratorChoice, Scene
@@ -28,6 +27,7 @@ from fem_reference.regions import element_index
 from mps.regions import lattice_cells
 from verification.driver.run import discretise
 from verification.exact.mms_jump_variable import JumpVariableMMS
+from verification.studies.mms_study import final_state_record
 
 SIDES = (("1 + 0.1*T**2", "1 + 0.2*T", 1.0), ("4 + T", "0.25 + 0.1*T", 2.0))
 VAR_TOML = """
@@ -111,16 +111,9 @@ def execute_region_mms_variable(spec) -> tuple[dict, dict]:
     dt = spec.dt or scene.time.dt
     steps = int(round(scene.time.end / dt))
     tr = integrate_nonlinear(system, scheme, dt, steps, exact.T(pts, 0.0), output_steps=[steps])
-    T, ref, w = tr.states[-1], exact.T(pts, scene.time.end), d.weights
-    numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
-               "h": scene.domain.extent / spec.resolution, "dt": dt,
-               "integrator": scheme.name, "formulation": d.info.get("formulation", ""),
-               "unknowns": system.n, "steps": steps,
-               "wall_time": _time.perf_counter() - wall0, "errors": norm_errors(T, ref, w),
-               "energy": {}, "mach": [], "newton_iterations": tr.iterations / max(steps, 1)}
-    fields = {"points": pts, "weights": w, "times": np.array([scene.time.end]),
-              "T": T[None], "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
-    return numbers, fields
+    return final_state_record(spec, scene, d, system, scheme.name, dt, steps, tr.states[-1],
+                              exact.T(pts, scene.time.end), wall0,
+                              newton_iterations=tr.iterations / max(steps, 1))
 
 
 def execute_region_enthalpy(spec) -> tuple[dict, dict]:

@@ -125,15 +125,21 @@ def execute_mms(spec) -> tuple[dict, dict]:
     steps = int(round(scene.time.end / dt))
     tr = integrate(system, scheme, dt, steps, u0, output_steps=[steps])
     T = system.temperature(tr.states[-1])
-    ref = exact.T(pts, scene.time.end)
-    w = d.weights
-    errors = norm_errors(T, ref, w)
+    return final_state_record(spec, scene, d, system, scheme.name, dt, steps, T,
+                              exact.T(pts, scene.time.end), wall0)
+
+
+def final_state_record(spec, scene: Scene, d, system, integrator: str, dt: float, steps: int,
+                       T: np.ndarray, ref: np.ndarray, wall0: float,
+                       **extra) -> tuple[dict, dict]:
+    """(numbers, fields) of a run judged at its end time only, as `studies.executor` writes
+    them: the weighted errors of T against ref (`cfcore.norms.errors`) and the final field."""
     numbers = {"scene": spec.scene, "solver": spec.solver, "resolution": spec.resolution,
                "h": scene.domain.extent / spec.resolution, "dt": dt,
-               "integrator": scheme.name, "formulation": d.info.get("formulation", ""),
+               "integrator": integrator, "formulation": d.info.get("formulation", ""),
                "unknowns": system.n, "steps": steps,
-               "wall_time": _time.perf_counter() - wall0, "errors": errors, "energy": {},
-               "mach": []}
-    fields = {"points": pts, "weights": w, "times": np.array([scene.time.end]), "T": T[None],
-              "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
+               "wall_time": _time.perf_counter() - wall0,
+               "errors": norm_errors(T, ref, d.weights), "energy": {}, "mach": []} | extra
+    fields = {"points": d.points, "weights": d.weights, "times": np.array([scene.time.end]),
+              "T": T[None], "probe_times": np.zeros(0), "probes": np.zeros((0, 0))}
     return numbers, fields
