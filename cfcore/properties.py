@@ -227,6 +227,25 @@ class VariableMaterial(Material):
         return self.tau_of_T or Property(constant=self.tau)
 
 
+@dataclass(frozen=True)
+class StepProperties:
+    """k(T), c(T), tau(T) and the reference temperature a nonlinear step evaluates: those of a
+    `VariableMaterial`, constant properties of any other material (T_ref its initial T)."""
+
+    k: Property
+    c: Property
+    tau: Property
+    T_ref: float
+
+    @classmethod
+    def of(cls, mat: Material, T_initial: float) -> StepProperties:
+        """The properties of `mat` (see the class docstring)."""
+        if isinstance(mat, VariableMaterial):
+            return cls(mat.conductivity(), mat.capacity(), mat.relaxation(), mat.T_ref)
+        return cls(Property(constant=mat.k), Property(constant=mat.c),
+                   Property(constant=mat.tau), float(T_initial))
+
+
 def variable(material: Material) -> bool:
     """True when a material has a T-dependent k, c or tau."""
     return isinstance(material, VariableMaterial) and (

@@ -22,7 +22,7 @@ from skfem.helpers import dot, grad
 
 from cfcore.nonlinear import SIGMA, NonlinearSystem, Radiation
 from cfcore.nonlinear_cf import Blocks, block_callbacks, block_load
-from cfcore.properties import Property, VariableMaterial
+from cfcore.properties import StepProperties
 from cfcore.scene import Scene, SceneError
 from cfcore.system import Constraint, Operators
 from fem_reference.boundaries import of_kind, side_conditions
@@ -80,10 +80,8 @@ def variable_system(scene: Scene, ops: Operators, basis, scale: float, element: 
         raise SceneError("T-dependent properties and radiation: the source frame is not "
                          "supported (give frame = 'lab')")
     mat = scene.material
-    var = isinstance(mat, VariableMaterial)
-    k_p = mat.conductivity() if var else Property(constant=mat.k)
-    c_p = mat.capacity() if var else Property(constant=mat.c)
-    T_ref = mat.T_ref if var else scene.initial.T
+    props = StepProperties.of(mat, scene.initial.T)
+    k_p, c_p, T_ref = props.k, props.c, props.T_ref
     robin = ops.robin
     F_T = mat.F_T if mat.has_cattaneo_flux else 1.0
 
@@ -124,7 +122,7 @@ def variable_system(scene: Scene, ops: Operators, basis, scale: float, element: 
             n_T=basis.N, capacity=capacity, conduction=conduction, load=ops.load_T,
             constraint=ops.constraint_T, **common,
             notes=("nonlinear GS4 step (cfcore.newton): k(T), c(T) at the quadrature points",))
-    tau_p = mat.relaxation() if var else Property(constant=mat.tau)
+    tau_p = props.tau
     relaxation, coupling = _cattaneo_rows(basis, basis_q, scale, (k_p, tau_p), F_T, at_points)
     C, K = block_callbacks(Blocks(
         n_T=basis.N, capacity_T=capacity, relaxation=relaxation, conduction_F=conduction,

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 
 from cfcore.nonlinear import SIGMA, NonlinearSystem, Radiation
 from cfcore.nonlinear_cf import Blocks, block_callbacks, block_load
-from cfcore.properties import Property, VariableMaterial
+from cfcore.properties import StepProperties
 from cfcore.scene import Scene, SceneError
 from cfcore.system import Constraint, Operators
 
@@ -54,10 +54,8 @@ def variable_system(scene: Scene, ops: Operators, radiation: Radiation | None,
         raise SceneError("T-dependent properties and radiation: the source frame is not "
                          "supported (give frame = 'lab')")
     mat = scene.material
-    var = isinstance(mat, VariableMaterial)
-    k_p = mat.conductivity() if var else Property(constant=mat.k)
-    c_p = mat.capacity() if var else Property(constant=mat.c)
-    T_ref = mat.T_ref if var else scene.initial.T
+    props = StepProperties.of(mat, scene.initial.T)
+    k_p, c_p, T_ref = props.k, props.c, props.T_ref
     grad, div = sp.csr_matrix(ops.grad), sp.csr_matrix(ops.div)
     mean = abs(grad).sign() * 0.5  # (mean T)_e = (T_i + T_j) / 2
     volumes = ops.mass_T.diagonal()
@@ -95,7 +93,7 @@ def variable_system(scene: Scene, ops: Operators, radiation: Radiation | None,
             constraint=ops.constraint_T, **common,
             notes=("nonlinear GS4 step (cfcore.newton): k_e = arithmetic mean of k(T_i), "
                    "k(T_j)",))
-    tau_p = mat.relaxation() if var else Property(constant=mat.tau)
+    tau_p = props.tau
     mass_q = sp.csr_matrix(ops.mass_q)
     blocks = Blocks(
         n_T=len(volumes), capacity_T=capacity, conduction_F=conduction, div=div,
