@@ -220,7 +220,8 @@ class GS4Stepper:
                 s, dt = self.scheme, self.dt
                 self._packed = kern.PackedStep(
                     self.K_ff, self.M_ff, parts,
-                    [s.W1, 1.0 - s.W1, s.L4W1 * dt, s.lam4 * dt, s.lam5 * dt])
+                    [s.W1, 1.0 - s.W1, s.L4W1 * dt, s.lam4 * dt, s.lam5 * dt],
+                    alpha=s.L5W2 * dt)  # K's factor in A (`_factorise`): the folded step
         return bool(self._fused)
 
     def advance(self, u: np.ndarray, v: np.ndarray, R_n: np.ndarray, R_new: np.ndarray,

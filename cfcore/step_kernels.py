@@ -12,31 +12,21 @@ With the effective matrix prepared (`cfcore.linsolve`), a step of `cfcore.march`
 completes the fluxes, updates u and v in place and returns max |u| (inf when not finite).
 numpy makes ~20 passes and allocations for the same step: at 401 unknowns (carey-tsai) that
 Python overhead was 4x the floor (one solve + one matvec), measured by `verification.bench.step`.
-Set CFHEAT_NUMBA=0 to force the numpy path. Compiled kernels are cached on disk (cache=True).
+With a diagonal flux block both kernels hand over to the folded ones of
+`cfcore.condensed_step` (no B and C products: 1.1-1.2x faster steps, measured); max |u| and
+the rate are vectorising reductions (`cfcore.reductions`). Set CFHEAT_NUMBA=0 to force the
+numpy path (`cfcore.jit`). Compiled kernels are cached on disk (cache=True).
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 
 import numpy as np
 
-try:  # pragma: no cover - exercised when numba is installed
-    if os.environ.get("CFHEAT_NUMBA", "1") == "0":
-        raise ImportError("numba disabled by CFHEAT_NUMBA=0")
-    from numba import njit
-
-    AVAILABLE = True
-except ImportError:  # numba is optional: the numpy step is the reference
-    AVAILABLE = False
-
-    def njit(*args, **kwargs):  # type: ignore[no-redef]
-        """Stand-in decorator without numba: the plain Python function."""
-        def wrap(fn):
-            return fn
-        return wrap
-
+from cfcore import condensed_step as folded
+from cfcore.jit import AVAILABLE, njit  # noqa: F401  (re-exported to the other kernels)
+from cfcore.reductions import max_abs, weighted_abs
 
 # Unsigned indices: with signed ones numba checks for negative (wrap-around) indices on
 # every gather, 5x slower than scipy's csr_matvec at 1e4 unknowns (148 vs 28 us, 5-point
@@ -61,6 +51,8 @@ def _seg(a, offs, k):  # pragma: no cover
 @njit(cache=True, nogil=True)
 def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # pragma: no cover
     """r and the permuted condensed b of one step; returns sum w |R_new| (module doc)."""
+    if scal[folded.FOLDED] > 0.0:
+        return folded.rhs_folded(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal)
     K_ptr, K_idx, K_val = _seg(I, io, 0), _seg(I, io, 1), _seg(F, fo, 0)
     M_ptr, M_idx, M_val = _seg(I, io, 2), _seg(I, io, 3), _seg(F, fo, 1)
     p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
@@ -70,10 +62,8 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
     w_new, w_old, c_v = scal[0], scal[1], scal[2]
     diagonal, natural = scal[5] > 0.0, scal[6] > 0.0
     n = r.shape[0]
-    rate = 0.0
     for i in range(n):
         w[i] = u[i] + c_v * v[i]
-        rate += rate_w[i] * abs(R_new[i])
     for i in range(n):
         acc = 0.0
         for k in range(K_ptr[i], K_ptr[i + 1]):
@@ -90,12 +80,14 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
         for k in range(B_ptr[row], B_ptr[row + 1]):
             acc -= B_val[k] * r[q[B_idx[k]]]
         b[i] = acc
-    return rate
+    return weighted_abs(rate_w, R_new)
 
 
 @njit(cache=True, nogil=True)
 def back_update(I, io, F, fo, work, wo, y, u, v, scal):  # pragma: no cover
     """Scatter y, complete the fluxes, advance u, v in place; returns max |u|."""
+    if scal[folded.FOLDED] > 0.0:
+        return folded.back_folded(I, io, F, fo, work, wo, y, u, v, scal)
     p, q, perm = _seg(I, io, 4), _seg(I, io, 5), _seg(I, io, 8)
     Q_ptr, Q_idx, Q_val = _seg(I, io, 9), _seg(I, io, 10), _seg(F, fo, 3)
     C_ptr, C_idx, C_val = _seg(I, io, 11), _seg(I, io, 12), _seg(F, fo, 4)
@@ -114,18 +106,10 @@ def back_update(I, io, F, fo, work, wo, y, u, v, scal):  # pragma: no cover
         for k in range(C_ptr[i], C_ptr[i + 1]):
             acc -= C_val[k] * dv[p[C_idx[k]]]
         dv[q[i]] = acc
-    biggest = 0.0
-    finite = True
     for i in range(u.shape[0]):
-        ui = u[i] + c_v * v[i] + c_dv * dv[i]
-        u[i] = ui
+        u[i] = u[i] + c_v * v[i] + c_dv * dv[i]
         v[i] += dv[i]
-        a = abs(ui)
-        if not a < np.inf:
-            finite = False
-        elif a > biggest:
-            biggest = a
-    return biggest if finite else np.inf
+    return max_abs(u)
 
 
 def _pack(arrays, dtype):
@@ -135,33 +119,47 @@ def _pack(arrays, dtype):
 
 
 class PackedStep:
-    """The fused step of one stepper: K, M and the prepared solve's parts packed once."""
+    """The fused step of one stepper: K, M and the prepared solve's parts packed once;
+    the folded kernels of `cfcore.condensed_step` when their assumptions hold (alpha: the
+    factor of K in the effective matrix, L5W2 dt; None keeps the general kernels)."""
 
-    def __init__(self, K, M, parts, scal: Sequence[float] | np.ndarray):
+    def __init__(self, K, M, parts, scal: Sequence[float] | np.ndarray,
+                 alpha: float | None = None):
         """Prepare from the arguments (see the class docstring); a diagonal M is applied
         as a vector and identity maps p, perm skip their gathers (scal[5], scal[6]): the
         row loop over M and the two index levels were a third of rhs_reduced (1e4, 2D)."""
         n = K.shape[0]
         M_d = M.diagonal()
         diagonal = M.nnz == np.count_nonzero(M_d)  # every stored entry a nonzero diagonal
-        K, M = csr_parts(K), csr_parts(M)
         nb = len(parts.perm)
-        natural = bool(np.array_equal(parts.p[:nb], np.arange(nb))
-                       and np.array_equal(parts.perm, np.arange(nb)) and len(parts.p) == nb)
-        self.I, self.io = _pack([K[0], K[1], M[0], M[1], parts.p, parts.q, parts.B[0],
-                                 parts.B[1], parts.perm, parts.Q[0], parts.Q[1], parts.C[0],
-                                 parts.C[1]], INDEX)
-        self.F, self.fo = _pack([K[2], M[2], parts.B[2], parts.Q[2], parts.C[2],
-                                 M_d if diagonal else np.zeros(0)], np.float64)
-        self.work, self.wo = _pack([np.zeros(n), np.zeros(n), np.zeros(nb), np.zeros(n)],
-                                   np.float64)
+        natural = bool(np.array_equal(parts.perm, np.arange(nb)))
+        plan = folded.fold(K, M, parts, alpha)
+        pairs = False
+        if plan is not None:
+            index, values, lengths, diagonal, pairs = plan
+        else:
+            natural = natural and bool(np.array_equal(parts.p[:nb], np.arange(nb))
+                                       and len(parts.p) == nb)
+            K, M = csr_parts(K), csr_parts(M)
+            index = [K[0], K[1], M[0], M[1], parts.p, parts.q, parts.B[0], parts.B[1],
+                     parts.perm, parts.Q[0], parts.Q[1], parts.C[0], parts.C[1]]
+            values = [K[2], M[2], parts.B[2], parts.Q[2], parts.C[2],
+                      M_d if diagonal else np.zeros(0)]
+            lengths = [n, n, nb, n]
+        self.I, self.io = _pack(index, INDEX)
+        self.F, self.fo = _pack(values, np.float64)
+        self.work, self.wo = _pack([np.zeros(k) for k in lengths], np.float64)
         self.b = self.work[self.wo[2]:self.wo[3]]
+        self.folded = plan is not None
         self.scal = np.ascontiguousarray(
-            list(scal) + [1.0 if diagonal else 0.0, 1.0 if natural else 0.0], dtype=np.float64)
+            list(scal) + [1.0 if diagonal else 0.0, 1.0 if natural else 0.0,
+                          1.0 if self.folded else 0.0, alpha or 0.0, 0.0, 1.0 if pairs else 0.0],
+            dtype=np.float64)
         self.solve = parts.solve_permuted
 
     def __call__(self, u, v, R_n, R_new, rate_w) -> tuple[float, float]:
         """(max |u_{n+1}|, rate) with u, v advanced in place."""
+        self.scal[folded.CACHED] = 0.0  # u, v may come from anywhere
         rate = rhs_reduced(self.I, self.io, self.F, self.fo, self.work, self.wo, u, v, R_n,
                            R_new, rate_w, self.scal)
         y = self.solve(self.b)

@@ -83,6 +83,7 @@ def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, s
     returns the first step to hand to Python's checks, or the chunk length."""
     b = kern._seg(work, wo, 2)
     m = R.shape[0] - 1
+    scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
     for j in range(j0, m):
         rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
         band_solve(band, kl, ku, piv, b)
@@ -96,6 +97,7 @@ def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) 
     """`march_chunk` around a solve called from Python (CHOLMOD, SuperLU, the lattice
     solve, AMG-CG): two compiled calls a step instead of the per-step Python checks."""
     m = R.shape[0] - 1
+    p.scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
     for j in range(j0, m):
         rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R[j], R[j + 1],
                                 rate_w, p.scal)
