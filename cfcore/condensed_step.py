@@ -28,13 +28,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.jit import njit
-from cfcore.reductions import max_abs, weighted_abs
+from cfcore.reductions import max_abs
 
 # scal slots past the general ones (`cfcore.step_kernels`: 0-4 scheme factors, 5 diagonal M,
 # 6 natural order): 7 folded, 8 alpha, 9 the cached K_qT w_T is the state's, 10 every row of
-# K_qT holds two entries (pairwise MPS: a pair's difference), unrolled: the loop over two
-# entries of a CSR row cost 64 us over the 19 800 pairs of the 2D plate, unrolled 43 us
-FOLDED, ALPHA, CACHED, PAIRS = 7, 8, 9, 10
+# K_qT holds two entries (pairwise MPS: a pair's difference; `_as_pairs`), unrolled: the loop
+# over two entries of a CSR row cost 64 us over the 19 800 pairs of the 2D plate, unrolled 43
+FOLDED, ALPHA, CACHED, PAIRS, WIDTH = 7, 8, 9, 10, 11  # 11: `WIDTHS`, 0 for CSR rows
 FOLD_RTOL = 1e-12  # B, C and the scaled flux blocks of K agree to this (x max |B|, |C|)
 # segments: index arrays (I), values (F), work; z = [w_T, w_q + beta r_q] is the one vector
 # K's T rows act on (two inner loops, one per block, made that pass 1.2x slower)
@@ -62,16 +62,22 @@ def _gather(ptr, idx, val, x, out, pairs):  # pragma: no cover
         out[k] = acc
 
 
-@njit(cache=True, nogil=True)
-def _rhs_q(z, rq, g, u, v, R_new, R_n, K_qq, M_qq, beta, scal):  # pragma: no cover
-    """r_q and z_q = w_q + beta r_q on the q rows (arguments: their parts), g = K_qT w_T.
-    One elementwise pass; with the gather of g in the same loop it took 2.9x as long."""
+@njit(cache=True, nogil=True, fastmath={"reassoc", "nsz"})
+def _rhs_q(z, rq, g, u, v, R_new, R_n, K_qq, M_qq, beta, rate_w, scal):  # pragma: no cover
+    """r_q and z_q = w_q + beta r_q on the q rows (arguments: their parts), g = K_qT w_T;
+    returns their sum w |R_new|. One elementwise pass; with the gather of g in the same
+    loop it took 2.9x as long. Reassociation (round-off only; NaN and inf propagate) lets the
+    rate's sum vectorise: the pass with it 1.2x faster than without it and a pass of its own
+    at 2e4 pairs, measured."""
     w_new, w_old, c_w = scal[0], scal[1], scal[2]
+    rate = 0.0
     for k in range(rq.shape[0]):
         wk = u[k] + c_w * v[k]
         r = w_new * R_new[k] + w_old * R_n[k] - M_qq[k] * v[k] - K_qq[k] * wk - g[k]
         rq[k] = r
         z[k] = wk + beta[k] * r
+        rate += rate_w[k] * abs(R_new[k])
+    return rate
 
 
 @njit(cache=True, nogil=True)
@@ -87,31 +93,66 @@ def rhs_folded(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # pragm
         _gather(_seg(I, io, _G_PTR), _seg(I, io, _G_IDX), _seg(F, fo, _G_VAL), z, gq,
                 scal[PAIRS] > 0.0)
     scal[CACHED] = 0.0
-    _rhs_q(z[n_T:], rq, gq, u[n_T:], v[n_T:], R_new[n_T:], R_n[n_T:], _seg(F, fo, _K_QQ),
-           _seg(F, fo, _M_QQ), _seg(F, fo, _BETA), scal)
-    _rhs_T(I, io, F, fo, z, b, v, R_n, R_new, scal)
-    return weighted_abs(rate_w, R_new)
+    rate = _rhs_q(z[n_T:], rq, gq, u[n_T:], v[n_T:], R_new[n_T:], R_n[n_T:],
+                  _seg(F, fo, _K_QQ), _seg(F, fo, _M_QQ), _seg(F, fo, _BETA), rate_w[n_T:],
+                  scal)
+    return rate + _rhs_T(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+
+
+def _rows_T(width: int):
+    """The T pass for K's T rows in ELL form, `width` entries a row (0: CSR rows)."""
+
+    @njit(cache=True, nogil=True)
+    def rows(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal):  # pragma: no cover
+        """b_T in the solve's order (perm), one pass over K's and M's T rows; returns
+        their sum w |R_new| (in the row loop: a pass of its own re-read R_new, 4 % of the
+        step's memory traffic at 3e5 unknowns)."""
+        K_ptr, K_idx, K_val = _seg(I, io, _KT_PTR), _seg(I, io, _KT_IDX), \
+            _seg(F, fo, _KT_VAL)
+        M_ptr, M_idx, M_val = _seg(I, io, _M_PTR), _seg(I, io, _M_IDX), _seg(F, fo, _M_VAL)
+        M_d, perm = _seg(F, fo, _M_D), _seg(I, io, _PERM)
+        w_new, w_old = scal[0], scal[1]
+        diagonal, natural = scal[5] > 0.0, scal[6] > 0.0
+        rate = 0.0
+        for ii in range(b.shape[0]):
+            i = ii if natural else perm[ii]
+            acc = 0.0
+            if width:  # a constant trip count: the loop unrolled
+                for e in range(width * i, width * i + width):
+                    acc += K_val[e] * z[K_idx[e]]
+            else:
+                for e in range(K_ptr[i], K_ptr[i + 1]):
+                    acc += K_val[e] * z[K_idx[e]]
+            if diagonal:
+                acc += M_d[i] * v[i]
+            else:
+                for e in range(M_ptr[i], M_ptr[i + 1]):
+                    acc += M_val[e] * v[M_idx[e]]
+            b[ii] = w_new * R_new[i] + w_old * R_n[i] - acc
+            rate += rate_w[i] * abs(R_new[i])
+        return rate
+
+    return rows
+
+
+# ELL widths of K's T rows: pairwise MPS in 1D, 2D, 3D (a T row: 2d + 1 Laplacian entries,
+# 2d pair fluxes); a row padded with (its first column, 0.0), the products unchanged. The
+# unrolled rows took the T pass from 1.47 to 0.98 us in 1D and 71 to 55 us in 2D (1e4)
+WIDTHS = (5, 9, 13)
+_rows_csr, _rows5, _rows9, _rows13 = _rows_T(0), _rows_T(5), _rows_T(9), _rows_T(13)
 
 
 @njit(cache=True, nogil=True)
-def _rhs_T(I, io, F, fo, z, b, v, R_n, R_new, scal):  # pragma: no cover
-    """b_T in the solve's order (perm), one pass over K's and M's T rows."""
-    K_ptr, K_idx, K_val = _seg(I, io, _KT_PTR), _seg(I, io, _KT_IDX), _seg(F, fo, _KT_VAL)
-    M_ptr, M_idx, M_val = _seg(I, io, _M_PTR), _seg(I, io, _M_IDX), _seg(F, fo, _M_VAL)
-    M_d, perm = _seg(F, fo, _M_D), _seg(I, io, _PERM)
-    w_new, w_old = scal[0], scal[1]
-    diagonal, natural = scal[5] > 0.0, scal[6] > 0.0
-    for ii in range(b.shape[0]):
-        i = ii if natural else perm[ii]
-        acc = 0.0
-        for e in range(K_ptr[i], K_ptr[i + 1]):
-            acc += K_val[e] * z[K_idx[e]]
-        if diagonal:
-            acc += M_d[i] * v[i]
-        else:
-            for e in range(M_ptr[i], M_ptr[i + 1]):
-                acc += M_val[e] * v[M_idx[e]]
-        b[ii] = w_new * R_new[i] + w_old * R_n[i] - acc
+def _rhs_T(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal):  # pragma: no cover
+    """The T pass of the width in scal[WIDTH]."""
+    width = scal[WIDTH]
+    if width == 5.0:
+        return _rows5(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+    if width == 9.0:
+        return _rows9(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+    if width == 13.0:
+        return _rows13(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+    return _rows_csr(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
 
 
 @njit(cache=True, nogil=True)
@@ -219,8 +260,42 @@ def fold(K: sp.csr_matrix, M: sp.csr_matrix, parts, alpha: float | None):
     M_d = M.diagonal()[:n_T]
     diagonal = M.nnz == np.count_nonzero(M.diagonal())
     end = K.indptr[n_T]
-    index = [K.indptr[:n_T + 1], K.indices[:end], qT[0], qT[1], MT[0], MT[1], parts.perm]
-    values = [K.data[:end], qT[2], MT[2], M_d if diagonal else np.zeros(0), K_qq, M_qq,
+    width, K_idx, K_val = _as_ell(K.indptr[:n_T + 1], K.indices[:end], K.data[:end])
+    index = [K.indptr[:n_T + 1], K_idx, qT[0], qT[1], MT[0], MT[1], parts.perm]
+    values = [K_val, qT[2], MT[2], M_d if diagonal else np.zeros(0), K_qq, M_qq,
               inv_a, alpha * inv_a]
-    pairs = bool(np.all(np.diff(qT[0]) == 2))
-    return index, values, [n, n_q, n_T, n_T, n_q], diagonal, pairs
+    paired = _as_pairs(*qT)
+    if paired is not None:
+        index[2:4], values[1] = paired[:2], paired[2]
+    return index, values, [n, n_q, n_T, n_T, n_q], diagonal, paired is not None, width
+
+
+def _as_ell(ptr: np.ndarray, idx: np.ndarray, val: np.ndarray, fill: float = 1.25):
+    """(width, indices, values) of CSR rows padded to the narrowest of `WIDTHS` that holds
+    every row, each padding (the row's first column, 0.0); (0, idx, val) when none does or
+    the padding would pass `fill` x the entries."""
+    counts = np.diff(np.asarray(ptr, dtype=np.int64))
+    n = len(counts)
+    fits = [w for w in WIDTHS if n and counts.max() <= w and w * n <= fill * len(idx)]
+    if not fits or counts.min() < 1:
+        return 0, idx, val
+    width = fits[0]
+    start = np.asarray(ptr[:-1], dtype=np.int64)
+    slot = np.arange(width)[None, :]
+    take = np.minimum(start[:, None] + slot, start[:, None] + counts[:, None] - 1)
+    real = slot < counts[:, None]
+    return width, idx[take].ravel(), np.where(real, val[take], 0.0).ravel()
+
+
+def _as_pairs(ptr: np.ndarray, idx: np.ndarray, val: np.ndarray):
+    """CSR parts with two entries in every row, a row of one padded with (its column, 0.0):
+    a0 x_j + 0 x_j is a0 x_j, so the products are unchanged (None if a row holds 0 or > 2;
+    in 1D the rows at a held end hold one)."""
+    counts = np.diff(ptr)
+    if not len(counts) or counts.min() < 1 or counts.max() > 2:
+        return None
+    start = ptr[:-1]
+    second = np.where(counts == 2, start + 1, start)
+    idx2 = np.stack([idx[start], idx[second]], axis=1).ravel()
+    val2 = np.stack([val[start], np.where(counts == 2, val[second], 0.0)], axis=1).ravel()
+    return 2 * np.arange(len(counts) + 1), idx2, val2

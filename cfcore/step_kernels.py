@@ -134,9 +134,9 @@ class PackedStep:
         nb = len(parts.perm)
         natural = bool(np.array_equal(parts.perm, np.arange(nb)))
         plan = folded.fold(K, M, parts, alpha)
-        pairs = False
+        pairs, width = False, 0
         if plan is not None:
-            index, values, lengths, diagonal, pairs = plan
+            index, values, lengths, diagonal, pairs, width = plan
         else:
             natural = natural and bool(np.array_equal(parts.p[:nb], np.arange(nb))
                                        and len(parts.p) == nb)
@@ -153,7 +153,8 @@ class PackedStep:
         self.folded = plan is not None
         self.scal = np.ascontiguousarray(
             list(scal) + [1.0 if diagonal else 0.0, 1.0 if natural else 0.0,
-                          1.0 if self.folded else 0.0, alpha or 0.0, 0.0, 1.0 if pairs else 0.0],
+                          1.0 if self.folded else 0.0, alpha or 0.0, 0.0, 1.0 if pairs else 0.0,
+                          float(width)],
             dtype=np.float64)
         self.solve = parts.solve_permuted
 

@@ -48,17 +48,24 @@ def scene_case(name: str):
 
 def march(system, u0, dt, scheme, probes, solver, kind, monkeypatch, steps=STEPS,
           outputs=None):
-    """A trajectory by the folded kernels, the general ones or the numpy step."""
+    """A trajectory by the folded kernels ("folded_csr": with CSR rows, no ELL rows or
+    unrolled pairs), the general ones or the numpy step."""
     clear_cache()
     with monkeypatch.context() as m:
         if kind == "general":
             m.setattr(condensed_step, "fold", lambda *args: None)
+        if kind == "folded_csr":
+            m.setattr(condensed_step, "WIDTHS", ())
+            m.setattr(condensed_step, "_as_pairs", lambda *args: None)
         st = GS4Stepper(system, scheme, dt, solver=solver, steps=steps)
         if kind == "numpy":
             st._fused = False
         else:
             assert st.fused()
-            assert st._packed.folded == (kind == "folded"), kind
+            assert st._packed.folded == kind.startswith("folded"), kind
+            if kind == "folded_csr":
+                scal = st._packed.scal
+                assert scal[condensed_step.WIDTH] == scal[condensed_step.PAIRS] == 0.0
         tr = integrate(system, scheme, dt, steps, u0, probe_matrix=probes, stepper=st,
                        output_steps=outputs or [steps // 4, steps // 2, steps])
     return tr, st
@@ -100,6 +107,19 @@ def test_folded_step_reaches_the_general_states(name, solver, monkeypatch):
 
 
 @needs_numba
+@pytest.mark.parametrize("name,solver", [("carey-1d", "auto"), ("cattaneo-2d", "superlu"),
+                                         ("cattaneo-3d", "superlu")])
+def test_folded_csr_rows_reach_the_general_states(name, solver, monkeypatch):
+    case = scene_case(name)
+    csr_rows, st = march(*case, solver, "folded_csr", monkeypatch)
+    general, _ = march(*case, solver, "general", monkeypatch)
+    d = difference(csr_rows, general, case[0].n_T)
+    assert d < TOL, f"{name}: folded CSR rows vs general {d:.2e}"
+    _, st = march(*case, solver, "folded", monkeypatch)  # by default: the ELL rows
+    assert st._packed.scal[condensed_step.WIDTH] in condensed_step.WIDTHS
+
+
+@needs_numba
 def test_folded_step_with_cg_to_its_tolerance(monkeypatch):
     case = scene_case("cattaneo-3d")
     folded, st = march(*case, "cg", "folded", monkeypatch)
@@ -129,9 +149,10 @@ def test_a_wrong_fold_is_caught(monkeypatch):
 
 
 def flux_system(n_T: int = 40, load_q: bool = True, M_Tq: float = 0.0, block: bool = False,
-                T_last: bool = False):
+                T_last: bool = False, wide: bool = False):
     """A Cattaneo-like chain: T rows (lumped mass, Laplacian + divergence), flux rows
-    (tau q' + k G T + q = f_q); options break one assumption of the fold each."""
+    (tau q' + k G T + q = f_q); options break one assumption of the fold each, but `wide`
+    (three entries in a row of K_qT: the CSR rows instead of the unrolled pairs)."""
     h = 1.0 / n_T
     G = sp.diags([-np.ones(n_T - 1), np.ones(n_T - 1)], [0, 1], (n_T - 1, n_T)) / h
     n_q = n_T - 1
@@ -141,7 +162,8 @@ def flux_system(n_T: int = 40, load_q: bool = True, M_Tq: float = 0.0, block: bo
     if block:  # 2x2 blocks in the flux block: A_qq no longer diagonal
         for i in range(0, n_q - 1, 2):
             K_qq[i, i + 1] = K_qq[i + 1, i] = 0.3 * h
-    K = sp.bmat([[0.2 * h * G.T @ G, h * G.T], [-0.8 * Mq @ G, K_qq]], format="csr")
+    G_q = G + (0.1 / h) * sp.eye(n_q, n_T, 2) if wide else G
+    K = sp.bmat([[0.2 * h * G.T @ G, h * G.T], [-0.8 * Mq @ G_q, K_qq]], format="csr")
     M = sp.bmat([[M_T, M_Tq * h * G.T if M_Tq else None], [None, tau * Mq]], format="csr")
     x = np.linspace(0.0, 1.0, n_T)
     xq = 0.5 * (x[1:] + x[:-1])
@@ -162,6 +184,7 @@ def flux_system(n_T: int = 40, load_q: bool = True, M_Tq: float = 0.0, block: bo
 
 @needs_numba
 @pytest.mark.parametrize("breaks,folds", [({}, True), ({"load_q": False}, True),
+                                          ({"wide": True}, True),
                                           ({"M_Tq": 0.5}, False), ({"block": True}, False),
                                           ({"T_last": True}, False)])
 def test_fold_only_where_its_assumptions_hold(breaks, folds, monkeypatch):
@@ -175,6 +198,7 @@ def test_fold_only_where_its_assumptions_hold(breaks, folds, monkeypatch):
     st = GS4Stepper(system, scheme, 1e-3, solver="superlu")
     assert st.solve.condensed and st.fused()
     assert st._packed.folded == folds, breaks
+    assert st._packed.scal[condensed_step.PAIRS] == (folds and not breaks.get("wide")), breaks
     fused, _ = march(*args, "folded" if folds else "general", monkeypatch)
     numpy_, _ = march(*args, "numpy", monkeypatch)
     d = difference(fused, numpy_, len(u0) - len(system.flux_dofs))
