@@ -24,6 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from cfcore import condensed_fold
 from cfcore import condensed_step as folded
 from cfcore.jit import AVAILABLE, njit  # noqa: F401  (re-exported to the other kernels)
 from cfcore.reductions import max_abs, weighted_abs
@@ -133,7 +134,7 @@ class PackedStep:
         diagonal = M.nnz == np.count_nonzero(M_d)  # every stored entry a nonzero diagonal
         nb = len(parts.perm)
         natural = bool(np.array_equal(parts.perm, np.arange(nb)))
-        plan = folded.fold(K, M, parts, alpha)
+        plan = condensed_fold.fold(K, M, parts, alpha)
         pairs, width = False, 0
         if plan is not None:
             index, values, lengths, diagonal, pairs, width = plan

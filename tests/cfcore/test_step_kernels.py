@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from cfcore import condensed_step, step_kernels
+from cfcore import condensed_fold, condensed_step, step_kernels
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, LinearSystem, integrate
@@ -53,10 +53,10 @@ def march(system, u0, dt, scheme, probes, solver, kind, monkeypatch, steps=STEPS
     clear_cache()
     with monkeypatch.context() as m:
         if kind == "general":
-            m.setattr(condensed_step, "fold", lambda *args: None)
+            m.setattr(condensed_fold, "fold", lambda *args: None)
         if kind == "folded_csr":
-            m.setattr(condensed_step, "WIDTHS", ())
-            m.setattr(condensed_step, "_as_pairs", lambda *args: None)
+            m.setattr(condensed_fold, "WIDTHS", ())
+            m.setattr(condensed_fold, "_as_pairs", lambda *args: None)
         st = GS4Stepper(system, scheme, dt, solver=solver, steps=steps)
         if kind == "numpy":
             st._fused = False
@@ -135,14 +135,14 @@ def test_a_wrong_fold_is_caught(monkeypatch):
     beta r_q part of b is small beside its w_q part on this plate, measured)."""
     case = scene_case("cattaneo-2d")
     general, _ = march(*case, "superlu", "general", monkeypatch)
-    original = condensed_step.fold
+    original = condensed_fold.fold
 
     def wrong(*args):
         plan = original(*args)
         plan[1][condensed_step._BETA] = plan[1][condensed_step._BETA] * 1.000001
         return plan
 
-    monkeypatch.setattr(condensed_step, "fold", wrong)
+    monkeypatch.setattr(condensed_fold, "fold", wrong)
     folded, _ = march(*case, "superlu", "folded", monkeypatch)
     d = difference(folded, general, case[0].n_T)
     assert d > 10 * TOL, f"a 1e-6 error in beta went unseen: {d:.2e} <= {10 * TOL:.0e}"
