@@ -1,13 +1,13 @@
-"""Reductions of the compiled step that vectorise: max |x| (inf if not finite) and sum w |x|.
+"""max |x| of the compiled step as a reduction that vectorises (inf when x is not finite).
 
 A reduction written as a plain loop is a chain of dependent operations, one per entry: the
 running maximum with its finiteness branch took 59 us over the 29 800 unknowns of the 2D
-Cattaneo plate against 13 us for the update it rode on, and the rate sum 19 us (measured).
-max |x| is taken on the bit patterns instead: for IEEE doubles with the sign bit cleared,
-the integer order is the order of |x|, and inf and NaN are the patterns from 0x7FF0...0 up,
-so one integer maximum (vectorised, no flags needed) gives both the maximum and whether x
-is finite (3.6 us). The sum may reassociate ('reassoc': partial sums in vector lanes, 5.3
-us), which changes it by round-off only; NaN and inf still propagate (no 'nnan', 'ninf').
+Cattaneo plate against 13 us for the update it rode on (measured). The maximum is taken on
+the bit patterns instead: for IEEE doubles with the sign bit cleared the integer order is
+the order of |x|, and inf and NaN are the patterns from 0x7FF0...0 up, so one integer
+maximum (vectorised, no fast-math flags needed) gives both the maximum and whether x is
+finite (3.6 us). The kernels' sums (the growth guard's rate) ride in their row loops, where
+the chain's latency hides behind the row's gathers, or reassociate (`cfcore.condensed_step`).
 """
 
 from __future__ import annotations
@@ -32,12 +32,3 @@ def max_abs(x):  # pragma: no cover
     out = np.empty(1, np.int64)
     out[0] = m
     return out.view(np.float64)[0]
-
-
-@njit(cache=True, nogil=True, fastmath={"reassoc", "nsz"})
-def weighted_abs(w, x):  # pragma: no cover
-    """sum_i w_i |x_i| (NaN when an entry is NaN)."""
-    s = 0.0
-    for i in range(x.shape[0]):
-        s += w[i] * abs(x[i])
-    return s

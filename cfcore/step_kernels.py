@@ -27,7 +27,7 @@ import numpy as np
 from cfcore import condensed_fold
 from cfcore import condensed_step as folded
 from cfcore.jit import AVAILABLE, njit  # noqa: F401  (re-exported to the other kernels)
-from cfcore.reductions import max_abs, weighted_abs
+from cfcore.reductions import max_abs
 
 # Unsigned indices: with signed ones numba checks for negative (wrap-around) indices on
 # every gather, 5x slower than scipy's csr_matvec at 1e4 unknowns (148 vs 28 us, 5-point
@@ -65,6 +65,7 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
     n = r.shape[0]
     for i in range(n):
         w[i] = u[i] + c_v * v[i]
+    rate = 0.0  # summed in the row loop: a pass of its own re-read R_new
     for i in range(n):
         acc = 0.0
         for k in range(K_ptr[i], K_ptr[i + 1]):
@@ -74,14 +75,18 @@ def rhs_reduced(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # prag
         else:
             for k in range(M_ptr[i], M_ptr[i + 1]):
                 acc += M_val[k] * v[M_idx[k]]
-        r[i] = w_new * R_new[i] + w_old * R_n[i] - acc
+        load = w_new * R_new[i]
+        if w_old != 0.0:  # W1 = 1 (the presets' first-order schemes): R_n not read
+            load += w_old * R_n[i]
+        r[i] = load - acc
+        rate += rate_w[i] * abs(R_new[i])
     for i in range(b.shape[0]):
         row = i if natural else perm[i]
         acc = r[i] if natural else r[p[row]]
         for k in range(B_ptr[row], B_ptr[row + 1]):
             acc -= B_val[k] * r[q[B_idx[k]]]
         b[i] = acc
-    return weighted_abs(rate_w, R_new)
+    return rate
 
 
 @njit(cache=True, nogil=True)

@@ -11,7 +11,7 @@ from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, LinearSystem, integrate
 from cfcore.presets import first_order_scheme
-from cfcore.reductions import max_abs, weighted_abs
+from cfcore.reductions import max_abs
 from cfcore.system import build_cf_system
 from fem_reference import discretise as fem_discretise
 from mps import discretise as mps_discretise
@@ -226,17 +226,12 @@ def test_cached_flux_product_is_not_carried_between_runs(monkeypatch):
 
 
 @pytest.mark.parametrize("n", [0, 1, 7, 1000])
-def test_reductions_match_numpy(n):
-    rng = np.random.default_rng(n)
-    x, w = rng.standard_normal(n), rng.random(n)
+def test_max_abs_matches_numpy(n):
+    x = np.random.default_rng(n).standard_normal(n)
     assert max_abs(x) == (np.abs(x).max() if n else 0.0)
     assert max_abs(x[::2]) == (np.abs(x[::2]).max() if n else 0.0)  # a strided view
-    assert abs(weighted_abs(w, x) - np.sum(w * np.abs(x))) <= 1e-13 * max(n, 1)
-    if n:
-        for bad in (np.inf, -np.inf, np.nan):
-            y = x.copy()
-            y[n // 2] = bad
-            assert max_abs(y) == np.inf, bad
+    assert max_abs(-np.abs(x)) == max_abs(x)
+    for bad in (np.inf, -np.inf, np.nan, -np.nan) if n else ():
         y = x.copy()
-        y[-1] = np.nan
-        assert np.isnan(weighted_abs(w, y))
+        y[n // 2] = bad
+        assert max_abs(y) == np.inf, bad
