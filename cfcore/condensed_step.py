@@ -29,10 +29,10 @@ from cfcore.reductions import max_abs
 
 # scal slots past the general ones (`cfcore.step_kernels`: 0-4 scheme factors, 5 diagonal M,
 # 6 natural order): 7 folded, 8 alpha, 9 the work array holds the state's part of the next
-# q pass, 10 every row of K_qT holds two entries (pairwise MPS: a pair's difference;
-# `cfcore.condensed_fold`), unrolled: the loop
-# over two entries of a CSR row cost 64 us over the 19 800 pairs of the 2D plate, unrolled 43
-FOLDED, ALPHA, CACHED, PAIRS, WIDTH = 7, 8, 9, 10, 11  # 11: `WIDTHS`, 0 for CSR rows
+# q pass, 10 every row of K_qT holds two entries (pairwise MPS: a pair's difference), then
+# unrolled (the loop over a CSR row of two took 64 us over the 19 800 pairs of the 2D plate,
+# unrolled 43 us), 11 the ELL width of K's T rows (`WIDTHS`; 0: CSR rows)
+FOLDED, ALPHA, CACHED, PAIRS, WIDTH = 7, 8, 9, 10, 11
 # segments: index arrays (I), values (F), work; z = [w_T, w_q + beta r_q] is the one vector
 # K's T rows act on (two inner loops, one per block, made that pass 1.2x slower)
 _KT_PTR, _KT_IDX, _G_PTR, _G_IDX, _M_PTR, _M_IDX, _PERM = range(7)

@@ -13,9 +13,9 @@ completes the fluxes, updates u and v in place and returns max |u| (inf when not
 numpy makes ~20 passes and allocations for the same step: at 401 unknowns (carey-tsai) that
 Python overhead was 4x the floor (one solve + one matvec), measured by `verification.bench.step`.
 With a diagonal flux block both kernels hand over to the folded ones of
-`cfcore.condensed_step` (no B and C products: 1.1-1.2x faster steps, measured); max |u| and
-the rate are vectorising reductions (`cfcore.reductions`). Set CFHEAT_NUMBA=0 to force the
-numpy path (`cfcore.jit`). Compiled kernels are cached on disk (cache=True).
+`cfcore.condensed_step` (no B and C products; steps 1.2-1.3x faster at 3e4-2.5e5 unknowns,
+measured); max |u| is a vectorising reduction (`cfcore.reductions`). Set CFHEAT_NUMBA=0 to
+force the numpy path (`cfcore.jit`). Compiled kernels are cached on disk (cache=True).
 """
 
 from __future__ import annotations
