@@ -44,11 +44,12 @@ def _chord(uniform, r, reach, cx, rho2, lo, hi):  # pragma: no cover
 
 @njit(cache=True, nogil=True)
 def _inside(uniform, r, c, lo, hi, i):  # pragma: no cover
-    """The exact integral over cell i when the circle (sphere) of radius r holds the whole
-    cell and the cell is at most FINE r wide across x, else -1.0 (use the quadrature)."""
+    """The exact integral over cell i when the circle (sphere) of radius r centred at c (d,)
+    holds the whole cell and the cell is at most FINE r wide across x, else -1.0 (use the
+    quadrature)."""
     d2 = 0.0
     for a in range(lo.shape[1]):
-        d2 += max(abs(lo[i, a] - c[i, a]), abs(hi[i, a] - c[i, a])) ** 2
+        d2 += max(abs(lo[i, a] - c[a]), abs(hi[i, a] - c[a])) ** 2
         if a > 0 and hi[i, a] - lo[i, a] > FINE * r:
             return -1.0
     if not d2 < r * r:
@@ -58,8 +59,8 @@ def _inside(uniform, r, c, lo, hi, i):  # pragma: no cover
         if uniform:
             total *= hi[i, a] - lo[i, a]
         else:
-            total *= 0.5 * _SQRT_PI * r * (math.erf((hi[i, a] - c[i, a]) / r)
-                                           - math.erf((lo[i, a] - c[i, a]) / r))
+            total *= 0.5 * _SQRT_PI * r * (math.erf((hi[i, a] - c[a]) / r)
+                                           - math.erf((lo[i, a] - c[a]) / r))
     return total
 
 
@@ -67,52 +68,62 @@ def _inside(uniform, r, c, lo, hi, i):  # pragma: no cover
 def pieces_2d(uniform, radius, c, lo, hi, xi, wq, out):  # pragma: no cover
     """out[i] = int over cell i of g (c: (N, 2) one centre per cell)."""
     bp = np.empty(8)
-    R = radius
     for i in range(lo.shape[0]):
-        exact = _inside(uniform, radius, c, lo, hi, i)
-        if exact >= 0.0:
-            out[i] = exact
+        out[i] = cell_2d(uniform, radius, c[i], lo, hi, i, xi, wq, bp)
+
+
+@njit(cache=True, nogil=True)
+def cell_2d(uniform, radius, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
+    """int over cell i of g centred at cen (2,) (bp: 8 floats of work)."""
+    exact = _inside(uniform, radius, cen, lo, hi, i)
+    if exact >= 0.0:
+        return exact
+    R = radius
+    cx, cy = cen[0], cen[1]
+    ylo, yhi = lo[i, 1], hi[i, 1]
+    bp[0], bp[1], bp[2], bp[3] = ylo, yhi, cy - R, cy + R
+    for e in range(2):
+        side = lo[i, 0] if e == 0 else hi[i, 0]
+        dy = math.sqrt(max(R * R - (side - cx) ** 2, 0.0))
+        bp[4 + 2 * e], bp[5 + 2 * e] = cy - dy, cy + dy
+    for k in range(8):
+        bp[k] = min(max(bp[k], ylo), yhi)
+    bp.sort()
+    total = 0.0
+    for k in range(7):
+        half = 0.5 * (bp[k + 1] - bp[k])
+        if not half > 0.0:
             continue
-        cx, cy = c[i, 0], c[i, 1]
-        ylo, yhi = lo[i, 1], hi[i, 1]
-        bp[0], bp[1], bp[2], bp[3] = ylo, yhi, cy - R, cy + R
-        for e in range(2):
-            side = lo[i, 0] if e == 0 else hi[i, 0]
-            dy = math.sqrt(max(R * R - (side - cx) ** 2, 0.0))
-            bp[4 + 2 * e], bp[5 + 2 * e] = cy - dy, cy + dy
-        for k in range(8):
-            bp[k] = min(max(bp[k], ylo), yhi)
-        bp.sort()
-        total = 0.0
-        for k in range(7):
-            half = 0.5 * (bp[k + 1] - bp[k])
-            if not half > 0.0:
-                continue
-            mid = 0.5 * (bp[k + 1] + bp[k])
-            acc = 0.0
-            for n in range(xi.shape[0]):
-                y = mid + half * xi[n]
-                acc += _chord(uniform, radius, R, cx, (y - cy) ** 2, lo[i, 0], hi[i, 0]) \
-                    * wq[n] * half
-            total += acc
-        out[i] = total
+        mid = 0.5 * (bp[k + 1] + bp[k])
+        acc = 0.0
+        for n in range(xi.shape[0]):
+            y = mid + half * xi[n]
+            acc += _chord(uniform, radius, R, cx, (y - cy) ** 2, lo[i, 0], hi[i, 0]) \
+                * wq[n] * half
+        total += acc
+    return total
 
 
 @njit(cache=True, nogil=True)
 def tensor_3d(uniform, radius, c, lo, hi, xi, wq, out):  # pragma: no cover
     """out[i] = int over cell i of g by the tensor rule in (y, z) (c: (N, 3))."""
     for i in range(lo.shape[0]):
-        exact = _inside(uniform, radius, c, lo, hi, i)
-        if exact >= 0.0:
-            out[i] = exact
-            continue
-        my, hy = 0.5 * (hi[i, 1] + lo[i, 1]), 0.5 * (hi[i, 1] - lo[i, 1])
-        mz, hz = 0.5 * (hi[i, 2] + lo[i, 2]), 0.5 * (hi[i, 2] - lo[i, 2])
-        total = 0.0
-        for a in range(xi.shape[0]):
-            dy = (my + hy * xi[a] - c[i, 1]) ** 2
-            for b in range(xi.shape[0]):
-                rho2 = dy + (mz + hz * xi[b] - c[i, 2]) ** 2
-                total += (_chord(uniform, radius, radius, c[i, 0], rho2, lo[i, 0], hi[i, 0])
-                          * (wq[a] * wq[b] * (hy * hz)))
-        out[i] = total
+        out[i] = cell_3d(uniform, radius, c[i], lo, hi, i, xi, wq)
+
+
+@njit(cache=True, nogil=True)
+def cell_3d(uniform, radius, cen, lo, hi, i, xi, wq):  # pragma: no cover
+    """int over cell i of g centred at cen (3,) by the tensor rule in (y, z)."""
+    exact = _inside(uniform, radius, cen, lo, hi, i)
+    if exact >= 0.0:
+        return exact
+    my, hy = 0.5 * (hi[i, 1] + lo[i, 1]), 0.5 * (hi[i, 1] - lo[i, 1])
+    mz, hz = 0.5 * (hi[i, 2] + lo[i, 2]), 0.5 * (hi[i, 2] - lo[i, 2])
+    total = 0.0
+    for a in range(xi.shape[0]):
+        dy = (my + hy * xi[a] - cen[1]) ** 2
+        for b in range(xi.shape[0]):
+            rho2 = dy + (mz + hz * xi[b] - cen[2]) ** 2
+            total += (_chord(uniform, radius, radius, cen[0], rho2, lo[i, 0], hi[i, 0])
+                      * (wq[a] * wq[b] * (hy * hz)))
+    return total

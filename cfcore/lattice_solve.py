@@ -91,8 +91,10 @@ def _shape_from_strides(A: sp.csr_matrix) -> tuple[int, ...] | None:
     return tuple(reversed(shape))
 
 
-def lattice_form(A: sp.spmatrix) -> LatticeForm | None:
-    """The Kronecker-sum form of A, or None when A is not one (to MATCH_RTOL)."""
+def lattice_form(A: sp.spmatrix, positive: bool = True) -> LatticeForm | None:
+    """The Kronecker-sum form of A, or None when A is not one (to MATCH_RTOL); c_0 > 0
+    unless `positive` is False (K itself, c_0 = 0 between insulated walls:
+    `cfcore.lattice_step`)."""
     A = sp.csr_matrix(A)
     n = A.shape[0]
     if n < 27 or A.nnz > 7 * n:
@@ -104,7 +106,7 @@ def lattice_form(A: sp.spmatrix) -> LatticeForm | None:
     centre = int(sum((m // 2) * s for m, s in zip(shape, strides)))
     c = tuple(-float(A[centre, centre + int(s)]) for s in strides)
     c0 = float(A[centre, centre]) - 2.0 * sum(c)
-    if not (c0 > 0.0 and all(ck > 0.0 for ck in c)):
+    if not ((c0 > 0.0 or not positive) and all(ck > 0.0 for ck in c)):
         return None
     form = LatticeForm(shape, c0, c)
     if not A.has_canonical_format:

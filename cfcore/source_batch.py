@@ -22,13 +22,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore.cell_sampling import HARD_EDGED, LatticeCells
+from cfcore.cell_sampling import COMPILED, HARD_EDGED, LatticeCells
 
 if TYPE_CHECKING:
     from cfcore.scene import Source
     from cfcore.sources import SourceEvaluator
 
 POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
+_NO_CELLS = np.zeros((0, 2))
+_NO_SCALE = np.zeros(0)
 
 
 def positions(s: Source, times: np.ndarray) -> np.ndarray:
@@ -98,9 +100,19 @@ def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
 
 def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reach: float,
            hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
-    """One candidate set's steps: every (step, point) within reach at once."""
+    """One candidate set's steps: every (step, point) within reach at once (compiled,
+    `cfcore.source_kernels`, where numba is present and the cells are 2D or 3D)."""
     from cfcore.sources import power_to_peak
 
+    if ev.normalise:
+        target = _targets(ev, s, c)
+    else:
+        q_max = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
+                              thickness=ev.thickness)
+        target = np.full(len(c), q_max)
+    if COMPILED and (not hard or ev.cells.lo.shape[1] in (2, 3)):  # type: ignore[union-attr]
+        _group_compiled(ev, s, c, cand, reach, hard, rows, scale, out, target)
+        return
     r2 = np.sum((ev.points[cand][None, :, :] - c[:, None, :]) ** 2, axis=2)  # (m, n_cand)
     step, col = np.nonzero(r2 <= reach**2)  # row-major: per step in the candidates' order
     idx = cand[col]
@@ -116,19 +128,44 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
         g = np.exp(-r2[step, col] / s.radius**2)
     gw = g * ev.weights[idx]
     if not ev.normalise:
-        q = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
-                          thickness=ev.thickness) * gw
+        q = target[step] * gw
     else:
         total = np.bincount(step, gw, minlength=len(c))
-        target = _targets(ev, s, c)
-        empty = np.flatnonzero(total <= 0.0)
-        for e in empty:  # no point within reach: the power on the nearest point
-            _, near = ev.tree.query(c[e])
-            out[rows[e], near] += target[e] if scale is None else target[e] * scale[e]
+        _nearest(ev, c, np.flatnonzero(total <= 0.0), target, rows, scale, out)
         q = target[step] * gw / np.where(total <= 0.0, 1.0, total)[step]
     if scale is not None:
         q = q * scale[step]
     out[rows[step], idx] += q  # each (step, point) pair once
+
+
+def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray,
+                    reach: float, hard: bool, rows: np.ndarray, scale: np.ndarray | None,
+                    out: np.ndarray, target: np.ndarray) -> None:
+    """`_group` by `source_kernels.group_rows`: no (steps x candidates) temporaries."""
+    from cfcore import source_kernels as sk
+    from cfcore.cell_sampling import _WQ, _XI
+
+    if hard:
+        assert isinstance(ev.cells, LatticeCells)
+        kind, lo, hi = sk.CELL, ev.cells.lo, ev.cells.hi
+    else:
+        kind, lo, hi = (sk.POINT_ONE if s.shape == "uniform" else sk.POINT_EXP), _NO_CELLS, \
+            _NO_CELLS
+    empty = np.zeros(len(c), dtype=bool)
+    sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
+                  np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float), lo,
+                  hi, _XI, _WQ, ev.weights, target, ev.normalise,
+                  _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64), out,
+                  empty)
+    _nearest(ev, c, np.flatnonzero(empty), target, rows, scale, out)
+
+
+def _nearest(ev: SourceEvaluator, c: np.ndarray, empty: np.ndarray, target: np.ndarray,
+             rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
+    """No point within reach of the centres `empty`: the power on the nearest point."""
+    for e in empty:
+        _, near = ev.tree.query(c[e])
+        out[rows[e], near] += target[e] if scale is None else target[e] * scale[e]
 
 
 def _targets(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:

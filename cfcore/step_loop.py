@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore import load_batch
+from cfcore import lattice_step, load_batch
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve, band_solve
 from cfcore.divergence import StepGuard
@@ -59,8 +59,14 @@ def after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big, probe_
     """Complete step j from the solve's y: u, v, the growth guard's bound and the probes;
     False when the step goes to Python's checks (a non-finite rate, max |u| past the
     guard's global trigger)."""
-    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
     biggest = kern.back_update(I, io, F, fo, work, wo, y, u, v, scal)
+    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
+
+
+@njit(cache=True, nogil=True)
+def finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):  # pragma: no cover
+    """The guard's bound, the trigger and the probes of step j after u, v were advanced."""
+    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
     gj = G[j]
     for i in range(gj.shape[0]):
         a = abs(gj[i])
@@ -106,6 +112,21 @@ def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) 
     return m
 
 
+def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes,
+                  j0) -> int:
+    """`solve_chunk` with the right-hand side from K's stencil (`cfcore.lattice_step`) and
+    the solve's result taken as dv itself."""
+    m = R.shape[0] - 1
+    for j in range(j0, m):
+        rate = lattice_step.rhs(ls.shape, ls.c, ls.M_d, u, v, R[j], R[j + 1], rate_w, p.scal,
+                                p.b)
+        y = p.solve(p.b)
+        biggest = lattice_step.update(y, u, v, p.scal)
+        if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
+            return j
+    return m
+
+
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
     """True when the chunked loop serves: a fused step (compiled kernels, no algebraic rows)
     and no per-step hook; the whole step is compiled when the inner solve is banded."""
@@ -128,6 +149,7 @@ class CompiledLoop:
         inner = stepper.solve.inner
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
+        self.lattice = _lattice(stepper) if self.parts is None else None
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
 
@@ -175,7 +197,10 @@ class CompiledLoop:
         hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
-            if b is None:
+            if self.lattice is not None:
+                j = lattice_chunk(p, self.lattice, u, v, Rs, G, self.guard.rate_w, state, rates,
+                                  big, self.probe_parts, probes, j)
+            elif b is None:
                 j = solve_chunk(p, u, v, Rs, G, self.guard.rate_w, state, rates, big,
                                 self.probe_parts, probes, j)
             else:
@@ -253,6 +278,14 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
                 on_step(k + j, steps)
         R = R.copy()  # a row of the load buffer, which the next chunk overwrites
         k = end + 1
+
+
+def _lattice(stepper: GS4Stepper) -> lattice_step.LatticeStep | None:
+    """The stepper's stencil step (`cfcore.lattice_step.prepare`), prepared once and kept on
+    the stepper with its factor (an operator's, not a run's, preparation: 4 ms at 1e6)."""
+    if not hasattr(stepper, "_lattice_step"):
+        stepper._lattice_step = lattice_step.prepare(stepper)  # type: ignore[attr-defined]
+    return stepper._lattice_step  # type: ignore[attr-defined]
 
 
 def _cap(n: int, fewest: int) -> int:
