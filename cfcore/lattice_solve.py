@@ -242,6 +242,20 @@ class LatticeSolve:
         else:
             f = np.asarray(b, dtype=float).reshape(shape) * self.inv_w_rest
             f[np.abs(f) < TINY] = 0.0
+        y = self.core(f)
+        if self.rest_axes:
+            if AVAILABLE:
+                _flushed(y)
+            else:
+                y[np.abs(y) < TINY] = 0.0
+        return y
+
+    def core(self, f: np.ndarray) -> np.ndarray:
+        """The transforms and the recursion on f = W_rest^-1 b, flushed (any shape of
+        `form.shape`'s size; overwritten), unflushed: the lattice step of
+        `cfcore.lattice_step` scales and flushes in its own passes."""
+        shape = self.form.shape
+        f = f.reshape(shape)
         if self.rest_axes:
             f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
         g = f.reshape(shape[0], -1)
@@ -251,10 +265,6 @@ class LatticeSolve:
             _thomas(g, self.inv_den, self.cp, self.c1)
         if self.rest_axes:
             f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-            if AVAILABLE:
-                _flushed(f.reshape(-1))
-            else:
-                f[np.abs(f) < TINY] = 0.0
         return f.ravel()
 
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cfcore.lattice_solve import LatticeSolve, lattice_form
+from cfcore.lattice_solve import TINY, LatticeSolve, lattice_form
 from cfcore.step_kernels import AVAILABLE, njit
 
 
@@ -33,6 +33,9 @@ class LatticeStep:
     shape: np.ndarray  # (3,) int64, padded with leading 1s
     c: np.ndarray  # (4,): c_0, then c_k per padded axis (0 on a padded axis)
     M_d: np.ndarray
+    inv_rest: np.ndarray  # the solve's W_rest^-1, flat over the transformed axes
+    rest_j: int  # its stride along the padded axis 1 (0 when that axis is the recursion's)
+    solve: LatticeSolve
 
 
 def prepare(stepper) -> LatticeStep | None:
@@ -57,7 +60,17 @@ def prepare(stepper) -> LatticeStep | None:
     pad = 3 - len(form.shape)
     shape = np.array((1,) * pad + form.shape, dtype=np.int64)
     c = np.array((form.c0,) + (0.0,) * pad + form.c)
-    return LatticeStep(shape, c, np.ascontiguousarray(stepper.M_diag, dtype=np.float64))
+    return LatticeStep(shape, c, np.ascontiguousarray(stepper.M_diag, dtype=np.float64),
+                       np.ascontiguousarray(inner.inv_w_rest.reshape(-1)),
+                       int(shape[2]) if pad == 0 else 0, inner)
+
+
+def step(ls: LatticeStep, u, v, R_n, R_new, rate_w, scal, b) -> tuple[float, float]:
+    """One step in place on u, v: (max |u_{n+1}|, rate); b: a work array of u's size."""
+    rate = rhs(ls.shape, ls.c, ls.M_d, ls.inv_rest, ls.rest_j, u, v, R_n, R_new, rate_w,
+               scal, b)
+    y = ls.solve.core(b)
+    return update(y, u, v, scal), rate
 
 
 @njit(cache=True, nogil=True)
@@ -75,7 +88,8 @@ def _second(u, v, c_v, p, i, m, s):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _point(shape, c, M_d, u, v, R_n, R_new, scal, b, i, j, k):  # pragma: no cover
+def _point(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, scal, b, i, j,
+           k):  # pragma: no cover
     """b at lattice point (i, j, k), any position (the ends of the last axis)."""
     c_v = scal[2]
     m0, m1, m2 = shape[0], shape[1], shape[2]
@@ -88,7 +102,8 @@ def _point(shape, c, M_d, u, v, R_n, R_new, scal, b, i, j, k):  # pragma: no cov
     acc += c[1] * (w1 * w2) * _second(u, v, c_v, p, i, m0, s0)
     acc += c[2] * (w0 * w2) * _second(u, v, c_v, p, j, m1, s1)
     acc += c[3] * (w0 * w1) * _second(u, v, c_v, p, k, m2, 1)
-    b[p] = scal[0] * R_new[p] + scal[1] * R_n[p] - M_d[p] * v[p] - acc
+    r = (scal[0] * R_new[p] + scal[1] * R_n[p] - M_d[p] * v[p] - acc) * inv_rest[j * rest_j + k]
+    b[p] = r if abs(r) >= TINY else 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -104,7 +119,8 @@ def _ends(i, m, s):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _line(u, v, R_n, R_new, M_d, b, start, n, offs, a, w_new, w_old, c_v):  # pragma: no cover
+def _line(u, v, R_n, R_new, M_d, inv, b, start, n, offs, a, w_new, w_old,
+          c_v):  # pragma: no cover
     """The interior points start .. start + n - 1 of a line: views at fixed offsets, so the
     loop index is never negative (a signed neighbour index p - s cost a wrap-around check
     per access and no vector code: slower than the CSR product, measured)."""
@@ -124,12 +140,15 @@ def _line(u, v, R_n, R_new, M_d, b, start, n, offs, a, w_new, w_old, c_v):  # pr
                - a0l * (ua[q] + c_v * va[q]) - a0u * (ub[q] + c_v * vb[q])
                - a1l * (ud[q] + c_v * vd[q]) - a1u * (ue[q] + c_v * ve[q])
                - a2 * ((ul[q] + c_v * vl[q]) + (ur[q] + c_v * vr[q])))
-        bo[q] = w_new * Rw[q] + w_old * Rn[q] - Md[q] * vc[q] - acc
+        r = (w_new * Rw[q] + w_old * Rn[q] - Md[q] * vc[q] - acc) * inv[q]
+        bo[q] = r if abs(r) >= TINY else 0.0
 
 
 @njit(cache=True, nogil=True)
-def rhs(shape, c, M_d, u, v, R_n, R_new, rate_w, scal, b):  # pragma: no cover
-    """b = r of the module doc, x = u + c_v v formed where it is read; returns
+def rhs(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, rate_w, scal,
+        b):  # pragma: no cover
+    """b = W_rest^-1 r of the module doc, flushed as `LatticeSolve` does, x = u + c_v v
+    formed where it is read; returns
     sum rate_w |R_new| (NaN when the load is not finite). Along the last axis the interior
     points take one branch-free loop (neighbours and weights fixed per line)."""
     w_new, w_old, c_v = scal[0], scal[1], scal[2]
@@ -143,28 +162,32 @@ def rhs(shape, c, M_d, u, v, R_n, R_new, rate_w, scal, b):  # pragma: no cover
         for j in range(m1):
             w1, e1, lo1, up1, h1, g1 = _ends(j, m1, s1)
             base = i * s0 + j * s1
-            _point(shape, c, M_d, u, v, R_n, R_new, scal, b, i, j, 0)
+            _point(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, scal, b, i, j, 0)
             if m2 > 1:
-                _point(shape, c, M_d, u, v, R_n, R_new, scal, b, i, j, m2 - 1)
+                _point(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, scal, b, i, j,
+                       m2 - 1)
             diag = c[0] * w0 * w1 + c[1] * w1 * e0 + c[2] * w0 * e1 + 2.0 * c[3] * w0 * w1
             a0l, a0u = c[1] * w1 * h0, c[1] * w1 * g0
             a1l, a1u = c[2] * w0 * h1, c[2] * w0 * g1
             a2 = c[3] * w0 * w1
-            _line(u, v, R_n, R_new, M_d, b, base + 1, m2 - 2, (lo0, up0, lo1, up1),
-                  (diag, a0l, a0u, a1l, a1u, a2), w_new, w_old, c_v)
+            rj = j * rest_j
+            _line(u, v, R_n, R_new, M_d, inv_rest[rj + 1:rj + m2 - 1], b, base + 1, m2 - 2,
+                  (lo0, up0, lo1, up1), (diag, a0l, a0u, a1l, a1u, a2), w_new, w_old, c_v)
     return rate
 
 
 @njit(cache=True, nogil=True)
 def update(y, u, v, scal):  # pragma: no cover
-    """u += L4 dt v + L5 dt y, v += y in place; returns max |u| (inf when not finite)."""
+    """u += L4 dt v + L5 dt y, v += y in place with y flushed as `LatticeSolve` does;
+    returns max |u| (inf when not finite)."""
     c_v, c_dv = scal[3], scal[4]
     biggest = 0.0
     finite = True
     for i in range(u.shape[0]):
-        ui = u[i] + c_v * v[i] + c_dv * y[i]
+        dv = y[i] if abs(y[i]) >= TINY else 0.0
+        ui = u[i] + c_v * v[i] + c_dv * dv
         u[i] = ui
-        v[i] += y[i]
+        v[i] += dv
         a = abs(ui)
         if not a < np.inf:
             finite = False

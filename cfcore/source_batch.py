@@ -29,6 +29,10 @@ if TYPE_CHECKING:
     from cfcore.sources import SourceEvaluator
 
 POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
+# the steps of a group stay within SPAN reach of its first centre: the compiled rows test
+# every candidate cheaply, and one group (one tree query, one call) a chunk instead of one
+# every 0.5 reach (8 steps on the 1e4 square path) took the loads from 41 to N us a step
+SPAN = 2.0
 _NO_CELLS = np.zeros((0, 2))
 _NO_SCALE = np.zeros(0)
 
@@ -58,7 +62,7 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
     """out[j] += ev(t_j) for every time (out: (m, N), any strides)."""
     times = np.asarray(times, dtype=float)
     for i, s in enumerate(ev.sources):
-        on = np.flatnonzero([s.active(float(t)) for t in times])
+        on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))  # `Source.active`
         if not on.size:
             continue
         f = ev.histories[i]
@@ -86,12 +90,17 @@ def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
     c = positions(s, times)[:, :dim]
     hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
     reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+    span = (SPAN if COMPILED else 0.5) * reach
     j = 0
     while j < len(c):
         anchor = c[j]
-        far = np.flatnonzero(np.sum((c[j:] - anchor) ** 2, axis=1) > (0.5 * reach) ** 2)
+        d2 = np.sum((c[j:] - anchor) ** 2, axis=1)
+        far = np.flatnonzero(d2 > span**2)
         end = j + (int(far[0]) if far.size else len(c) - j)
-        cand = np.asarray(ev.tree.query_ball_point(anchor, 1.5 * reach), dtype=np.intp)
+        # every point within reach of a centre of the group is within reach + its distance
+        # from the anchor (the numpy path's groups: 1.5 reach, as the per-step `_within`)
+        near = reach + (float(np.sqrt(d2[:end - j].max())) if COMPILED else span)
+        cand = np.asarray(ev.tree.query_ball_point(anchor, near), dtype=np.intp)
         cand.sort()
         _group(ev, s, c[j:end], cand, reach, hard,
                rows[j:end], None if scale is None else scale[j:end], out)

@@ -114,14 +114,11 @@ def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) 
 
 def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes,
                   j0) -> int:
-    """`solve_chunk` with the right-hand side from K's stencil (`cfcore.lattice_step`) and
-    the solve's result taken as dv itself."""
+    """`solve_chunk` by `cfcore.lattice_step.step`: the right-hand side from K's stencil,
+    scaled for the solve, and dv the solve's result, in the passes of their neighbours."""
     m = R.shape[0] - 1
     for j in range(j0, m):
-        rate = lattice_step.rhs(ls.shape, ls.c, ls.M_d, u, v, R[j], R[j + 1], rate_w, p.scal,
-                                p.b)
-        y = p.solve(p.b)
-        biggest = lattice_step.update(y, u, v, p.scal)
+        biggest, rate = lattice_step.step(ls, u, v, R[j], R[j + 1], rate_w, p.scal, p.b)
         if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
             return j
     return m

@@ -21,16 +21,18 @@ pytestmark = pytest.mark.skipif(not kern.AVAILABLE, reason="the stencil step is 
 RTOL = 1e-13  # round-off: the stencil sums K x in another order than the CSR rows
 
 
-def _case(dim: int, res: int, steps: int = 30):
+def _case(dim: int, res: int, steps: int = 30, depth: float = 1.0):
     sc = SceneCatalogue().get("square-path-fourier")
     sc = replace(sc, discretization=replace(sc.discretization, resolution=res),
                  time=replace(sc.time, end=steps * sc.time.dt, outputs=()))
+    L = sc.domain.size[0]
+    if dim == 2 and depth != 1.0:
+        sc = replace(sc, domain=replace(sc.domain, size=(L, depth * L)))
     if dim == 3:
-        L = sc.domain.size[0]
-        srcs = tuple(Source(s.shape, s.power, (*s.position[:2], 0.5 * L), s.radius,
+        srcs = tuple(Source(s.shape, s.power, (*s.position[:2], 0.5 * depth * L), s.radius,
                             tuple(Leg(leg.until, (*leg.velocity[:2], 0.0)) for leg in s.path))
                      for s in sc.sources)
-        sc = replace(sc, domain=Domain("box", size=(L, L, L)), sources=srcs,
+        sc = replace(sc, domain=Domain("box", size=(L, L, depth * L)), sources=srcs,
                      boundaries=(Boundary("all", "insulated"),), time=replace(sc.time, probes=()))
     d = discretise(sc, formulation="pairwise")
     system = build_cf_system(d.operators, sc.material)
@@ -39,7 +41,8 @@ def _case(dim: int, res: int, steps: int = 30):
     return sc, d, system, scheme, stepper
 
 
-CASES = {"2D 25^2": (2, 24), "2D 31 x 31": (2, 30), "3D 9^3": (3, 8)}
+CASES = {"2D 25^2": (2, 24), "2D 31 x 16": (2, 30, 30, 0.5), "3D 9^3": (3, 8),
+         "3D 13 x 13 x 7": (3, 12, 30, 0.5)}
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -52,16 +55,19 @@ def test_stencil_rhs_equals_csr_rhs(case):
     rng = np.random.default_rng(1)
     u, v, R_n, R_new, w = (rng.standard_normal(len(stepper.f)) for _ in range(5))
     rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R_n, R_new, w, p.scal)
-    b_csr = p.b.copy()
+    m0 = stepper.solve.inner.form.shape[0]
+    b_csr = (p.b.reshape(m0, -1) * ls.inv_rest).ravel()  # W_rest^-1 r, the solve's input
     b = np.full_like(b_csr, np.nan)
-    rate_s = lattice_step.rhs(ls.shape, ls.c, ls.M_d, u, v, R_n, R_new, w, p.scal, b)
+    rate_s = lattice_step.rhs(ls.shape, ls.c, ls.M_d, ls.inv_rest, ls.rest_j, u, v, R_n,
+                              R_new, w, p.scal, b)
     err = np.abs(b - b_csr).max() / np.abs(b_csr).max()
     assert err <= RTOL, f"{case}: stencil vs CSR right-hand side {err:.3g}"
     assert abs(rate_s - rate) <= RTOL * abs(rate), (rate_s, rate)
     # the comparison can fail: one stencil coefficient off by 1e-6
     bad = np.array(ls.c)
     bad[-1] *= 1.0 + 1e-6
-    lattice_step.rhs(ls.shape, bad, ls.M_d, u, v, R_n, R_new, w, p.scal, b)
+    lattice_step.rhs(ls.shape, bad, ls.M_d, ls.inv_rest, ls.rest_j, u, v, R_n, R_new, w,
+                     p.scal, b)
     assert np.abs(b - b_csr).max() / np.abs(b_csr).max() > 1e3 * RTOL
 
 
