@@ -148,15 +148,41 @@ def _line(u, v, R_n, R_new, M_d, inv, b, start, n, offs, a, w_new, w_old,
 def rhs(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, rate_w, scal,
         b):  # pragma: no cover
     """b = W_rest^-1 r of the module doc, flushed as `LatticeSolve` does, x = u + c_v v
-    formed where it is read; returns
-    sum rate_w |R_new| (NaN when the load is not finite). Along the last axis the interior
-    points take one branch-free loop (neighbours and weights fixed per line)."""
-    w_new, w_old, c_v = scal[0], scal[1], scal[2]
-    m0, m1, m2 = shape[0], shape[1], shape[2]
-    s0, s1 = m1 * m2, m2
+    formed where it is read; returns sum rate_w |R_new| (NaN when the load is not finite)."""
     rate = 0.0
     for p in range(u.shape[0]):  # its own loop: a reduction in the line loop kept that
         rate += rate_w[p] * abs(R_new[p])  # from vector code (325 -> 425 us at 1e5)
+    _dense(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, scal, b)
+    return rate
+
+
+@njit(cache=True, nogil=True)
+def rhs_sparse(shape, c, M_d, inv_rest, rest_j, u, v, base, base_rate, rate_w, scal, E_idx,
+               E_val, E_cnt, j, b):  # pragma: no cover
+    """`rhs` with the loads R_n = base + S_j, R_{n+1} = base + S_{j+1}, S_j the entries
+    E_idx[j, :E_cnt[j]], E_val[...] (`cfcore.sparse_loads`): the dense pass reads base once,
+    the sources' entries are added after it; base_rate = sum rate_w |base|."""
+    w_new, w_old = scal[0], scal[1]
+    _dense(shape, c, M_d, inv_rest, rest_j, u, v, base, base, scal, b)
+    rest = inv_rest.shape[0]
+    rate = base_rate
+    for t in range(E_cnt[j + 1]):
+        p, q = E_idx[j + 1, t], E_val[j + 1, t]
+        rate += rate_w[p] * (abs(base[p] + q) - abs(base[p]))
+        b[p] += w_new * q * inv_rest[p % rest]
+    for t in range(E_cnt[j]):
+        p = E_idx[j, t]
+        b[p] += w_old * E_val[j, t] * inv_rest[p % rest]
+    return rate
+
+
+@njit(cache=True, nogil=True)
+def _dense(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, scal, b):  # pragma: no cover
+    """b of `rhs` without the rate. Along the last axis the interior points take one
+    branch-free loop (neighbours and weights fixed per line)."""
+    w_new, w_old, c_v = scal[0], scal[1], scal[2]
+    m0, m1, m2 = shape[0], shape[1], shape[2]
+    s0, s1 = m1 * m2, m2
     for i in range(m0):
         w0, e0, lo0, up0, h0, g0 = _ends(i, m0, s0)
         for j in range(m1):
@@ -173,7 +199,6 @@ def rhs(shape, c, M_d, inv_rest, rest_j, u, v, R_n, R_new, rate_w, scal,
             rj = j * rest_j
             _line(u, v, R_n, R_new, M_d, inv_rest[rj + 1:rj + m2 - 1], b, base + 1, m2 - 2,
                   (lo0, up0, lo1, up1), (diag, a0l, a0u, a1l, a1u, a2), w_new, w_old, c_v)
-    return rate
 
 
 @njit(cache=True, nogil=True)

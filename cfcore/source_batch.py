@@ -35,6 +35,8 @@ POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
 SPAN = 2.0
 _NO_CELLS = np.zeros((0, 2))
 _NO_SCALE = np.zeros(0)
+_NO_OUT = np.zeros((0, 0))
+_NO_ENTRIES = (np.zeros((0, 0), dtype=np.int64), np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
 
 
 def positions(s: Source, times: np.ndarray) -> np.ndarray:
@@ -84,12 +86,20 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
 
 
 def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
-            scale: np.ndarray | None, out: np.ndarray) -> None:
-    """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows]."""
+            scale: np.ndarray | None, out: np.ndarray, entries: tuple = ()) -> None:
+    """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows] (or
+    store them as `entries`, `sparse_rows`)."""
     dim = ev.dim
     c = positions(s, times)[:, :dim]
     hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
     reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+    for j, end, cand in _groups(ev, c, reach):
+        _group(ev, s, c[j:end], cand, reach, hard,
+               rows[j:end], None if scale is None else scale[j:end], out, entries)
+
+
+def _groups(ev: SourceEvaluator, c: np.ndarray, reach: float):
+    """(first, end, candidates) of the groups of consecutive centres (module doc)."""
     span = (SPAN if COMPILED else 0.5) * reach
     j = 0
     while j < len(c):
@@ -102,13 +112,44 @@ def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
         near = reach + (float(np.sqrt(d2[:end - j].max())) if COMPILED else span)
         cand = np.asarray(ev.tree.query_ball_point(anchor, near), dtype=np.intp)
         cand.sort()
-        _group(ev, s, c[j:end], cand, reach, hard,
-               rows[j:end], None if scale is None else scale[j:end], out)
+        yield j, end, cand
         j = end
 
 
+def sparse_applies(ev: SourceEvaluator) -> bool:
+    """True when `sparse_rows` serves: one moving source that the compiled rows evaluate."""
+    if not COMPILED or len(ev.sources) != 1:
+        return False
+    s = ev.sources[0]
+    if not s.moving or not _batches(ev, s):
+        return False
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    return not hard or ev.cells.lo.shape[1] in (2, 3)  # type: ignore[union-attr]
+
+
+def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
+    """(E_idx (m, cap), E_val (m, cap), E_cnt (m,)): the one source's heat input at each
+    time as entries (`sparse_applies`; `evaluate` would add the same into dense rows)."""
+    times = np.asarray(times, dtype=float)
+    s, f = ev.sources[0], ev.histories[0]
+    on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
+    cap = ev.points.shape[0] if len(on) else 1
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+    if len(on):
+        groups = list(_groups(ev, positions(s, times[on])[:, :ev.dim], reach))
+        cap = max(max(len(g[2]) for g in groups), 1)
+    E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
+         np.zeros(len(times), dtype=np.int64))
+    if len(on):
+        scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
+        _moving(ev, s, times[on], on, scale, _NO_OUT, E)
+    return E
+
+
 def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reach: float,
-           hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
+           hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray,
+           entries: tuple = ()) -> None:
     """One candidate set's steps: every (step, point) within reach at once (compiled,
     `cfcore.source_kernels`, where numba is present and the cells are 2D or 3D)."""
     from cfcore.sources import power_to_peak
@@ -120,7 +161,7 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
                               thickness=ev.thickness)
         target = np.full(len(c), q_max)
     if COMPILED and (not hard or ev.cells.lo.shape[1] in (2, 3)):  # type: ignore[union-attr]
-        _group_compiled(ev, s, c, cand, reach, hard, rows, scale, out, target)
+        _group_compiled(ev, s, c, cand, reach, hard, rows, scale, out, target, entries)
         return
     r2 = np.sum((ev.points[cand][None, :, :] - c[:, None, :]) ** 2, axis=2)  # (m, n_cand)
     step, col = np.nonzero(r2 <= reach**2)  # row-major: per step in the candidates' order
@@ -149,7 +190,7 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
 
 def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray,
                     reach: float, hard: bool, rows: np.ndarray, scale: np.ndarray | None,
-                    out: np.ndarray, target: np.ndarray) -> None:
+                    out: np.ndarray, target: np.ndarray, entries: tuple = ()) -> None:
     """`_group` by `source_kernels.group_rows`: no (steps x candidates) temporaries."""
     from cfcore import source_kernels as sk
     from cfcore.cell_sampling import _WQ, _XI
@@ -165,7 +206,14 @@ def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndar
                   np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float), lo,
                   hi, _XI, _WQ, ev.weights, target, ev.normalise,
                   _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64), out,
-                  empty)
+                  empty, *(entries or _NO_ENTRIES))
+    if entries:
+        for e in np.flatnonzero(empty):  # no point within reach: the nearest one's entry
+            _, near = ev.tree.query(c[e])
+            entries[0][rows[e], 0] = near
+            entries[1][rows[e], 0] = target[e] if scale is None else target[e] * scale[e]
+            entries[2][rows[e]] = 1
+        return
     _nearest(ev, c, np.flatnonzero(empty), target, rows, scale, out)
 
 

@@ -30,10 +30,28 @@ POINT_EXP, POINT_ONE, CELL = 0, 1, 2
 
 
 @njit(cache=True, nogil=True)
+def _value(kind, uniform, radius, r2, r2s, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
+    """g of point i (squared distance r2) for a centre cen (module doc)."""
+    if kind == POINT_EXP:
+        return math.exp(-r2 / r2s)
+    if kind == POINT_ONE:
+        return 1.0
+    size = 1.0
+    for a in range(lo.shape[1]):
+        size *= hi[i, a] - lo[i, a]
+    if lo.shape[1] == 2:
+        return cell_2d(uniform, radius, cen, lo, hi, i, xi, wq, bp) / size
+    return cell_3d(uniform, radius, cen, lo, hi, i, xi, wq) / size
+
+
+@njit(cache=True, nogil=True)
 def group_rows(kind, uniform, radius, reach, pts, cand, c, lo, hi, xi, wq, weights, target,
-               renormalise, scale, rows, out, empty):  # pragma: no cover
-    """Add the rows of the module doc into out; empty[j] = True where no candidate is
-    within reach of c_j (nothing added: the caller puts T_j on the nearest point)."""
+               renormalise, scale, rows, out, empty, E_idx, E_val, E_cnt):  # pragma: no cover
+    """Add the rows of the module doc into out, or, when E_idx has rows, store them as
+    entries E_idx[row, :E_cnt[row]], E_val[...] (`cfcore.sparse_loads`); empty[j] = True
+    where no candidate is within reach of c_j (nothing added: the caller puts T_j on the
+    nearest point)."""
+    entries = E_idx.shape[0] > 0
     nc, d = cand.shape[0], c.shape[1]
     gw = np.empty(nc)
     sel = np.empty(nc, np.int64)
@@ -49,19 +67,8 @@ def group_rows(kind, uniform, radius, reach, pts, cand, c, lo, hi, xi, wq, weigh
                 r2 += (pts[i, a] - cen[a]) ** 2
             if not r2 <= reach2:
                 continue
-            if kind == POINT_EXP:
-                g = math.exp(-r2 / r2s)
-            elif kind == POINT_ONE:
-                g = 1.0
-            else:
-                size = 1.0
-                for a in range(lo.shape[1]):
-                    size *= hi[i, a] - lo[i, a]
-                if lo.shape[1] == 2:
-                    g = cell_2d(uniform, radius, cen, lo, hi, i, xi, wq, bp) / size
-                else:
-                    g = cell_3d(uniform, radius, cen, lo, hi, i, xi, wq) / size
-            val = g * weights[i]
+            val = _value(kind, uniform, radius, r2, r2s, cen, lo, hi, i, xi, wq, bp) \
+                * weights[i]
             gw[count] = val
             sel[count] = i
             count += 1
@@ -74,4 +81,9 @@ def group_rows(kind, uniform, radius, reach, pts, cand, c, lo, hi, xi, wq, weigh
             q = target[j] * gw[t] / total if renormalise else target[j] * gw[t]
             if scale.shape[0]:
                 q *= scale[j]
-            out[row, sel[t]] += q
+            if entries:
+                E_idx[row, t], E_val[row, t] = sel[t], q
+            else:
+                out[row, sel[t]] += q
+        if entries:
+            E_cnt[row] = count

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore import lattice_step, load_batch
+from cfcore import lattice_step, load_batch, sparse_loads
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve, band_solve
 from cfcore.divergence import StepGuard
@@ -124,6 +124,22 @@ def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes
     return m
 
 
+def lattice_sparse_chunk(p, ls, base, base_rate, E, u, v, G, rate_w, gp, rates, big,
+                         probe_parts, probes, j0) -> int:
+    """`lattice_chunk` with the loads as base + entries (`cfcore.sparse_loads`)."""
+    E_idx, E_val, E_cnt = E
+    m = E_cnt.shape[0] - 1
+    for j in range(j0, m):
+        rate = lattice_step.rhs_sparse(ls.shape, ls.c, ls.M_d, ls.inv_rest, ls.rest_j, u, v,
+                                       base, base_rate, rate_w, p.scal, E_idx, E_val, E_cnt,
+                                       j, p.b)
+        y = ls.solve.core(p.b)
+        biggest = lattice_step.update(y, u, v, p.scal)
+        if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
+            return j
+    return m
+
+
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
     """True when the chunked loop serves: a fused step (compiled kernels, no algebraic rows)
     and no per-step hook; the whole step is compiled when the inner solve is banded."""
@@ -147,6 +163,9 @@ class CompiledLoop:
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
         self.lattice = _lattice(stepper) if self.parts is None else None
+        self.sparse = sparse_loads.prepare(stepper, system) if self.lattice else None
+        if self.sparse is not None:
+            self.base_rate = kern.weighted_abs_sum(guard.rate_w, self.sparse.base)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
 
@@ -154,6 +173,10 @@ class CompiledLoop:
     def _probe_parts(rec: Recorder) -> tuple:
         if not rec.n_probe:
             return _NO_PROBES
+        if not rec.probe_c and not len(rec.c):  # no constrained columns: n_probe empty
+            # rows without the scipy constructions (0.1 ms a run)
+            return rec.P_f.parts + (kern.indices(np.zeros(rec.n_probe + 1, np.int64)),
+                                    _NO_PROBES[4], _NO_PROBES[5])
         Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
         # the constrained columns act on the g rows: only those inside the probe matrix
         c_cols = np.flatnonzero(rec.c_in)
@@ -183,9 +206,26 @@ class CompiledLoop:
                                              Rs[1:])
         return Rs, G
 
+    def _sparse_rows(self, t0: float, dt: float, k: int, end: int, power: np.ndarray):
+        """The chunk's loads at t_{k-1} .. t_end as `cfcore.sparse_loads` entries."""
+        assert self.sparse is not None
+        times = t0 + (k - 1 + np.arange(end - k + 2)) * dt  # the dense rows' time values
+        E_idx, E_val, E_cnt, P = self.sparse.rows(times)
+        power[k:end + 1] = P[1:]
+        return E_idx, E_val, E_cnt
+
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
-        Rs, G = self._loads(t0, dt, k, end, R, power)
         m = end - k + 1
+        sparse = self.sparse
+        if sparse is not None:
+            E = self._sparse_rows(t0, dt, k, end, power)
+            G = np.zeros((m, 0))
+
+            def row(i: int) -> np.ndarray:
+                return sparse.dense(E[0], E[1], E[2], i)
+        else:
+            Rs, G = self._loads(t0, dt, k, end, R, power)
+            row = Rs.__getitem__
         rates = np.empty(m + 1)
         rates[0] = rate
         big = np.empty(m)
@@ -194,7 +234,11 @@ class CompiledLoop:
         hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
-            if self.lattice is not None:
+            if sparse is not None:
+                j = lattice_sparse_chunk(p, self.lattice, sparse.base, self.base_rate, E, u, v,
+                                         G, self.guard.rate_w, state, rates, big,
+                                         self.probe_parts, probes, j)
+            elif self.lattice is not None:
                 j = lattice_chunk(p, self.lattice, u, v, Rs, G, self.guard.rate_w, state, rates,
                                   big, self.probe_parts, probes, j)
             elif b is None:
@@ -208,11 +252,15 @@ class CompiledLoop:
                 self.guard.recent = (hist + [float(x) for x in big[:j]])[-3:]
                 self.guard.unpack(state, float(rates[j + 1]))
                 self.guard.check(k + j, t0 + (k + j) * dt, u, float(big[j]),
-                                 float(rates[j + 1]), Rs[j + 1])
+                                 float(rates[j + 1]), row(j + 1))
                 j += 1
         self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
-        return Rs[m].copy(), float(rates[m])
+        if sparse is None:
+            return Rs[m].copy(), float(rates[m])
+        last = row(m)  # a new array
+        self.st.last_g, self.st.last_load = G[m - 1], last
+        return last, float(rates[m])
 
 
 def chunk_loads(st: GS4Stepper, system: FirstOrderSystem, t0: float, dt: float, k: int,

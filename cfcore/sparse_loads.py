@@ -1,0 +1,74 @@
+"""A chunk's loads as a fixed vector plus one moving source's entries: F(t_j) = F_0 + S_j.
+
+The dense loads of `cfcore.load_batch` cost four passes over every unknown a step besides the
+source itself: setting F_0, the power's row sum, and reading R_n and R_{n+1} in the
+right-hand side (and its guard rate), though a moving source touches a few hundred points
+(the 1e5 square path: ~700 of 99856). Where the load is `TimedLoad` with no timed terms,
+every unknown free and one volumetric source evaluated by `cfcore.source_kernels`, the
+chunk holds S_j as padded rows of (index, value) pairs instead, and
+
+    P_j = P(F_0) + sum_{i in S_j, i < n_T} S_ji        (the power, linear in F)
+
+(`cfcore.lattice_step.rhs_sparse` adds the entries to the right-hand side). The entries are
+those the dense rows hold, summed in another order: round-off
+(tests/cfcore/test_sparse_loads.py).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from cfcore import source_batch
+from cfcore.load_batch import TimedLoad
+
+if TYPE_CHECKING:
+    from cfcore.march import GS4Stepper
+    from cfcore.protocols import FirstOrderSystem
+    from cfcore.sources import SourceEvaluator
+
+
+@dataclass
+class SparseLoads:
+    """F_0, its power and guard rate, and the evaluator of the one source."""
+
+    base: np.ndarray
+    base_power: float
+    ev: SourceEvaluator
+    n_T: int
+
+    def rows(self, times: np.ndarray):
+        """(E_idx, E_val, E_cnt, P): the source's entries at each time and the powers."""
+        E_idx, E_val, E_cnt = source_batch.sparse_rows(self.ev, times)
+        P = np.full(len(times), self.base_power)
+        for j in range(len(times)):
+            k = E_cnt[j]
+            inT = E_idx[j, :k] < self.n_T
+            P[j] += E_val[j, :k][inT].sum()
+        return E_idx, E_val, E_cnt, P
+
+    def dense(self, E_idx: np.ndarray, E_val: np.ndarray, E_cnt: np.ndarray,
+              j: int) -> np.ndarray:
+        """F(t_j) as a full vector (for the guard's checks and `last_load`)."""
+        out = self.base.copy()
+        np.add.at(out, E_idx[j, :E_cnt[j]], E_val[j, :E_cnt[j]])
+        return out
+
+
+def prepare(stepper: GS4Stepper, system: FirstOrderSystem) -> SparseLoads | None:
+    """The sparse loads of the system, or None where the dense ones serve (module doc)."""
+    load = system.load
+    if not stepper.all_free or type(load) is not TimedLoad or load.terms:
+        return None
+    from cfcore.sources import SourceEvaluator
+
+    ev = load.source
+    if not isinstance(ev, SourceEvaluator) or not source_batch.sparse_applies(ev):
+        return None
+    many = getattr(system, "power_of_loads", None)
+    if many is None:
+        return None
+    base = np.ascontiguousarray(load.base, dtype=float)
+    return SparseLoads(base, float(np.asarray(many(base[None, :]))[0]), ev, int(system.n_T))
