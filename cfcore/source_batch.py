@@ -86,14 +86,13 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
 
 
 def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
-            scale: np.ndarray | None, out: np.ndarray, entries: tuple = ()) -> None:
+            scale: np.ndarray | None, out: np.ndarray, entries: tuple = (),
+            groups: list | None = None) -> None:
     """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows] (or
-    store them as `entries`, `sparse_rows`)."""
-    dim = ev.dim
-    c = positions(s, times)[:, :dim]
-    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
-    reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
-    for j, end, cand in _groups(ev, c, reach):
+    store them as `entries`, `sparse_rows`; `groups`: those of `_groups`, when known)."""
+    c = positions(s, times)[:, :ev.dim]
+    hard, reach = _reach(ev, s)
+    for j, end, cand in (groups if groups is not None else _groups(ev, c, reach)):
         _group(ev, s, c[j:end], cand, reach, hard,
                rows[j:end], None if scale is None else scale[j:end], out, entries)
 
@@ -133,18 +132,21 @@ def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
     times = np.asarray(times, dtype=float)
     s, f = ev.sources[0], ev.histories[0]
     on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
-    cap = ev.points.shape[0] if len(on) else 1
-    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
-    reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
-    if len(on):
-        groups = list(_groups(ev, positions(s, times[on])[:, :ev.dim], reach))
-        cap = max(max(len(g[2]) for g in groups), 1)
+    groups = list(_groups(ev, positions(s, times[on])[:, :ev.dim], _reach(ev, s)[1]))
+    cap = max([len(g[2]) for g in groups] + [1])  # a row holds at most its candidates
     E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
          np.zeros(len(times), dtype=np.int64))
     if len(on):
         scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
-        _moving(ev, s, times[on], on, scale, _NO_OUT, E)
+        _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups)
     return E
+
+
+def _reach(ev: SourceEvaluator, s: Source) -> tuple[bool, float]:
+    """(cell averaged, the distance within which a point's value is nonzero): the source's
+    reach, plus the cells' pad where a hard-edged profile is averaged over them."""
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    return hard, s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
 
 
 def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reach: float,

@@ -30,12 +30,8 @@ POINT_EXP, POINT_ONE, CELL = 0, 1, 2
 
 
 @njit(cache=True, nogil=True)
-def _value(kind, uniform, radius, r2, r2s, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
-    """g of point i (squared distance r2) for a centre cen (module doc)."""
-    if kind == POINT_EXP:
-        return math.exp(-r2 / r2s)
-    if kind == POINT_ONE:
-        return 1.0
+def _cell(uniform, radius, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
+    """The mean of g over cell i for a centre cen (`cfcore.cell_kernels`)."""
     size = 1.0
     for a in range(lo.shape[1]):
         size *= hi[i, a] - lo[i, a]
@@ -51,39 +47,47 @@ def group_rows(kind, uniform, radius, reach, pts, cand, c, lo, hi, xi, wq, weigh
     entries E_idx[row, :E_cnt[row]], E_val[...] (`cfcore.sparse_loads`); empty[j] = True
     where no candidate is within reach of c_j (nothing added: the caller puts T_j on the
     nearest point)."""
-    entries = E_idx.shape[0] > 0
     nc, d = cand.shape[0], c.shape[1]
     gw = np.empty(nc)
     sel = np.empty(nc, np.int64)
     bp = np.empty(8)
     reach2, r2s = reach * reach, radius * radius
     for j in range(c.shape[0]):
-        cen = c[j]
         count, total = 0, 0.0
         for t in range(nc):
             i = cand[t]
             r2 = 0.0
             for a in range(d):
-                r2 += (pts[i, a] - cen[a]) ** 2
+                r2 += (pts[i, a] - c[j, a]) ** 2
             if not r2 <= reach2:
                 continue
-            val = _value(kind, uniform, radius, r2, r2s, cen, lo, hi, i, xi, wq, bp) \
-                * weights[i]
+            if kind == CELL:  # the exp and the 1 inline (a call per point was 4x slower)
+                g = _cell(uniform, radius, c[j], lo, hi, i, xi, wq, bp)
+            else:
+                g = math.exp(-r2 / r2s) if kind == POINT_EXP else 1.0
+            val = g * weights[i]
             gw[count] = val
             sel[count] = i
             count += 1
             total += val
         empty[j] = renormalise and not total > 0.0
-        if empty[j]:
-            continue
-        row = rows[j]
-        for t in range(count):
-            q = target[j] * gw[t] / total if renormalise else target[j] * gw[t]
-            if scale.shape[0]:
-                q *= scale[j]
-            if entries:
-                E_idx[row, t], E_val[row, t] = sel[t], q
-            else:
-                out[row, sel[t]] += q
+        if not empty[j]:
+            _emit(j, rows[j], count, total, gw, sel, target, renormalise, scale, out, E_idx,
+                  E_val, E_cnt)
+
+
+@njit(cache=True, nogil=True)
+def _emit(j, row, count, total, gw, sel, target, renormalise, scale, out, E_idx, E_val,
+          E_cnt):  # pragma: no cover
+    """Step j's values q into out[row] or its entries (`group_rows`)."""
+    entries = E_idx.shape[0] > 0
+    for t in range(count):
+        q = target[j] * gw[t] / total if renormalise else target[j] * gw[t]
+        if scale.shape[0]:
+            q *= scale[j]
         if entries:
-            E_cnt[row] = count
+            E_idx[row, t], E_val[row, t] = sel[t], q
+        else:
+            out[row, sel[t]] += q
+    if entries:
+        E_cnt[row] = count
