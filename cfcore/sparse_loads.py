@@ -49,6 +49,14 @@ class SparseLoads:
             P[j] += E_val[j, :k][inT].sum()
         return E_idx, E_val, E_cnt, P
 
+    def chunk(self, t0: float, dt: float, k: int, end: int, power: np.ndarray):
+        """(E_idx, E_val, E_cnt) at t_{k-1} .. t_end, the powers of steps k..end into
+        power[k:end + 1]."""
+        times = t0 + (k - 1 + np.arange(end - k + 2)) * dt  # the dense rows' time values
+        E_idx, E_val, E_cnt, P = self.rows(times)
+        power[k:end + 1] = P[1:]
+        return E_idx, E_val, E_cnt
+
     def dense(self, E_idx: np.ndarray, E_val: np.ndarray, E_cnt: np.ndarray,
               j: int) -> np.ndarray:
         """F(t_j) as a full vector (for the guard's checks and `last_load`)."""

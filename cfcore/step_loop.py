@@ -162,7 +162,7 @@ class CompiledLoop:
         inner = stepper.solve.inner
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
-        self.lattice = _lattice(stepper) if self.parts is None else None
+        self.lattice = lattice_step.of(stepper) if self.parts is None else None
         self.sparse = sparse_loads.prepare(stepper, system) if self.lattice else None
         if self.sparse is not None:
             self.base_rate = kern.weighted_abs_sum(guard.rate_w, self.sparse.base)
@@ -206,19 +206,11 @@ class CompiledLoop:
                                              Rs[1:])
         return Rs, G
 
-    def _sparse_rows(self, t0: float, dt: float, k: int, end: int, power: np.ndarray):
-        """The chunk's loads at t_{k-1} .. t_end as `cfcore.sparse_loads` entries."""
-        assert self.sparse is not None
-        times = t0 + (k - 1 + np.arange(end - k + 2)) * dt  # the dense rows' time values
-        E_idx, E_val, E_cnt, P = self.sparse.rows(times)
-        power[k:end + 1] = P[1:]
-        return E_idx, E_val, E_cnt
-
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
         m = end - k + 1
         sparse = self.sparse
         if sparse is not None:
-            E = self._sparse_rows(t0, dt, k, end, power)
+            E = sparse.chunk(t0, dt, k, end, power)
             G = np.zeros((m, 0))
 
             def row(i: int) -> np.ndarray:
@@ -323,14 +315,6 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
                 on_step(k + j, steps)
         R = R.copy()  # a row of the load buffer, which the next chunk overwrites
         k = end + 1
-
-
-def _lattice(stepper: GS4Stepper) -> lattice_step.LatticeStep | None:
-    """The stepper's stencil step (`cfcore.lattice_step.prepare`), prepared once and kept on
-    the stepper with its factor (an operator's, not a run's, preparation: 4 ms at 1e6)."""
-    if not hasattr(stepper, "_lattice_step"):
-        stepper._lattice_step = lattice_step.prepare(stepper)  # type: ignore[attr-defined]
-    return stepper._lattice_step  # type: ignore[attr-defined]
 
 
 def _cap(n: int, fewest: int) -> int:

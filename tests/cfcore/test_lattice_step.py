@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cfcore import lattice_step, step_loop
+from cfcore import lattice_step
 from cfcore import step_kernels as kern
 from cfcore.catalogue import SceneCatalogue
 from cfcore.lattice_solve import lattice_form
@@ -82,7 +82,7 @@ def test_stencil_march_equals_csr_march(case):
                          stepper=stepper)
 
     fast = march()
-    assert step_loop._lattice(stepper) is not None
+    assert lattice_step.of(stepper) is not None
     stepper._lattice_step = None  # the CSR step of cfcore.step_kernels
     ref = march()
     scale = np.abs(ref.states[-1]).max()

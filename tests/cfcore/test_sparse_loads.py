@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cfcore import source_batch, sparse_loads, step_loop
+from cfcore import lattice_step, source_batch, sparse_loads
 from cfcore import step_kernels as kern
 from cfcore.march import GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
@@ -81,7 +81,7 @@ def test_sparse_march_equals_dense_march(case, monkeypatch):
     fast = march()
     monkeypatch.setattr(sparse_loads, "prepare", lambda *a: None)
     ref = march()
-    assert step_loop._lattice(stepper) is not None
+    assert lattice_step.of(stepper) is not None
     scale = np.abs(ref.states[-1]).max()
     err = max(np.abs(a - b).max() for a, b in zip(fast.states, ref.states)) / scale
     assert err <= RTOL, f"{case}: states differ by {err:.3g} x max |T|"
