@@ -41,9 +41,10 @@ class LatticeStep:
 def of(stepper) -> LatticeStep | None:
     """The stepper's stencil step (`prepare`), prepared once and kept on the stepper with
     its factor (an operator's, not a run's, preparation: 5 ms at 1e5 unknowns)."""
-    if not hasattr(stepper, "_lattice_step"):
-        stepper._lattice_step = prepare(stepper)
-    return stepper._lattice_step
+    kept = getattr(stepper, "_lattice_step", None)
+    if kept is None or kept[0] is not stepper.solve:  # `with_dt` copies: another solve
+        kept = stepper._lattice_step = (stepper.solve, prepare(stepper))
+    return kept[1]
 
 
 def prepare(stepper) -> LatticeStep | None:

@@ -83,7 +83,7 @@ def test_stencil_march_equals_csr_march(case):
 
     fast = march()
     assert lattice_step.of(stepper) is not None
-    stepper._lattice_step = None  # the CSR step of cfcore.step_kernels
+    stepper._lattice_step = (stepper.solve, None)  # the CSR step of cfcore.step_kernels
     ref = march()
     scale = np.abs(ref.states[-1]).max()
     err = max(np.abs(a - b).max() for a, b in zip(fast.states, ref.states)) / scale
@@ -100,3 +100,21 @@ def test_not_a_kronecker_sum_is_refused():
     assert lattice_form(K.tocsr(), positive=False) is None
     assert lattice_form(stepper.K_ff, positive=False) is not None
     assert lattice_form(stepper.K_ff) is None, "K has c_0 = 0: refused as the solve's S"
+
+
+def test_a_stepper_at_another_dt_has_its_own_stencil_step():
+    """`GS4Stepper.with_dt` copies the stepper: the kept stencil step (and its solve) must
+    not serve the copy, whose effective matrix differs."""
+    sc, d, system, scheme, stepper = _case(2, 24)
+    steps = 12
+    first = lattice_step.of(stepper)
+    other = stepper.with_dt(0.5 * sc.time.dt)
+    ls = lattice_step.of(other)
+    assert ls is not None and ls.solve is other.solve.inner is not first.solve
+    fresh = GS4Stepper(system, scheme, 0.5 * sc.time.dt, solver="lattice", steps=steps)
+    a = integrate(system, scheme, 0.5 * sc.time.dt, steps, d.initial_T, output_steps=[steps],
+                  stepper=other)
+    b = integrate(system, scheme, 0.5 * sc.time.dt, steps, d.initial_T, output_steps=[steps],
+                  stepper=fresh)
+    err = np.abs(a.states[-1] - b.states[-1]).max() / np.abs(b.states[-1]).max()
+    assert err <= RTOL, err
