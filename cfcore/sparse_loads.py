@@ -42,11 +42,8 @@ class SparseLoads:
     def rows(self, times: np.ndarray):
         """(E_idx, E_val, E_cnt, P): the source's entries at each time and the powers."""
         E_idx, E_val, E_cnt = source_batch.sparse_rows(self.ev, times)
-        P = np.full(len(times), self.base_power)
-        for j in range(len(times)):
-            k = E_cnt[j]
-            inT = E_idx[j, :k] < self.n_T
-            P[j] += E_val[j, :k][inT].sum()
+        used = (np.arange(E_idx.shape[1]) < E_cnt[:, None]) & (E_idx < self.n_T)
+        P = self.base_power + np.where(used, E_val, 0.0).sum(axis=1)
         return E_idx, E_val, E_cnt, P
 
     def chunk(self, t0: float, dt: float, k: int, end: int, power: np.ndarray):

@@ -42,6 +42,9 @@ CHUNK_VALUES = 1 << 16
 # ~0.4 ms: 16 steps instead of 8 took the 1e4 plate from 453 to 399 us a step, measured),
 # and most steps whose loads the step-by-step loop batches
 PY_CHUNK = (16, 256)
+# steps a chunk of sparse loads holds (`cfcore.sparse_loads`: no dense rows to keep in cache;
+# the Python around a chunk, ~0.2 ms, then once for the bench's 50 steps at 1e4 points)
+SPARSE_CHUNK = 64
 VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
 
 
@@ -188,7 +191,7 @@ class CompiledLoop:
         """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
         k = 1
         nf = len(u)
-        cap = _cap(nf + 1, PY_CHUNK[0])
+        cap = _cap(nf + 1, PY_CHUNK[0]) if self.sparse is None else SPARSE_CHUNK
         state = self.guard.packed(dt)
         while k <= steps:
             end = min(self.rec.next_output(k, steps), k + cap - 1)
