@@ -66,7 +66,7 @@ def after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big, probe_
     return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")  # inside the banded loop: no call a step
 def finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):  # pragma: no cover
     """The guard's bound, the trigger and the probes of step j after u, v were advanced."""
     Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
