@@ -8,12 +8,15 @@ w_a = (1/2, 1, ..., 1, 1/2) and x = u_n + L4W1 dt v_n
     r_p = W1 R_{n+1,p} + (1-W1) R_{n,p} - M_p v_p - (K x)_p          (thesis eq. (33))
 
 is one pass over u, v, the two loads and M: the CSR product reads 12 bytes a stored entry
-besides (60 of the ~100 MB a step of the 1e6 plate) and `cfcore.step_kernels.rhs_reduced`
-makes two more passes (x, then the copy r -> b). It serves when nothing is condensed or
-permuted (the Fourier step), M is diagonal and K is recognised as a Kronecker sum to
-`lattice_solve.MATCH_RTOL`; the update after the solve is then u += L4 dt v + L5 dt y,
-v += y with y the solve's result itself. The stencil sums in another order than the CSR
-product: both agree to round-off (tests/cfcore/test_lattice_step.py).
+besides and `cfcore.step_kernels.rhs_reduced` makes two more passes (x, then the copy
+r -> b): 329 against 643 us at 1e5 unknowns (measured). The pass writes the lattice
+solve's input W_rest^-1 r, flushed (`LatticeSolve.__call__`'s first pass), and the update
+u += L4 dt v + L5 dt y, v += y flushes y (its last pass), so `LatticeSolve.core` is all
+that runs between them. `rhs_sparse` takes the loads as F_0 plus a source's entries
+(`cfcore.sparse_loads`). It serves 2D and 3D lattices when nothing is condensed or permuted
+(the Fourier step), M is diagonal and K is recognised as a Kronecker sum to
+`lattice_solve.MATCH_RTOL`. The stencil sums in another order than the CSR product: both
+agree to round-off (tests/cfcore/test_lattice_step.py).
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ class LatticeStep:
 
 def of(stepper) -> LatticeStep | None:
     """The stepper's stencil step (`prepare`), prepared once and kept on the stepper with
-    its factor (an operator's, not a run's, preparation: 5 ms at 1e5 unknowns)."""
+    its factor (an operator's, not a run's, preparation: 0.7, 8.7 and 228 ms at 1e4, 1e5
+    and 1e6 unknowns, measured)."""
     kept = getattr(stepper, "_lattice_step", None)
     if kept is None or kept[0] is not stepper.solve:  # `with_dt` copies: another solve
         kept = stepper._lattice_step = (stepper.solve, prepare(stepper))
@@ -64,7 +68,7 @@ def prepare(stepper) -> LatticeStep | None:
                             and np.array_equal(parts.perm, np.arange(nb))):
         return None
     form = lattice_form(stepper.K_ff, positive=False)
-    if form is None or form.shape != inner.form.shape:
+    if form is None or form.shape != inner.form.shape or len(form.shape) == 1:
         return None
     pad = 3 - len(form.shape)
     shape = np.array((1,) * pad + form.shape, dtype=np.int64)

@@ -7,9 +7,10 @@ body's share of the power (erratum E6),
     P_i(t_j) = P_body(c_j) g(x_i - c_j) w_i / sum_k g(x_k - c_j) w_k,
 
 about 300 us of Python a step on the 1e4-particle square path (measured), twice its lattice
-solve. Here the steps of a chunk share one candidate set while their centres stay within half
-a reach of the first (the per-step anchor rule of `SourceEvaluator._within`), every
-(step, point) pair within reach is evaluated in one array and the rows are renormalised by
+solve. Here the steps of a chunk share one candidate set (the points within reach of the
+first centre plus the group's largest distance from it) while their centres stay within
+SPAN reach of the first, every (step, point) pair within reach is evaluated in one compiled
+loop (`cfcore.source_kernels`; numpy arrays without numba) and the rows are renormalised by
 a segmented sum. A still source's cached distribution is scaled per row. What this module
 does not batch (goldak, the cylindrical and expression profiles, dual cells of clouds) is
 evaluated step by step as before. Both ways agree to round-off (the row sums are summed in
@@ -29,9 +30,10 @@ if TYPE_CHECKING:
     from cfcore.sources import SourceEvaluator
 
 POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
-# the steps of a group stay within SPAN reach of its first centre: the compiled rows test
-# every candidate cheaply, and one group (one tree query, one call) a chunk instead of one
-# every 0.5 reach (8 steps on the 1e4 square path) took the loads from 41 to N us a step
+# the steps of a group stay within SPAN reach of its first centre (the numpy path: 0.5, its
+# (steps x candidates) temporaries grow with the span): the compiled rows test a candidate
+# in ~4 ns (16 steps x 353 candidates in 23 us, point-sampled, measured), so one tree query
+# and one call serve a 16-step chunk of the 1e4 square path
 SPAN = 2.0
 _NO_CELLS = np.zeros((0, 2))
 _NO_SCALE = np.zeros(0)

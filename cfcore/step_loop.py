@@ -14,7 +14,9 @@ between two compiled calls (`solve_chunk`). A step whose load rate is not finite
 max |u| passes the guard's global trigger returns to Python, which runs `StepGuard.check` on
 it (raising or resuming), so the checks are those of the step-by-step loop (`python_loop`,
 kept for per-step hooks and algebraic rows). At 401 unknowns the step-by-step loop spent
-20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step.
+20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step. A
+lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice_step`) and,
+with one moving source, its loads as entries (`cfcore.sparse_loads`).
 """
 
 from __future__ import annotations
@@ -42,8 +44,8 @@ CHUNK_VALUES = 1 << 16
 # ~0.4 ms: 16 steps instead of 8 took the 1e4 plate from 453 to 399 us a step, measured),
 # and most steps whose loads the step-by-step loop batches
 PY_CHUNK = (16, 256)
-# steps a chunk of sparse loads holds (`cfcore.sparse_loads`: no dense rows to keep in cache;
-# the Python around a chunk, ~0.2 ms, then once for the bench's 50 steps at 1e4 points)
+# steps a chunk of sparse loads holds (`cfcore.sparse_loads`: no dense rows to keep in
+# cache; the entries of 17 rows took 34-40 us a step at 1e4 points, of 51 rows 33)
 SPARSE_CHUNK = 64
 VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
 
