@@ -47,7 +47,12 @@ class Recorder:
             P = sp.csr_matrix(probe_matrix)
             f, c = self.f, self.c
             self.c_in = c < P.shape[1]
-            self.P_f = kern.FastCSR(P[:, f[f < P.shape[1]]])
+            if len(c):
+                self.P_f = kern.FastCSR(P[:, f[f < P.shape[1]]])
+            else:  # f is every column in order: P itself (the column gather was 0.4 ms
+                P_f = P.copy()  # of a 1e5-unknown march's set-up, measured)
+                P_f.sum_duplicates()
+                self.P_f = kern.FastCSR(P_f)
             self.P_c = kern.FastCSR(P[:, c[self.c_in]])
             self.n_fp = int(np.count_nonzero(f < P.shape[1]))
             self.probe_c = self.P_c.A.nnz > 0

@@ -99,3 +99,22 @@ def test_two_sources_or_timed_terms_stay_dense():
                          solver="lattice", steps=10)
     assert not source_batch.sparse_applies(system.load.source)
     assert sparse_loads.prepare(stepper, system) is None
+
+
+def test_probes_are_the_probe_matrix_times_the_state():
+    """The recorder's probe rows (P itself when nothing is constrained) against P T_k, P
+    the four points nearest the source's path (their values are not round-off)."""
+    import scipy.sparse as sp
+
+    sc, d, system, scheme, stepper = _setup("square path 2D")
+    steps = 12
+    start = np.asarray(sc.sources[0].position)
+    near = np.argsort(np.sum((d.points - start) ** 2, axis=1))[:4]
+    P = sp.csr_matrix((np.full(4, 0.25), (np.array([0, 1, 2, 2]), near)),
+                      shape=(3, stepper.n))
+    tr = integrate(system, scheme, sc.time.dt, steps, d.initial_T, output_steps=None,
+                   probe_matrix=P, stepper=stepper)
+    expected = np.array([P @ u for u in tr.states])
+    assert len(stepper.c) == 0 and np.abs(expected).max() > 0.1 * np.abs(tr.states[-1]).max()
+    err = np.abs(tr.probes - expected).max()
+    assert err <= RTOL * np.abs(expected).max(), err
