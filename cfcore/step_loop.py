@@ -139,10 +139,18 @@ def lattice_sparse_chunk(p, ls, base, base_rate, E, u, v, G, rate_w, gp, rates, 
                                        base, base_rate, rate_w, p.scal, E_idx, E_val, E_cnt,
                                        j, p.b)
         y = ls.solve.core(p.b)
-        biggest = lattice_step.update(y, u, v, p.scal)
-        if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
+        if not update_finish(y, u, v, p.scal, G, gp, rates, big, probe_parts, probes, j,
+                             rate):
             return j
     return m
+
+
+@njit(cache=True, nogil=True)
+def update_finish(y, u, v, scal, G, gp, rates, big, probe_parts, probes, j,
+                  rate):  # pragma: no cover
+    """`lattice_step.update` and `finish` in one compiled call (one dispatch a step)."""
+    biggest = lattice_step.update(y, u, v, scal)
+    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
 
 
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
