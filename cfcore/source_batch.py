@@ -7,9 +7,10 @@ body's share of the power (erratum E6),
     P_i(t_j) = P_body(c_j) g(x_i - c_j) w_i / sum_k g(x_k - c_j) w_k,
 
 about 300 us of Python a step on the 1e4-particle square path (measured), twice its lattice
-solve. Here the steps of a chunk share one candidate set while their centres stay within half
-a reach of the first (the per-step anchor rule of `SourceEvaluator._within`), every
-(step, point) pair within reach is evaluated in one array and the rows are renormalised by
+solve. Here the steps of a chunk share one candidate set (the points within reach of the
+first centre plus the group's largest distance from it) while their centres stay within
+SPAN reach of the first, every (step, point) pair within reach is evaluated in one compiled
+loop (`cfcore.source_kernels`; numpy arrays without numba) and the rows are renormalised by
 a segmented sum. A still source's cached distribution is scaled per row. What this module
 does not batch (goldak, the cylindrical and expression profiles, dual cells of clouds) is
 evaluated step by step as before. Both ways agree to round-off (the row sums are summed in
@@ -22,13 +23,22 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore.cell_sampling import HARD_EDGED, LatticeCells
+from cfcore.cell_sampling import COMPILED, HARD_EDGED, LatticeCells
 
 if TYPE_CHECKING:
     from cfcore.scene import Source
     from cfcore.sources import SourceEvaluator
 
 POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
+# the steps of a group stay within SPAN reach of its first centre (the numpy path: 0.5, its
+# (steps x candidates) temporaries grow with the span): the compiled rows test a candidate
+# in ~4 ns (16 steps x 353 candidates in 23 us, point-sampled, measured), so one tree query
+# and one call serve a 16-step chunk of the 1e4 square path
+SPAN = 2.0
+_NO_CELLS = np.zeros((0, 2))
+_NO_SCALE = np.zeros(0)
+_NO_OUT = np.zeros((0, 0))
+_NO_ENTRIES = (np.zeros((0, 0), dtype=np.int64), np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
 
 
 def positions(s: Source, times: np.ndarray) -> np.ndarray:
@@ -56,7 +66,7 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
     """out[j] += ev(t_j) for every time (out: (m, N), any strides)."""
     times = np.asarray(times, dtype=float)
     for i, s in enumerate(ev.sources):
-        on = np.flatnonzero([s.active(float(t)) for t in times])
+        on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))  # `Source.active`
         if not on.size:
             continue
         f = ev.histories[i]
@@ -78,29 +88,85 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
 
 
 def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
-            scale: np.ndarray | None, out: np.ndarray) -> None:
-    """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows]."""
-    dim = ev.dim
-    c = positions(s, times)[:, :dim]
-    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
-    reach = s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+            scale: np.ndarray | None, out: np.ndarray, entries: tuple = (),
+            groups: list | None = None) -> None:
+    """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows] (or
+    store them as `entries`, `sparse_rows`; `groups`: those of `_groups`, when known)."""
+    c = positions(s, times)[:, :ev.dim]
+    hard, reach = _reach(ev, s)
+    for j, end, cand in (groups if groups is not None else _groups(ev, c, reach)):
+        _group(ev, s, c[j:end], cand, reach, hard,
+               rows[j:end], None if scale is None else scale[j:end], out, entries)
+
+
+def _groups(ev: SourceEvaluator, c: np.ndarray, reach: float):
+    """(first, end, candidates) of the groups of consecutive centres (module doc)."""
+    span = (SPAN if COMPILED else 0.5) * reach
     j = 0
     while j < len(c):
         anchor = c[j]
-        far = np.flatnonzero(np.sum((c[j:] - anchor) ** 2, axis=1) > (0.5 * reach) ** 2)
+        d2 = np.sum((c[j:] - anchor) ** 2, axis=1)
+        far = np.flatnonzero(d2 > span**2)
         end = j + (int(far[0]) if far.size else len(c) - j)
-        cand = np.asarray(ev.tree.query_ball_point(anchor, 1.5 * reach), dtype=np.intp)
+        # every point within reach of a centre of the group is within reach + its distance
+        # from the anchor (the numpy path's groups: 1.5 reach, as the per-step `_within`)
+        near = reach + (float(np.sqrt(d2[:end - j].max())) if COMPILED else span)
+        cand = np.asarray(ev.tree.query_ball_point(anchor, near), dtype=np.intp)
         cand.sort()
-        _group(ev, s, c[j:end], cand, reach, hard,
-               rows[j:end], None if scale is None else scale[j:end], out)
+        yield j, end, cand
         j = end
 
 
+def sparse_applies(ev: SourceEvaluator) -> bool:
+    """True when `sparse_rows` serves: one moving source that the compiled rows evaluate."""
+    if not COMPILED or len(ev.sources) != 1:
+        return False
+    s = ev.sources[0]
+    if not s.moving or not _batches(ev, s):
+        return False
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    return not hard or ev.cells.lo.shape[1] in (2, 3)  # type: ignore[union-attr]
+
+
+def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
+    """(E_idx (m, cap), E_val (m, cap), E_cnt (m,)): the one source's heat input at each
+    time as entries (`sparse_applies`; `evaluate` would add the same into dense rows)."""
+    times = np.asarray(times, dtype=float)
+    s, f = ev.sources[0], ev.histories[0]
+    on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
+    groups = list(_groups(ev, positions(s, times[on])[:, :ev.dim], _reach(ev, s)[1]))
+    cap = max([len(g[2]) for g in groups] + [1])  # a row holds at most its candidates
+    E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
+         np.zeros(len(times), dtype=np.int64))
+    if len(on):
+        scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
+        _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups)
+    return E
+
+
+def _reach(ev: SourceEvaluator, s: Source) -> tuple[bool, float]:
+    """(cell averaged, the distance within which a point's value is nonzero): the source's
+    reach, plus the cells' pad where a hard-edged profile is averaged over them."""
+    hard = ev.cells is not None and s.shape in HARD_EDGED and s.radius > 0.0
+    return hard, s.reach + (ev.cells.pad if hard and ev.cells is not None else 0.0)
+
+
 def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reach: float,
-           hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
-    """One candidate set's steps: every (step, point) within reach at once."""
+           hard: bool, rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray,
+           entries: tuple = ()) -> None:
+    """One candidate set's steps: every (step, point) within reach at once (compiled,
+    `cfcore.source_kernels`, where numba is present and the cells are 2D or 3D)."""
     from cfcore.sources import power_to_peak
 
+    if ev.normalise:
+        target = _targets(ev, s, c)
+    else:
+        q_max = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
+                              thickness=ev.thickness)
+        target = np.full(len(c), q_max)
+    if COMPILED and (not hard or ev.cells.lo.shape[1] in (2, 3)):  # type: ignore[union-attr]
+        _group_compiled(ev, s, c, cand, reach, hard, rows, scale, out, target, entries)
+        return
     r2 = np.sum((ev.points[cand][None, :, :] - c[:, None, :]) ** 2, axis=2)  # (m, n_cand)
     step, col = np.nonzero(r2 <= reach**2)  # row-major: per step in the candidates' order
     idx = cand[col]
@@ -116,19 +182,51 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
         g = np.exp(-r2[step, col] / s.radius**2)
     gw = g * ev.weights[idx]
     if not ev.normalise:
-        q = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
-                          thickness=ev.thickness) * gw
+        q = target[step] * gw
     else:
         total = np.bincount(step, gw, minlength=len(c))
-        target = _targets(ev, s, c)
-        empty = np.flatnonzero(total <= 0.0)
-        for e in empty:  # no point within reach: the power on the nearest point
-            _, near = ev.tree.query(c[e])
-            out[rows[e], near] += target[e] if scale is None else target[e] * scale[e]
+        _nearest(ev, c, np.flatnonzero(total <= 0.0), target, rows, scale, out)
         q = target[step] * gw / np.where(total <= 0.0, 1.0, total)[step]
     if scale is not None:
         q = q * scale[step]
     out[rows[step], idx] += q  # each (step, point) pair once
+
+
+def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray,
+                    reach: float, hard: bool, rows: np.ndarray, scale: np.ndarray | None,
+                    out: np.ndarray, target: np.ndarray, entries: tuple = ()) -> None:
+    """`_group` by `source_kernels.group_rows`: no (steps x candidates) temporaries."""
+    from cfcore import source_kernels as sk
+    from cfcore.cell_sampling import _WQ, _XI
+
+    if hard:
+        assert isinstance(ev.cells, LatticeCells)
+        kind, lo, hi = sk.CELL, ev.cells.lo, ev.cells.hi
+    else:
+        kind, lo, hi = (sk.POINT_ONE if s.shape == "uniform" else sk.POINT_EXP), _NO_CELLS, \
+            _NO_CELLS
+    empty = np.zeros(len(c), dtype=bool)
+    sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
+                  np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float), lo,
+                  hi, _XI, _WQ, ev.weights, target, ev.normalise,
+                  _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64), out,
+                  empty, *(entries or _NO_ENTRIES))
+    if entries:
+        for e in np.flatnonzero(empty):  # no point within reach: the nearest one's entry
+            _, near = ev.tree.query(c[e])
+            entries[0][rows[e], 0] = near
+            entries[1][rows[e], 0] = target[e] if scale is None else target[e] * scale[e]
+            entries[2][rows[e]] = 1
+        return
+    _nearest(ev, c, np.flatnonzero(empty), target, rows, scale, out)
+
+
+def _nearest(ev: SourceEvaluator, c: np.ndarray, empty: np.ndarray, target: np.ndarray,
+             rows: np.ndarray, scale: np.ndarray | None, out: np.ndarray) -> None:
+    """No point within reach of the centres `empty`: the power on the nearest point."""
+    for e in empty:
+        _, near = ev.tree.query(c[e])
+        out[rows[e], near] += target[e] if scale is None else target[e] * scale[e]
 
 
 def _targets(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:

@@ -14,7 +14,9 @@ between two compiled calls (`solve_chunk`). A step whose load rate is not finite
 max |u| passes the guard's global trigger returns to Python, which runs `StepGuard.check` on
 it (raising or resuming), so the checks are those of the step-by-step loop (`python_loop`,
 kept for per-step hooks and algebraic rows). At 401 unknowns the step-by-step loop spent
-20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step.
+20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step. A
+lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice_step`) and,
+with one moving source, its loads as entries (`cfcore.sparse_loads`).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore import load_batch
+from cfcore import lattice_step, load_batch, sparse_loads
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve, band_solve
 from cfcore.divergence import StepGuard
@@ -42,6 +44,9 @@ CHUNK_VALUES = 1 << 16
 # ~0.4 ms: 16 steps instead of 8 took the 1e4 plate from 453 to 399 us a step, measured),
 # and most steps whose loads the step-by-step loop batches
 PY_CHUNK = (16, 256)
+# steps a chunk of sparse loads holds (`cfcore.sparse_loads`: no dense rows to keep in
+# cache; the entries of 17 rows took 34-40 us a step at 1e4 points, of 51 rows 33)
+SPARSE_CHUNK = 64
 VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
 
 
@@ -59,8 +64,14 @@ def after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big, probe_
     """Complete step j from the solve's y: u, v, the growth guard's bound and the probes;
     False when the step goes to Python's checks (a non-finite rate, max |u| past the
     guard's global trigger)."""
-    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
     biggest = kern.back_update(I, io, F, fo, work, wo, y, u, v, scal)
+    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
+
+
+@njit(cache=True, nogil=True, inline="always")  # inside the banded loop: no call a step
+def finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):  # pragma: no cover
+    """The guard's bound, the trigger and the probes of step j after u, v were advanced."""
+    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
     gj = G[j]
     for i in range(gj.shape[0]):
         a = abs(gj[i])
@@ -108,6 +119,42 @@ def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) 
     return m
 
 
+def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes,
+                  j0) -> int:
+    """`solve_chunk` by `cfcore.lattice_step.step`: the right-hand side from K's stencil,
+    scaled for the solve, and dv the solve's result, in the passes of their neighbours."""
+    m = R.shape[0] - 1
+    for j in range(j0, m):
+        biggest, rate = lattice_step.step(ls, u, v, R[j], R[j + 1], rate_w, p.scal, p.b)
+        if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
+            return j
+    return m
+
+
+def lattice_sparse_chunk(p, ls, base, base_rate, E, u, v, G, rate_w, gp, rates, big,
+                         probe_parts, probes, j0) -> int:
+    """`lattice_chunk` with the loads as base + entries (`cfcore.sparse_loads`)."""
+    E_idx, E_val, E_cnt = E
+    m = E_cnt.shape[0] - 1
+    for j in range(j0, m):
+        rate = lattice_step.rhs_sparse(ls.shape, ls.c, ls.M_d, ls.inv_rest, ls.rest_j, u, v,
+                                       base, base_rate, rate_w, p.scal, E_idx, E_val, E_cnt,
+                                       j, p.b)
+        y = ls.solve.core(p.b)
+        if not update_finish(y, u, v, p.scal, G, gp, rates, big, probe_parts, probes, j,
+                             rate):
+            return j
+    return m
+
+
+@njit(cache=True, nogil=True)
+def update_finish(y, u, v, scal, G, gp, rates, big, probe_parts, probes, j,
+                  rate):  # pragma: no cover
+    """`lattice_step.update` and `finish` in one compiled call (one dispatch a step)."""
+    biggest = lattice_step.update(y, u, v, scal)
+    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
+
+
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
     """True when the chunked loop serves: a fused step (compiled kernels, no algebraic rows)
     and no per-step hook; the whole step is compiled when the inner solve is banded."""
@@ -130,6 +177,10 @@ class CompiledLoop:
         inner = stepper.solve.inner
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
+        self.lattice = lattice_step.of(stepper) if self.parts is None else None
+        self.sparse = sparse_loads.prepare(stepper, system) if self.lattice else None
+        if self.sparse is not None:
+            self.base_rate = kern.weighted_abs_sum(guard.rate_w, self.sparse.base)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
 
@@ -137,6 +188,10 @@ class CompiledLoop:
     def _probe_parts(rec: Recorder) -> tuple:
         if not rec.n_probe:
             return _NO_PROBES
+        if not rec.probe_c and not len(rec.c):  # no constrained columns: n_probe empty
+            # rows without the scipy constructions (0.1 ms a run)
+            return rec.P_f.parts + (kern.indices(np.zeros(rec.n_probe + 1, np.int64)),
+                                    _NO_PROBES[4], _NO_PROBES[5])
         Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
         # the constrained columns act on the g rows: only those inside the probe matrix
         c_cols = np.flatnonzero(rec.c_in)
@@ -148,7 +203,7 @@ class CompiledLoop:
         """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
         k = 1
         nf = len(u)
-        cap = _cap(nf + 1, PY_CHUNK[0])
+        cap = _cap(nf + 1, PY_CHUNK[0]) if self.sparse is None else SPARSE_CHUNK
         state = self.guard.packed(dt)
         while k <= steps:
             end = min(self.rec.next_output(k, steps), k + cap - 1)
@@ -167,8 +222,17 @@ class CompiledLoop:
         return Rs, G
 
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
-        Rs, G = self._loads(t0, dt, k, end, R, power)
         m = end - k + 1
+        sparse = self.sparse
+        if sparse is not None:
+            E = sparse.chunk(t0, dt, k, end, power)
+            G = np.zeros((m, 0))
+
+            def row(i: int) -> np.ndarray:
+                return sparse.dense(E[0], E[1], E[2], i)
+        else:
+            Rs, G = self._loads(t0, dt, k, end, R, power)
+            row = Rs.__getitem__
         rates = np.empty(m + 1)
         rates[0] = rate
         big = np.empty(m)
@@ -177,7 +241,14 @@ class CompiledLoop:
         hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
-            if b is None:
+            if sparse is not None:
+                j = lattice_sparse_chunk(p, self.lattice, sparse.base, self.base_rate, E, u, v,
+                                         G, self.guard.rate_w, state, rates, big,
+                                         self.probe_parts, probes, j)
+            elif self.lattice is not None:
+                j = lattice_chunk(p, self.lattice, u, v, Rs, G, self.guard.rate_w, state, rates,
+                                  big, self.probe_parts, probes, j)
+            elif b is None:
                 j = solve_chunk(p, u, v, Rs, G, self.guard.rate_w, state, rates, big,
                                 self.probe_parts, probes, j)
             else:
@@ -188,11 +259,15 @@ class CompiledLoop:
                 self.guard.recent = (hist + [float(x) for x in big[:j]])[-3:]
                 self.guard.unpack(state, float(rates[j + 1]))
                 self.guard.check(k + j, t0 + (k + j) * dt, u, float(big[j]),
-                                 float(rates[j + 1]), Rs[j + 1])
+                                 float(rates[j + 1]), row(j + 1))
                 j += 1
         self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
-        return Rs[m].copy(), float(rates[m])
+        if sparse is None:
+            return Rs[m].copy(), float(rates[m])
+        last = row(m)  # a new array
+        self.st.last_g, self.st.last_load = G[m - 1], last
+        return last, float(rates[m])
 
 
 def chunk_loads(st: GS4Stepper, system: FirstOrderSystem, t0: float, dt: float, k: int,
