@@ -80,11 +80,41 @@ def band_solve(ab, kl, ku, piv, b):  # pragma: no cover
         b[i] = acc * ab[i, kl]
 
 
+@njit(cache=True, nogil=True)
+def _csr_bandwidths(indptr, indices):  # pragma: no cover
+    """(kl, ku) from the CSR arrays: max over entries of row - column and column - row."""
+    kl, ku = 0, 0
+    for i in range(indptr.shape[0] - 1):
+        for k in range(indptr[i], indptr[i + 1]):
+            d = int(indices[k]) - i
+            if d > ku:
+                ku = d
+            elif -d > kl:
+                kl = -d
+    return kl, ku
+
+
+@njit(cache=True, nogil=True)
+def _fill_band(indptr, indices, data, kl, ab):  # pragma: no cover
+    """ab[i, j - i + kl] = A_ij for every stored entry (a zero ab); returns max |A_ij|."""
+    scale = 0.0
+    for i in range(indptr.shape[0] - 1):
+        for k in range(indptr[i], indptr[i + 1]):
+            ab[i, int(indices[k]) - i + kl] = data[k]
+            a = abs(data[k])
+            if a > scale:
+                scale = a
+    return scale
+
+
 def bandwidths(A: sp.csr_matrix) -> tuple[int, int]:
     """(kl, ku): the lower and upper half-bandwidths of A."""
-    A = sp.csr_matrix(A)
+    A = csr.as_csr(A)
     if A.nnz == 0:
         return 0, 0
+    if AVAILABLE:  # one compiled pass (the numpy differences below: 10 us at 51 rows)
+        kl, ku = _csr_bandwidths(A.indptr, A.indices)
+        return int(kl), int(ku)
     # from the CSR arrays: a COO copy was most of a 1D stepper's band search (measured)
     d = A.indices[: A.nnz].astype(np.int64) - csr.row_ids(A)
     return int(max(-d.min(), 0)), int(max(d.max(), 0))
@@ -95,7 +125,7 @@ def banded_order(A: sp.spmatrix) -> tuple[np.ndarray, int, int] | None:
     half-bandwidths are at most BAND_MAX and numba compiles the kernels; None otherwise."""
     if not AVAILABLE:
         return None
-    A = sp.csr_matrix(A)
+    A = csr.as_csr(A)
     kl, ku = bandwidths(A)
     if max(kl, ku) <= BAND_MAX:  # already banded (1D lattices): no permutation
         return np.arange(A.shape[0], dtype=np.int64), kl, ku
@@ -116,14 +146,13 @@ class BandedSolve:
         """Prepare from the arguments (see the class docstring)."""
         self.perm, self.kl, self.ku = order
         natural = bool(np.array_equal(self.perm, np.arange(len(self.perm))))
-        A = sp.csr_matrix(A)
+        A = csr.as_csr(A)
         P = A if natural else sp.csr_matrix(A[self.perm][:, self.perm])
         n = P.shape[0]
-        row, data = csr.row_ids(P), P.data[: P.nnz]
         self.ab = np.zeros((n, 2 * self.kl + self.ku + 1))
-        self.ab[row, P.indices[: P.nnz] - row + self.kl] = data
+        # one compiled pass (BandedSolve is built only where the kernels compile)
+        scale = float(_fill_band(P.indptr, P.indices, P.data, self.kl, self.ab))
         self.piv = np.zeros(n, dtype=np.int64)
-        scale = float(np.abs(data).max(initial=0.0))
         smallest = band_factor(self.ab, self.kl, self.ku, self.piv)
         if not smallest > 1e-14 * scale:
             raise np.linalg.LinAlgError(f"banded LU: pivot {smallest:.3g} (scale {scale:.3g})")

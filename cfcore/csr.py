@@ -52,6 +52,14 @@ _MAXPRINT = sp.csr_matrix((1, 1)).maxprint
 _make = _probe()
 
 
+def as_csr(A) -> sp.csr_matrix:
+    """A itself when it is canonical CSR already, else `scipy.sparse.csr_matrix(A)` (whose
+    constructor and format checks took ~8 us a call on a finished 51-row matrix, measured)."""
+    if type(A) is sp.csr_matrix and A.has_canonical_format:
+        return A
+    return sp.csr_matrix(A)
+
+
 def wrap(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray,
          shape: tuple[int, int]) -> sp.csr_matrix:
     """A CSR matrix of canonical arrays (sorted, no duplicates: the caller's promise)."""
@@ -164,24 +172,34 @@ def select(A: sp.csr_matrix, rows: np.ndarray | slice, cols: np.ndarray | slice
 def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
           ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """(A[rows][:, f], A[rows][:, c]) for the column mask in_c (c = its True columns, f the
-    others, each in increasing order): both blocks in one pass over the selected rows."""
+    others, each in increasing order): both blocks in one pass over the selected rows, their
+    row pointers from one running count of the c entries (no per-entry row ids: 36 -> 20 us
+    at 51 unknowns, CPU, measured)."""
     n_r, n_c = A.shape
     if not in_c.any() and isinstance(rows, slice) and rows.indices(n_r) == (0, n_r, 1):
         # nothing constrained (insulated bodies): A itself, no copy (1.4 ms at 5e4 entries)
         return A, empty((n_r, 0))
-    pos, counts = _row_positions(A.indptr, rows, n_r)
-    col = A.indices[pos]
-    to_c = np.cumsum(in_c) - 1
-    to_f = np.arange(n_c) - to_c - 1
+    if isinstance(rows, slice):  # contiguous rows: their entries are one range
+        r0, r1, _ = rows.indices(n_r)
+        ptr = A.indptr[r0:r1 + 1].astype(np.int64)
+        p0, p1 = int(ptr[0]), int(ptr[-1])
+        col, val, starts = A.indices[p0:p1], A.data[p0:p1], ptr - p0
+    else:
+        pos, counts = _row_positions(A.indptr, rows, n_r)
+        col, val = A.indices[pos], A.data[pos]
+        starts = np.zeros(len(counts) + 1, dtype=np.int64)
+        np.cumsum(counts, out=starts[1:])
     hit = in_c[col]
-    row_of = np.repeat(np.arange(len(counts)), counts)
-    out = []
-    for keep, remap, width in ((~hit, to_f, n_c - int(to_c[-1]) - 1 if n_c else 0),
-                               (hit, to_c, int(to_c[-1]) + 1 if n_c else 0)):
-        ptr = np.zeros(len(counts) + 1, dtype=np.int64)
-        np.cumsum(np.bincount(row_of[keep], minlength=len(counts)), out=ptr[1:])
-        out.append(wrap(A.data[pos[keep]], remap[col[keep]], ptr, (len(counts), width)))
-    return out[0], out[1]
+    seen = np.zeros(len(col) + 1, dtype=np.int64)  # c entries before each position
+    np.cumsum(hit, out=seen[1:])
+    ptr_c = seen[starts]
+    to_c = np.cumsum(in_c) - 1
+    n_cc = int(to_c[-1]) + 1 if n_c else 0
+    to_f = np.arange(n_c) - to_c - 1
+    miss = ~hit
+    shape_f, shape_c = (len(starts) - 1, n_c - n_cc), (len(starts) - 1, n_cc)
+    return (wrap(val[miss], to_f[col[miss]], starts - ptr_c, shape_f),
+            wrap(val[hit], to_c[col[hit]], ptr_c, shape_c))
 
 
 def diagonal_block(A: sp.csr_matrix, keep: np.ndarray) -> sp.csr_matrix | None:

@@ -24,6 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
+from cfcore import csr
 from cfcore.banded import BandedSolve, banded_order
 from cfcore.lattice_solve import LatticeForm, LatticeSolve, lattice_form
 from cfcore.solver_trial import settle
@@ -38,7 +39,7 @@ from cfcore.solvers import (  # noqa: F401  (re-exported: DirectSolve, AMGSolve,
     predicted_totals,
     structurally_symmetric,
 )
-from cfcore.step_kernels import csr_parts, indices
+from cfcore.step_kernels import INDEX, csr_parts, indices
 
 MAX_LOCAL_BLOCK = 32
 CACHE_SIZE = 8
@@ -105,8 +106,12 @@ class KernelParts:
     solve_permuted: object
 
 
+_NO_INDEX = indices(np.zeros(0, np.int64))  # shared: the kernels' packing copies them
+_NO_VALUES = np.zeros(0)
+
+
 def _empty_csr(rows: int) -> tuple:
-    return indices(np.zeros(rows + 1, np.int64)), indices(np.zeros(0, np.int64)), np.zeros(0)
+    return np.zeros(rows + 1, dtype=INDEX), _NO_INDEX, _NO_VALUES
 
 
 class FactorisedSolve:
@@ -126,7 +131,7 @@ class FactorisedSolve:
         and symmetry are reused when its reduced pattern is equal (banded or SuperLU)."""
         if method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {method!r}")
-        A = sp.csr_matrix(A)
+        A = csr.as_csr(A)
         self.n = A.shape[0]
         self.condensed = False
         self.p, self.q = np.arange(self.n, dtype=np.int64), np.zeros(0, np.int64)
@@ -223,10 +228,11 @@ class FactorisedSolve:
             perm = indices(np.arange(nr) if perm is None else perm)
             if self.condensed:
                 B, Q, C = csr_parts(self.B), csr_parts(self.Aqq_inv), csr_parts(self.C)
-            else:
+                p, q = indices(self.p), indices(self.q)
+            else:  # p = 0 .. n - 1, in range as perm is (checked): 18 -> 4 us at 50 unknowns
                 B, Q, C = _empty_csr(nr), _empty_csr(0), _empty_csr(0)
-            self._parts = KernelParts(indices(self.p), indices(self.q), B, Q, C, perm,
-                                      self.inner.solve_permuted)
+                p, q = np.arange(self.n, dtype=INDEX), _NO_INDEX
+            self._parts = KernelParts(p, q, B, Q, C, perm, self.inner.solve_permuted)
         return self._parts
 
 
@@ -289,7 +295,7 @@ _CACHE: OrderedDict = OrderedDict()
 
 def matrix_key(A: sp.spmatrix, local: np.ndarray | None, method: str) -> tuple:
     """Content hash of (A, local dofs, method): equal operators, dt and scheme give equal A."""
-    A = sp.csr_matrix(A)
+    A = csr.as_csr(A)
     h = hashlib.blake2b(digest_size=16)
     for arr in (A.indptr, A.indices, A.data):  # the buffers themselves, not bytes copies
         h.update(np.ascontiguousarray(arr).data.cast("B"))

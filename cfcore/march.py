@@ -145,7 +145,7 @@ class GS4Stepper:
             else csr.split(M, rows, in_c)
         self.K_ff, self.K_fc = csr.split(K, rows, in_c)
         # a diagonal (lumped) M is applied as a vector product
-        d = self.M_ff.diagonal()
+        d = lumped.data.copy() if lumped is not None else self.M_ff.diagonal()
         self.M_diag = d if self.M_ff.nnz == np.count_nonzero(d) else None
         # algebraic rows: no time derivative (e.g. qF kept as a field in the dual mixed FEM);
         # boolean masks (np.setdiff1d sorted 1e6 indices: 0.8 s of a 2D set-up, measured)
@@ -154,11 +154,12 @@ class GS4Stepper:
         self.diff = np.flatnonzero(~is_alg)
         s = scheme
         row_K = np.full(len(f), s.L5W2)
-        row_K[self.alg] = s.lam5
         self.row_v = np.full(len(f), s.L4W1)
-        self.row_v[self.alg] = s.lam4
         self.w_new = np.full(len(f), s.W1)
-        self.w_new[self.alg] = 1.0
+        if len(self.alg):
+            row_K[self.alg] = s.lam5
+            self.row_v[self.alg] = s.lam4
+            self.w_new[self.alg] = 1.0
         self._row_K, self._solver, self._steps = row_K, solver, steps
         is_flux = np.zeros(self.n, dtype=bool)
         is_flux[np.asarray(system.flux_dofs, dtype=np.int64)] = True

@@ -35,7 +35,7 @@ import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
 
-from cfcore import step_kernels
+from cfcore import csr, step_kernels
 from cfcore.cg_kernel import asymmetry, jacobi_cg
 
 AMG_RTOL = 1e-8
@@ -66,7 +66,7 @@ def structurally_symmetric(A: sp.spmatrix) -> bool:
 
 def is_symmetric(A: sp.spmatrix, rtol: float = 1e-12) -> bool:
     """True when |A - A^T| <= rtol max|A| entry by entry."""
-    A = sp.csr_matrix(A)
+    A = csr.as_csr(A)
     if not A.nnz:
         return True
     scale = float(np.abs(A.data).max())

@@ -57,9 +57,10 @@ class BoundaryData:
 
     def robin(self, n: int) -> sp.csr_matrix | None:
         """Diagonal h A_is of the convection faces (None without convection)."""
-        idx = self._free_faces() & (self.kind == "convection")
-        if not np.any(idx):
+        conv = self.kind == "convection"
+        if not conv.any():  # no convection: no fixed-face mask needed
             return None
+        idx = self._free_faces() & conv
         return sp.diags(np.bincount(self.index[idx], (self.h * self.area)[idx], minlength=n))
 
     def _free_faces(self) -> np.ndarray:
@@ -73,59 +74,69 @@ class BoundaryData:
 def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> BoundaryData:
     """Read the scene's boundary conditions onto the particle faces."""
     faces = particles.faces
-    known = set(faces.sides)
+    known = faces.sides
     for b in scene.boundaries:
         if b.side != "all" and b.side not in known:
             raise SceneError(f"boundary.side: {b.side!r} is not a side of this domain "
                              f"(sides: {', '.join(sorted(known))})")
-    sides = faces.side
+    sides = np.asarray(faces.side)
+    # per side, not per face row (a Python loop over 4e3 rows at 1e6 particles); each
+    # side's row mask and time function once (they were ~1/3 of a 1D set-up's 45 us)
     conds = {s: scene.boundary_on(s) for s in known}
-    # per side, not per face row (a Python loop over 4e3 rows at 1e6 particles)
+    on = {s: sides == s for s in known}
+    history = {s: c.history for s, c in conds.items()}
     width = max((len(c.kind) for c in conds.values()), default=1)
     kind = np.empty(len(sides), dtype=f"<U{width}")
     # value + gradient . x at each face's particle (Boundary.value_at: T(x, 0) = x etc.)
     value = np.zeros(len(sides))
     h, T_inf = np.zeros(len(sides)), np.zeros(len(sides))
     for s in known:
-        rows = faces.on(s)
-        c = conds[s]
+        rows, c = on[s], conds[s]
         kind[rows] = c.kind
-        value[rows] = c.value_at(particles.points[faces.index[rows]])
+        if history[s] is None and not c.gradient:  # value_at's constant, without its calls
+            value[rows] = float(c.value)
+        else:
+            value[rows] = c.value_at(particles.points[faces.index[rows]])
         if c.kind == "convection":
             h[rows], T_inf[rows] = c.h, c.T_inf
     g = np.where(kind == "flux", value, 0.0)
     g_terms = []
     for s in known:
-        f = conds[s].history
+        f = history[s]
         if conds[s].kind == "flux" and f is not None:
-            rows = np.asarray(sides) == s
-            g[rows] -= f.at(0.0)  # keep the gradient part; f(t) is added by the load
-            g_terms.append((f, rows))
+            g[on[s]] -= f.at(0.0)  # keep the gradient part; f(t) is added by the load
+            g_terms.append((f, on[s]))
     # temperature faces: at a corner of two temperature sides the condition listed first in
     # the scene wins (a named side before 'all')
     listed = {id(b): k + (len(scene.boundaries) if b.side == "all" else 0)
               for k, b in enumerate(scene.boundaries)}
-    rank = np.array([listed.get(id(conds[s]), 2 * len(listed)) for s in sides])
     temp = np.flatnonzero(kind == "temperature")
-    temp = temp[np.lexsort((rank[temp], faces.index[temp]))]
+    if temp.size:
+        rank = np.empty(len(sides), dtype=np.int64)
+        for s in known:
+            rank[on[s]] = listed.get(id(conds[s]), 2 * len(listed))
+        temp = temp[np.lexsort((rank[temp], faces.index[temp]))]
     fixed, first = np.unique(faces.index[temp], return_index=True)
-    constraint = _constraint(fixed, temp[first], value, sides, conds) if fixed.size else \
-        Constraint.none()
+    constraint = _constraint(fixed, temp[first], value, sides, conds, history) \
+        if fixed.size else Constraint.none()
     area = faces.measure * thickness
     return BoundaryData(kind, g, h, T_inf, area, constraint, fixed, faces.index,
                         tuple(g_terms))
 
 
-def _constraint(fixed, rows, value, sides, conds) -> Constraint:
+def _constraint(fixed, rows, value, sides, conds, history) -> Constraint:
     """T = value(t) + gradient . x on the fixed particles (the face rows chosen for them);
     a side whose value is a function of t contributes f(t) on its particles."""
     base = value[rows].copy()
     terms = []
-    for s, b in conds.items():
-        on = np.asarray(sides)[rows] == s
-        if b.history is not None and on.any():
-            base[on] -= b.history.at(0.0)  # value holds f(0) + gradient . x: keep the x part
-            terms.append((b.history, on.astype(float)))
+    side_of = sides[rows]
+    for s, f in history.items():
+        if f is None:
+            continue
+        on = side_of == s
+        if on.any():
+            base[on] -= f.at(0.0)  # value holds f(0) + gradient . x: keep the x part
+            terms.append((f, on.astype(float)))
     return Constraint.timed(fixed, base, terms)
 
 

@@ -19,15 +19,16 @@ def check_particles(points, h: float, r_e: float, weight_name: str,
     n = len(points)
     if n < 2:
         raise SceneError(f"domain: {n} particle(s); need at least 2")
-    if spacing is not None:
-        dist = np.full(n, min(spacing))
+    if spacing is not None:  # one distance for all: its verdicts count n times
+        dist = np.full(1, min(spacing))
     else:
         dist = cKDTree(points).query(points, k=2)[0][:, 1]
-    dup = int((dist <= 1e-12 * h).sum())
+    times = n if spacing is not None else 1
+    dup = int((dist <= 1e-12 * h).sum()) * times
     if dup:
         raise SceneError(f"domain: {dup} of {n} particles coincide with another (zero "
                          "distance: duplicate nodes in the mesh?)")
-    isolated = int((weight(dist, r_e * h, weight_name) <= 0.0).sum())
+    isolated = int((weight(dist, r_e * h, weight_name) <= 0.0).sum()) * times
     if isolated:
         raise SceneError(
             f"discretization.kernel_radius = {r_e:g} h leaves {isolated} of {n} particles "

@@ -73,9 +73,9 @@ def _set_up(scene: Scene, res: int, form: str, r_e: float, variant: Variant) -> 
     return SetUp(scene, variant, particles, bc, thick, r_e, nb, v, COLLOCATED_CONSTRUCTION)
 
 
-def _load(s: SetUp, built: Built, evaluator: SourceEvaluator):
+def _load(s: SetUp, built: Built, evaluator: SourceEvaluator | None):
     """load_T(t): sources + boundary load + flux sides with value f(t) (linear in g)."""
-    has_volumetric = bool(evaluator.sources)
+    has_volumetric = evaluator is not None and bool(evaluator.sources)
     bload = built.boundary_load
     # flux sides with value f(t): the load is linear in g, so f(t) times a unit side's load
     # (under `raw` too: its wall load -D b is linear in the face values as well)
@@ -94,6 +94,8 @@ def probe_matrix(points: np.ndarray, probes: np.ndarray) -> sp.csr_matrix:
     and the transfer runs on those particles and the probes' coincident ones alone: on the
     whole set it built two more KD-trees of every particle (0.5 of 0.74 s CPU at 1e6)."""
     n, d = points.shape
+    if not len(probes):  # transfer_matrix's empty matrix, without its argument handling
+        return csr.empty((0, n))
     if n <= LOCAL_PROBE_TRIANGULATION or d == 1 or not len(probes):
         return transfer_matrix(points, probes)
     tree = cKDTree(points)
@@ -110,7 +112,7 @@ def probe_matrix(points: np.ndarray, probes: np.ndarray) -> sp.csr_matrix:
     return sp.csr_matrix((sub.data, local[sub.indices], sub.indptr), shape=(len(probes), n))
 
 
-def _operators(s: SetUp, built: Built, evaluator: SourceEvaluator) -> Operators:
+def _operators(s: SetUp, built: Built, evaluator: SourceEvaluator | None) -> Operators:
     prescribed, applied = built.wall if built.wall is not None else (None, None)
     return Operators(
         mass_T=built.mass_T, mass_q=built.mass_q, grad=built.grad, div=built.div,
@@ -173,12 +175,13 @@ def discretise(scene: Scene, resolution: int | None = None, formulation: str | N
     weights = p.volumes * s.thick
     built = scheme.build(s)
     sources = frame_sources(scene) if s.v is not None else scene.sources
-    # cells only for volumetric sources (the lattice cells of a source-free run unused)
+    # cells only for volumetric sources (the lattice cells of a source-free run unused);
+    # no evaluator without them (its checks and set-up: 12 us of a 1D run, CPU, measured)
     volumetric = any(src.shape != PULSE for src in sources)
     evaluator = SourceEvaluator(sources, p.points, weights, thickness=s.thick,
                                 domain=scene.domain, normalise=not variant.E6,
-                                cells=source_cells(p) if volumetric and not variant.pointwise
-                                else None)
+                                cells=source_cells(p) if not variant.pointwise else None
+                                ) if volumetric else None
     initial = scene.initial.evaluate(p.points) + pulse_deposit(scene.sources, p.points,
                                                                weights)
     if s.bc.fixed.size:

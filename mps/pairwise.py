@@ -52,6 +52,16 @@ class Edges:
 
 def lattice_edges(particles: ParticleSet) -> Edges:
     """Nearest-neighbour lattice pairs; a_e = product of the other axes' trapezoid weights."""
+    counts, spacing = particles.shape, particles.spacing
+    if particles.dim == 1:  # the chain (k, k + 1), unit faces: the arrays of the general
+        k = np.arange(counts[0])  # build, in 3.4 instead of 14 us at 51 particles (CPU)
+        return Edges(k, k + 1, np.ones(counts[0]), np.full(counts[0], spacing[0]),
+                     particles.n)
+    return _lattice_edges(particles)
+
+
+def _lattice_edges(particles: ParticleSet) -> Edges:
+    """`lattice_edges` in any dimension: per axis the pairs of neighbours along it."""
     counts, spacing, dim = particles.shape, particles.spacing, particles.dim
     index = np.arange(particles.n).reshape(tuple(c + 1 for c in counts))
     tw = []
@@ -134,6 +144,8 @@ def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
         lap = (div @ grad).tocsr()
         lap.sort_indices()
         return PairwiseOperators(mass_T, mass_q, grad, div, lap)
+    if _is_chain(edges):
+        return _chain_operators(mass_T, mass_q, grad, a, a * inv_l, n)
     e = np.arange(edges.n)
     ends = np.concatenate([i, j])
     div = csr.from_entries(ends, np.concatenate([e, e]), np.concatenate([a, -a]),
@@ -142,6 +154,37 @@ def pairwise_operators(particles: ParticleSet, edges: Edges, thickness: float
     ar = np.arange(n)
     lap = csr.from_entries(np.concatenate([ends, ar]), np.concatenate([j, i, ar]),
                            np.concatenate([ww, -np.bincount(ends, ww, minlength=n)]), (n, n))
+    return PairwiseOperators(mass_T, mass_q, grad, div, lap)
+
+
+def _is_chain(edges: Edges) -> bool:
+    """True for the edges (k, k + 1), k = 0 .. N - 2 in this order (a 1D lattice)."""
+    m = edges.n
+    return m > 0 and m == edges.n_points - 1 and bool(
+        np.array_equal(edges.i, np.arange(m)) and np.array_equal(edges.j, edges.i + 1))
+
+
+def _chain_operators(mass_T, mass_q, grad, a: np.ndarray, w: np.ndarray, n: int
+                     ) -> PairwiseOperators:
+    """div and L of a chain of edges (k, k + 1) straight from their rows: row r of div holds
+    -a_{r-1}, a_r; L is tridiagonal, L_r,r = -(w_r + w_{r-1}), w = a / l: the entries of the
+    general build from the same products, bitwise (its bincount adds w_r, then w_{r-1}, to
+    0.0, as here). The general build's two sorts took 18 of 59 us at 51 particles (CPU)."""
+    m = n - 1
+    ptr = np.empty(n + 1, dtype=np.int64)  # one entry in the end rows, two inside
+    ptr[0], ptr[1:n], ptr[n] = 0, np.arange(1, 2 * m, 2), 2 * m
+    vals = np.empty(2 * m)
+    vals[0::2], vals[1::2] = a, -a
+    div = csr.wrap(vals, np.repeat(np.arange(m), 2), ptr, (n, m))
+    diag = np.zeros(n)
+    diag[:-1] += w
+    diag[1:] += w
+    rows = np.empty((n, 3))  # (L_r,r-1, L_r,r, L_r,r+1) per row, the two ends trimmed
+    rows[1:, 0], rows[:, 1], rows[:-1, 2] = w, -diag, w
+    cols = np.arange(-1, 2) + np.arange(n)[:, None]
+    lap_ptr = np.empty(n + 1, dtype=np.int64)
+    lap_ptr[0], lap_ptr[1:n], lap_ptr[n] = 0, np.arange(2, 3 * m, 3), 3 * n - 2
+    lap = csr.wrap(rows.ravel()[1:-1], cols.ravel()[1:-1], lap_ptr, (n, n))
     return PairwiseOperators(mass_T, mass_q, grad, div, lap)
 
 

@@ -91,6 +91,18 @@ def _trapezoid(n: int, h: float) -> np.ndarray:
     return w
 
 
+def _axis(L: float, n: int) -> np.ndarray:
+    """np.linspace(0, L, n + 1), the same operations (arange times L / n, the last set to L)
+    without its argument handling: 8 of 42 us of a 51-particle lattice (CPU, measured)."""
+    step = float(L) / n
+    if step == 0.0:  # linspace's path for denormal steps
+        return np.linspace(0.0, L, n + 1)
+    y = np.arange(n + 1, dtype=float)
+    y *= step
+    y[-1] = L
+    return y
+
+
 def lattice(domain: Domain, resolution: int) -> ParticleSet:
     """Regular lattice on an interval, rectangle or box: h = extent / resolution.
 
@@ -106,39 +118,45 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
     if int(resolution) < 1:
         raise ValueError(f"resolution must be >= 1, got {resolution}")
     h = float(size.max()) / int(resolution)
-    counts = tuple(max(1, int(round(L / h))) for L in size)
+    counts = tuple(max(1, int(round(L / h))) for L in size.tolist())
     spacing = tuple(float(L / n) for L, n in zip(size, counts))
-    axes = [np.linspace(0.0, L, n + 1) for L, n in zip(size, counts)]
-    grids = np.meshgrid(*axes, indexing="ij")
-    points = np.stack([g.ravel() for g in grids], axis=1)
+    axes = [_axis(L, n) for L, n in zip(size, counts)]
+    if dim == 1:  # the one axis as a column (the meshgrid's copy of it)
+        points = axes[0].reshape(-1, 1)
+    else:
+        points = np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1)
     weights = [_trapezoid(n, s) for n, s in zip(counts, spacing)]
     # tensor products by outer products (the same products in the same order as the
     # meshgrids they replace, without full-size grids per axis)
     volumes = reduce(np.multiply.outer, weights).ravel().copy()
+    faces, notes = _lattice_faces(points.shape[0], counts, weights), ()
+    if len(set(spacing)) > 1:
+        notes = (f"lattice spacings per axis {spacing} (sizes not multiples of h = {h:g})",)
+    return ParticleSet(points, volumes, h, faces, counts, spacing, None, notes)
 
-    index = np.arange(points.shape[0]).reshape(tuple(n + 1 for n in counts))
-    rows_i, rows_s, rows_n, rows_a = [], [], [], []
+
+def _lattice_faces(n_points: int, counts: tuple[int, ...], weights: list[np.ndarray]
+                   ) -> BoundaryFaces:
+    """The faces of a lattice's clipped cells: per axis k its two sides, measure = product
+    of the other axes' trapezoid weights (side names and normals filled per side block)."""
+    dim = len(counts)
+    index = np.arange(n_points).reshape(tuple(n + 1 for n in counts))
+    rows_i, names, axis_of, rows_a = [], [], [], []
     for k in range(dim):
-        # face measure of a particle on side k = product of the other axes' trapezoid weights
         others = [weights[m] for m in range(dim) if m != k]
         face = reduce(np.multiply.outer, others).ravel() if others else np.ones(1)
         for end, name in zip((0, counts[k]), _AXIS_SIDES[k]):
             sl = [slice(None)] * dim
             sl[k] = end
-            idx = index[tuple(sl)].ravel()
-            normal = np.zeros((idx.size, dim))
-            normal[:, k] = -1.0 if end == 0 else 1.0
-            rows_i.append(idx)
-            rows_s.append(np.full(idx.size, name))
-            rows_n.append(normal)
+            rows_i.append(index[tuple(sl)].ravel())
+            names.append(name)
+            axis_of.append((k, -1.0 if end == 0 else 1.0))
             rows_a.append(face)
-    faces = BoundaryFaces(
-        np.concatenate(rows_i),
-        np.concatenate(rows_s),
-        np.concatenate(rows_n),
-        np.concatenate(rows_a),
-    )
-    notes = ()
-    if len(set(spacing)) > 1:
-        notes = (f"lattice spacings per axis {spacing} (sizes not multiples of h = {h:g})",)
-    return ParticleSet(points, volumes, h, faces, counts, spacing, None, notes)
+    sizes = [r.size for r in rows_i]
+    normal = np.zeros((sum(sizes), dim))
+    start = 0
+    for (k, sign), m in zip(axis_of, sizes):
+        normal[start:start + m, k] = sign
+        start += m
+    return BoundaryFaces(np.concatenate(rows_i), np.repeat(np.array(names), sizes), normal,
+                         np.concatenate(rows_a))

@@ -142,3 +142,52 @@ def test_direct_operators_equal_the_scipy_products(domain, res):
         assert err <= 4e-16, f"{name}: max |direct - scipy| / max |scipy| = {err:.3g}"
         fresh = sp.csr_matrix((g.data, g.indices, g.indptr), shape=g.shape)  # flag recomputed
         assert g.format == "csr" and fresh.has_canonical_format, f"{name}: not canonical"
+
+
+def _bitwise(a, b, what):
+    """Equal arrays (value, dtype, shape) or CSR matrices (structure and data)."""
+    if hasattr(a, "indptr"):
+        for part in ("indptr", "indices", "data"):
+            _bitwise(getattr(a, part), getattr(b, part), f"{what}.{part}")
+        assert a.shape == b.shape, f"{what}: shape {a.shape} vs {b.shape}"
+        return
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.dtype == b.dtype and a.shape == b.shape, f"{what}: {a.dtype}{a.shape} vs " \
+        f"{b.dtype}{b.shape}"
+    diff = np.flatnonzero(a != b)
+    assert diff.size == 0, f"{what}: {diff.size} entries differ, first at {diff[:3]}: " \
+        f"{a.ravel()[diff[:3]].tolist()} vs {b.ravel()[diff[:3]].tolist()}"
+
+
+@pytest.mark.parametrize("res", [1, 2, 5, 50, 401])
+@pytest.mark.parametrize("length,thick", [(1.0, 1.0), (0.37, 0.02)])
+def test_chain_fast_paths_equal_the_general_builds(res, length, thick, monkeypatch):
+    """1D lattices: the chain edges and the closed-form div and L equal the general builds
+    (the per-axis edge loop, the sorted entries) bitwise."""
+    import mps.pairwise as pw
+    from mps.particles import lattice
+
+    p = lattice(Domain("interval", (length,)), res)
+    fast_edges, general_edges = pw.lattice_edges(p), pw._lattice_edges(p)
+    for name in ("i", "j", "a", "length"):
+        _bitwise(getattr(fast_edges, name), getattr(general_edges, name), f"edges.{name}")
+    fast = pw.pairwise_operators(p, fast_edges, thick)
+    assert pw._is_chain(fast_edges), "a 1D lattice's edges are a chain"
+    monkeypatch.setattr(pw, "_is_chain", lambda e: False)
+    general = pw.pairwise_operators(p, general_edges, thick)
+    for name in ("mass_T", "mass_q", "grad", "div", "laplacian"):
+        _bitwise(getattr(fast, name), getattr(general, name), name)
+
+
+def test_chain_detection_refuses_other_edges():
+    """Only the edges (k, k + 1) in order are a chain: a 2D lattice's, a reversed or a
+    shortened list are not."""
+    import mps.pairwise as pw
+    from mps.particles import lattice
+
+    assert not pw._is_chain(pw.lattice_edges(lattice(Domain("rectangle", (1.0, 0.5)), 4)))
+    e = pw.lattice_edges(lattice(Domain("interval", (1.0,)), 6))
+    assert pw._is_chain(e)
+    assert not pw._is_chain(pw.Edges(e.i[::-1], e.j[::-1], e.a, e.length, e.n_points))
+    assert not pw._is_chain(pw.Edges(e.i[:-1], e.j[:-1], e.a[:-1], e.length[:-1],
+                                     e.n_points))

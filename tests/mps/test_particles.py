@@ -27,6 +27,36 @@ def test_lattice_counts_volumes_faces(domain, res, count):
         assert np.allclose(np.abs(p.faces.normal[rows][:, k // 2]), 1.0)
 
 
+@pytest.mark.parametrize("n", [1, 2, 7, 50, 401])
+def test_lattice_axis_is_linspace(n):
+    """The lattice's axes are np.linspace(0, L, n + 1) bitwise (the same operations)."""
+    from mps.particles import _axis
+
+    for L in np.random.default_rng(n).uniform(1e-3, 1e3, 100).tolist() + [1.0, 0.37, 1e-300]:
+        got, ref = _axis(L, n), np.linspace(0.0, L, n + 1)
+        bad = np.flatnonzero(got != ref)
+        assert bad.size == 0, f"L = {L!r}, n = {n}: {got[bad[:3]].tolist()} vs " \
+            f"{ref[bad[:3]].tolist()}"
+
+
+@pytest.mark.parametrize("domain,res,count", LATTICES)
+def test_lattice_faces_point_outwards(domain, res, count):
+    """Every face row's normal is -e_k on the low side of axis k and +e_k on the high one,
+    its particle on that side, one row per (particle, side)."""
+    p = lattice(domain, res)
+    f = p.faces
+    assert p.points.shape == (count, domain.dim) and f.side.dtype.kind == "U"
+    for k, side in enumerate(domain.sides):
+        axis, sign = k // 2, (-1.0 if k % 2 == 0 else 1.0)
+        rows = f.on(side)
+        expect = np.zeros((int(rows.sum()), domain.dim))
+        expect[:, axis] = sign
+        assert np.array_equal(f.normal[rows], expect), f"{side}: normals"
+        edge = 0.0 if sign < 0 else domain.size[axis]
+        assert np.all(p.points[f.index[rows], axis] == edge), f"{side}: off the side"
+    assert len(set(zip(f.index.tolist(), f.side.tolist()))) == len(f.index)
+
+
 def test_interval_spacing():
     p = lattice(Domain("interval", (1.0,)), 400)
     assert abs(p.h - 0.0025) < 1e-15
