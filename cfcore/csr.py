@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore.step_kernels import AVAILABLE, njit
+
 INT32_MAX = np.iinfo(np.int32).max
 # entries above which `from_entries` hands over to scipy's COO conversion (O(nnz) counting
 # sort): numpy's argsort took 0.049 / 1.16 / 17.8 ms against scipy's 0.093 / 0.80 / 10.8 ms
@@ -76,10 +78,10 @@ def diagonal(d: np.ndarray) -> sp.csr_matrix:
     an entry is what `cfcore.march` reads as an algebraic row)."""
     d = np.asarray(d, dtype=float)
     n = d.size
-    nonzero = d != 0.0
-    if nonzero.all():  # the usual mass matrix: no index search (2.4x faster at 1e6)
-        ar: np.ndarray = np.arange(n + 1, dtype=_index_dtype(n, n))
+    if np.count_nonzero(d) == n:  # the usual mass matrix: no index search (2.4x faster at
+        ar: np.ndarray = np.arange(n + 1, dtype=_index_dtype(n, n))  # 1e6)
         return wrap(d.copy(), ar[:n], ar, (n, n))
+    nonzero = d != 0.0
     keep = np.flatnonzero(nonzero)
     indptr = np.zeros(n + 1, dtype=np.int64)
     indptr[1:] = np.cumsum(nonzero)
@@ -169,6 +171,43 @@ def select(A: sp.csr_matrix, rows: np.ndarray | slice, cols: np.ndarray | slice
     return out
 
 
+@njit(cache=True, nogil=True)
+def _split_rows(indptr, indices, data, r0, r1, in_c):  # pragma: no cover
+    """The f and c blocks of rows r0 .. r1 - 1 (f: columns where in_c is False, numbered in
+    order, c the others) as (ptr, indices, data) each, in two passes."""
+    remap = np.empty(in_c.shape[0], dtype=np.int64)
+    nf = nc = 0
+    for j in range(in_c.shape[0]):
+        if in_c[j]:
+            remap[j] = nc
+            nc += 1
+        else:
+            remap[j] = nf
+            nf += 1
+    m = r1 - r0
+    n_c = 0
+    for k in range(indptr[r0], indptr[r1]):
+        if in_c[indices[k]]:
+            n_c += 1
+    n_f = indptr[r1] - indptr[r0] - n_c
+    ptr_f = np.zeros(m + 1, dtype=np.int64)
+    ptr_c = np.zeros(m + 1, dtype=np.int64)
+    idx_f, val_f = np.empty(n_f, dtype=np.int64), np.empty(n_f)
+    idx_c, val_c = np.empty(n_c, dtype=np.int64), np.empty(n_c)
+    a = b = 0
+    for r in range(m):
+        for k in range(indptr[r0 + r], indptr[r0 + r + 1]):
+            j = indices[k]
+            if in_c[j]:
+                idx_c[b], val_c[b] = remap[j], data[k]
+                b += 1
+            else:
+                idx_f[a], val_f[a] = remap[j], data[k]
+                a += 1
+        ptr_f[r + 1], ptr_c[r + 1] = a, b
+    return ptr_f, idx_f, val_f, ptr_c, idx_c, val_c
+
+
 def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
           ) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """(A[rows][:, f], A[rows][:, c]) for the column mask in_c (c = its True columns, f the
@@ -179,6 +218,13 @@ def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
     if not in_c.any() and isinstance(rows, slice) and rows.indices(n_r) == (0, n_r, 1):
         # nothing constrained (insulated bodies): A itself, no copy (1.4 ms at 5e4 entries)
         return A, empty((n_r, 0))
+    if isinstance(rows, slice) and AVAILABLE:  # contiguous rows, compiled (27 -> 12 us at
+        r0, r1, _ = rows.indices(n_r)  # 51 unknowns, CPU, measured)
+        n_cc = int(np.count_nonzero(in_c))
+        pf, jf, vf, pc, jc, vc = _split_rows(A.indptr, A.indices, A.data, r0, max(r1, r0),
+                                             np.ascontiguousarray(in_c, dtype=np.bool_))
+        return (wrap(vf, jf, pf, (len(pf) - 1, n_c - n_cc)),
+                wrap(vc, jc, pc, (len(pc) - 1, n_cc)))
     if isinstance(rows, slice):  # contiguous rows: their entries are one range
         r0, r1, _ = rows.indices(n_r)
         ptr = A.indptr[r0:r1 + 1].astype(np.int64)
@@ -228,11 +274,29 @@ def is_increasing(idx: np.ndarray) -> bool:
     return bool(np.all(np.diff(idx) > 0))
 
 
+@njit(cache=True, nogil=True)
+def _diagonal_positions(indptr, indices, pos):  # pragma: no cover
+    """pos[i] = the position of row i's diagonal entry; False when a row has none."""
+    for i in range(pos.shape[0]):
+        found = False
+        for k in range(indptr[i], indptr[i + 1]):
+            if indices[k] == i:
+                pos[i] = k
+                found = True
+                break
+        if not found:
+            return False
+    return True
+
+
 def diagonal_positions(A: sp.csr_matrix) -> np.ndarray | None:
     """Position in A.data of each row's diagonal entry, None unless every row stores one."""
     n = A.shape[0]
     if A.shape[1] != n:
         return None
+    if AVAILABLE:  # one compiled pass (the numpy search below: 6 us at 51 rows, CPU)
+        pos = np.empty(n, dtype=np.int64)
+        return pos if _diagonal_positions(A.indptr, A.indices, pos) else None
     row_of = np.repeat(np.arange(n), np.diff(A.indptr))
     pos = np.flatnonzero(A.indices == row_of)
     return pos if pos.size == n else None

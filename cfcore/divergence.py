@@ -44,24 +44,36 @@ class GrowthBound:
         """Prepare from the arguments (see the class docstring)."""
         f = stepper.f
         n_T, mat = system.n_T, system.material
-        s = np.ones(stepper.n)
-        if mat is not None and n_T < stepper.n and mat.F_T < 1.0:
-            s[n_T:] = 1.0 / ((1.0 - mat.F_T) * mat.k)
         # |M| row sums: plain row sums vanish for P2 vertex functions on triangles
         lumped = (np.abs(stepper.M_diag) if stepper.M_diag is not None
                   else np.asarray(abs(stepper.M_ff).sum(axis=1)).ravel())
-        self.s = s[f]
-        self.e = lumped * self.s
-        self.w = np.where(self.e > 0.0, np.sqrt(2.0 / np.where(self.e > 0, self.e, 1.0)), 0.0)
-        self.is_T = f < n_T
+        scaled = mat is not None and n_T < stepper.n and mat.F_T < 1.0
+        if mat is not None and scaled:
+            s = np.ones(stepper.n)
+            s[n_T:] = 1.0 / ((1.0 - mat.F_T) * mat.k)
+            self.s = s[f]
+            self.e = lumped * self.s
+        else:  # s = 1 everywhere: e = |M| and 0.5 s w = 0.5 w, bitwise, without the products
+            self.s = np.ones(len(f))
+            self.e = lumped
+        massive = self.e > 0.0
+        self.w = np.sqrt(2.0 / self.e) if massive.all() else np.where(
+            massive, np.sqrt(2.0 / np.where(massive, self.e, 1.0)), 0.0)
+        self.n_T, self.f = n_T, f
         self.sqrt_E = float(np.sqrt(0.5 * np.sum(self.e * u0_full[f] ** 2)))
         self.rate: float | None = None
-        self.g = float(np.abs(u0_full[stepper.c]).max(initial=0.0))
+        c = stepper.c
+        self.g = float(np.abs(u0_full[c]).max()) if len(c) else 0.0
         # natural temperature data (the dual FEM's walls) enter rows without a mass, which
         # the energy bound does not see: a hot wall from T = 0 read as growth at step 1
         self.g = max(self.g, float(getattr(system, "temperature_bound", 0.0)))
-        self._sw = 0.5 * self.s * self.w
+        self._sw = 0.5 * self.s * self.w if scaled else 0.5 * self.w
         self._w_max = float(self.w.max(initial=0.0))
+
+    @property
+    def is_T(self) -> np.ndarray:
+        """True on the temperature rows (read by `limits` only, when a step is checked)."""
+        return self.f < self.n_T
 
     def rate_weights(self) -> np.ndarray:
         """The weights of `energy_rate`: s_i / sqrt(2 e_i) (0 on rows without a mass)."""

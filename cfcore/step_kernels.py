@@ -42,6 +42,7 @@ except ImportError:  # numba is optional: the numpy step is the reference
 # every gather, 5x slower than scipy's csr_matvec at 1e4 unknowns (148 vs 28 us, 5-point
 # Laplacian); with uint32 indices and u + c v formed first: 29 us.
 INDEX = np.uint32
+_INDEX_MAX = int(np.iinfo(INDEX).max)  # np.iinfo was half of an `indices` call (1 us)
 
 
 # The index arrays (I) and values (F) of K, M, B, A_qq^-1, C and the maps p, q, perm travel
@@ -205,7 +206,7 @@ def reduced_rows(F, f, ptr, idx, val, G, out):  # pragma: no cover
 def indices(a) -> np.ndarray:
     """An index array in the kernels' unsigned type."""
     a = np.asarray(a)
-    if a.size and int(a.max()) >= np.iinfo(INDEX).max:
+    if a.size and int(a.max()) >= _INDEX_MAX:
         raise ValueError("index beyond the kernels' uint32 range")
     return np.ascontiguousarray(a, dtype=INDEX)
 
@@ -229,7 +230,7 @@ class FastCSR:
         """Prepare from the arguments (see the class docstring)."""
         import scipy.sparse as sp
 
-        self.A = sp.csr_matrix(A)
+        self.A = A if type(A) is sp.csr_matrix else sp.csr_matrix(A)  # no re-wrap: 8 us
         self.parts = csr_parts(self.A)
         self.shape = self.A.shape
 

@@ -47,7 +47,7 @@ def _zero_rates(values: Load) -> Load:
 
 def _rows(vals: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """times -> the constant `vals` in every row."""
-    return lambda times: np.broadcast_to(vals, (len(times), len(vals))).copy()
+    return lambda times: np.repeat(vals[None, :], len(times), axis=0)  # a fresh array
 
 
 def _joined(fa: Callable[[np.ndarray], np.ndarray] | None,
@@ -84,7 +84,9 @@ class Constraint:
     def constant(cls, dofs: np.ndarray, values: np.ndarray | float) -> Constraint:
         """Values fixed in time over `dofs` (zero rates)."""
         dofs = np.asarray(dofs, dtype=np.int64)
-        vals = np.broadcast_to(np.asarray(values, dtype=float), dofs.shape).copy()
+        vals = np.asarray(values, dtype=float)  # broadcast only when it must (5 us)
+        vals = vals.copy() if vals.shape == dofs.shape else np.broadcast_to(
+            vals, dofs.shape).copy()
         zeros = np.zeros_like(vals)
         return cls(dofs, lambda t: vals, lambda t: zeros, _rows(vals), _rows(zeros))
 

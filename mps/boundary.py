@@ -116,7 +116,12 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
         for s in known:
             rank[on[s]] = listed.get(id(conds[s]), 2 * len(listed))
         temp = temp[np.lexsort((rank[temp], faces.index[temp]))]
-    fixed, first = np.unique(faces.index[temp], return_index=True)
+    # the first row of each particle in that order (np.unique's first occurrences, as the
+    # rows are sorted by particle: 7 of 30 us at two faces, CPU)
+    ids = faces.index[temp]
+    first = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]) if ids.size else \
+        np.zeros(0, dtype=np.intp)
+    fixed = ids[first]
     constraint = _constraint(fixed, temp[first], value, sides, conds, history) \
         if fixed.size else Constraint.none()
     area = faces.measure * thickness

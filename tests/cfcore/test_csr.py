@@ -110,7 +110,10 @@ def test_wrap_makes_what_the_constructor_makes():
 
 @pytest.mark.parametrize("c", [[], [0], [3, 7, 24], list(range(25))])
 @pytest.mark.parametrize("rows", ["slice", "array"])
-def test_split_equals_fancy_indexing(c, rows):
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+def test_split_equals_fancy_indexing(c, rows, compiled, monkeypatch):
+    """Both blocks equal scipy's selections, from the compiled pass (slices) or numpy's."""
+    monkeypatch.setattr(csr, "AVAILABLE", compiled and csr.AVAILABLE)
     A = _random(25, 25, 0.3, 6)
     in_c = np.zeros(25, bool)
     in_c[c] = True
@@ -131,3 +134,21 @@ def test_diagonal_block():
     _same(B, D[keep][:, keep])
     assert B.nnz == 3, B.nnz  # the stored zero stays stored (an algebraic row needs none)
     assert csr.diagonal_block(_random(4, 4, 0.5, 1), keep) is None
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_diagonal_positions(compiled, seed, monkeypatch):
+    """Each row's diagonal entry found where one is stored in every row, else None."""
+    monkeypatch.setattr(csr, "AVAILABLE", compiled and csr.AVAILABLE)
+    A = sp.csr_matrix(_random(20, 20, 0.3, seed) + sp.identity(20))
+    A.sort_indices()
+    pos = csr.diagonal_positions(A)
+    assert pos is not None and np.array_equal(A.data[pos], A.diagonal()), pos
+    assert np.array_equal(A.indices[pos], np.arange(20)), A.indices[pos]
+    B = A.tolil()
+    B[seed + 3, seed + 3] = 0.0  # row seed + 3 without a stored diagonal
+    B = sp.csr_matrix(B)
+    B.eliminate_zeros()
+    assert csr.diagonal_positions(B) is None, csr.diagonal_positions(B)
+    assert csr.diagonal_positions(sp.csr_matrix(np.ones((3, 4)))) is None
