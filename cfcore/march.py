@@ -151,19 +151,23 @@ class GS4Stepper:
         # boolean masks (np.setdiff1d sorted 1e6 indices: 0.8 s of a 2D set-up, measured)
         is_alg = np.diff(M.indptr)[rows] == 0
         self.alg = np.flatnonzero(is_alg)
-        self.diff = np.flatnonzero(~is_alg)
-        s = scheme
-        row_K = np.full(len(f), s.L5W2)
-        self.row_v = np.full(len(f), s.L4W1)
-        self.w_new = np.full(len(f), s.W1)
-        if len(self.alg):
-            row_K[self.alg] = s.lam5
+        if len(self.alg):  # the per-row coefficients of `step` and `_factorise`
+            s = scheme
+            self.diff = np.flatnonzero(~is_alg)
+            self._row_K = np.full(len(f), s.L5W2)
+            self._row_K[self.alg] = s.lam5
+            self.row_v = np.full(len(f), s.L4W1)
             self.row_v[self.alg] = s.lam4
+            self.w_new = np.full(len(f), s.W1)
             self.w_new[self.alg] = 1.0
-        self._row_K, self._solver, self._steps = row_K, solver, steps
-        is_flux = np.zeros(self.n, dtype=bool)
-        is_flux[np.asarray(system.flux_dofs, dtype=np.int64)] = True
-        self._local = np.flatnonzero(is_flux[f])
+        self._solver, self._steps = solver, steps
+        flux = np.asarray(system.flux_dofs, dtype=np.int64)
+        if len(flux):
+            is_flux = np.zeros(self.n, dtype=bool)
+            is_flux[flux] = True
+            self._local = np.flatnonzero(is_flux[f])
+        else:  # no flux unknowns (Fourier): nothing to condense
+            self._local = np.zeros(0, dtype=np.int64)
         self._factorise(None)
         # lumped mass: no M_fc, so no constraint rates (a finite difference of g) per step
         self.needs_rate = self.M_fc.nnz > 0

@@ -99,7 +99,8 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
             value[rows] = c.value_at(particles.points[faces.index[rows]])
         if c.kind == "convection":
             h[rows], T_inf[rows] = c.h, c.T_inf
-    g = np.where(kind == "flux", value, 0.0)
+    has_flux = any(c.kind == "flux" for c in conds.values())
+    g = np.where(kind == "flux", value, 0.0) if has_flux else np.zeros(len(sides))
     g_terms = []
     for s in known:
         f = history[s]
@@ -119,8 +120,8 @@ def boundary_data(particles: ParticleSet, scene: Scene, thickness: float) -> Bou
     # the first row of each particle in that order (np.unique's first occurrences, as the
     # rows are sorted by particle: 7 of 30 us at two faces, CPU)
     ids = faces.index[temp]
-    first = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]]) if ids.size else \
-        np.zeros(0, dtype=np.intp)
+    first = np.flatnonzero(np.concatenate(([True], ids[1:] != ids[:-1]))) if ids.size \
+        else np.zeros(0, dtype=np.intp)
     fixed = ids[first]
     constraint = _constraint(fixed, temp[first], value, sides, conds, history) \
         if fixed.size else Constraint.none()

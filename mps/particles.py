@@ -113,7 +113,7 @@ def lattice(domain: Domain, resolution: int) -> ParticleSet:
         raise ValueError(f"a lattice needs an interval, rectangle or box, got {domain.shape!r}")
     size = np.asarray(domain.size, dtype=float)
     dim = domain.dim
-    if size.shape != (dim,) or np.any(size <= 0.0):
+    if size.shape != (dim,) or (size <= 0.0).any():
         raise ValueError(f"domain.size must hold {dim} positive lengths, got {domain.size}")
     if int(resolution) < 1:
         raise ValueError(f"resolution must be >= 1, got {resolution}")
@@ -140,6 +140,9 @@ def _lattice_faces(n_points: int, counts: tuple[int, ...], weights: list[np.ndar
     """The faces of a lattice's clipped cells: per axis k its two sides, measure = product
     of the other axes' trapezoid weights (side names and normals filled per side block)."""
     dim = len(counts)
+    if dim == 1:  # the two ends (the rows of the loop below, in 2 instead of 9 us)
+        return BoundaryFaces(np.array([0, counts[0]], dtype=np.int64),
+                             np.array(_AXIS_SIDES[0]), np.array([[-1.0], [1.0]]), np.ones(2))
     index = np.arange(n_points).reshape(tuple(n + 1 for n in counts))
     rows_i, names, axis_of, rows_a = [], [], [], []
     for k in range(dim):

@@ -182,3 +182,21 @@ def test_ours_ladder_keeps_p1_fem_uncapped_in_1d(quick):
 def test_problems_have_no_probes(name):
     """No peer reads probes, so ours builds no probe transfer either (a fair set-up)."""
     assert PROBLEMS[name].scene.time.probes == (), PROBLEMS[name].scene.time.probes
+
+
+def test_every_side_repeats_to_the_same_sample():
+    """`again`: at least `repeat` runs, then until they add up to SAMPLE_S, at most
+    MAX_REPEAT; a run over LONG_RUN_S alone. A 1 ms run is taken SAMPLE_S / 1 ms times."""
+    from verification.bench import peers_petsc as pp
+
+    def count(wall: float, repeat: int) -> int:
+        k, total, best = 0, 0.0, float("inf")
+        while k == 0 or pp.again(k, total, best, repeat):
+            k, total, best = k + 1, total + wall, min(best, wall)
+        return k
+
+    assert count(1e-3, 3) == round(pp.SAMPLE_S / 1e-3), count(1e-3, 3)
+    assert count(0.02, 3) == 3, count(0.02, 3)  # longer runs: the `repeat` floor
+    assert count(1e-6, 3) == pp.MAX_REPEAT, count(1e-6, 3)
+    assert count(2 * pp.LONG_RUN_S, 3) == 1, count(2 * pp.LONG_RUN_S, 3)
+    assert count(0.1, 1) == 1 and count(0.1, 2) == 2

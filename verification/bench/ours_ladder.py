@@ -3,7 +3,8 @@
 Every rung is one (solver, formulation/element, resolution, preset, steps). Its wall time is
 the set-up (mesh or particles, operators: `discretise`, min over the repeats, done once per
 resolution) plus the system build, the factorisation and the stepping (`integrate`, min over
-the repeats (one run when it takes over 5 s), the factor cache cleared every time), with
+the repeats, the factor cache cleared every time; repeats as every side's:
+`verification.bench.peers_petsc.again`), with
 the CPU time of the same parts beside it (`cpu_s`). The error is `field_error` of the
 output field against the exact solution at the run's own points with its own weights.
 """
@@ -21,7 +22,7 @@ from cfcore.scene import IntegratorChoice
 from cfcore.system import build_cf_system
 from fem_reference import discretise as fem_discretise
 from mps import discretise as mps_discretise
-from verification.bench.peers_petsc import LONG_RUN_S
+from verification.bench.peers_petsc import again
 from verification.bench.peers_problems import Problem, exact_at, field_error, with_resolution
 
 # solvers ours tries, per dimension: (solver, formulation or element, largest resolution)
@@ -53,15 +54,15 @@ def _discretise(scene, solver: str, form: str):
 
 
 def _timed_setup(scene, solver, form, repeat):
-    """(discretisation, min wall, min CPU time) of `repeat` discretisations."""
+    """(discretisation, min wall, min CPU time) of the discretisations (`again`)."""
     best, cpu, d = np.inf, np.inf, None
-    for _ in range(repeat):
+    k, total = 0, 0.0
+    while k == 0 or again(k, total, best, repeat):
         t0, c0 = time.perf_counter(), time.process_time()
         d = _discretise(scene, solver, form)
-        best = min(best, time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        best, total, k = min(best, wall), total + wall, k + 1
         cpu = min(cpu, time.process_time() - c0)
-        if best > LONG_RUN_S:
-            break
     return d, best, cpu
 
 
@@ -70,16 +71,16 @@ def _timed_march(scene, d, preset, steps, repeat):
     best, cpu, tr, system = np.inf, np.inf, None, None
     scheme = first_order_scheme(IntegratorChoice(preset))
     end = scene.time.end
-    for _ in range(repeat):
+    k, total = 0, 0.0
+    while k == 0 or again(k, total, best, repeat):
         clear_cache()  # the factorisation counts every time
         t0, c0 = time.perf_counter(), time.process_time()
         system = d.system if d.system is not None else build_cf_system(d.operators,
                                                                        scene.material)
         tr = integrate(system, scheme, end / steps, steps, d.initial_T, output_steps=[steps])
-        best = min(best, time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        best, total, k = min(best, wall), total + wall, k + 1
         cpu = min(cpu, time.process_time() - c0)
-        if best > LONG_RUN_S:
-            break
     return d.point_values @ tr.states[-1][: system.n_T], best, cpu
 
 

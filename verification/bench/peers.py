@@ -10,8 +10,9 @@ of (resolution, steps):
   Debian's python3-petsc4py under the system python);
 - scikit-fem by hand: P1/Q1, consistent mass, BDF2, splu reused (`verification.bench.peers_skfem`).
 
-Wall time = set-up (mesh, operators) + factorisation + stepping, min over the repeats (one
-run when it takes over 5 s), in one process per side, single-threaded when OMP_NUM_THREADS =
+Wall time = set-up (mesh, operators) + factorisation + stepping, min over the repeats (at
+least three, until they add up to 0.03 s, 40 at most; one run when it takes over 5 s:
+`verification.bench.peers_petsc.again`, every side alike), in one process per side, single-threaded when OMP_NUM_THREADS =
 OPENBLAS_NUM_THREADS = 1 (the text says when they are not). Time to a target = the fastest
 run of a side whose error is at or below it (nan: no run reached it); ours names its winning
 rung. Before any peer counts, the comparison is fed a field with a known error (the peer's
@@ -29,7 +30,7 @@ import numpy as np
 from verification.bench.common import table, warm_up
 from verification.bench.ours_ladder import ours_runs
 from verification.bench.peers_fd import cattaneo_fd, fourier_fd
-from verification.bench.peers_petsc import LONG_RUN_S, petsc_python, petsc_run
+from verification.bench.peers_petsc import again, petsc_python, petsc_run
 from verification.bench.peers_problems import Problem, exact_at, field_error, peer_source, problems
 
 QUICK_PROBLEMS = ("erf-bar", "gaussian-plate", "carey-tsai")
@@ -51,16 +52,17 @@ def _record(problem, peer, n, steps, wall, T, pts, w, t, cpu=math.nan) -> dict:
 
 
 def _best_of(fn, repeat: int) -> dict:
-    """The fastest of `repeat` calls of fn (one call if it takes over LONG_RUN_S), with the
-    least CPU time of the calls as its `cpu_s`."""
+    """The fastest of the calls of fn (`again`: at least `repeat`, until they add up to
+    SAMPLE_S; one call if it takes over LONG_RUN_S), with the least CPU time of the calls
+    as its `cpu_s`."""
     best = fn()
     cpu = best.get("cpu_s", math.nan)
-    for _ in range(repeat - 1):
-        if best["wall_s"] > LONG_RUN_S:
-            break
+    k, total = 1, best["wall_s"]
+    while again(k, total, best["wall_s"], repeat):
         r = fn()
         cpu = min(cpu, r.get("cpu_s", math.nan))
         best = r if r["wall_s"] < best["wall_s"] else best
+        k, total = k + 1, total + r["wall_s"]
     return best | {"cpu_s": cpu}
 
 

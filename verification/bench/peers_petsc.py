@@ -10,7 +10,7 @@ ksponly, KSP preonly with LU: the Jacobian shift I - A is rebuilt only when the 
 steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix
 to the end of TSSolve, measured inside the subprocess (its interpreter start and imports are
 not counted), plus the parent's scipy assembly; the CPU time of the same two parts beside
-it (`cpu_s`, min over the repeats). The source g(t) is the closed form of
+it (`cpu_s`, min over the repeats; every side repeats a configuration as `again` says). The source g(t) is the closed form of
 `verification.bench.peers_problems.GaussianSource`, re-implemented in the script (numpy only).
 """
 
@@ -28,6 +28,20 @@ import scipy.sparse as sp
 PETSC_DIRS = ("/usr/lib/petsc", "/usr/lib/petscdir/petsc3.18/x86_64-linux-gnu-real")
 SYSTEM_PYTHON = "/usr/bin/python3"
 LONG_RUN_S = 5.0  # a run longer than this is not repeated (here and in the other sides)
+# every side repeats a configuration at least `repeat` times and until its runs add up to
+# SAMPLE_S (MAX_REPEAT times at most), the minimum kept: on the shared two cores the same
+# 0.5 ms erf-bar rung took 0.45 .. 0.97 ms as the min of three (one session, measured)
+SAMPLE_S = 0.03
+MAX_REPEAT = 40
+
+
+def again(k: int, total: float, best: float, repeat: int) -> bool:
+    """Whether a side runs its configuration once more after k runs taking `total` seconds
+    (fastest `best`): to `repeat` runs, then while they add up to less than SAMPLE_S; a run
+    over LONG_RUN_S is not repeated."""
+    if best > LONG_RUN_S or k >= MAX_REPEAT:
+        return False
+    return k < repeat or total < SAMPLE_S
 
 SCRIPT = r'''
 import sys, time
@@ -99,13 +113,14 @@ def solve():
 
 
 best = best_cpu = float("inf")
-for _ in range(repeat):
+k, total = 0, 0.0
+while k == 0 or (best <= float(d["long"]) and k < int(d["max_repeat"])  # the parent's
+                 and (k < repeat or total < float(d["sample"]))):  # `again`
     t0, c0 = time.perf_counter(), time.process_time()
     u, t_end, nsteps = solve()
-    best = min(best, time.perf_counter() - t0)
+    wall = time.perf_counter() - t0
+    best, total, k = min(best, wall), total + wall, k + 1
     best_cpu = min(best_cpu, time.process_time() - c0)
-    if best > float(d["long"]):  # one run of a long one: its noise is a small share
-        break
 np.savez(sys.argv[2], u=u, t=t_end, steps=nsteps, wall=best, cpu=best_cpu)
 '''
 
@@ -140,15 +155,18 @@ def petsc_run(build, end: float, steps: int, source, py: tuple[str, dict],
     """Assemble with `build()` (timed, min of `repeat`), march in PETSc (TSBDF order 2 or,
     method 'cn', TSCN); the final state."""
     t_asm = c_asm = np.inf
-    for _ in range(repeat):
+    k, total = 0, 0.0
+    while k == 0 or again(k, total, t_asm, repeat):
         t0, c0 = time.perf_counter(), time.process_time()
         fd = build()
-        t_asm = min(t_asm, time.perf_counter() - t0)
+        wall = time.perf_counter() - t0
+        t_asm, total, k = min(t_asm, wall), total + wall, k + 1
         c_asm = min(c_asm, time.process_time() - c0)
     A = _with_diagonal(fd.A)
     data = dict(shape=np.array(A.shape), indptr=A.indptr.astype(np.int32),
                 indices=A.indices.astype(np.int32), data=A.data, b=fd.b, u0=fd.u0,
-                end=end, steps=steps, repeat=repeat, method=method, long=LONG_RUN_S)
+                end=end, steps=steps, repeat=repeat, method=method, long=LONG_RUN_S,
+                sample=SAMPLE_S, max_repeat=MAX_REPEAT)
     if source is not None:
         data |= dict(coef=source.coef, radii=np.array(source.radii), path_t=source.path_t,
                      path_p=source.path_p, size=np.array(source.size),
