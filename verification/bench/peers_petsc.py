@@ -10,8 +10,9 @@ ksponly, KSP preonly with LU: the Jacobian shift I - A is rebuilt only when the 
 steps), so the LU factor is reused between steps. Wall time: from building the PETSc matrix
 to the end of TSSolve, measured inside the subprocess (its interpreter start and imports are
 not counted), plus the parent's scipy assembly; the CPU time of the same two parts beside
-it (`cpu_s`, min over the repeats; every side repeats a configuration as `again` says). The source g(t) is the closed form of
-`verification.bench.peers_problems.GaussianSource`, re-implemented in the script (numpy only).
+it (`cpu_s`, min over the repeats; every side repeats a configuration as `again` says).
+The source g(t) is the closed form of `verification.bench.peers_problems.GaussianSource`,
+re-implemented in the script (numpy only).
 """
 
 from __future__ import annotations
