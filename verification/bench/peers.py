@@ -17,7 +17,8 @@ single-threaded when OMP_NUM_THREADS = OPENBLAS_NUM_THREADS = 1 (the text says w
 are not). Time to a target = the fastest run of a side whose error is at or below it (nan:
 no run reached it); ours names its winning rung. Before any peer counts, the comparison is
 fed a field with a known error (the peer's own field against the exact solution at nodes
-moved by 5 % of the domain must show a large error: `sanity_moved`). Each peer is skipped with a message when it cannot be imported or run.
+moved by 5 % of the domain must show a large error: `sanity_moved`). Each peer is skipped
+with a message when it cannot be imported or run.
 """
 
 from __future__ import annotations
