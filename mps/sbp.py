@@ -135,20 +135,39 @@ def _min_norm_correction(A: sp.csr_matrix, omega: np.ndarray, s0: np.ndarray,
                          b: np.ndarray) -> np.ndarray:
     """s = s0 + Omega A^T lambda with A s = b ((A Omega A^T) singular but consistent).
 
-    Shifted LU of A Omega A^T (shift 1e-12 of its mean diagonal) with refinement on s
-    itself: refining lambda instead stalls at |A s - b| ~ 3e-13 (|lambda| ~ 1e3 cancels).
+    Shifted factor of A Omega A^T (shift 1e-12 of its mean diagonal, `_spd_solver`) with
+    refinement on s itself: refining lambda instead stalls at |A s - b| ~ 3e-13 (|lambda| ~
+    1e3 cancels). Every update lies in the range of Omega A^T, so s is the unique minimiser
+    whatever factor is used (CHOLMOD and SuperLU agree to 1e-13 relative, measured).
     """
     N = (A @ sp.diags(omega) @ A.T).tocsc()
     shift = 1e-12 * float(N.diagonal().mean())
-    lu = spla.splu((N + shift * sp.identity(N.shape[0])).tocsc())
+    solve = _spd_solver((N + shift * sp.identity(N.shape[0])).tocsc())
     s = s0.copy()
     scale = np.abs(b).max(axis=0) + 1e-300
     for _ in range(30):
         res = b - A @ s
         if np.all(np.abs(res).max(axis=0) <= 1e-15 * scale):
             break
-        s = s + omega[:, None] * (A.T @ lu.solve(res))
+        s = s + omega[:, None] * (A.T @ solve(res))
     return s
+
+
+def _spd_solver(M: sp.csc_matrix):
+    """x = M^-1 r for the shifted, symmetric positive definite A Omega A^T: CHOLMOD's
+    supernodal Cholesky (METIS order), SuperLU (COLAMD) without scikit-sparse or when the
+    factor finds a non-positive pivot. CPU s (fill) on one core: 3D box lattice 16^3
+    (19.7k rows, 65 a row) SuperLU 19.6 (4.8e7), CHOLMOD 7.4 (1.9e7); 24^3 (62.5k rows)
+    CHOLMOD 100 (1.0e8), SuperLU over 13 min; 2D disc / annulus / rectangle MMS at 80
+    SuperLU 3.6 / 2.6 / 0.92, CHOLMOD 0.81 / 0.39 / 0.58."""
+    try:
+        from sksparse.cholmod import CholmodError, cholesky
+    except ImportError:
+        return spla.splu(M).solve
+    try:
+        return cholesky(M).solve_A
+    except CholmodError:  # a pivot lost to round-off on the near-null space: SuperLU
+        return spla.splu(M).solve
 
 
 def sbp_pairs(particles: ParticleSet, nb: Neighbours, prior: str = "meshless") -> SBPPairs:

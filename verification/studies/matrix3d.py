@@ -13,12 +13,14 @@ from verification.studies.study import Study
 GEAR = "gear"
 ROUND_OFF = 1e-9  # stored - injected: measured 1e-16 - 2e-14 on every 3D scene
 # cube MMS relative L2 at 8, 16, 24 (F_T = 1): MPS pairwise 5.78e-3, 1.46e-3, 6.52e-4
-# (fit 1.99), collocated 1.34e-1, 3.10e-2, 1.36e-2 (fit 2.09), FEM P1 3.13e-2, 8.34e-3,
-# 3.75e-3 (fit 1.93); F_T = 0 at 8, 16: MPS pairwise 7.82e-3, 1.96e-3 (1.99), FEM P1
-# 3.61e-2, 1.07e-2 (1.76, pre-asymptotic). FEM P1 F_T = 0 full: 3.61e-2, 1.07e-2, 4.89e-3,
-# 2.78e-3 at 8, 16, 24, 32 (pairwise 1.76, 1.93, 1.97; fit 1.81 over 8-24, 1.94 over 16-32;
-# 32: 626k mixed unknowns, 45 s); dt halved at 24 moves the error by 1.1 % (4.89e-3 ->
-# 4.83e-3), so the low 8-16 slope is the space error's pre-asymptotic range, not time error
+# (fit 1.99), collocated 5.78e-3, 1.46e-3, 6.52e-4 (fit 1.99; the wide Fourier part gave
+# 1.34e-1, 3.10e-2, 1.36e-2 before the compact one became the lattice default), FEM P1
+# 3.13e-2, 8.34e-3, 3.75e-3 (fit 1.93); F_T = 0 at 8, 16: MPS pairwise 7.82e-3, 1.96e-3
+# (1.99), FEM P1 3.61e-2, 1.07e-2 (1.76, pre-asymptotic). FEM P1 F_T = 0 full: 3.61e-2,
+# 1.07e-2, 4.89e-3, 2.78e-3 at 8, 16, 24, 32 (pairwise 1.76, 1.93, 1.97; fit 1.81 over
+# 8-24, 1.94 over 16-32; 32: 626k mixed unknowns, 45 s); dt halved at 24 moves the error
+# by 1.1 % (4.89e-3 -> 4.83e-3), so the low 8-16 slope is the space error's pre-asymptotic
+# range, not time error
 CUBE = (8, 16, 24)
 CUBE_FT0_FEM = (16, 24, 32)
 # goldak-check relative L2 at t = 1 s at 20, 40, 80: MPS pairwise 1.24e-1, 2.02e-2, 5.85e-3;
@@ -39,7 +41,9 @@ def studies_3d(quick: bool) -> list[Study]:
     out = [
         _cube("MMS cube F_T=1, MPS pairwise", 1.0, "mps", "pairwise", CUBE),
         _cube("MMS cube F_T=1, MPS collocated", 1.0, "mps", "collocated",
-              CUBE[:2] if quick else CUBE),  # 24: 78 s (the wide 3D stencil factorised)
+              CUBE[:2] if quick else CUBE),  # 24: 117 s CPU, 100 s of it the SBP pairs'
+        # CHOLMOD factor (mps.sbp; SuperLU took over 13 min); on a lattice at F_T = 1 the
+        # run is the pairwise Laplacian's: 5.78e-3, 1.46e-3, 6.52e-4 (fit 1.99)
         _cube("MMS cube F_T=1, FEM P1", 1.0, "fem", None, CUBE),
         _cube("MMS cube F_T=0, MPS pairwise", 0.0, "mps", "pairwise", CUBE[:2] if quick
               else CUBE),
