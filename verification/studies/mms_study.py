@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time as _time
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
@@ -58,8 +59,11 @@ def parse_mms_id(sid: str) -> tuple[str, float]:
     return shape, float(ft[2:])
 
 
+@lru_cache(maxsize=16)
 def manufactured(dim: int, material: Material):
-    """The manufactured solution of the module docstring in `dim` dimensions."""
+    """The manufactured solution of the module docstring in `dim` dimensions, built once
+    per (dim, material) in a process (sympy: 0.25-0.85 s a build, measured; the runs of a
+    study at its resolutions and formulations share one)."""
     from verification.exact.mms import ManufacturedSolution  # lazy: sympy (0.3 s to import)
 
     T = {1: "(1 + t)*(cos(pi*x) + x**2/2)", 2: "(1 + t)*(cos(pi*x)*sin(pi*y) + x**2*y)",
