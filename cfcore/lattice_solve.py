@@ -91,8 +91,10 @@ def _shape_from_strides(A: sp.csr_matrix) -> tuple[int, ...] | None:
     return tuple(reversed(shape))
 
 
-def lattice_form(A: sp.spmatrix) -> LatticeForm | None:
-    """The Kronecker-sum form of A, or None when A is not one (to MATCH_RTOL)."""
+def lattice_form(A: sp.spmatrix, positive: bool = True) -> LatticeForm | None:
+    """The Kronecker-sum form of A, or None when A is not one (to MATCH_RTOL); c_0 > 0
+    unless `positive` is False (K itself, c_0 = 0 between insulated walls:
+    `cfcore.lattice_step`)."""
     A = sp.csr_matrix(A)
     n = A.shape[0]
     if n < 27 or A.nnz > 7 * n:
@@ -104,7 +106,7 @@ def lattice_form(A: sp.spmatrix) -> LatticeForm | None:
     centre = int(sum((m // 2) * s for m, s in zip(shape, strides)))
     c = tuple(-float(A[centre, centre + int(s)]) for s in strides)
     c0 = float(A[centre, centre]) - 2.0 * sum(c)
-    if not (c0 > 0.0 and all(ck > 0.0 for ck in c)):
+    if not ((c0 > 0.0 or not positive) and all(ck > 0.0 for ck in c)):
         return None
     form = LatticeForm(shape, c0, c)
     if not A.has_canonical_format:
@@ -240,6 +242,20 @@ class LatticeSolve:
         else:
             f = np.asarray(b, dtype=float).reshape(shape) * self.inv_w_rest
             f[np.abs(f) < TINY] = 0.0
+        y = self.core(f)
+        if self.rest_axes:
+            if AVAILABLE:
+                _flushed(y)
+            else:
+                y[np.abs(y) < TINY] = 0.0
+        return y
+
+    def core(self, f: np.ndarray) -> np.ndarray:
+        """The transforms and the recursion on f = W_rest^-1 b, flushed (any shape of
+        `form.shape`'s size; overwritten), unflushed: the lattice step of
+        `cfcore.lattice_step` scales and flushes in its own passes."""
+        shape = self.form.shape
+        f = f.reshape(shape)
         if self.rest_axes:
             f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
         g = f.reshape(shape[0], -1)
@@ -249,10 +265,6 @@ class LatticeSolve:
             _thomas(g, self.inv_den, self.cp, self.c1)
         if self.rest_axes:
             f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-            if AVAILABLE:
-                _flushed(f.reshape(-1))
-            else:
-                f[np.abs(f) < TINY] = 0.0
         return f.ravel()
 
 
