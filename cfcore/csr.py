@@ -250,9 +250,12 @@ def split(A: sp.csr_matrix, rows: np.ndarray | slice, in_c: np.ndarray
 
 def diagonal_block(A: sp.csr_matrix, keep: np.ndarray) -> sp.csr_matrix | None:
     """A[keep][:, keep] when A stores exactly its diagonal (a lumped mass), else None:
-    the entries as they are (explicit zeros kept), without a selection pass."""
+    the entries as they are (explicit zeros kept), without a selection pass. One entry a
+    row, in its own column: entry k in column k alone let a row of two entries beside a row
+    of none pass (tests/cfcore/test_csr.py)."""
     n = A.shape[0]
-    if A.shape[1] != n or A.nnz != n or not np.array_equal(A.indices, np.arange(n)):
+    if A.shape[1] != n or A.nnz != n or not np.array_equal(A.indices, np.arange(n)) \
+            or not np.array_equal(A.indptr, np.arange(n + 1)):
         return None
     m = len(keep)
     ar = np.arange(m + 1)

@@ -136,6 +136,19 @@ def test_diagonal_block():
     assert csr.diagonal_block(_random(4, 4, 0.5, 1), keep) is None
 
 
+def test_diagonal_block_refuses_an_off_diagonal_entry_in_diagonal_columns():
+    """Entry k in column k for every k is not enough: row 1 holds (1, 1) and (1, 2) and
+    row 2 none, so nnz = n and indices = 0 .. n-1, yet M[1, 2] is off the diagonal (a mass
+    coupling a temperature to an unknown without mass). Taken as diagonal, the free block
+    had M[1, 2] moved onto (2, 2): a mass on the massless row."""
+    D = csr.wrap(np.array([1.0, 2.0, 0.5, 4.0]), np.arange(4), np.array([0, 1, 3, 3, 4]),
+                 (4, 4))
+    keep = np.array([0, 1, 2, 3])
+    B = csr.diagonal_block(D, keep)
+    assert B is None or np.array_equal(B.toarray(), D.toarray()), (
+        f"not the block D[keep][:, keep]:\n{B.toarray()}\nvs\n{D.toarray()}")
+
+
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_diagonal_positions(compiled, seed, monkeypatch):
