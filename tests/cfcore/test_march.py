@@ -170,3 +170,24 @@ def test_observe_sees_every_step_with_constraints():
     assert max(abs(u[-1] - exact(t)[-1]) for t, u in seen.values()) < 1e-14
     for t, u in zip(tr.times, tr.states):
         assert np.array_equal(seen[round(t / 0.01)][1], u)
+
+
+def test_free_mass_block_of_a_mass_with_diagonal_columns_but_not_diagonal():
+    """M stores entry k in column k for every k, yet row 1 holds (1, 1), (1, 2) and row 2
+    (an unknown without mass) none: the stepper's free block must be M[f][:, f] (taken as a
+    lumped diagonal, M[1, 2] = 0.5 landed on (2, 2): max difference 0.5, measured)."""
+    from cfcore import csr
+    from cfcore.march import GS4Stepper
+
+    M = csr.wrap(np.array([1.0, 2.0, 0.5, 4.0]), np.arange(4), np.array([0, 1, 3, 3, 4]),
+                 (4, 4))
+    K = sp.csr_matrix(np.array([[2.0, -1.0, 0.0, -1.0], [-1.0, 2.0, -1.0, 0.0],
+                                [0.0, -1.0, 3.0, 0.0], [-1.0, 0.0, 0.0, 2.0]]))
+    system = LinearSystem(M, K, lambda t: np.array([0.0, 1.0, 0.0, 0.0]),
+                          constraint=Constraint(np.array([3]), lambda t: np.array([1.0])))
+    st = GS4Stepper(system, GS4FirstOrder.from_spectral_radii(0.5, 0.5), 0.01,
+                    solver="superlu")
+    want = M.toarray()[np.ix_(st.f, st.f)]
+    d = np.abs(st.M_ff.toarray() - want).max()
+    assert d == 0.0, f"free mass block off by {d}:\n{st.M_ff.toarray()}\nvs\n{want}"
+    assert st.M_diag is None
