@@ -1,35 +1,65 @@
-"""The compiled kernels' disk cache follows every kernel module (cfcore.jit)."""
+"""numba's disk cache keyed by the sources (`cfcore.jit.source_cache_dir`): a cached kernel
+whose callee lives in another module follows an edit of that module."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
 from cfcore import jit
 
-
-def _tree(tmp_path, kernel_body: str, other_body: str = "x = 1\n"):
-    (tmp_path / "kern_a.py").write_text("@njit\ndef f():\n    return 1\n")
-    (tmp_path / "kern_b.py").write_text(kernel_body)
-    (tmp_path / "plain.py").write_text(other_body)
-    return jit._cache_dir(tmp_path)
-
-
-def test_an_edit_to_any_kernel_module_starts_a_fresh_cache(tmp_path):
-    """numba keys a cache on the compiled function's own file: a caller kept the stale code of
-    a changed callee in another module. The folder name hashes every kernel module."""
-    first = _tree(tmp_path, "@njit\ndef g():\n    return 2\n")
-    assert first.parent == tmp_path / "__pycache__" and first.name.startswith("numba-")
-    assert _tree(tmp_path, "@njit\ndef g():\n    return 2\n") == first  # same sources
-    assert _tree(tmp_path, "@njit\ndef g():\n    return 3\n") != first  # a callee changed
-    # a module that compiles nothing does not invalidate the cache
-    assert _tree(tmp_path, "@njit\ndef g():\n    return 2\n", "x = 2\n") == first
+CALLEE = "from numba import njit\n\n@njit(cache=True)\ndef f(x):\n    return x + {}\n"
+CALLER = ("from numba import njit\nimport callee\n\n@njit(cache=True)\n"
+          "def g(x):\n    return callee.f(x) * 2.0\n")
+RUN = ("import sys\nfrom pathlib import Path\nsys.path.insert(0, sys.argv[1])\n"
+       "if sys.argv[2] == 'keyed':\n"
+       "    from numba.core import config\n"
+       "    from cfcore.jit import source_cache_dir\n"
+       "    config.CACHE_DIR = str(source_cache_dir(Path(sys.argv[1])))\n"
+       "import caller\nprint(caller.g(1.0))\n")
 
 
-def test_the_process_uses_the_hashed_folder_unless_told_otherwise():
-    if not jit.AVAILABLE:
-        pytest.skip("numba not installed (CFHEAT_NUMBA=0): nothing is cached")
-    import numba
+def test_cache_dir_follows_every_source(tmp_path):
+    (tmp_path / "a.py").write_text("x = 1\n")
+    (tmp_path / "b.py").write_text("y = 2\n")
+    first = jit.source_cache_dir(tmp_path)
+    assert jit.source_cache_dir(tmp_path) == first
+    (tmp_path / "b.py").write_text("y = 3\n")
+    assert jit.source_cache_dir(tmp_path) != first, "an edit of b.py kept the directory"
+    assert first.parent == tmp_path / "__pycache__"
 
-    assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba not installed")
+def test_cfcore_kernels_cache_in_the_keyed_directory():
+    from numba.core import config
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        pytest.skip("NUMBA_CACHE_DIR set by the user")
+    want = jit.source_cache_dir(Path(jit.__file__).resolve().parent)
+    have = getattr(config, "CACHE_DIR")  # noqa: B009 (untyped module attribute)
+    assert have == str(want), (have, want)
+
+
+def _twice(folder: Path, mode: str) -> tuple[float, float]:
+    """g(1) = 2 f(1) before and after f changes from x + 1 to x + 100, in fresh processes."""
+    (folder / "caller.py").write_text(CALLER)
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["PYTHONPATH"] = str(Path(jit.__file__).resolve().parents[1])
+    out = []
+    for step in ("1.0", "100.0"):
+        (folder / "callee.py").write_text(CALLEE.format(step))
+        run = subprocess.run([sys.executable, "-c", RUN, str(folder), mode], env=env,
+                             capture_output=True, text=True, timeout=120, check=True)
+        out.append(float(run.stdout.split()[-1]))
+    return out[0], out[1]
+
+
+@pytest.mark.skipif(not jit.AVAILABLE, reason="numba not installed")
+def test_a_cached_caller_follows_its_edited_callee(tmp_path):
+    """Keyed by the sources the edit gives 2 (1 + 100) = 202. With numba's own in-tree
+    cache (mode "plain") the same check fails: (4.0, 4.0), the stale callee (numba 0.68)."""
+    assert _twice(tmp_path, "keyed") == (4.0, 202.0)
