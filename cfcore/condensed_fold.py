@@ -43,21 +43,27 @@ def _diagonal_of(parts, n: int) -> np.ndarray | None:
     return d
 
 
-def _csr(parts, shape) -> sp.csr_matrix:
-    """A copy: scipy sorts unsorted indices in place, which would permute the kernel's
-    values under its own index arrays."""
+def _entries(parts, shape, scale_rows, scale_cols) -> tuple[np.ndarray, np.ndarray]:
+    """(row * n_cols + col, scale_rows[row] value scale_cols[col]) of every stored entry."""
     ptr, idx, val = parts
-    return sp.csr_matrix((val.copy(), np.asarray(idx, np.int64).copy(),
-                          np.asarray(ptr, np.int64).copy()), shape)
+    rows = np.repeat(np.arange(shape[0]), np.diff(np.asarray(ptr, dtype=np.int64)))
+    cols = np.asarray(idx, dtype=np.int64)
+    return rows * shape[1] + cols, scale_rows[rows] * val * scale_cols[cols]
 
 
 def _matches(folded, parts, shape, scale_rows, scale_cols) -> bool:
-    """True when the CSR parts `folded` equal diag(scale_rows) parts diag(scale_cols)."""
-    want = sp.diags(scale_rows) @ _csr(parts, shape) @ sp.diags(scale_cols)
-    have = _csr(folded, shape)
-    scale = max(abs(have).max() if have.nnz else 0.0, abs(want).max() if want.nnz else 0.0)
-    diff = abs(have - want)
-    return (diff.max() if diff.nnz else 0.0) <= FOLD_RTOL * scale
+    """True when the CSR parts `folded` equal diag(scale_rows) parts diag(scale_cols) to
+    FOLD_RTOL, duplicates summed. Compared entry by entry on sorted keys: scipy's products,
+    abs and difference took 0.83 of a 1.1 ms fold at 801 unknowns (carey-tsai; measured),
+    more than a 100-step run saves."""
+    ones = np.ones(max(shape))
+    k_have, v_have = _entries(folded, shape, ones, ones)
+    k_want, v_want = _entries(parts, shape, scale_rows, scale_cols)
+    keys, where = np.unique(np.concatenate([k_have, k_want]), return_inverse=True)
+    have = np.bincount(where[:len(k_have)], weights=v_have, minlength=len(keys))
+    want = np.bincount(where[len(k_have):], weights=v_want, minlength=len(keys))
+    scale = max(float(np.abs(have).max(initial=0.0)), float(np.abs(want).max(initial=0.0)))
+    return float(np.abs(have - want).max(initial=0.0)) <= FOLD_RTOL * scale
 
 
 def fold(K: sp.csr_matrix, M: sp.csr_matrix, parts, alpha: float | None):

@@ -235,3 +235,30 @@ def test_max_abs_matches_numpy(n):
         y = x.copy()
         y[n // 2] = bad
         assert max_abs(y) == np.inf, bad
+
+
+def test_fold_match_compares_every_entry():
+    """condensed_fold._matches: B = diag(r) D diag(c) entry by entry (an explicit zero is no
+    difference); a 1e-9 change of one entry or a misplaced entry is refused."""
+    import scipy.sparse as sp
+
+    from cfcore import condensed_fold as cf
+
+    rng = np.random.default_rng(3)
+    D = sp.random(30, 20, density=0.2, random_state=4, format="csr")
+    r, c = rng.uniform(0.5, 2.0, 30), rng.uniform(0.5, 2.0, 20)
+    B = (sp.diags(r) @ D @ sp.diags(c)).tocsr()
+
+    def parts(A):
+        return A.indptr, A.indices, A.data
+
+    assert cf._matches(parts(B), parts(D), D.shape, r, c)
+    zero = B.tolil()
+    zero[0, (set(range(20)) - set(B[0].indices)).pop()] = 0.0
+    assert cf._matches(parts(zero.tocsr()), parts(D), D.shape, r, c)
+    off = B.copy()
+    off.data[5] *= 1.0 + 1e-9
+    assert not cf._matches(parts(off), parts(D), D.shape, r, c)
+    moved = B.copy()
+    moved.indices[0] = (moved.indices[0] + 1) % 20
+    assert not cf._matches(parts(moved), parts(D), D.shape, r, c)
