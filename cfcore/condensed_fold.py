@@ -46,7 +46,8 @@ def _diagonal_of(parts, n: int) -> np.ndarray | None:
 def _entries(parts, shape, scale_rows, scale_cols) -> tuple[np.ndarray, np.ndarray]:
     """(row * n_cols + col, scale_rows[row] value scale_cols[col]) of every stored entry."""
     ptr, idx, val = parts
-    rows = np.repeat(np.arange(shape[0]), np.diff(np.asarray(ptr, dtype=np.int64)))
+    counts: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
+    rows = np.repeat(np.arange(shape[0]), counts)
     cols = np.asarray(idx, dtype=np.int64)
     return rows * shape[1] + cols, scale_rows[rows] * val * scale_cols[cols]
 

@@ -34,7 +34,7 @@ from cfcore.system import Constraint
 from fem_reference.regions import element_index
 from mps.regions import lattice_cells
 from verification.driver.run import discretise
-from verification.studies.mms_study import final_state_record
+from verification.studies.mms_study import discretise_spec, final_state_record
 
 MMS_TOML = """
 id = "{sid}"
@@ -137,9 +137,7 @@ def execute_region_mms(spec) -> tuple[dict, dict]:
     """Run one `regions-mms-*` spec: numbers and fields like `verification.studies.executor`."""
     scene = mms_region_scene(spec.scene)
     wall0 = _time.perf_counter()
-    d = discretise(replace(scene, discretization=replace(
-        scene.discretization, resolution=spec.resolution,
-        formulation=spec.formulation or "pairwise")), spec.solver, spec.element)
+    d = discretise_spec(scene, spec)
     exact = JumpSolution(MMS_SCENES[spec.scene][1], scene.dim)
     rmap = RegionMap(scene.material, scene.regions)
     k_pt = rmap.values("k")[(d.points[:, 0] > exact.a).astype(int)]

@@ -25,9 +25,8 @@ from cfcore.scene_file import scene_from_toml
 from cfcore.system import Constraint
 from fem_reference.regions import element_index
 from mps.regions import lattice_cells
-from verification.driver.run import discretise
 from verification.exact.mms_jump_variable import JumpVariableMMS
-from verification.studies.mms_study import final_state_record
+from verification.studies.mms_study import discretise_spec, final_state_record
 
 SIDES = (("1 + 0.1*T**2", "1 + 0.2*T", 1.0), ("4 + T", "0.25 + 0.1*T", 2.0))
 VAR_TOML = """
@@ -99,9 +98,7 @@ def execute_region_mms_variable(spec) -> tuple[dict, dict]:
     """Run one `regions-mms-var-*` spec: numbers and fields like `studies.executor`."""
     scene = variable_mms_scene(spec.scene)
     wall0 = _time.perf_counter()
-    d = discretise(replace(scene, discretization=replace(
-        scene.discretization, resolution=spec.resolution,
-        formulation=spec.formulation or "pairwise")), spec.solver, spec.element)
+    d = discretise_spec(scene, spec)
     exact = JumpVariableMMS(VAR_SCENES[spec.scene][1], scene.dim, SIDES)
     pts, dofs = d.points, d.system.constraint.dofs
     system = replace(d.system, load=_load(scene, d, exact, spec.solver),

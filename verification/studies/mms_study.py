@@ -133,6 +133,14 @@ def execute_mms(spec) -> tuple[dict, dict]:
                               exact.T(pts, scene.time.end), wall0)
 
 
+def discretise_spec(scene: Scene, spec):
+    """The scene discretised at the spec's resolution, formulation (default pairwise), solver
+    and element (`verification.driver.run.discretise`)."""
+    return discretise(replace(scene, discretization=replace(
+        scene.discretization, resolution=spec.resolution,
+        formulation=spec.formulation or "pairwise")), spec.solver, spec.element)
+
+
 def final_state_record(spec, scene: Scene, d, system, integrator: str, dt: float, steps: int,
                        T: np.ndarray, ref: np.ndarray, wall0: float,
                        **extra) -> tuple[dict, dict]:
