@@ -32,7 +32,7 @@ from cfcore.reductions import max_abs
 # q pass, 10 every row of K_qT holds two entries (pairwise MPS: a pair's difference), then
 # unrolled (the loop over a CSR row of two took 64 us over the 19 800 pairs of the 2D plate,
 # unrolled 43 us), 11 the ELL width of K's T rows (`WIDTHS`; 0: CSR rows)
-FOLDED, ALPHA, CACHED, PAIRS, WIDTH = 7, 8, 9, 10, 11
+NATURAL, FOLDED, ALPHA, CACHED, PAIRS, WIDTH = 6, 7, 8, 9, 10, 11
 # segments: index arrays (I), values (F), work; z = [w_T, w_q + beta r_q] is the one vector
 # K's T rows act on (two inner loops, one per block, made that pass 1.2x slower)
 _KT_PTR, _KT_IDX, _G_PTR, _G_IDX, _M_PTR, _M_IDX, _PERM = range(7)
@@ -102,6 +102,53 @@ def rhs_folded(I, io, F, fo, work, wo, u, v, R_n, R_new, rate_w, scal):  # pragm
     return rate + _rhs_T(I, io, F, fo, z, _seg(work, wo, _B), v, R_n, R_new, rate_w, scal)
 
 
+@njit(cache=True, nogil=True)
+def rhs_folded_sparse(I, io, F, fo, work, wo, u, v, base, base_q, base_rate, rate_w, scal,
+                      E_idx, E_val, E_cnt, j, inv_perm):  # pragma: no cover
+    """`rhs_folded` with the loads R_n = base + S_j, R_{n+1} = base + S_{j+1} (the entries
+    E_idx[j, :E_cnt[j]], E_val[...] of `cfcore.sparse_loads`; W1 + (1 - W1) = 1, so base
+    once): the rows read base, the entries are added after them (b's row of entry p:
+    inv_perm[p]); base_rate = sum rate_w |base|, base_q: base has nonzero flux rows."""
+    z, rq, n_T = _seg(work, wo, _Z), _seg(work, wo, _RQ), wo[_B + 1] - wo[_B]
+    if scal[CACHED] == 0.0:
+        _fresh_q(I, io, F, fo, work, wo, u, v, scal)
+    scal[CACHED] = 0.0
+    beta, b = _seg(F, fo, _BETA), _seg(work, wo, _B)
+    w_new, w_old = scal[0], scal[1]
+    if base_q:
+        for k in range(rq.shape[0]):
+            load = base[n_T + k]
+            rq[k] += load
+            z[n_T + k] += beta[k] * load
+    _entries_q(z, rq, beta, E_idx[j + 1], E_val[j + 1], E_cnt[j + 1], w_new, n_T)
+    if w_old != 0.0:
+        _entries_q(z, rq, beta, E_idx[j], E_val[j], E_cnt[j], w_old, n_T)
+    _rhs_T(I, io, F, fo, z, b, v, base, base, rate_w, scal)
+    rate = base_rate
+    for t in range(E_cnt[j + 1]):
+        p, q = E_idx[j + 1, t], E_val[j + 1, t]
+        rate += rate_w[p] * (abs(base[p] + q) - abs(base[p]))
+        if p < n_T:
+            b[inv_perm[p]] += w_new * q
+    if w_old != 0.0:
+        for t in range(E_cnt[j]):
+            p = E_idx[j, t]
+            if p < n_T:
+                b[inv_perm[p]] += w_old * E_val[j, t]
+    return rate
+
+
+@njit(cache=True, nogil=True)
+def _entries_q(z, rq, beta, idx, val, cnt, w, n_T):  # pragma: no cover
+    """The entries on flux rows (index >= n_T) added to r_q and z_q, weighted by w."""
+    for t in range(cnt):
+        k = idx[t] - n_T
+        if k >= 0:
+            load = w * val[t]
+            rq[k] += load
+            z[n_T + k] += beta[k] * load
+
+
 def _rows_T(width: int):
     """The T pass for K's T rows in ELL form, `width` entries a row (0: CSR rows)."""
 
@@ -142,18 +189,26 @@ def _rows_T(width: int):
 
 
 # ELL widths of K's T rows: pairwise MPS in 1D, 2D, 3D (a T row: 2d + 1 Laplacian entries,
-# 2d pair fluxes); a row padded with (its first column, 0.0), the products unchanged. The
+# 2d pair fluxes; Cattaneo's Laplacian is all zero, its stored zeros dropped by the fold:
+# 2d entries); a row padded with (its first column, 0.0), the products unchanged. The
 # unrolled rows took the T pass from 1.47 to 0.98 us in 1D and 71 to 55 us in 2D (1e4)
-WIDTHS = (5, 9, 13)
-_rows_csr, _rows5, _rows9, _rows13 = _rows_T(0), _rows_T(5), _rows_T(9), _rows_T(13)
+WIDTHS = (2, 4, 5, 6, 9, 13)
+_ROWS = tuple(_rows_T(w) for w in (0,) + WIDTHS)
+_rows_csr, _rows2, _rows4, _rows5, _rows6, _rows9, _rows13 = _ROWS
 
 
 @njit(cache=True, nogil=True)
 def _rhs_T(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal):  # pragma: no cover
     """The T pass of the width in scal[WIDTH]."""
     width = scal[WIDTH]
+    if width == 2.0:
+        return _rows2(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+    if width == 4.0:
+        return _rows4(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
     if width == 5.0:
         return _rows5(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
+    if width == 6.0:
+        return _rows6(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
     if width == 9.0:
         return _rows9(I, io, F, fo, z, b, v, R_n, R_new, rate_w, scal)
     if width == 13.0:

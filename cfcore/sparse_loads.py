@@ -23,6 +23,7 @@ import numpy as np
 
 from cfcore import source_batch
 from cfcore.load_batch import TimedLoad
+from cfcore.system import JoinedLoad
 
 if TYPE_CHECKING:
     from cfcore.march import GS4Stepper
@@ -64,16 +65,37 @@ class SparseLoads:
 
 def prepare(stepper: GS4Stepper, system: FirstOrderSystem) -> SparseLoads | None:
     """The sparse loads of the system, or None where the dense ones serve (module doc)."""
-    load = system.load
-    if not stepper.all_free or type(load) is not TimedLoad or load.terms:
+    if not stepper.all_free:
+        return None
+    parts = _parts(system.load)
+    if parts is None:
         return None
     from cfcore.sources import SourceEvaluator
 
-    ev = load.source
+    ev, base = parts
     if not isinstance(ev, SourceEvaluator) or not source_batch.sparse_applies(ev):
         return None
     many = getattr(system, "power_of_loads", None)
     if many is None:
         return None
-    base = np.ascontiguousarray(load.base, dtype=float)
+    base = np.ascontiguousarray(base, dtype=float)
     return SparseLoads(base, float(np.asarray(many(base[None, :]))[0]), ev, int(system.n_T))
+
+
+def _parts(load) -> tuple[object, np.ndarray] | None:
+    """(the source, F_0) of a `TimedLoad` without timed terms, or of a `JoinedLoad` of one
+    and a fixed flux load (none, or a `TimedLoad` without source and terms: the C/F
+    systems), else None."""
+    if type(load) is TimedLoad:
+        return None if load.terms else (load.source, load.base)
+    if type(load) is not JoinedLoad or type(load.load_T) is not TimedLoad \
+            or load.load_T.terms:
+        return None
+    flux = load.load_q
+    if flux is None:
+        base_q = load.zeros_q
+    elif type(flux) is TimedLoad and flux.source is None and not flux.terms:
+        base_q = flux.base
+    else:
+        return None
+    return load.load_T.source, np.concatenate([load.load_T.base, base_q])

@@ -27,8 +27,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cfcore import lattice_step, load_batch, sparse_loads
+from cfcore import step_chunks as chunks
 from cfcore import step_kernels as kern
-from cfcore.banded import BandedSolve, band_solve
+from cfcore.banded import BandedSolve
 from cfcore.divergence import StepGuard
 from cfcore.protocols import FirstOrderSystem
 from cfcore.recorder import Recorder
@@ -36,7 +37,6 @@ from cfcore.recorder import Recorder
 if TYPE_CHECKING:
     from cfcore.march import GS4Stepper
 
-njit = kern.njit
 # loads held per chunk: 64k values (512 kB) stay in the cache between their evaluation and
 # the steps (2e6, 16 MB, made the loads 7 us of a 14 us step at 401 unknowns, measured)
 CHUNK_VALUES = 1 << 16
@@ -48,111 +48,6 @@ PY_CHUNK = (16, 256)
 # cache; the entries of 17 rows took 34-40 us a step at 1e4 points, of 51 rows 33)
 SPARSE_CHUNK = 64
 VALUES_MAX = 1 << 23  # but no more than 64 MB of loads in a chunk (3e6 unknowns: 2 steps)
-
-
-@njit(cache=True, nogil=True)
-def _csr_row_dot(ptr, idx, val, x, i):  # pragma: no cover
-    acc = 0.0
-    for k in range(ptr[i], ptr[i + 1]):
-        acc += val[k] * x[idx[k]]
-    return acc
-
-
-@njit(cache=True, nogil=True)
-def after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big, probe_parts,
-                probes, j, rate):  # pragma: no cover
-    """Complete step j from the solve's y: u, v, the growth guard's bound and the probes;
-    False when the step goes to Python's checks (a non-finite rate, max |u| past the
-    guard's global trigger)."""
-    biggest = kern.back_update(I, io, F, fo, work, wo, y, u, v, scal)
-    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
-
-
-@njit(cache=True, nogil=True, inline="always")  # inside the banded loop: no call a step
-def finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):  # pragma: no cover
-    """The guard's bound, the trigger and the probes of step j after u, v were advanced."""
-    Pf_ptr, Pf_idx, Pf_val, Pc_ptr, Pc_idx, Pc_val = probe_parts
-    gj = G[j]
-    for i in range(gj.shape[0]):
-        a = abs(gj[i])
-        if a > gp[1]:
-            gp[1] = a
-    gp[0] += gp[6] * max(rates[j], rate)
-    rates[j + 1] = rate
-    big[j] = biggest
-    for i in range(probes.shape[1]):
-        probes[j, i] = (_csr_row_dot(Pf_ptr, Pf_idx, Pf_val, u, i)
-                        + _csr_row_dot(Pc_ptr, Pc_idx, Pc_val, gj, i))
-    limit = gp[3] * (gp[1] + gp[2] * gp[0]) if gp[5] > 0.0 else gp[4]
-    return abs(rate) < np.inf and biggest <= limit
-
-
-@njit(cache=True, nogil=True)
-def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, scal, gp,
-                rates, big, probe_parts, probes, j0):  # pragma: no cover
-    """Steps j0.. of a chunk (R[j], R[j+1]: loads at t_n, t_{n+1}; G[j]: g at t_{n+1});
-    returns the first step to hand to Python's checks, or the chunk length."""
-    b = kern._seg(work, wo, 2)
-    m = R.shape[0] - 1
-    scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
-    for j in range(j0, m):
-        rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
-        band_solve(band, kl, ku, piv, b)
-        if not after_solve(I, io, F, fo, work, wo, b, u, v, G, scal, gp, rates, big,
-                           probe_parts, probes, j, rate):
-            return j
-    return m
-
-
-def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) -> int:
-    """`march_chunk` around a solve called from Python (CHOLMOD, SuperLU, the lattice
-    solve, AMG-CG): two compiled calls a step instead of the per-step Python checks."""
-    m = R.shape[0] - 1
-    p.scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
-    for j in range(j0, m):
-        rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R[j], R[j + 1],
-                                rate_w, p.scal)
-        y = p.solve(p.b)
-        if not after_solve(p.I, p.io, p.F, p.fo, p.work, p.wo, y, u, v, G, p.scal, gp, rates,
-                           big, probe_parts, probes, j, rate):
-            return j
-    return m
-
-
-def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes,
-                  j0) -> int:
-    """`solve_chunk` by `cfcore.lattice_step.step`: the right-hand side from K's stencil,
-    scaled for the solve, and dv the solve's result, in the passes of their neighbours."""
-    m = R.shape[0] - 1
-    for j in range(j0, m):
-        biggest, rate = lattice_step.step(ls, u, v, R[j], R[j + 1], rate_w, p.scal, p.b)
-        if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
-            return j
-    return m
-
-
-def lattice_sparse_chunk(p, ls, base, base_rate, E, u, v, G, rate_w, gp, rates, big,
-                         probe_parts, probes, j0) -> int:
-    """`lattice_chunk` with the loads as base + entries (`cfcore.sparse_loads`)."""
-    E_idx, E_val, E_cnt = E
-    m = E_cnt.shape[0] - 1
-    for j in range(j0, m):
-        rate = lattice_step.rhs_sparse(ls.shape, ls.c, ls.M_d, ls.inv_rest, ls.rest_j, u, v,
-                                       base, base_rate, rate_w, p.scal, E_idx, E_val, E_cnt,
-                                       j, p.b)
-        y = ls.solve.core(p.b)
-        if not update_finish(y, u, v, p.scal, G, gp, rates, big, probe_parts, probes, j,
-                             rate):
-            return j
-    return m
-
-
-@njit(cache=True, nogil=True)
-def update_finish(y, u, v, scal, G, gp, rates, big, probe_parts, probes, j,
-                  rate):  # pragma: no cover
-    """`lattice_step.update` and `finish` in one compiled call (one dispatch a step)."""
-    biggest = lattice_step.update(y, u, v, scal)
-    return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)
 
 
 def applies(stepper: GS4Stepper, per_step_hooks: bool) -> bool:
@@ -178,9 +73,15 @@ class CompiledLoop:
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
         self.probe_parts = self._probe_parts(recorder)
         self.lattice = lattice_step.of(stepper) if self.parts is None else None
-        self.sparse = sparse_loads.prepare(stepper, system) if self.lattice else None
+        # loads as entries for the lattice step and the folded step around a solve
+        folded = self.parts is None and stepper._packed.folded
+        self.sparse = sparse_loads.prepare(stepper, system) if self.lattice or folded \
+            else None
         if self.sparse is not None:
-            self.base_rate = kern.weighted_abs_sum(guard.rate_w, self.sparse.base)
+            base = self.sparse.base
+            self.base_rate = kern.weighted_abs_sum(guard.rate_w, base)
+            self.base_q = bool(np.any(base[self.sparse.n_T:] != 0.0))
+            self.inv_perm = _inverse_perm(stepper._packed, stepper.solve.kernel_parts().perm)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
 
@@ -221,6 +122,27 @@ class CompiledLoop:
                                              Rs[1:])
         return Rs, G
 
+    def _steps(self, j, u, v, loads, G, state, rates, big, probes) -> int:
+        """The compiled steps j.. of a chunk (`cfcore.step_chunks`); loads: the dense rows
+        Rs, or the entries E of the sparse loads."""
+        p, b, w, pp = self.st._packed, self.parts, self.guard.rate_w, self.probe_parts
+        if self.sparse is not None:
+            base = self.sparse.base
+            if self.lattice is not None:
+                return chunks.lattice_sparse_chunk(p, self.lattice, base, self.base_rate,
+                                                   loads, u, v, G, w, state, rates, big, pp,
+                                                   probes, j)
+            return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
+                                              self.inv_perm, loads, u, v, G, w, state, rates,
+                                              big, pp, probes, j)
+        if self.lattice is not None:
+            return chunks.lattice_chunk(p, self.lattice, u, v, loads, G, w, state, rates, big,
+                                        pp, probes, j)
+        if b is None:
+            return chunks.solve_chunk(p, u, v, loads, G, w, state, rates, big, pp, probes, j)
+        return chunks.march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku,
+                                  u, v, loads, G, w, p.scal, state, rates, big, pp, probes, j)
+
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
         m = end - k + 1
         sparse = self.sparse
@@ -236,25 +158,11 @@ class CompiledLoop:
         rates = np.empty(m + 1)
         rates[0] = rate
         big = np.empty(m)
-        p, b = self.st._packed, self.parts
         probes = self.rec.probes[k:end + 1]
         hist = list(self.guard.recent)  # max |u| of the steps before the chunk
         j = 0
         while j < m:
-            if sparse is not None:
-                j = lattice_sparse_chunk(p, self.lattice, sparse.base, self.base_rate, E, u, v,
-                                         G, self.guard.rate_w, state, rates, big,
-                                         self.probe_parts, probes, j)
-            elif self.lattice is not None:
-                j = lattice_chunk(p, self.lattice, u, v, Rs, G, self.guard.rate_w, state, rates,
-                                  big, self.probe_parts, probes, j)
-            elif b is None:
-                j = solve_chunk(p, u, v, Rs, G, self.guard.rate_w, state, rates, big,
-                                self.probe_parts, probes, j)
-            else:
-                j = march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku,
-                                u, v, Rs, G, self.guard.rate_w, p.scal, state, rates, big,
-                                self.probe_parts, probes, j)
+            j = self._steps(j, u, v, Rs if sparse is None else E, G, state, rates, big, probes)
             if j < m:  # a step the compiled trigger hands back: Python's checks decide
                 self.guard.recent = (hist + [float(x) for x in big[:j]])[-3:]
                 self.guard.unpack(state, float(rates[j + 1]))
@@ -330,6 +238,21 @@ def python_loop(stepper: GS4Stepper, system: FirstOrderSystem, rec: Recorder,
                 on_step(k + j, steps)
         R = R.copy()  # a row of the load buffer, which the next chunk overwrites
         k = end + 1
+
+
+def _inverse_perm(packed, perm: np.ndarray) -> np.ndarray:
+    """The row of b each unknown goes to (perm itself in natural order), kept on the
+    packed step: an operator's, not a run's, preparation."""
+    inv = getattr(packed, "inv_perm", None)
+    if inv is None:
+        if packed.scal[kern.folded.NATURAL] > 0.0:
+            inv = perm
+        else:
+            inv = np.empty(len(perm), dtype=np.int64)
+            inv[perm] = np.arange(len(perm))
+            inv = kern.indices(inv)
+        packed.inv_perm = inv
+    return inv
 
 
 def _cap(n: int, fewest: int) -> int:
