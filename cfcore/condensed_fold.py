@@ -111,7 +111,8 @@ def _nonzero_rows(ptr: np.ndarray, idx: np.ndarray, val: np.ndarray):
     keep = val[:end] != 0.0
     if keep.all():
         return ptr, idx[:end], val[:end]
-    rows = np.repeat(np.arange(len(ptr) - 1), np.diff(np.asarray(ptr, dtype=np.int64)))
+    per_row: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
+    rows = np.repeat(np.arange(len(ptr) - 1), per_row)
     counts = np.bincount(rows[keep], minlength=len(ptr) - 1)
     return (np.concatenate([[0], np.cumsum(counts)]), idx[:end][keep], val[:end][keep])
 

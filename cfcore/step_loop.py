@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore import lattice_step, load_batch, sparse_loads
+from cfcore import lattice_flux, lattice_step, load_batch, sparse_loads
 from cfcore import step_chunks as chunks
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve
@@ -77,11 +77,14 @@ class CompiledLoop:
         folded = self.parts is None and stepper._packed.folded
         self.sparse = sparse_loads.prepare(stepper, system) if self.lattice or folded \
             else None
+        self.flux = lattice_flux.of(stepper) if self.sparse is not None and folded else None
         if self.sparse is not None:
             base = self.sparse.base
             self.base_rate = kern.weighted_abs_sum(guard.rate_w, base)
             self.base_q = bool(np.any(base[self.sparse.n_T:] != 0.0))
-            self.inv_perm = _inverse_perm(stepper._packed, stepper.solve.kernel_parts().perm)
+            parts = stepper.solve.kernel_parts()
+            assert parts is not None  # a fused step has them
+            self.inv_perm = _inverse_perm(stepper._packed, parts.perm)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
 
@@ -132,6 +135,10 @@ class CompiledLoop:
                 return chunks.lattice_sparse_chunk(p, self.lattice, base, self.base_rate,
                                                    loads, u, v, G, w, state, rates, big, pp,
                                                    probes, j)
+            if self.flux is not None:
+                return chunks.lattice_flux_chunk(p, self.flux, base, self.base_q,
+                                                 self.base_rate, loads, u, v, G, w, state,
+                                                 rates, big, pp, probes, j)
             return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
                                               self.inv_perm, loads, u, v, G, w, state, rates,
                                               big, pp, probes, j)
