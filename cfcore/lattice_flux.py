@@ -76,7 +76,7 @@ def _per_edge(parts, rows_are_edges: bool, lo, hi, n_T: int):
     """(value at lo, value at hi) of every edge from CSR parts of G (rows: edges) or D
     (rows: points), None when an entry is off its edge's two points. Entries summed."""
     ptr, idx, val = parts
-    counts = np.diff(np.asarray(ptr, dtype=np.int64))
+    counts: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
     rows = np.repeat(np.arange(len(counts)), counts)
     cols = np.asarray(idx, dtype=np.int64)
     e, point = (rows, cols) if rows_are_edges else (cols, rows)
@@ -92,7 +92,7 @@ def _stiffness(parts, lo, hi, n_T: int):
     """(K[lo, hi], K[hi, lo], diagonal) of K_TT per edge, None when an entry is neither on
     the diagonal nor on an edge; all None when K_TT holds no nonzero entry."""
     ptr, idx, val = parts
-    counts = np.diff(np.asarray(ptr, dtype=np.int64))
+    counts: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
     rows = np.repeat(np.arange(n_T), counts)
     cols = np.asarray(idx, dtype=np.int64)
     keep = val != 0.0
