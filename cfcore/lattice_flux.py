@@ -32,20 +32,24 @@ from cfcore.jit import AVAILABLE, njit
 from cfcore.lattice_solve import TINY, LatticeSolve
 from cfcore.reductions import max_abs
 
-# value segments: per edge g = G[e, hi] = -G[e, lo], d = D[lo, e] = -D[hi, e], K_TT across
-# it; per T point K_TT's and M's diagonals; per edge K_qq, M_qq, 1/a; the solve's scaling
-_G, _D, _K_LH, _K_HL, _K_D, _M_D, _K_QQ, _M_QQ, _INV_A, _REST = range(10)
+# columns of the edge table: g = G[e, hi] = -G[e, lo], d = D[lo, e] = -D[hi, e], K_qq, M_qq,
+# 1/a, K_TT across the edge; of the point table: M's and K_TT's diagonals
+_G, _D, _K_QQ, _M_QQ, _INV_A, _K_LH, _K_HL = range(7)
+_M_D, _K_D = range(2)
 
 
 @dataclass(frozen=True)
 class LatticeFlux:
-    """The lattice's shape (3,) padded with leading 1s, the first edge of each padded axis
-    (4,: the last one the edge count), the packed values, K_TT present, and the solve."""
+    """The runs of edges (rows: first edge, its lo, its hi, length, class) and of T points
+    (first, length, class) of one class each, the classes' values (`_classes`: columns
+    _G .. _K_HL of te, _M_D, _K_D of tp), the solve's scaling of a line, K_TT present, and
+    the solve."""
 
-    shape: np.ndarray
-    e0: np.ndarray
-    V: np.ndarray
-    vo: np.ndarray
+    runs_e: np.ndarray
+    te: np.ndarray
+    runs_p: np.ndarray
+    tp: np.ndarray
+    rest: np.ndarray
     stiff: bool
     solve: LatticeSolve
 
@@ -130,7 +134,7 @@ def prepare(stepper) -> LatticeFlux | None:
     n_T = int(np.prod(shape))
     K = stepper.K_ff
     n = K.shape[0]
-    lo, hi, first = edges(shape)
+    lo, hi, _ = edges(shape)
     if n - n_T != len(lo):
         return None
     (TT, Tq), (qT, _) = (cf._cut(K.indptr, K.indices, K.data, a, b, n_T)
@@ -149,56 +153,96 @@ def prepare(stepper) -> LatticeFlux | None:
     beta, inv_a = seg(cs._BETA), seg(cs._INV_A)
     if not (np.array_equal(G[1], -G[0]) and np.array_equal(D[1], -D[0])
             and np.array_equal(beta, p.scal[cs.ALPHA] * inv_a)):
-        return None  # pairwise differences: one value an edge (the passes read 5, not 8)
-    V, vo = cs_pack([G[1], D[0], K_lh, K_hl, K_d, seg(cs._M_D), seg(cs._K_QQ),
-                     seg(cs._M_QQ), inv_a, np.ascontiguousarray(inner.inv_w_rest.reshape(-1))])
-    pad = 3 - len(shape)
-    e0 = np.concatenate([np.zeros(pad, dtype=np.int64), first]).astype(np.int64)
-    return LatticeFlux(np.array((1,) * pad + shape, dtype=np.int64), e0, V, vo, stiff, inner)
+        return None  # pairwise differences: one value an edge
+    edge = _classes(np.stack([G[1], D[0], seg(cs._K_QQ), seg(cs._M_QQ), inv_a, K_lh, K_hl],
+                             axis=1), _edge_keys(shape))
+    point = _classes(np.stack([seg(cs._M_D), K_d], axis=1), _point_keys(shape))
+    if edge is None or point is None:
+        return None
+    runs_e = _runs_of(edge[0], lo, hi)
+    runs_p = _runs_of(point[0], np.arange(n_T), np.arange(n_T))[:, [1, 3, 4]]
+    return LatticeFlux(runs_e, edge[1], runs_p, point[1],
+                       np.ascontiguousarray(inner.inv_w_rest.reshape(-1)), stiff, inner)
 
 
-def cs_pack(arrays) -> tuple[np.ndarray, np.ndarray]:
-    """The arrays in one (values, offsets): one argument for the kernels."""
-    offs = np.cumsum([0] + [len(a) for a in arrays]).astype(np.int64)
-    return np.concatenate(arrays).astype(np.float64), offs
+def _runs_of(cls: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(first, lo, hi, length, class) of the runs of consecutive items of one class whose
+    lo and hi are consecutive too (the kernels' loops: unit strides, the class's values
+    in registers). On a lattice of one material ~3 runs a line."""
+    n = len(cls)
+    cut = np.ones(n, dtype=bool)
+    cut[1:] = (cls[1:] != cls[:-1]) | (lo[1:] != lo[:-1] + 1) | (hi[1:] != hi[:-1] + 1)
+    first = np.flatnonzero(cut)
+    length = np.diff(np.append(first, n))
+    return np.ascontiguousarray(np.stack([first, lo[first], hi[first], length, cls[first]],
+                                         axis=1), dtype=np.int64)
+
+
+def _flags(c: np.ndarray, m: int) -> np.ndarray:
+    """0 at the first of m positions, 2 at the last, 1 between."""
+    return np.where(c == 0, 0, np.where(c == m - 1, 2, 1))
+
+
+def _point_keys(shape: tuple[int, ...]) -> np.ndarray:
+    """A point's place on the lattice: first, inner or last along each axis (3^d keys)."""
+    grids = np.indices(shape).reshape(len(shape), -1)
+    return sum(_flags(c, m) * 3 ** a for a, (c, m) in enumerate(zip(grids, shape)))
+
+
+def _edge_keys(shape: tuple[int, ...]) -> np.ndarray:
+    """`_point_keys` of every edge's lo on its axis's edge grid, and the axis (d 3^d keys),
+    in the canonical edge order (`edges`)."""
+    d = len(shape)
+    keys = []
+    for a in range(d):
+        grid = list(shape)
+        grid[a] -= 1
+        keys.append(_point_keys(tuple(grid)) + a * 3 ** d)
+    return np.concatenate(keys)
+
+
+def _classes(values: np.ndarray, keys: np.ndarray):
+    """(class of each row, table of the classes' rows) when the rows of `values` with one
+    key are all equal (bitwise: the same products as from the rows), else None. On a
+    lattice of one material the values of a flux, a point, depend only on its place at
+    the walls: 5 edge and 2 point values from a few tables instead of 0.8 MB of arrays a
+    step (at 3e4 unknowns the step's arrays passed the 2 MB cache of a core, and the solve
+    between the passes then took 200 against 140 us alone, measured)."""
+    lookup = np.full(int(keys.max(initial=0)) + 1, -1, dtype=np.int64)
+    used = np.flatnonzero(np.bincount(keys) > 0)
+    lookup[used] = np.arange(len(used))
+    cls = lookup[keys]
+    first = np.zeros(len(used), dtype=np.int64)
+    first[cls[::-1]] = np.arange(len(keys))[::-1]
+    table = np.ascontiguousarray(values[first])
+    if not np.array_equal(table[cls], values):
+        return None
+    # places with equal values in one class: longer runs (597 -> 299 on the 100^2 plate)
+    table, same = np.unique(table, axis=0, return_inverse=True)
+    return same.reshape(-1)[cls], np.ascontiguousarray(table)
 
 
 @njit(cache=True, nogil=True)
-def _seg(a, offs, k):  # pragma: no cover
-    return a[offs[k]:offs[k + 1]]
-
-
-@njit(cache=True, nogil=True)
-def _runs(shape, e0, a):  # pragma: no cover
-    """(first edge, its lo, run length, count of runs, edge step, lo step, stride) of the
-    runs of edges along padded axis a: consecutive edges, consecutive lo points."""
-    m0, m1, m2 = shape[0], shape[1], shape[2]
-    if a == 0:
-        return e0[0], 0, (m0 - 1) * m1 * m2, 1, 0, 0, m1 * m2
-    if a == 1:
-        return e0[1], 0, (m1 - 1) * m2, m0, (m1 - 1) * m2, m1 * m2, m2
-    return e0[2], 0, m2 - 1, m0 * m1, m2 - 1, m2, 1
-
-
-@njit(cache=True, nogil=True)
-def _scatter(b, z, V, vo, e, lo, hi, n, n_T, stiff):  # pragma: no cover
-    """b at the lo and hi points of n consecutive edges from e: minus D z_q (and K_TT w_T
-    across the edges); one loop each, unit strides (the two in one loop alias along the
-    last axis, hi of an edge the lo of the next)."""
-    zq = z[n_T + e:n_T + e + n]
-    bl, bh = b[lo:lo + n], b[hi:hi + n]
-    d = _seg(V, vo, _D)[e:e + n]
-    for t in range(n):
-        bl[t] -= d[t] * zq[t]
-    for t in range(n):
-        bh[t] += d[t] * zq[t]
-    if stiff:
-        wl, wh = z[lo:lo + n], z[hi:hi + n]
-        k_lh, k_hl = _seg(V, vo, _K_LH)[e:e + n], _seg(V, vo, _K_HL)[e:e + n]
+def _scatter(b, z, runs, te, n_T, stiff):  # pragma: no cover
+    """b at the lo and hi points of every run of edges: minus D z_q (and K_TT w_T across
+    the edges); one loop each, unit strides (the two in one loop alias along the last
+    axis, hi of an edge the lo of the next)."""
+    for r in range(runs.shape[0]):
+        e, lo, hi, n, k = runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 3], runs[r, 4]
+        zq = z[n_T + e:n_T + e + n]
+        bl, bh = b[lo:lo + n], b[hi:hi + n]
+        d = te[k, _D]
         for t in range(n):
-            bl[t] -= k_lh[t] * wh[t]
+            bl[t] -= d * zq[t]
         for t in range(n):
-            bh[t] -= k_hl[t] * wl[t]
+            bh[t] += d * zq[t]
+        if stiff:
+            wl, wh = z[lo:lo + n], z[hi:hi + n]
+            k_lh, k_hl = te[k, _K_LH], te[k, _K_HL]
+            for t in range(n):
+                bl[t] -= k_lh * wh[t]
+            for t in range(n):
+                bh[t] -= k_hl * wl[t]
 
 
 @njit(cache=True, nogil=True)
@@ -227,36 +271,43 @@ def _scaled(b, rest):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def rhs(shape, e0, V, vo, stiff, I, io, F, fo, work, wo, u, v, base, base_q, base_rate,
-        rate_w, scal, E_idx, E_val, E_cnt, j):  # pragma: no cover
+def _points(b, z, v, base, base_T, runs, tp, w_new, w_old, stiff):  # pragma: no cover
+    """b = (W1 + (1 - W1)) base_T - M_TT v_T - diag(K_TT) w_T on the T points."""
+    for r in range(runs.shape[0]):
+        i0, n, k = runs[r, 0], runs[r, 1], runs[r, 2]
+        m_d, k_d = tp[k, _M_D], (tp[k, _K_D] if stiff else 0.0)
+        bs, vs, zs, fs = b[i0:i0 + n], v[i0:i0 + n], z[i0:i0 + n], base[i0:i0 + n]
+        for t in range(n):
+            acc = m_d * vs[t]
+            if stiff:
+                acc += k_d * zs[t]
+            if base_T:
+                load = w_new * fs[t]
+                if w_old != 0.0:
+                    load += w_old * fs[t]
+                bs[t] = load - acc
+            else:
+                bs[t] = -acc
+
+
+@njit(cache=True, nogil=True)
+def rhs(runs_e, te, runs_p, tp, rest, stiff, I, io, F, fo, work, wo, u, v, base, base_T,
+        base_q, base_rate, rate_w, scal, E_idx, E_val, E_cnt, j):  # pragma: no cover
     """The solve's input W_rest^-1 b_T, flushed, into b (the packed step's work), the loads
-    R_n = base + S_j, R_{n+1} = base + S_{j+1} (`cfcore.condensed_step.rhs_folded_sparse`);
-    returns sum rate_w |R_{n+1}|."""
+    R_n = base + S_j, R_{n+1} = base + S_{j+1} (`cfcore.condensed_step.rhs_folded_sparse`;
+    base_T, base_q: base has nonzero T, flux rows); returns sum rate_w |R_{n+1}|."""
     z, rq, b = cs._seg(work, wo, cs._Z), cs._seg(work, wo, cs._RQ), cs._seg(work, wo, cs._B)
     n_T = b.shape[0]
     if scal[cs.CACHED] == 0.0:  # else the last q pass left z and the load-free r_q
         cs._fresh_q(I, io, F, fo, work, wo, u, v, scal)
     scal[cs.CACHED] = 0.0
     w_new, w_old = scal[0], scal[1]
-    _loads_q(z, rq, cs._seg(F, fo, cs._BETA), base, base_q, E_idx, E_val, E_cnt, j, w_new, w_old,
-             n_T)
-    M_d, K_d = _seg(V, vo, _M_D), _seg(V, vo, _K_D)
-    for i in range(n_T):
-        load = w_new * base[i]
-        if w_old != 0.0:
-            load += w_old * base[i]
-        acc = M_d[i] * v[i]
-        if stiff:
-            acc += K_d[i] * z[i]
-        b[i] = load - acc
-    for a in range(3):
-        first, _, length, count, e_step, lo_step, s = _runs(shape, e0, a)
-        for r in range(count):
-            _scatter(b, z, V, vo, first + r * e_step, r * lo_step, r * lo_step + s, length,
-                     n_T, stiff)
-    rest = _seg(V, vo, _REST)
-    nr = rest.shape[0]
+    _loads_q(z, rq, cs._seg(F, fo, cs._BETA), base, base_q, E_idx, E_val, E_cnt, j, w_new,
+             w_old, n_T)
+    _points(b, z, v, base, base_T, runs_p, tp, w_new, w_old, stiff)
+    _scatter(b, z, runs_e, te, n_T, stiff)
     _scaled(b, rest)
+    nr = rest.shape[0]
     rate = base_rate
     for t in range(E_cnt[j + 1]):
         p, q = E_idx[j + 1, t], E_val[j + 1, t]
@@ -272,31 +323,30 @@ def rhs(shape, e0, V, vo, stiff, I, io, F, fo, work, wo, u, v, base, base_q, bas
 
 
 @njit(cache=True, nogil=True)
-def _edges_q(V, vo, y, z, u, v, rq, e, lo, hi, n, n_T, c_w, c_v, c_dv,
-             alpha):  # pragma: no cover
-    """dv_q, u_q, v_q of n consecutive edges from e and the next step's load-free r_q and
-    z_q (`cfcore.condensed_step._back` on the edges: unit strides, no gathers)."""
-    g, inv_a = _seg(V, vo, _G)[e:e + n], _seg(V, vo, _INV_A)[e:e + n]
-    M_qq, K_qq = _seg(V, vo, _M_QQ)[e:e + n], _seg(V, vo, _K_QQ)[e:e + n]
-    yl, yh, zl, zh = y[lo:lo + n], y[hi:hi + n], z[lo:lo + n], z[hi:hi + n]
-    uq, vq = u[n_T + e:n_T + e + n], v[n_T + e:n_T + e + n]
-    zq, rqe = z[n_T + e:n_T + e + n], rq[e:e + n]
-    for t in range(n):
-        g_dv = g[t] * (yh[t] - yl[t])
-        g_w = g[t] * (zh[t] - zl[t])
-        d = inv_a[t] * (rqe[t] - alpha * g_dv)
-        ui = uq[t] + c_v * vq[t] + c_dv * d
-        vi = vq[t] + d
-        uq[t] = ui
-        vq[t] = vi
-        wk = ui + c_w * vi
-        pk = -M_qq[t] * vi - K_qq[t] * wk - g_w
-        rqe[t] = pk
-        zq[t] = wk + (alpha * inv_a[t]) * pk  # beta, bitwise (checked in `prepare`)
+def _edges_q(runs, te, y, z, u, v, rq, n_T, c_w, c_v, c_dv, alpha):  # pragma: no cover
+    """dv_q, u_q, v_q of every run of edges and the next step's load-free r_q and z_q
+    (`cfcore.condensed_step._back` on the edges: unit strides, no gathers)."""
+    for r in range(runs.shape[0]):
+        e, lo, hi, n, k = runs[r, 0], runs[r, 1], runs[r, 2], runs[r, 3], runs[r, 4]
+        g, inv_a, m_qq, k_qq = te[k, _G], te[k, _INV_A], te[k, _M_QQ], te[k, _K_QQ]
+        beta = alpha * inv_a  # bitwise the fold's (checked in `prepare`)
+        yl, yh, zl, zh = y[lo:lo + n], y[hi:hi + n], z[lo:lo + n], z[hi:hi + n]
+        uq, vq = u[n_T + e:n_T + e + n], v[n_T + e:n_T + e + n]
+        zq, rqe = z[n_T + e:n_T + e + n], rq[e:e + n]
+        for t in range(n):
+            d = inv_a * (rqe[t] - alpha * (g * (yh[t] - yl[t])))
+            ui = uq[t] + c_v * vq[t] + c_dv * d
+            vi = vq[t] + d
+            uq[t] = ui
+            vq[t] = vi
+            wk = ui + c_w * vi
+            pk = -m_qq * vi - k_qq * wk - g * (zh[t] - zl[t])
+            rqe[t] = pk
+            zq[t] = wk + beta * pk
 
 
 @njit(cache=True, nogil=True)
-def back(shape, e0, V, vo, work, wo, y, u, v, scal):  # pragma: no cover
+def back(runs_e, te, work, wo, y, u, v, scal):  # pragma: no cover
     """u, v advanced in place from the solve's y = dv_T (flushed here, in place), z and
     the next step's load-free r_q left in the work array; returns max |u|."""
     z, rq = cs._seg(work, wo, cs._Z), cs._seg(work, wo, cs._RQ)
@@ -310,10 +360,6 @@ def back(shape, e0, V, vo, work, wo, y, u, v, scal):  # pragma: no cover
         u[i] = ui
         v[i] = vi
         z[i] = ui + c_w * vi
-    for a in range(3):
-        first, _, length, count, e_step, lo_step, s = _runs(shape, e0, a)
-        for r in range(count):
-            _edges_q(V, vo, y, z, u, v, rq, first + r * e_step, r * lo_step,
-                     r * lo_step + s, length, n_T, c_w, c_v, c_dv, alpha)
+    _edges_q(runs_e, te, y, z, u, v, rq, n_T, c_w, c_v, c_dv, alpha)
     scal[cs.CACHED] = 1.0
     return max_abs(u)

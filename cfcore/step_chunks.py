@@ -143,27 +143,27 @@ def folded_sparse_chunk(p, base, base_q, base_rate, inv_perm, E, u, v, G, rate_w
     return m
 
 
-def lattice_flux_chunk(p, lf, base, base_q, base_rate, E, u, v, G, rate_w, gp, rates, big,
-                       probe_parts, probes, j0) -> int:
+def lattice_flux_chunk(p, lf, base, base_T, base_q, base_rate, E, u, v, G, rate_w, gp, rates,
+                       big, probe_parts, probes, j0) -> int:
     """`folded_sparse_chunk` on a lattice (`cfcore.lattice_flux`): the passes over the
     lattice's edges with the solve's scaling, `LatticeSolve.core` between them."""
     E_idx, E_val, E_cnt = E
     m = E_cnt.shape[0] - 1
     p.scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
     for j in range(j0, m):
-        rate = lattice_flux.rhs(lf.shape, lf.e0, lf.V, lf.vo, lf.stiff, p.I, p.io, p.F, p.fo,
-                                p.work, p.wo, u, v, base, base_q, base_rate, rate_w, p.scal,
-                                E_idx, E_val, E_cnt, j)
+        rate = lattice_flux.rhs(lf.runs_e, lf.te, lf.runs_p, lf.tp, lf.rest, lf.stiff,
+                                p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, base, base_T, base_q,
+                                base_rate, rate_w, p.scal, E_idx, E_val, E_cnt, j)
         y = lf.solve.core(p.b)
-        if not back_finish(lf.shape, lf.e0, lf.V, lf.vo, p.work, p.wo, y, u, v, p.scal, G, gp,
-                           rates, big, probe_parts, probes, j, rate):
+        if not back_finish(lf.runs_e, lf.te, p.work, p.wo, y, u, v, p.scal, G,
+                           gp, rates, big, probe_parts, probes, j, rate):
             return j
     return m
 
 
 @njit(cache=True, nogil=True)
-def back_finish(shape, e0, V, vo, work, wo, y, u, v, scal, G, gp, rates, big, probe_parts,
-                probes, j, rate):  # pragma: no cover
+def back_finish(runs_e, te, work, wo, y, u, v, scal, G, gp, rates, big, probe_parts, probes,
+                j, rate):  # pragma: no cover
     """`lattice_flux.back` and `finish` in one compiled call."""
-    biggest = lattice_flux.back(shape, e0, V, vo, work, wo, y, u, v, scal)
+    biggest = lattice_flux.back(runs_e, te, work, wo, y, u, v, scal)
     return finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest)

@@ -81,6 +81,7 @@ class CompiledLoop:
         if self.sparse is not None:
             base = self.sparse.base
             self.base_rate = kern.weighted_abs_sum(guard.rate_w, base)
+            self.base_T = bool(np.any(base[:self.sparse.n_T] != 0.0))
             self.base_q = bool(np.any(base[self.sparse.n_T:] != 0.0))
             parts = stepper.solve.kernel_parts()
             assert parts is not None  # a fused step has them
@@ -136,9 +137,9 @@ class CompiledLoop:
                                                    loads, u, v, G, w, state, rates, big, pp,
                                                    probes, j)
             if self.flux is not None:
-                return chunks.lattice_flux_chunk(p, self.flux, base, self.base_q,
-                                                 self.base_rate, loads, u, v, G, w, state,
-                                                 rates, big, pp, probes, j)
+                return chunks.lattice_flux_chunk(p, self.flux, base, self.base_T,
+                                                 self.base_q, self.base_rate, loads, u, v, G,
+                                                 w, state, rates, big, pp, probes, j)
             return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
                                               self.inv_perm, loads, u, v, G, w, state, rates,
                                               big, pp, probes, j)

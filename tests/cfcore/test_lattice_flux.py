@@ -115,18 +115,17 @@ def test_lattice_flux_step_equals_the_general_step(name, monkeypatch):
 
 @pytest.mark.parametrize("segment", ["_G", "_D", "_INV_A"])
 def test_a_wrong_edge_value_is_caught(segment, monkeypatch):
-    """One value array of the lattice flux step scaled by 1.000001: the comparison above
-    fails (as it does for beta in tests/cfcore/test_step_kernels.py)."""
+    """One value of every edge class of the lattice flux step scaled by 1.000001: the
+    comparison above fails (as it does for beta in tests/cfcore/test_step_kernels.py)."""
     case = _case(CASES["cattaneo 2D, source across a wall"]())
     ref = _general(monkeypatch, case)
     original = lattice_flux.prepare
 
     def wrong(stepper):
         lf = original(stepper)
-        k = getattr(lattice_flux, segment)
-        V = lf.V.copy()
-        V[lf.vo[k]:lf.vo[k + 1]] *= 1.000001
-        return replace(lf, V=V)
+        te = lf.te.copy()
+        te[:, getattr(lattice_flux, segment)] *= 1.000001
+        return replace(lf, te=te)
 
     monkeypatch.setattr(lattice_flux, "prepare", wrong)
     fast, _ = _march(case)
@@ -208,18 +207,18 @@ def test_cached_flux_state_is_not_carried_between_runs(monkeypatch):
     assert d > 1e3 * RTOL, f"a stale flux cache went unseen: {d:.2e}"
 
 
-def _keeping_the_flag(p, lf, base, base_q, base_rate, E, u, v, G, rate_w, gp, rates, big,
-                      probe_parts, probes, j0) -> int:
+def _keeping_the_flag(p, lf, base, base_T, base_q, base_rate, E, u, v, G, rate_w, gp, rates,
+                      big, probe_parts, probes, j0) -> int:
     """`step_chunks.lattice_flux_chunk` without its clearing of scal[CACHED] (the state
     hand-over rule broken on purpose)."""
     E_idx, E_val, E_cnt = E
     m = E_cnt.shape[0] - 1
     for j in range(j0, m):
-        rate = lattice_flux.rhs(lf.shape, lf.e0, lf.V, lf.vo, lf.stiff, p.I, p.io, p.F, p.fo,
-                                p.work, p.wo, u, v, base, base_q, base_rate, rate_w, p.scal,
-                                E_idx, E_val, E_cnt, j)
+        rate = lattice_flux.rhs(lf.runs_e, lf.te, lf.runs_p, lf.tp, lf.rest, lf.stiff,
+                                p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, base, base_T, base_q,
+                                base_rate, rate_w, p.scal, E_idx, E_val, E_cnt, j)
         y = lf.solve.core(p.b)
-        if not step_chunks.back_finish(lf.shape, lf.e0, lf.V, lf.vo, p.work, p.wo, y, u, v,
+        if not step_chunks.back_finish(lf.runs_e, lf.te, p.work, p.wo, y, u, v,
                                        p.scal, G, gp, rates, big, probe_parts, probes, j,
                                        rate):
             return j
