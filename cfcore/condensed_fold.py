@@ -3,8 +3,8 @@
 `fold` splits K and M at the T/q boundary, checks that A_qq^-1 is diagonal, M_Tq = M_qT = 0,
 M_qq and K_qq are diagonal, the T rows come first and the prepared B and C are alpha K_Tq
 diag(1/a) and alpha diag(1/a) K_qT to FOLD_RTOL, and returns None when one of these fails.
-K's T rows go to ELL form (`_as_ell`) and K_qT to two entries a row (`_as_pairs`) where they
-fit: unrolled loops of the kernels.
+K's T rows go to ELL form (`_as_ell`, their stored zeros dropped first: Cattaneo's K_TT) and
+K_qT to two entries a row (`_as_pairs`) where they fit: unrolled loops of the kernels.
 """
 
 from __future__ import annotations

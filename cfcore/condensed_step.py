@@ -19,7 +19,8 @@ pass over the q rows after the solve gathers dv_T and the new w_T through G = K_
 without its loads: inside a run of steps the next q pass only adds the loads. That state
 part is flagged in scal[CACHED]: `back_folded` sets the flag, `rhs_folded` clears it, and
 whoever hands a state the last step did not produce must clear it first (the chunk loops of
-`cfcore.step_loop` and `PackedStep` do). `cfcore.condensed_fold` checks every assumption on
+`cfcore.step_chunks` and `PackedStep` do). `rhs_folded_sparse` takes the loads as a base
+plus a source's entries (`cfcore.sparse_loads`). `cfcore.condensed_fold` checks every assumption on
 the prepared matrices and packs the arrays, or returns None so the general kernels serve.
 """
 from __future__ import annotations

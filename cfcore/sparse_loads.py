@@ -3,15 +3,18 @@
 The dense loads of `cfcore.load_batch` cost four passes over every unknown a step besides the
 source itself: setting F_0, the power's row sum, and reading R_n and R_{n+1} in the
 right-hand side (and its guard rate), though a moving source touches a few hundred points
-(the 1e5 square path: ~700 of 99856). Where the load is `TimedLoad` with no timed terms,
-every unknown free and one volumetric source evaluated by `cfcore.source_kernels`, the
-chunk holds S_j as padded rows of (index, value) pairs instead, and
+(the 1e5 square path: ~700 of 99856). Where the load is `TimedLoad` with no timed terms
+(or the C/F systems' `JoinedLoad` of one and a fixed flux load), every unknown free and one
+volumetric source evaluated by `cfcore.source_kernels`, the chunk holds S_j as padded rows
+of (index, value) pairs instead, and
 
     P_j = P(F_0) + sum_{i in S_j, i < n_T} S_ji        (the power, linear in F)
 
-(`cfcore.lattice_step.rhs_sparse` adds the entries to the right-hand side). The entries are
-those the dense rows hold, summed in another order: round-off
-(tests/cfcore/test_sparse_loads.py).
+(`cfcore.lattice_step.rhs_sparse`, `cfcore.condensed_step.rhs_folded_sparse` and
+`cfcore.lattice_flux.rhs` add the entries to the right-hand side: the lattice Fourier step,
+the folded condensed step around any solve; at 3e4 Cattaneo unknowns the dense rows were
+~75 us a step, measured). The entries are those the dense rows hold, summed in another
+order: round-off (tests/cfcore/test_sparse_loads.py, test_lattice_flux.py).
 """
 
 from __future__ import annotations

@@ -15,8 +15,11 @@ max |u| passes the guard's global trigger returns to Python, which runs `StepGua
 it (raising or resuming), so the checks are those of the step-by-step loop (`python_loop`,
 kept for per-step hooks and algebraic rows). At 401 unknowns the step-by-step loop spent
 20 us a step around a 4 us solve, the per-step load callbacks 7.5 of a 13.6 us step. A
-lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice_step`) and,
-with one moving source, its loads as entries (`cfcore.sparse_loads`).
+lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice_step`), a
+folded condensed step around a lattice solve its passes from the lattice's edges
+(`cfcore.lattice_flux`); with one moving source these and the folded step around any other
+solve take their loads as entries (`cfcore.sparse_loads`). The kernels of a chunk are in
+`cfcore.step_chunks`.
 """
 
 from __future__ import annotations
