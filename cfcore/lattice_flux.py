@@ -28,6 +28,7 @@ import numpy as np
 
 from cfcore import condensed_fold as cf
 from cfcore import condensed_step as cs
+from cfcore import lattice_edges as le
 from cfcore.jit import AVAILABLE, njit
 from cfcore.lattice_solve import TINY, LatticeSolve
 from cfcore.reductions import max_abs
@@ -41,9 +42,9 @@ _M_D, _K_D = range(2)
 @dataclass(frozen=True)
 class LatticeFlux:
     """The runs of edges (rows: first edge, its lo, its hi, length, class) and of T points
-    (first, length, class) of one class each, the classes' values (`_classes`: columns
-    _G .. _K_HL of te, _M_D, _K_D of tp), the solve's scaling of a line, K_TT present, and
-    the solve."""
+    (first, length, class) of one class each, the classes' values (`lattice_edges.classes`:
+    columns _G .. _K_HL of te, _M_D, _K_D of tp), the solve's scaling of a line, K_TT
+    present, and the solve."""
 
     runs_e: np.ndarray
     te: np.ndarray
@@ -62,65 +63,6 @@ def of(stepper) -> LatticeFlux | None:
     return kept[1]
 
 
-def edges(shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(lo, hi, first edge of each axis + the count) of a lattice, in the canonical order."""
-    idx = np.arange(int(np.prod(shape))).reshape(shape)
-    lo, hi, first = [], [], [0]
-    for a in range(len(shape)):
-        cut = [slice(None)] * len(shape)
-        cut[a] = slice(0, -1)
-        lo.append(idx[tuple(cut)].ravel())
-        cut[a] = slice(1, None)
-        hi.append(idx[tuple(cut)].ravel())
-        first.append(first[-1] + lo[-1].size)
-    return np.concatenate(lo), np.concatenate(hi), np.array(first)
-
-
-def _per_edge(parts, rows_are_edges: bool, lo, hi, n_T: int):
-    """(value at lo, value at hi) of every edge from CSR parts of G (rows: edges) or D
-    (rows: points), None when an entry is off its edge's two points. Entries summed."""
-    ptr, idx, val = parts
-    counts: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
-    rows = np.repeat(np.arange(len(counts)), counts)
-    cols = np.asarray(idx, dtype=np.int64)
-    e, point = (rows, cols) if rows_are_edges else (cols, rows)
-    at_lo, at_hi = point == lo[e], point == hi[e]
-    if np.any(~(at_lo | at_hi) & (val != 0.0)):
-        return None
-    n_e = len(lo)
-    return (np.bincount(e[at_lo], val[at_lo], minlength=n_e),
-            np.bincount(e[at_hi], val[at_hi], minlength=n_e))
-
-
-def _stiffness(parts, lo, hi, n_T: int):
-    """(K[lo, hi], K[hi, lo], diagonal) of K_TT per edge, None when an entry is neither on
-    the diagonal nor on an edge; all None when K_TT holds no nonzero entry."""
-    ptr, idx, val = parts
-    counts: np.ndarray = np.diff(np.asarray(ptr, dtype=np.int64))
-    rows = np.repeat(np.arange(n_T), counts)
-    cols = np.asarray(idx, dtype=np.int64)
-    keep = val != 0.0
-    rows, cols, val = rows[keep], cols[keep], val[keep]
-    if not len(val):
-        return ()
-    key = np.minimum(rows, cols) * n_T + np.maximum(rows, cols)
-    edge_key = lo * n_T + hi
-    order = np.argsort(edge_key)
-    where = np.searchsorted(edge_key[order], key)
-    where = np.minimum(where, len(order) - 1)
-    on_edge = edge_key[order][where] == key
-    diag = rows == cols
-    if np.any(~(on_edge | diag)):
-        return None
-    e = order[where]
-    up = on_edge & ~diag & (rows < cols)
-    dn = on_edge & ~diag & (rows > cols)
-    n_e = len(lo)
-    return (np.bincount(e[up], val[up], minlength=n_e),
-            np.bincount(e[dn], val[dn], minlength=n_e),
-            np.bincount(rows[diag], val[diag], minlength=n_T))
-
-
 def prepare(stepper) -> LatticeFlux | None:
     """The lattice flux step of a folded stepper whose solve is the lattice's, or None
     (module doc); one pass over the flux blocks' entries, once per stepper."""
@@ -134,13 +76,13 @@ def prepare(stepper) -> LatticeFlux | None:
     n_T = int(np.prod(shape))
     K = stepper.K_ff
     n = K.shape[0]
-    lo, hi, _ = edges(shape)
+    lo, hi = le.edges(shape)
     if n - n_T != len(lo):
         return None
     (TT, Tq), (qT, _) = (cf._cut(K.indptr, K.indices, K.data, a, b, n_T)
                          for a, b in ((0, n_T), (n_T, n)))
-    G, D, S = _per_edge(qT, True, lo, hi, n_T), _per_edge(Tq, False, lo, hi, n_T), \
-        _stiffness(TT, lo, hi, n_T)
+    G, D = le.per_edge(qT, True, lo, hi), le.per_edge(Tq, False, lo, hi)
+    S = le.stiffness(TT, lo, hi, n_T)
     if G is None or D is None or S is None:
         return None
     stiff = len(S) > 0
@@ -154,72 +96,15 @@ def prepare(stepper) -> LatticeFlux | None:
     if not (np.array_equal(G[1], -G[0]) and np.array_equal(D[1], -D[0])
             and np.array_equal(beta, p.scal[cs.ALPHA] * inv_a)):
         return None  # pairwise differences: one value an edge
-    edge = _classes(np.stack([G[1], D[0], seg(cs._K_QQ), seg(cs._M_QQ), inv_a, K_lh, K_hl],
-                             axis=1), _edge_keys(shape))
-    point = _classes(np.stack([seg(cs._M_D), K_d], axis=1), _point_keys(shape))
+    edge = le.classes(np.stack([G[1], D[0], seg(cs._K_QQ), seg(cs._M_QQ), inv_a, K_lh,
+                                K_hl], axis=1), le.edge_keys(shape))
+    point = le.classes(np.stack([seg(cs._M_D), K_d], axis=1), le.point_keys(shape))
     if edge is None or point is None:
         return None
-    runs_e = _runs_of(edge[0], lo, hi)
-    runs_p = _runs_of(point[0], np.arange(n_T), np.arange(n_T))[:, [1, 3, 4]]
+    runs_e = le.runs_of(edge[0], lo, hi)
+    runs_p = le.runs_of(point[0], np.arange(n_T), np.arange(n_T))[:, [1, 3, 4]]
     return LatticeFlux(runs_e, edge[1], runs_p, point[1],
                        np.ascontiguousarray(inner.inv_w_rest.reshape(-1)), stiff, inner)
-
-
-def _runs_of(cls: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """(first, lo, hi, length, class) of the runs of consecutive items of one class whose
-    lo and hi are consecutive too (the kernels' loops: unit strides, the class's values
-    in registers). On a lattice of one material ~3 runs a line."""
-    n = len(cls)
-    cut = np.ones(n, dtype=bool)
-    cut[1:] = (cls[1:] != cls[:-1]) | (lo[1:] != lo[:-1] + 1) | (hi[1:] != hi[:-1] + 1)
-    first = np.flatnonzero(cut)
-    length = np.diff(np.append(first, n))
-    return np.ascontiguousarray(np.stack([first, lo[first], hi[first], length, cls[first]],
-                                         axis=1), dtype=np.int64)
-
-
-def _flags(c: np.ndarray, m: int) -> np.ndarray:
-    """0 at the first of m positions, 2 at the last, 1 between."""
-    return np.where(c == 0, 0, np.where(c == m - 1, 2, 1))
-
-
-def _point_keys(shape: tuple[int, ...]) -> np.ndarray:
-    """A point's place on the lattice: first, inner or last along each axis (3^d keys)."""
-    grids = np.indices(shape).reshape(len(shape), -1)
-    return sum(_flags(c, m) * 3 ** a for a, (c, m) in enumerate(zip(grids, shape)))
-
-
-def _edge_keys(shape: tuple[int, ...]) -> np.ndarray:
-    """`_point_keys` of every edge's lo on its axis's edge grid, and the axis (d 3^d keys),
-    in the canonical edge order (`edges`)."""
-    d = len(shape)
-    keys = []
-    for a in range(d):
-        grid = list(shape)
-        grid[a] -= 1
-        keys.append(_point_keys(tuple(grid)) + a * 3 ** d)
-    return np.concatenate(keys)
-
-
-def _classes(values: np.ndarray, keys: np.ndarray):
-    """(class of each row, table of the classes' rows) when the rows of `values` with one
-    key are all equal (bitwise: the same products as from the rows), else None. On a
-    lattice of one material the values of a flux, a point, depend only on its place at
-    the walls: 5 edge and 2 point values from a few tables instead of 0.8 MB of arrays a
-    step (at 3e4 unknowns the step's arrays passed the 2 MB cache of a core, and the solve
-    between the passes then took 200 against 140 us alone, measured)."""
-    lookup = np.full(int(keys.max(initial=0)) + 1, -1, dtype=np.int64)
-    used = np.flatnonzero(np.bincount(keys) > 0)
-    lookup[used] = np.arange(len(used))
-    cls = lookup[keys]
-    first = np.zeros(len(used), dtype=np.int64)
-    first[cls[::-1]] = np.arange(len(keys))[::-1]
-    table = np.ascontiguousarray(values[first])
-    if not np.array_equal(table[cls], values):
-        return None
-    # places with equal values in one class: longer runs (597 -> 299 on the 100^2 plate)
-    table, same = np.unique(table, axis=0, return_inverse=True)
-    return same.reshape(-1)[cls], np.ascontiguousarray(table)
 
 
 @njit(cache=True, nogil=True)

@@ -223,3 +223,28 @@ def _keeping_the_flag(p, lf, base, base_T, base_q, base_rate, E, u, v, G, rate_w
                                        rate):
             return j
     return m
+
+
+def test_classes_and_runs_of_a_lattice():
+    """The edge classes of a 4 x 5 lattice hold every edge's values; one edge's value off
+    by 1e-15 relative (a second material) is refused; the runs cover every edge once with
+    consecutive lo and hi."""
+    from cfcore import lattice_edges as le
+
+    shape = (4, 5)
+    lo, hi = le.edges(shape)
+    assert len(lo) == 3 * 5 + 4 * 4 and np.all(hi - lo == np.where(np.arange(len(lo)) < 15,
+                                                                   5, 1))
+    keys = le.edge_keys(shape)
+    values = np.stack([1.0 + (keys % 3 == 1), np.full(len(keys), 2.0)], axis=1)
+    cls, table = le.classes(values, keys)
+    assert np.array_equal(table[cls], values) and len(table) == 2
+    bad = values.copy()
+    bad[7, 0] *= 1.0 + 1e-15
+    assert le.classes(bad, keys) is None
+    runs = le.runs_of(cls, lo, hi)
+    covered = np.concatenate([np.arange(r[0], r[0] + r[3]) for r in runs])
+    assert np.array_equal(covered, np.arange(len(lo)))
+    for e, a, b, n, k in runs:
+        assert np.array_equal(lo[e:e + n], a + np.arange(n)) and np.all(cls[e:e + n] == k)
+        assert np.array_equal(hi[e:e + n], b + np.arange(n))
