@@ -13,13 +13,18 @@ import numpy as np
 import scipy.sparse as sp
 
 from cfcore.condensed_step import WIDTHS
+from cfcore.jit import AVAILABLE, njit
 
 FOLD_RTOL = 1e-12  # B, C and the scaled flux blocks of K agree to this (x max |B|, |C|)
 
 
 def _cut(ptr: np.ndarray, idx: np.ndarray, val: np.ndarray, lo: int, hi: int, cut: int):
     """Rows lo..hi of CSR parts split at column `cut`: (ptr, idx, val) left and right, the
-    right ones' columns counted from `cut`."""
+    right ones' columns counted from `cut` (compiled where numba is: the numpy version was
+    a third of a 0.44 ms fold at 801 unknowns, measured)."""
+    if AVAILABLE:
+        out = _cut_compiled(ptr, idx, val, lo, hi, cut)
+        return [out[:3], out[3:]]
     ptr = np.asarray(ptr[lo:hi + 1], dtype=np.int64)
     idx, val = idx[ptr[0]:ptr[-1]].astype(np.int64), val[ptr[0]:ptr[-1]]
     rows = np.repeat(np.arange(hi - lo), np.diff(ptr))
@@ -28,6 +33,32 @@ def _cut(ptr: np.ndarray, idx: np.ndarray, val: np.ndarray, lo: int, hi: int, cu
         counts = np.bincount(rows[keep], minlength=hi - lo)
         out.append((np.concatenate([[0], np.cumsum(counts)]), idx[keep] - shift, val[keep]))
     return out
+
+
+@njit(cache=True, nogil=True)
+def _cut_compiled(ptr, idx, val, lo, hi, cut):  # pragma: no cover
+    """`_cut` in two passes over the rows: (left ptr, idx, val, right ptr, idx, val)."""
+    n = hi - lo
+    lp, rp = np.zeros(n + 1, np.int64), np.zeros(n + 1, np.int64)
+    for i in range(n):
+        left = 0
+        for k in range(ptr[lo + i], ptr[lo + i + 1]):
+            if idx[k] < cut:
+                left += 1
+        lp[i + 1] = lp[i] + left
+        rp[i + 1] = rp[i] + (ptr[lo + i + 1] - ptr[lo + i] - left)
+    li, lv = np.empty(lp[n], np.int64), np.empty(lp[n])
+    ri, rv = np.empty(rp[n], np.int64), np.empty(rp[n])
+    for i in range(n):
+        a, b = lp[i], rp[i]
+        for k in range(ptr[lo + i], ptr[lo + i + 1]):
+            if idx[k] < cut:
+                li[a], lv[a] = idx[k], val[k]
+                a += 1
+            else:
+                ri[b], rv[b] = idx[k] - cut, val[k]
+                b += 1
+    return lp, li, lv, rp, ri, rv
 
 
 def _diagonal_of(parts, n: int) -> np.ndarray | None:
@@ -57,6 +88,10 @@ def _matches(folded, parts, shape, scale_rows, scale_cols) -> bool:
     FOLD_RTOL, duplicates summed. Compared entry by entry on sorted keys: scipy's products,
     abs and difference took 0.83 of a 1.1 ms fold at 801 unknowns (carey-tsai; measured),
     more than a 100-step run saves."""
+    if AVAILABLE:
+        worst, scale = _mismatch(*folded, *parts, shape[1], np.asarray(scale_rows, float),
+                                 np.asarray(scale_cols, float))
+        return worst <= FOLD_RTOL * scale
     ones = np.ones(max(shape))
     k_have, v_have = _entries(folded, shape, ones, ones)
     k_want, v_want = _entries(parts, shape, scale_rows, scale_cols)
@@ -65,6 +100,37 @@ def _matches(folded, parts, shape, scale_rows, scale_cols) -> bool:
     want = np.bincount(where[len(k_have):], weights=v_want, minlength=len(keys))
     scale = max(float(np.abs(have).max(initial=0.0)), float(np.abs(want).max(initial=0.0)))
     return float(np.abs(have - want).max(initial=0.0)) <= FOLD_RTOL * scale
+
+
+@njit(cache=True, nogil=True)
+def _mismatch(h_ptr, h_idx, h_val, w_ptr, w_idx, w_val, n_cols, scale_rows,
+              scale_cols):  # pragma: no cover
+    """(max |have - want|, max of |have|, |want|) over the entries of `_matches`, row by
+    row through a dense row of each (duplicates summed as there)."""
+    have, want = np.zeros(n_cols), np.zeros(n_cols)
+    worst, scale = 0.0, 0.0
+    for i in range(h_ptr.shape[0] - 1):
+        for k in range(h_ptr[i], h_ptr[i + 1]):
+            have[h_idx[k]] += h_val[k]
+        for k in range(w_ptr[i], w_ptr[i + 1]):
+            j = w_idx[k]
+            want[j] += scale_rows[i] * w_val[k] * scale_cols[j]
+        worst, scale = _row_done(h_ptr, h_idx, i, have, want, worst, scale)
+        worst, scale = _row_done(w_ptr, w_idx, i, have, want, worst, scale)
+    return worst, scale
+
+
+@njit(cache=True, nogil=True)
+def _row_done(ptr, idx, i, have, want, worst, scale):  # pragma: no cover
+    """The differences and sizes at row i's columns of one operand, then those zeroed."""
+    for k in range(ptr[i], ptr[i + 1]):
+        j = idx[k]
+        worst = max(worst, abs(have[j] - want[j]))
+        scale = max(scale, abs(have[j]), abs(want[j]))
+    for k in range(ptr[i], ptr[i + 1]):
+        have[idx[k]] = 0.0
+        want[idx[k]] = 0.0
+    return worst, scale
 
 
 def fold(K: sp.csr_matrix, M: sp.csr_matrix, parts, alpha: float | None):

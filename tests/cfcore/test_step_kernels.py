@@ -237,12 +237,16 @@ def test_max_abs_matches_numpy(n):
         assert max_abs(y) == np.inf, bad
 
 
-def test_fold_match_compares_every_entry():
+@pytest.mark.parametrize("compiled", [False, True] if step_kernels.AVAILABLE else [False])
+def test_fold_match_compares_every_entry(compiled, monkeypatch):
     """condensed_fold._matches: B = diag(r) D diag(c) entry by entry (an explicit zero is no
-    difference); a 1e-9 change of one entry or a misplaced entry is refused."""
+    difference); a 1e-9 change of one entry or a misplaced entry is refused (numpy and
+    compiled comparison)."""
     import scipy.sparse as sp
 
     from cfcore import condensed_fold as cf
+
+    monkeypatch.setattr(cf, "AVAILABLE", compiled)
 
     rng = np.random.default_rng(3)
     D = sp.random(30, 20, density=0.2, random_state=4, format="csr")
@@ -262,3 +266,18 @@ def test_fold_match_compares_every_entry():
     moved = B.copy()
     moved.indices[0] = (moved.indices[0] + 1) % 20
     assert not cf._matches(parts(moved), parts(D), D.shape, r, c)
+
+
+@pytest.mark.parametrize("compiled", [False, True] if step_kernels.AVAILABLE else [False])
+def test_fold_cut_splits_rows_at_a_column(compiled, monkeypatch):
+    """condensed_fold._cut: rows lo..hi split at a column, numpy and compiled alike, equal
+    to scipy's slices."""
+    from cfcore import condensed_fold as cf
+
+    monkeypatch.setattr(cf, "AVAILABLE", compiled)
+    A = sp.random(40, 30, density=0.2, random_state=5, format="csr")
+    (lp, li, lv), (rp, ri, rv) = cf._cut(A.indptr, A.indices, A.data, 5, 33, 12)
+    left = sp.csr_matrix((lv, li, lp), shape=(28, 12))
+    right = sp.csr_matrix((rv, ri, rp), shape=(28, 18))
+    assert abs(left - A[5:33, :12]).max() == 0.0 and abs(right - A[5:33, 12:]).max() == 0.0
+    assert left.nnz + right.nnz == A[5:33].nnz
