@@ -85,12 +85,13 @@ def _entries(parts, shape, scale_rows, scale_cols) -> tuple[np.ndarray, np.ndarr
 
 def _matches(folded, parts, shape, scale_rows, scale_cols) -> bool:
     """True when the CSR parts `folded` equal diag(scale_rows) parts diag(scale_cols) to
-    FOLD_RTOL, duplicates summed. Compared entry by entry on sorted keys: scipy's products,
-    abs and difference took 0.83 of a 1.1 ms fold at 801 unknowns (carey-tsai; measured),
-    more than a 100-step run saves."""
+    FOLD_RTOL, duplicates summed. Compared entry by entry (compiled: through a dense row;
+    numpy: on sorted keys): scipy's products, abs and difference took 0.83 of a 1.1 ms fold
+    at 801 unknowns (carey-tsai; measured), more than a 100-step run saves."""
     if AVAILABLE:
-        worst, scale = _mismatch(*folded, *parts, shape[1], np.asarray(scale_rows, float),
-                                 np.asarray(scale_cols, float))
+        (h_ptr, h_idx, h_val), (w_ptr, w_idx, w_val) = folded, parts
+        worst, scale = _mismatch(h_ptr, h_idx, h_val, w_ptr, w_idx, w_val, shape[1],
+                                 np.asarray(scale_rows, float), np.asarray(scale_cols, float))
         return worst <= FOLD_RTOL * scale
     ones = np.ones(max(shape))
     k_have, v_have = _entries(folded, shape, ones, ones)
