@@ -152,8 +152,8 @@ def test_fallbacks_reach_the_general_states(name, monkeypatch):
         flux, sparse = _spy(m, "lattice_flux_chunk"), _spy(m, "folded_sparse_chunk")
         fast, st = _march(case, solver)
     assert lattice_flux.of(st) is None and not flux, name
-    if name == "lattice, SuperLU":  # the folded step with the loads as entries
-        assert st._packed.folded and sparse, name
+    if name == "lattice, SuperLU":  # the folded step with the loads as entries, b permuted
+        assert st._packed.folded and sparse and st._packed.scal[6] == 0.0, name
     ref = _general(monkeypatch, case, solver=solver)
     d = _difference(fast, ref, case[0].n_T)
     assert np.abs(ref.states[-1]).max() > 0.0
@@ -248,3 +248,16 @@ def test_classes_and_runs_of_a_lattice():
     for e, a, b, n, k in runs:
         assert np.array_equal(lo[e:e + n], a + np.arange(n)) and np.all(cls[e:e + n] == k)
         assert np.array_equal(hi[e:e + n], b + np.arange(n))
+
+
+def test_entries_in_the_permuted_order(monkeypatch):
+    """The folded step around SuperLU adds the entries at b's rows inv_perm[p]: with perm
+    itself in place of its inverse the states differ from the general kernels'."""
+    from cfcore import step_loop
+
+    case = _case(FALLBACK["lattice, SuperLU"][0]())
+    ref = _general(monkeypatch, case, solver="superlu")
+    monkeypatch.setattr(step_loop, "_inverse_perm", lambda packed, perm: perm)
+    wrong, _ = _march(case, "superlu")
+    d = _difference(wrong, ref, case[0].n_T)
+    assert d > 1e3 * RTOL, f"entries at perm[p] instead of inv_perm[p] went unseen: {d:.2e}"
