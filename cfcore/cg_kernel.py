@@ -9,10 +9,14 @@ For S y = b with S symmetric positive definite and D = diag(S), from a warm star
     z_{k+1} = D^-1 r_{k+1},  p_{k+1} = z_{k+1} + (r_{k+1}, z_{k+1}) / (r_k, z_k) p_k
 
 stopping at ||r_k|| <= rtol ||b||, then the true residual ||b - S y|| / ||b|| is returned so
-the caller can check it. scipy's `cg` spends its time outside the arithmetic: its dot
-products go to OpenBLAS, which threads them above ~1e4 entries, and on the two shared cores
-of this machine a 3-iteration solve of 3e4 unknowns took 170 ms against 4 ms with one BLAS
-thread (`verification.bench.solvers`, measured); this loop has no BLAS call at all.
+the caller can check it. Its product S y is kept (work[3]): warm-started from the last
+solution, the next solve's r_0 = b - S y_0 needs no product of its own (`known`), one of
+the k + 2 products of a k-iteration solve (2D Cattaneo 3e5 unknowns: k = 3).
+
+scipy's `cg` spends its time outside the arithmetic: its dot products go to OpenBLAS, which
+threads them above ~1e4 entries, and on the two shared cores of this machine a 3-iteration
+solve of 3e4 unknowns took 170 ms against 4 ms with one BLAS thread
+(`verification.bench.solvers`, measured); this loop has no BLAS call at all.
 """
 
 from __future__ import annotations
@@ -24,17 +28,20 @@ from cfcore.step_kernels import njit
 
 
 @njit(cache=True, nogil=True)
-def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work):  # pragma: no cover
-    """y <- S^-1 b in place from the warm start y (module doc); work is (3, n) scratch.
+def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work, known=False
+              ):  # pragma: no cover
+    """y <- S^-1 b in place from the warm start y (module doc); work is (4, n) scratch
+    whose row 3 holds S y on return, and on entry too when `known`.
 
     Returns (iterations, true relative residual ||b - S y|| / ||b||)."""
     n = b.shape[0]
-    r, p, q = work[0], work[1], work[2]
-    _matvec(ptr, idx, val, y, q)
+    r, p, q, Sy = work[0], work[1], work[2], work[3]
+    if not known:
+        _matvec(ptr, idx, val, y, Sy)
     norm_b2, rr, rz = 0.0, 0.0, 0.0
     for i in range(n):
         norm_b2 += b[i] * b[i]
-        ri = b[i] - q[i]
+        ri = b[i] - Sy[i]
         r[i] = ri
         rr += ri * ri
         zi = inv_diag[i] * ri
@@ -43,6 +50,7 @@ def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work):  # pragma: no
     if norm_b2 == 0.0:
         for i in range(n):
             y[i] = 0.0
+            Sy[i] = 0.0
         return 0, 0.0
     stop2 = rtol * rtol * norm_b2
     its = 0
@@ -66,10 +74,10 @@ def jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, maxiter, work):  # pragma: no
         for i in range(n):
             p[i] = inv_diag[i] * r[i] + beta * p[i]
         its += 1
-    _matvec(ptr, idx, val, y, q)
+    _matvec(ptr, idx, val, y, Sy)
     res2 = 0.0
     for i in range(n):
-        d = b[i] - q[i]
+        d = b[i] - Sy[i]
         res2 += d * d
     return its, np.sqrt(res2 / norm_b2)
 

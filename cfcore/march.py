@@ -302,9 +302,8 @@ def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray
     free values u and rates v (M v0 = R0 - K u0 for start "consistent", v0 = 0 for "zero"),
     the reduced load R0 and the full load F0; `stepper.last_g` holds g(t0) on return."""
     n, c = stepper.n, stepper.c
-    u_full = np.array(u0, dtype=float, copy=True)
-    if u_full.shape != (n,):
-        u_full = np.concatenate([u_full, np.zeros(n - len(u_full))])
+    u0 = np.asarray(u0, dtype=float)
+    u_full = u0.copy() if u0.shape == (n,) else np.concatenate([u0, np.zeros(n - len(u0))])
     if len(c):
         u_full[c] = system.constraint.values(t0)
     R = stepper.reduced_load(t0)
@@ -318,8 +317,10 @@ def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray
         stepper.last_g, stepper.last_load = g0, F0
     else:
         v = np.zeros_like(u)
-    # owned copies: the steps update them in place
-    return u_full, np.array(u, dtype=float), np.array(v, dtype=float), R, F0
+    # u and v are new arrays (a copy or gather of u_full, the rate's solve), which the steps
+    # update in place: copying them again was 4 of ~30 vector passes a 10-step march makes
+    # outside its steps (3e5 unknowns, measured)
+    return u_full, u, v, R, F0
 
 
 def integrate(

@@ -194,7 +194,12 @@ class JacobiCGSolve:
     """Conjugate gradients preconditioned by the diagonal, warm-started, for symmetric S whose
     rows are strongly diagonally dominant (small alpha dt / h^2): kappa(D^-1 S) <= (1 + r) /
     (1 - r) with r the largest off-diagonal row sum over the diagonal (Gershgorin), so a few
-    iterations reach AMG_RTOL without the multigrid set-up or its smoothers (3D, 1e6)."""
+    iterations reach AMG_RTOL without the multigrid set-up or its smoothers (3D, 1e6).
+
+    The warm start `y` is the last solution, in place; `solve_permuted` returns that buffer
+    (valid until the next solve: the fused step reads it at once), `__call__` a copy. With
+    numba the product S y of the last check is kept for the next r_0 (`cfcore.cg_kernel`);
+    assigning `last` (a warm start from elsewhere) marks it unknown."""
 
     kind = "cg"
     perm = None
@@ -209,16 +214,28 @@ class JacobiCGSolve:
         self.inv_diag = 1.0 / self.A.diagonal()
         self.rtol = rtol
         self.factor_nnz = int(self.A.shape[0])
-        self.last: np.ndarray | None = None
         self.iterations: list[int] = []
-        self.solve_permuted = self.__call__
         n = self.A.shape[0]
-        # the compiled loop of `cfcore.cg_kernel` when numba is present (scipy's cg otherwise)
+        self.y = np.zeros(n)
+        self.solved = False
+        # the compiled loop of `cfcore.cg_kernel` when numba is present (scipy's cg otherwise);
+        # work[3] = S y, known for y = 0
         self.compiled = step_kernels.AVAILABLE
         self.parts = step_kernels.csr_parts(self.A) if self.compiled else None
-        self.work = np.zeros((3, n)) if self.compiled else None
+        self.work = np.zeros((4, n))
+        self.known = True
         self.precond = spla.LinearOperator((n, n), matvec=lambda x: self.inv_diag * x,
                                            dtype=float)
+
+    @property
+    def last(self) -> np.ndarray | None:
+        """The last solution (the next warm start), None before the first solve."""
+        return self.y if self.solved else None
+
+    @last.setter
+    def last(self, x: np.ndarray | None) -> None:
+        self.y[:] = 0.0 if x is None else x
+        self.solved, self.known = x is not None, False
 
     def _scipy(self, r: np.ndarray, norm_b: float) -> tuple[np.ndarray, int, float]:
         count = [0]
@@ -226,30 +243,41 @@ class JacobiCGSolve:
         def tick(_):
             count[0] += 1
 
-        x, _ = spla.cg(self.A, r, x0=self.last, rtol=self.rtol, atol=0.0, M=self.precond,
+        x, _ = spla.cg(self.A, r, x0=self.y, rtol=self.rtol, atol=0.0, M=self.precond,
                        maxiter=AMG_MAXITER, callback=tick)
         return x, count[0], float(np.linalg.norm(r - self.A @ x)) / norm_b
 
-    def __call__(self, r: np.ndarray) -> np.ndarray:
-        """Apply to the argument (see the class docstring)."""
+    def solve_permuted(self, r: np.ndarray) -> np.ndarray:
+        """y <- S^-1 r from the last y; returns the buffer y itself (class docstring)."""
         if self.compiled:
-            x = np.zeros_like(r) if self.last is None else self.last.copy()
             assert self.parts is not None
             ptr, idx, val = self.parts
-            its, achieved = jacobi_cg(ptr, idx, val, self.inv_diag, np.ascontiguousarray(r), x,
-                                      self.rtol, AMG_MAXITER, self.work)
+            its, achieved = jacobi_cg(ptr, idx, val, self.inv_diag, np.ascontiguousarray(r),
+                                      self.y, self.rtol, AMG_MAXITER, self.work, self.known)
+            self.known = True
         else:
             norm_b = float(np.linalg.norm(r))
             if norm_b == 0.0:
-                self.last = np.zeros_like(r)
-                return self.last.copy()
-            x, its, achieved = self._scipy(r, norm_b)
-        self.iterations.append(int(its))
+                x, its, achieved = np.zeros_like(r), 0, 0.0
+            else:
+                x, its, achieved = self._scipy(r, norm_b)
+            self.y[:] = x
+        self.check(int(its), float(achieved))
+        return self.y
+
+    def check(self, its: int, achieved: float) -> None:
+        """Record a solve of `its` iterations; raise `SolverError` unless its true relative
+        residual reached 10 rtol (the compiled loop's own test is on its recurrence)."""
+        self.iterations.append(its)
+        self.solved = True
         if not achieved <= 10.0 * self.rtol:
+            self.last = None  # no warm start from a failed (perhaps NaN) solution
             raise SolverError(f"Jacobi-CG reached relative residual {achieved:.3g} > "
                               f"{self.rtol:.3g} in {its} iterations")
-        self.last = x
-        return x.copy()
+
+    def __call__(self, r: np.ndarray) -> np.ndarray:
+        """Apply to the argument (see the class docstring)."""
+        return self.solve_permuted(r).copy()
 
 
 def dominance(A: sp.spmatrix) -> float:

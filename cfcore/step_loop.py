@@ -179,6 +179,10 @@ class CompiledLoop:
         self.probe_parts = self._probe_parts(recorder)
         self.lattice = lattice_step.of(stepper) if self.parts is None else None
         self.sparse = sparse_loads.prepare(stepper, system) if self.lattice else None
+        from cfcore import cg_step  # it imports `after_solve` from here
+
+        self.cg = cg_step.of(stepper) if self.parts is None and not self.lattice else None
+        self._cg_chunk = cg_step.chunk
         if self.sparse is not None:
             self.base_rate = kern.weighted_abs_sum(guard.rate_w, self.sparse.base)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
@@ -247,6 +251,9 @@ class CompiledLoop:
                                          self.probe_parts, probes, j)
             elif self.lattice is not None:
                 j = lattice_chunk(p, self.lattice, u, v, Rs, G, self.guard.rate_w, state, rates,
+                                  big, self.probe_parts, probes, j)
+            elif self.cg is not None:  # the CG compiled in too (`cfcore.cg_step`)
+                j = self._cg_chunk(self.cg, p, u, v, Rs, G, self.guard.rate_w, state, rates,
                                   big, self.probe_parts, probes, j)
             elif b is None:
                 j = solve_chunk(p, u, v, Rs, G, self.guard.rate_w, state, rates, big,

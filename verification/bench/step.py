@@ -7,9 +7,12 @@ fastest kernel at hand (the compiled CSR loop of `cfcore.step_kernels` when numb
 present, scipy's otherwise; scipy's dispatch alone was 3 us of a 4 us product at 401
 unknowns). `ratio` divides by that; `solve_ratio` by the whole prepared (condensed) solve
 `stepper.solve(r)` plus scipy's K u, the looser floor of earlier runs. An iterative inner
-solve (AMG, CG) is timed inside the march, where its warm start is the previous increment.
-Times are process CPU times, minimum of repeats, step and floor measured alternately, so
-other processes on shared cores change both alike.
+solve (AMG, CG) is timed inside the march, where its warm start is the previous increment
+(its wrapped `solve_permuted` called from Python, one call a step, where the chunk loop
+would otherwise run it compiled, `cfcore.cg_step`). Times are process CPU times, minimum of
+repeats, step and floor (the solve inside the march too: one sample of it, against three
+of the step, put the 3D 2.5e5 row at 1.17 in one quiet run, 1.67 in the next) measured
+alternately, so other processes on shared cores change both alike.
 """
 
 from __future__ import annotations
@@ -64,7 +67,7 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
                          output_steps=[steps], probe_matrix=d.probe_matrix, stepper=stepper)
 
     tr = march()
-    in_march = _in_march_solve(stepper, march, steps)
+    in_march = _in_march_solve(stepper, march, steps)  # also compiles the timed path
     r = np.random.default_rng(0).standard_normal(len(stepper.f))
     u = tr.states[-1][stepper.f]
     inner = stepper.solve.inner
@@ -74,6 +77,8 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     per_step, t_solve, t_bare, t_matvec, t_fast = (math.inf,) * 5
     for _ in range(repeat):  # alternate, so a busy spell hits both
         per_step = min(per_step, cpu_best(march, 1) / steps)
+        if in_march is not None:  # the same rule as the step: minimum over the repeats
+            in_march = min(in_march, _in_march_solve(stepper, march, steps) or math.inf)
         reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
 
         def rep(fn, reps=reps):
