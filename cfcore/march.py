@@ -259,7 +259,10 @@ class GS4Stepper:
         """v0 from M_ff v0 = R0 - K_ff u0 (differential rows), K_a v0 = R'_a (algebraic)."""
         # a state at rest (T0 = 0 everywhere) has K u0 = 0: the product was 10 of the
         # 46 ms a 1e6-particle march spends before its first step (measured)
-        rhs = R0 - self.K_ff @ u_f if np.any(u_f) else np.array(R0, dtype=float)
+        at_rest = not np.any(u_f)
+        if at_rest and len(self.alg) == 0 and self.M_diag is not None:
+            return R0 / self.M_diag  # a new array, no copy of R0 first
+        rhs = np.array(R0, dtype=float) if at_rest else R0 - self.K_ff @ u_f
         if len(self.alg) == 0:
             if self.M_diag is not None:
                 return rhs / self.M_diag

@@ -36,6 +36,9 @@ class Recorder:
                  observe: Callable[[int, float, np.ndarray], None] | None = None):
         """Prepare from the arguments (see the class docstring)."""
         self.f, self.c = stepper.f, stepper.c
+        # every dof free: a slice (the scatter by index was 0.45 of a 0.6 ms output step at
+        # 3e5 unknowns, the slice copy 0.16, measured)
+        self._f_at: slice | np.ndarray = slice(0, len(self.f)) if not len(self.c) else self.f
         self.keep, self.u_full, self.observe = keep, u_full, observe
         self._sorted = sorted(keep)
         self.n_probe = 0 if probe_matrix is None else probe_matrix.shape[0]
@@ -69,7 +72,7 @@ class Recorder:
         """The full state at step k, kept if k is an output step and passed to `observe`."""
         if k not in self.keep and self.observe is None:
             return
-        self.u_full[self.f] = u_f
+        self.u_full[self._f_at] = u_f
         if len(self.c):
             self.u_full[self.c] = g
         if k in self.keep:
