@@ -10,9 +10,10 @@ unknowns). `ratio` divides by that; `solve_ratio` by the whole prepared (condens
 solve (AMG, CG) is timed inside the march, where its warm start is the previous increment
 (its wrapped `solve_permuted` called from Python, one call a step, where the chunk loop
 would otherwise run it compiled, `cfcore.cg_step`). Times are process CPU times, minimum of
-repeats, step and floor (the solve inside the march too: one sample of it, against three
-of the step, put the 3D 2.5e5 row at 1.17 in one quiet run, 1.67 in the next) measured
-alternately, so other processes on shared cores change both alike.
+repeats, step and floor (the solve inside the march too: as one sample against the step's
+three, six runs of the 3D 2.5e5 Cattaneo row gave 1.09-1.39, its samples spreading
+2.8-3.7 ms on the loaded cores) measured alternately, so other processes on shared cores
+change both alike.
 """
 
 from __future__ import annotations
