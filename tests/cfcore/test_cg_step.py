@@ -6,7 +6,7 @@ import pytest
 
 from cfcore import cg_step, condensed_step, step_kernels
 from cfcore.linsolve import SolverError, clear_cache
-from cfcore.march import GS4Stepper, integrate
+from cfcore.march import DivergenceError, GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
 from cfcore.system import build_cf_system
 from mps import discretise
@@ -31,7 +31,7 @@ def case(name: str):
     return system, u0, sc.time.dt, first_order_scheme(sc.integrator), d.probe_matrix
 
 
-def march(c, kind: str, u0=None, stepper=None, outputs=None):
+def march(c, kind: str, u0=None, stepper=None, outputs=None, growth_limit="auto"):
     """(trajectory, stepper): "compiled" the CG in the chunk loop, "python" the same solve
     called from Python (`solve_chunk`), "numpy" the numpy step around it."""
     system, u0_case, dt, scheme, probes = c
@@ -47,7 +47,7 @@ def march(c, kind: str, u0=None, stepper=None, outputs=None):
             stepper._packed.solve = lambda b: own(b)
     assert stepper.solve.method == "cg"
     tr = integrate(system, scheme, dt, STEPS, u0_case if u0 is None else u0,
-                   probe_matrix=probes, stepper=stepper,
+                   probe_matrix=probes, stepper=stepper, growth_limit=growth_limit,
                    output_steps=outputs or [STEPS // 4, STEPS // 2, STEPS])
     return tr, stepper
 
@@ -60,7 +60,7 @@ def difference(a, b) -> float:
     return float(d)
 
 
-CASES = ["cattaneo-2d", "jeffreys-2d", "cattaneo-3d", "jeffreys-3d"]
+CASES = ["cattaneo-2d", "jeffreys-2d", "cattaneo-3d", "jeffreys-3d", "fourier-3d"]
 
 
 @needs_numba
@@ -68,7 +68,8 @@ CASES = ["cattaneo-2d", "jeffreys-2d", "cattaneo-3d", "jeffreys-3d"]
 def test_compiled_cg_chunk_reaches_the_states_of_the_other_paths(name):
     c = case(name)
     compiled, st = march(c, "compiled")
-    assert cg_step.of(st) is not None and st._packed.folded, name
+    assert cg_step.of(st) is not None, name
+    assert st._packed.folded == (not name.startswith("fourier")), name  # general kernels
     assert len(st.solve.inner.iterations) == STEPS, "every solve recorded"
     python, _ = march(c, "python")
     numpy_, _ = march(c, "numpy")
@@ -172,3 +173,42 @@ def test_a_warm_start_from_elsewhere_gets_its_own_product(stale):
         runs.append(march(c, kind, stepper=st)[0])
     d = difference(*runs)
     assert d == 0.0, f"compiled vs called from Python from an assigned warm start: {d:.2e}"
+
+
+@needs_numba
+def test_the_growth_guard_stops_both_paths_at_the_same_step():
+    c = case("cattaneo-3d")
+    errors = []
+    for kind in ("compiled", "python"):
+        with pytest.raises(DivergenceError) as info:
+            march(c, kind, growth_limit=1e-3)
+        errors.append(info.value)
+    a, b = errors
+    assert (a.step, str(a)) == (b.step, str(b)), (str(a), str(b))
+    assert 0 < a.step < STEPS
+
+
+@needs_numba
+def test_steps_handed_back_to_the_guard_resume(monkeypatch):
+    """A fixed bound tight on one quiet dof: every step past it goes to Python's check,
+    which passes it, and the chunk resumes; the states equal those of an unbounded run."""
+    c = case("cattaneo-3d")
+    every = list(range(STEPS + 1))
+    free, _ = march(c, "compiled", outputs=every, growth_limit=np.inf)
+    quiet = int(np.argmin(np.abs(free.states).max(axis=0)))
+    limit = np.full(c[0].M.shape[0], np.inf)
+    limit[quiet] = 2.0 * np.abs(free.states[:, quiet]).max() + 1e-300
+    assert np.abs(free.states).max() > 10 * limit[quiet], "the bound is below max |u|"
+    starts = []
+    compiled = cg_step.cg_chunk
+
+    def counted(*args):
+        starts.append(args[-1])  # j0
+        return compiled(*args)
+
+    monkeypatch.setattr(cg_step, "cg_chunk", counted)
+    bounded, st = march(c, "compiled", outputs=[STEPS], growth_limit=limit)  # long chunks
+    assert sum(j0 > 0 for j0 in starts) > 0, f"no step was handed back: {starts}"
+    assert len(st.solve.inner.iterations) == STEPS
+    d = float(np.abs(bounded.states[-1] - free.states[-1]).max() / np.abs(free.states).max())
+    assert d < TOL, f"resumed chunks vs an unbounded run: {d:.2e}"
