@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cfcore import lattice_flux, lattice_step, load_batch, sparse_loads
+from cfcore import cg_step, lattice_flux, lattice_step, load_batch, sparse_loads
 from cfcore import step_chunks as chunks
 from cfcore import step_kernels as kern
 from cfcore.banded import BandedSolve
@@ -81,6 +81,7 @@ class CompiledLoop:
         self.sparse = sparse_loads.prepare(stepper, system) if self.lattice or folded \
             else None
         self.flux = lattice_flux.of(stepper) if self.sparse is not None and folded else None
+        self.cg = cg_step.of(stepper) if self.parts is None and not self.lattice else None
         if self.sparse is not None:
             base = self.sparse.base
             self.base_rate = kern.weighted_abs_sum(guard.rate_w, base)
@@ -143,12 +144,19 @@ class CompiledLoop:
                 return chunks.lattice_flux_chunk(p, self.flux, base, self.base_T,
                                                  self.base_q, self.base_rate, loads, u, v, G,
                                                  w, state, rates, big, pp, probes, j)
+            if self.cg is not None:  # the CG compiled in too (`cfcore.cg_step`)
+                return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp,
+                                     probes, j, (base, self.base_q, self.base_rate,
+                                                 self.inv_perm))
             return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
                                               self.inv_perm, loads, u, v, G, w, state, rates,
                                               big, pp, probes, j)
         if self.lattice is not None:
             return chunks.lattice_chunk(p, self.lattice, u, v, loads, G, w, state, rates, big,
                                         pp, probes, j)
+        if self.cg is not None:
+            return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp, probes,
+                                 j)
         if b is None:
             return chunks.solve_chunk(p, u, v, loads, G, w, state, rates, big, pp, probes, j)
         return chunks.march_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, b.ab, b.piv, b.kl, b.ku,
