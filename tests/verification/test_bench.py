@@ -2,11 +2,13 @@
 
 import json
 import math
+from pathlib import Path
 
 import pytest
 
+from cfcore import solver_trial
 from verification.bench.registry import run_bench
-from verification.bench.solvers import WITHIN, cases, measure
+from verification.bench.solvers import WITHIN, cases, cost_model_pick, measure, regret, verdict
 from verification.bench.step import step_cost
 
 KEYS = ("step_cost_ratio", "speedup_vs_solve_ivp", "speedup_vs_thesis", "step_growth_exponent",
@@ -46,11 +48,34 @@ def test_solver_candidates_agree():
     assert r["auto"] in r["candidates"] or r["auto"] == "superlu", r
 
 
-@pytest.mark.parametrize("model,dim,n,skip", [
-    pytest.param(*c, marks=pytest.mark.slow) if c[1] == 3 else c for c in cases(quick=True)])
-def test_cost_model_pick_is_near_the_measured_best(model, dim, n, skip):
+RECORDED = json.loads((Path(__file__).parent / "data" / "solver_costs.json").read_text())
+
+
+@pytest.mark.parametrize("case", RECORDED["cases"],
+                         ids=lambda c: f"{c['model']}-{c['dim']}-{c['particles']:g}")
+def test_cost_model_pick_is_near_the_recorded_best(case, monkeypatch):
     """On each of the bench's quick solver cases the cost model's pick costs (set-up + 100
-    steps, CPU) at most WITHIN x the measured cheapest candidate."""
-    r = measure(model, dim, n, skip=skip)
-    totals = {k: round(c["total_100_s"], 4) for k, c in r["candidates"].items()}
-    assert r["regret"] <= WITHIN, f"{model} {dim}D: auto {r['auto']} vs best {r['best']}: {totals}"
+    steps, CPU) at most WITHIN x the cheapest candidate of a recorded measurement. Nothing is
+    timed: the close calls' trial (`cfcore.solver_trial`) is handed the recorded totals; the
+    live claim is the bench's gate (`auto_regret_verdict`)."""
+    assert (case["model"], case["dim"], case["particles"]) in [c[:3] for c in cases(True)], case
+    monkeypatch.setattr(solver_trial, "_timed",
+                        lambda build, method, n, steps: (None, case["total_100_s"][method]))
+    auto, unknowns = cost_model_pick(case["model"], case["dim"], case["particles"])
+    assert unknowns == case["unknowns"], f"scene changed: re-record ({RECORDED['provenance']})"
+    totals = case["total_100_s"]
+    r = regret(totals, auto)
+    assert r <= WITHIN, f"{case['model']} {case['dim']}D: auto {auto}, regret {r:.2f}: {totals}"
+
+
+@pytest.mark.parametrize("totals,pick,expected", [
+    ({"cg": 1.0, "lattice": 1.81}, "lattice", "fail"),  # the tie lost under load: 1.81x
+    ({"cg": 1.0, "lattice": 1.3}, "lattice", "pass"),
+    ({"cg": 1.0, "lattice": 1.31}, "lattice", "fail"),
+    ({"cg": 1.0, "lattice": 1.05}, "cg", "pass"),
+    ({"cg": 1.0}, "lattice", "fail"),  # the pick was not measured: nan regret
+])
+def test_regret_gate_can_fail(totals, pick, expected):
+    """The bench's gate on synthetic timings: the pick's total over the best, <= WITHIN."""
+    got = verdict([regret(totals, pick)])
+    assert got == expected, (totals, pick, regret(totals, pick), got)

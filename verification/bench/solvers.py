@@ -8,6 +8,9 @@ benchmark here), after each candidate has marched a small copy of the scene once
 lattice solve of a process loads its compiled kernels (~1 s), which charged 2 s of set-up
 and 86 ms a step to the lattice on a 1e4 plate whose warm steps take 1.4 ms (measured).
 `solve_per_step_s` is the inner solve alone as the march calls it (warm starts included).
+The gate (`auto_regret_verdict`): on every case the pick's measured total is within `WITHIN`
+of the cheapest, measured in the same run; the unit tests check the pick against a recorded
+table instead (tests/verification/data/solver_costs.json), as timings belong here.
 """
 
 from __future__ import annotations
@@ -88,7 +91,7 @@ def _measure(model: str, dim: int, n: float, steps: int, skip: tuple) -> dict:
         _, finals[method], out["candidates"][method] = _march_candidate(
             system, scheme, dt, steps, d.initial_T, method)
     clear_cache()
-    st = GS4Stepper(system, scheme, dt, steps=STEPS)
+    st = _auto_stepper(system, scheme, dt)
     out["auto"] = st.solve.method
     S = st.solve.reduced
     out["reduced_unknowns"] = int(S.shape[0])
@@ -96,16 +99,41 @@ def _measure(model: str, dim: int, n: float, steps: int, skip: tuple) -> dict:
     out["predicted"] = predicted_costs(S.shape[0], effective_dimension(S), S.nnz / S.shape[0],
                                        STEPS, st.solve.symmetric, out["dominance"],
                                        lattice_form(S) is not None)
-    best = min(out["candidates"], key=lambda k: out["candidates"][k]["total_100_s"])
-    out["best"] = best
-    picked = out["candidates"].get(out["auto"])
-    out["regret"] = (picked["total_100_s"] / out["candidates"][best]["total_100_s"]
-                     if picked else math.nan)
+    totals = {k: c["total_100_s"] for k, c in out["candidates"].items()}
+    out["best"] = min(totals, key=lambda k: totals[k])
+    out["regret"] = regret(totals, st.solve.method)
     ref = next(finals[k] for k in ("superlu", "cholmod", "amg", "cg") if k in finals)
     scale = float(np.abs(ref).max()) or 1.0
     out["max_rel_difference"] = max(float(np.abs(f - ref).max()) / scale
                                     for f in finals.values())
     return out
+
+
+def _auto_stepper(system, scheme, dt) -> GS4Stepper:
+    return GS4Stepper(system, scheme, dt, steps=STEPS)  # method="auto": the cost model
+
+
+def cost_model_pick(model: str, dim: int, n: float) -> tuple[str, int]:
+    """The cost model's pick for `STEPS` steps of a case's scene, and its unknowns (close
+    calls settled by the timed trial of `cfcore.solver_trial`)."""
+    scene = _scene(dim, model, n)
+    d = discretise(scene)
+    system = build_cf_system(d.operators, scene.material)
+    clear_cache()
+    st = _auto_stepper(system, scheme=first_order_scheme(scene.integrator), dt=scene.time.dt)
+    return st.solve.method, int(system.n)
+
+
+def regret(totals: dict[str, float], pick: str) -> float:
+    """The pick's measured total over the cheapest measured total (nan: pick not measured)."""
+    best = min(totals.values())
+    return totals[pick] / best if pick in totals else math.nan
+
+
+def verdict(regrets) -> str:
+    """The gate: "pass" when every case's regret is <= `WITHIN` (a nan regret fails)."""
+    values = list(regrets)
+    return "pass" if values and all(r <= WITHIN for r in values) else "fail"
 
 
 def cases(quick: bool) -> list[tuple[str, int, float, tuple]]:
@@ -137,9 +165,12 @@ def run(quick: bool) -> dict:
                  ["model", "dim", "unknowns", "solver", "set-up [s]", "step [s]", "solve [s]",
                   "iterations", f"{STEPS} steps [s]", "auto", "measured"], lines)
     worst = max(r["max_rel_difference"] for r in rows)
-    regret = max((r["regret"] for r in rows), default=math.nan)
+    worst_regret = max((r["regret"] for r in rows), default=math.nan)
+    gate = verdict(r["regret"] for r in rows)
     text += (f"\ncost model picked the measured best in {agree}/{len(rows)} cases, within "
-             f"{WITHIN}x of it in {near}/{len(rows)} (worst {regret:.2f}x); largest difference "
-             f"between candidates' final states {worst:.2g} (relative)")
+             f"{WITHIN}x of it in {near}/{len(rows)} (worst {worst_regret:.2f}x; gate <= "
+             f"{WITHIN}: {gate}); largest difference between candidates' final states "
+             f"{worst:.2g} (relative)")
     return {"rows": rows, "auto_is_best": agree, "auto_within": near, "cases": len(rows),
-            "auto_regret_max": regret, "max_rel_difference": worst, "text": text}
+            "auto_regret_max": worst_regret, "auto_regret_gate": WITHIN,
+            "auto_regret_verdict": gate, "max_rel_difference": worst, "text": text}
