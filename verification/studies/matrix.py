@@ -20,6 +20,7 @@ from verification.studies.matrix_materials import (
     variable_cf_studies,
     variable_studies,
 )
+from verification.studies.matrix_thesis import thesis_runs
 from verification.studies.mms_study import mms_id
 from verification.studies.study import Study
 from verification.studies.study import space_study as _space
@@ -362,18 +363,3 @@ def scene_runs(quick: bool) -> list[Study]:
 
 def _stationary_source(scene) -> bool:
     return bool(scene.sources) and not any(s.moving for s in scene.sources)
-
-
-def thesis_runs(quick: bool) -> list[Study]:
-    """Thesis runs that are not the scene defaults (issue 11): Carey-Tsai undamped, Figs. 18 a,
-    c, e (eq. 105: Crank-Nicolson, eq. 103: dt = 1e-3, collocated as the thesis)."""
-    res = (100, 200, 400) if quick else (100, 200, 400, 800)
-    # full run of 2026-12-16: the values in the note give order 0.389 over 100-800, below the
-    # 0.4 the front's L1 claims (0.427 over the quick 100-400): the full study fails
-    return [_space("carey-tsai Crank-Nicolson (Figs. 18 a, c, e), L1", "carey-tsai", "mps", res,
-                   formulation="collocated", dt=1e-3, norm="l1", expected=0.5, min_order=0.4,
-                   max_error=2e-2, integrator="crank-nicolson",
-                   note="the thesis's undamped run; L1 of a front converges at order 1/2; "
-                        "measured L1 at t = 0.5: 3.49e-2, 2.52e-2, 1.93e-2, 1.55e-2 at 100-800 "
-                        "(Gear: 3.47e-2 ... 8.4e-3): at dt = 1e-3 the CN time error holds it "
-                        "back")]
