@@ -32,10 +32,11 @@ import scipy.sparse as sp
 
 from mps.boundary import BoundaryData, flux_projection
 from mps.damping import compact_minus_wide
+from mps.deferred import DeferredCSR
 from mps.neighbours import Neighbours
 from mps.operators import corrected_gradient, divergence
 from mps.particles import ParticleSet
-from mps.sbp import sbp_pairs
+from mps.sbp import compatible_measures, sbp_pairs
 
 # name -> (SBP prior on clouds, Fourier part); the Galerkin prior needs simplices
 CONSTRUCTIONS = {
@@ -88,25 +89,35 @@ def collocated_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryDat
 
 def sbp_operators(particles: ParticleSet, nb: Neighbours, bc: BoundaryData, thickness: float,
                   prior: str = "galerkin", fourier: str = "compact") -> CollocatedOperators:
-    """mass = V, grad = V^-1 Q, div = -Q^T, SAT face loads; L compact or wide (module doc)."""
+    """mass = V, grad = V^-1 Q, div = -Q^T, SAT face loads; L compact or wide (module doc).
+
+    The volumes and face measures come first (`compatible_measures`); Q is built on first
+    use of grad or div (`mps.deferred`): a Fourier run with the compact Laplacian in the lab
+    frame never uses them (its SBP solve was 100 of 117 s CPU of the 24^3 cube MMS)."""
     n, d = particles.n, particles.dim
-    pairs = sbp_pairs(particles, nb, prior)
-    vol = pairs.volumes * thickness
-    Q = sp.vstack([q * thickness for q in pairs.Q]).tocsr()
-    vinv = sp.diags(np.tile(1.0 / vol, d))
-    grad = (vinv @ Q).tocsr()
-    div = (-Q.T).tocsr()
-    if not np.allclose(pairs.face_measure, particles.faces.measure, rtol=1e-14, atol=0.0):
-        bc = dataclasses.replace(bc, area=pairs.face_measure * thickness)
+    volumes, face_measure, _ = compatible_measures(particles)
+    vol = volumes * thickness
+    built: list[sp.csr_matrix] = []
+
+    def Q() -> sp.csr_matrix:
+        if not built:
+            pairs = sbp_pairs(particles, nb, prior, (volumes, face_measure))
+            built.append(sp.vstack([q * thickness for q in pairs.Q]).tocsr())
+        return built[0]
+
+    grad = DeferredCSR(build=lambda: (sp.diags(np.tile(1.0 / vol, d)) @ Q()).tocsr())
+    div = DeferredCSR(build=lambda: (-Q().T).tocsr())
+    if not np.allclose(face_measure, particles.faces.measure, rtol=1e-14, atol=0.0):
+        bc = dataclasses.replace(bc, area=face_measure * thickness)
     lap = damping = None
     if fourier in ("compact", "damped"):
         from mps.pairwise import edges_for, pairwise_operators
 
         lap = pairwise_operators(particles, edges_for(particles), thickness).laplacian
     if fourier == "damped":
-        damping = thickness * compact_minus_wide(particles, pairs.volumes)
-    notes = (f"collocated SBP ({prior} prior, {fourier} Fourier part): {pairs.n_edges} pairs, "
-             f"exactness residual {pairs.residual:.1e}",)
+        damping = thickness * compact_minus_wide(particles, volumes)
+    notes = (f"collocated SBP ({prior} prior, {fourier} Fourier part), pairs built on first "
+             "use",)
     return CollocatedOperators(
         sp.diags(vol).tocsr(), sp.diags(np.tile(vol, d)).tocsr(), grad, div, bc.robin(n),
         bc.face_load(n), grad, lap, notes, damping)

@@ -170,11 +170,13 @@ def _spd_solver(M: sp.csc_matrix):
         return spla.splu(M).solve
 
 
-def sbp_pairs(particles: ParticleSet, nb: Neighbours, prior: str = "meshless") -> SBPPairs:
-    """Q_k for every direction (module doc); kernel radius nb.r_e, prior 'meshless'/'galerkin'."""
+def sbp_pairs(particles: ParticleSet, nb: Neighbours, prior: str = "meshless",
+              measures: tuple[np.ndarray, np.ndarray] | None = None) -> SBPPairs:
+    """Q_k for every direction (module doc); kernel radius nb.r_e, prior 'meshless'/'galerkin';
+    `measures`: (V, A) of `compatible_measures` when already computed."""
     if prior not in PRIORS:
         raise ValueError(f"SBP prior must be one of {PRIORS}, got {prior!r}")
-    V, A_f, _ = compatible_measures(particles)
+    V, A_f = compatible_measures(particles)[:2] if measures is None else measures
     out = _sbp_on_edges(particles, nb, prior, V, A_f, *sbp_edges(particles, nb))
     if out.residual > 1e-10 and particles.simplices is not None:
         # the mesh edges alone leave the 3N conditions over-determined (about 3N - N_b

@@ -42,7 +42,8 @@ def studies_3d(quick: bool) -> list[Study]:
         _cube("MMS cube F_T=1, MPS pairwise", 1.0, "mps", "pairwise", CUBE),
         _cube("MMS cube F_T=1, MPS collocated", 1.0, "mps", "collocated",
               CUBE[:2] if quick else CUBE),  # 24: 117 s CPU, 100 s of it the SBP pairs'
-        # CHOLMOD factor (mps.sbp; SuperLU took over 13 min); on a lattice at F_T = 1 the
+        # CHOLMOD factor (mps.sbp), which F_T = 1 never uses: they are built on first use
+        # now (mps.deferred; the study 160.5 -> 41.9 s CPU); on a lattice at F_T = 1 the
         # run is the pairwise Laplacian's: 5.78e-3, 1.46e-3, 6.52e-4 (fit 1.99)
         _cube("MMS cube F_T=1, FEM P1", 1.0, "fem", None, CUBE),
         _cube("MMS cube F_T=0, MPS pairwise", 0.0, "mps", "pairwise", CUBE[:2] if quick
