@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore.fixed_pattern import BlockAssembly
+
 Matrix = Callable[[np.ndarray], sp.spmatrix]
 
 
@@ -51,12 +53,15 @@ def block_callbacks(b: Blocks) -> tuple[Matrix, Matrix]:
     """(C(u), K(u)) of the module docstring as functions of the whole state u = [T, qC]."""
     div, mass_q = sp.csr_matrix(b.div), sp.csr_matrix(b.mass_q)
     cache: dict[str, sp.csr_matrix] = {}
+    # the blocks' values scattered into the recorded pattern (`cfcore.fixed_pattern`):
+    # scipy's block_diag and bmat took 9.7 of 41 s CPU of cfvar-enthalpy at 20 (measured)
+    assemble_C, assemble_K = BlockAssembly(), BlockAssembly()
 
     def capacity(u: np.ndarray) -> sp.csr_matrix:
         if "C" in cache:
             return cache["C"]
         T = u[: b.n_T]
-        C = sp.block_diag([b.capacity_T(T), b.relaxation(T)], format="csr")
+        C = assemble_C([[b.capacity_T(T), None], [None, b.relaxation(T)]])
         if b.fixed_C:
             cache["C"] = C
         return C
@@ -65,7 +70,7 @@ def block_callbacks(b: Blocks) -> tuple[Matrix, Matrix]:
         if "K" in cache:
             return cache["K"]
         T = u[: b.n_T]
-        K = sp.bmat([[b.conduction_F(T), div], [b.coupling(T), mass_q]], format="csr")
+        K = assemble_K([[b.conduction_F(T), div], [b.coupling(T), mass_q]])
         if b.fixed_K:
             cache["K"] = K
         return K

@@ -24,6 +24,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from cfcore import csr
+from cfcore.fixed_pattern import WeightedProduct
 from cfcore.nonlinear import SIGMA, NonlinearSystem, Radiation
 from cfcore.nonlinear_cf import Blocks, block_callbacks, block_load
 from cfcore.properties import StepProperties
@@ -68,16 +70,19 @@ def variable_system(scene: Scene, ops: Operators, radiation: Radiation | None,
     fixed_K = _conduction(div, grad, np.full(grad.shape[0], mat.k * F_T), robin) \
         if k_p.is_constant else None
     fixed_C = sp.diags(mat.rho * mat.c * volumes).tocsr() if c_p.is_constant else None
+    # T-dependent matrices on their fixed patterns (cfcore.fixed_pattern): scipy's products
+    # at every Newton iterate were 38 of 41 s CPU of cfvar-enthalpy at 20 (measured)
+    K_of = WeightedProduct(-div, grad, robin) if fixed_K is None else None
 
     def conduction(T: np.ndarray) -> sp.csr_matrix:
-        if fixed_K is not None:
+        if K_of is None:
             return fixed_K
-        return _conduction(div, grad, F_T * edge_k(T), robin)
+        return K_of(F_T * edge_k(T))
 
     def capacity(T: np.ndarray) -> sp.csr_matrix:
         if fixed_C is not None:
             return fixed_C
-        return sp.diags(mat.rho * c_p(T[: len(volumes)]) * volumes).tocsr()
+        return csr.diagonal(mat.rho * c_p(T[: len(volumes)]) * volumes)
 
     def enthalpy(T: np.ndarray) -> float:
         return float(np.sum(mat.rho * volumes * c_p.integral(T_ref, T)))
@@ -95,11 +100,13 @@ def variable_system(scene: Scene, ops: Operators, radiation: Radiation | None,
                    "k(T_j)",))
     tau_p = props.tau
     mass_q = sp.csr_matrix(ops.mass_q)
+    relax_of = WeightedProduct(sp.identity(mass_q.shape[0], format="csr"), mass_q)
+    coupling_of = WeightedProduct(mass_q, grad)
     blocks = Blocks(
         n_T=len(volumes), capacity_T=capacity, conduction_F=conduction, div=div,
         mass_q=mass_q, fixed_C=c_p.is_constant and tau_p.is_constant, fixed_K=k_p.is_constant,
-        relaxation=lambda T: (sp.diags(mean @ tau_p(T)) @ mass_q).tocsr(),
-        coupling=lambda T: (mass_q @ sp.diags((1.0 - F_T) * edge_k(T)) @ grad).tocsr())
+        relaxation=lambda T: relax_of(mean @ tau_p(T)),
+        coupling=lambda T: coupling_of((1.0 - F_T) * edge_k(T)))
     C, K = block_callbacks(blocks)
     return NonlinearSystem(
         n_T=len(volumes), capacity=C, conduction=K, load=block_load(ops),
