@@ -6,13 +6,16 @@ numba checks a cached kernel against its own file only, so a kernel compiled wit
 from another module kept the old callee after that module changed (a caller of f(x) = x + 1
 still returned 2 f(1) = 4 after f became x + 100, numba 0.68, measured), e.g. the chunk loop
 of `cfcore.step_loop` around an edited `cfcore.condensed_step` after a merge. An explicit
-NUMBA_CACHE_DIR is left as it is.
+NUMBA_CACHE_DIR is left as it is. A new directory replaces its siblings (`prune_stale`): one
+was left behind per edit of cfcore (six in a worktree after a day of merges); a process
+still running an older version makes its directory again when it next saves a kernel.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import shutil
 from pathlib import Path
 
 
@@ -25,6 +28,17 @@ def source_cache_dir(folder: Path) -> Path:
     return folder / "__pycache__" / f"numba-{h.hexdigest()}"
 
 
+def prune_stale(current: Path) -> list[Path]:
+    """Remove the other numba-* directories beside `current` when `current` is not on disk
+    yet (a new source state); the removed ones, none when `current` exists."""
+    if current.exists():
+        return []
+    stale = [p for p in sorted(current.parent.glob("numba-*")) if p.is_dir() and p != current]
+    for path in stale:
+        shutil.rmtree(path, ignore_errors=True)  # another process may be removing it too
+    return stale
+
+
 try:  # pragma: no cover - exercised when numba is installed
     if os.environ.get("CFHEAT_NUMBA", "1") == "0":
         raise ImportError("numba disabled by CFHEAT_NUMBA=0")
@@ -32,8 +46,9 @@ try:  # pragma: no cover - exercised when numba is installed
     from numba.core import config as _config
 
     if not os.environ.get("NUMBA_CACHE_DIR"):  # read when a kernel is decorated
-        _config.CACHE_DIR = str(  # type: ignore[attr-defined]
-            source_cache_dir(Path(__file__).resolve().parent))
+        _dir = source_cache_dir(Path(__file__).resolve().parent)
+        prune_stale(_dir)
+        _config.CACHE_DIR = str(_dir)  # type: ignore[attr-defined]
 
     AVAILABLE = True
 except ImportError:  # numba is optional: the numpy step is the reference

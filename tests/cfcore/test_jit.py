@@ -33,6 +33,24 @@ def test_cache_dir_follows_every_source(tmp_path):
     assert first.parent == tmp_path / "__pycache__"
 
 
+def test_a_new_cache_directory_removes_its_stale_siblings(tmp_path):
+    (tmp_path / "a.py").write_text("x = 1\n")
+    cache = tmp_path / "__pycache__"
+    for name in ("numba-0123456789abcdef", "numba-fedcba9876543210"):
+        (cache / name).mkdir(parents=True)
+        (cache / name / "k.nbi").write_text("stale")
+    (cache / "a.cpython-311.pyc").write_text("kept")
+    current = jit.source_cache_dir(tmp_path)
+    removed = jit.prune_stale(current)
+    assert sorted(p.name for p in removed) == ["numba-0123456789abcdef",
+                                               "numba-fedcba9876543210"], removed
+    assert sorted(p.name for p in cache.iterdir()) == ["a.cpython-311.pyc"]
+    current.mkdir()
+    (cache / "numba-0123456789abcdef").mkdir()  # e.g. an older process saving a kernel
+    assert jit.prune_stale(current) == [], "an existing directory removed its siblings"
+    assert (cache / "numba-0123456789abcdef").is_dir()
+
+
 @pytest.mark.skipif(not jit.AVAILABLE, reason="numba not installed")
 def test_cfcore_kernels_cache_in_the_keyed_directory():
     from numba.core import config
