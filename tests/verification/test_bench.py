@@ -68,6 +68,12 @@ def test_cost_model_pick_is_near_the_recorded_best(case, monkeypatch):
     assert r <= WITHIN, f"{case['model']} {case['dim']}D: auto {auto}, regret {r:.2f}: {totals}"
 
 
+def test_every_quick_solver_case_is_recorded():
+    recorded = [(c["model"], c["dim"], c["particles"]) for c in RECORDED["cases"]]
+    missing = [c[:3] for c in cases(True) if c[:3] not in recorded]
+    assert not missing, f"record them: {RECORDED['provenance']}; missing {missing}"
+
+
 @pytest.mark.parametrize("totals,pick,expected", [
     ({"cg": 1.0, "lattice": 1.81}, "lattice", "fail"),  # the tie lost under load: 1.81x
     ({"cg": 1.0, "lattice": 1.3}, "lattice", "pass"),
