@@ -22,8 +22,9 @@ import numpy as np
 from cfcore import step_kernels as kern
 from cfcore.cg_kernel import jacobi_cg
 from cfcore.condensed_step import rhs_folded_sparse
+from cfcore.lattice_flux import rhs as flux_rhs
 from cfcore.solvers import AMG_MAXITER, JacobiCGSolve
-from cfcore.step_chunks import after_solve
+from cfcore.step_chunks import after_solve, back_finish
 
 njit = kern.njit
 
@@ -73,6 +74,30 @@ def cg_sparse_chunk(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, its, 
     return m
 
 
+@njit(cache=True, nogil=True)
+def cg_flux_chunk(runs_e, te, runs_p, tp, rest, stiff, I, io, F, fo, work, wo, S, inv_diag, y,
+                  cg_work, rtol, its, res, u, v, base, base_T, base_q, base_rate, E_idx, E_val,
+                  E_cnt, G, rate_w, scal, gp, rates, big, probe_parts, probes,
+                  j0):  # pragma: no cover
+    """`cg_sparse_chunk` with the folded step's passes over a lattice's edges
+    (`cfcore.lattice_flux`, its scaling 1: the CG takes b_T as it is)."""
+    b = kern._seg(work, wo, 2)
+    m = E_cnt.shape[0] - 1
+    scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
+    ptr, idx, val = S
+    for j in range(j0, m):
+        rate = flux_rhs(runs_e, te, runs_p, tp, rest, stiff, I, io, F, fo, work, wo, u, v,
+                        base, base_T, base_q, base_rate, rate_w, scal, E_idx, E_val, E_cnt, j)
+        its[j], res[j] = jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, AMG_MAXITER, cg_work,
+                                   True)
+        if not res[j] <= 10.0 * rtol:
+            return j
+        if not back_finish(runs_e, te, work, wo, y, u, v, scal, G, gp, rates, big,
+                           probe_parts, probes, j, rate):
+            return j
+    return m
+
+
 def of(stepper) -> JacobiCGSolve | None:
     """The stepper's compiled Jacobi-CG solve when `cg_chunk` serves its fused step: the
     packed step calls that solve's own `solve_permuted` (a wrapper put in its place, e.g.
@@ -84,11 +109,12 @@ def of(stepper) -> JacobiCGSolve | None:
 
 
 def chunk(cg: JacobiCGSolve, p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes,
-          j0, sparse: tuple | None = None) -> int:
+          j0, sparse: tuple | None = None, flux=None) -> int:
     """`cg_chunk` from step j0 with the solve's checks: the iterations of every step are
     recorded, and a step that missed the tolerance raises `SolverError`; with `sparse` =
-    (base, base_q, base_rate, inv_perm) R is the entries (E_idx, E_val, E_cnt) of the
-    sparse loads (`cg_sparse_chunk`)."""
+    (base, base_q, base_rate, inv_perm, base_T) R is the entries (E_idx, E_val, E_cnt) of
+    the sparse loads (`cg_sparse_chunk`; with `flux`, a `lattice_flux.LatticeFlux` of the
+    CG, `cg_flux_chunk`)."""
     m = (R.shape[0] if sparse is None else R[2].shape[0]) - 1
     its, res = np.zeros(m, dtype=np.int64), np.zeros(m)
     assert cg.parts is not None  # compiled (`of`)
@@ -100,8 +126,16 @@ def chunk(cg: JacobiCGSolve, p, u, v, R, G, rate_w, gp, rates, big, probe_parts,
         j = cg_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, cg.parts, cg.inv_diag, cg.y, cg.work,
                      cg.rtol, its, res, u, v, R, G, rate_w, p.scal, gp, rates, big,
                      probe_parts, probes, j0)
+    elif flux is not None:
+        base, base_q, base_rate, _, base_T = sparse
+        E_idx, E_val, E_cnt = R
+        j = cg_flux_chunk(flux.runs_e, flux.te, flux.runs_p, flux.tp, flux.rest, flux.stiff,
+                          p.I, p.io, p.F, p.fo, p.work, p.wo, cg.parts, cg.inv_diag, cg.y,
+                          cg.work, cg.rtol, its, res, u, v, base, base_T, base_q, base_rate,
+                          E_idx, E_val, E_cnt, G, rate_w, p.scal, gp, rates, big,
+                          probe_parts, probes, j0)
     else:
-        base, base_q, base_rate, inv_perm = sparse
+        base, base_q, base_rate, inv_perm, _ = sparse
         E_idx, E_val, E_cnt = R
         j = cg_sparse_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, cg.parts, cg.inv_diag, cg.y,
                             cg.work, cg.rtol, its, res, u, v, base, base_q, base_rate,

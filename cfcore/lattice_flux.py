@@ -30,21 +30,27 @@ from cfcore import condensed_fold as cf
 from cfcore import condensed_step as cs
 from cfcore import lattice_edges as le
 from cfcore.jit import AVAILABLE, njit
-from cfcore.lattice_solve import TINY, LatticeSolve
+from cfcore.lattice_solve import TINY, LatticeSolve, lattice_form
 from cfcore.reductions import max_abs
+from cfcore.solvers import JacobiCGSolve
 
 # columns of the edge table: g = G[e, hi] = -G[e, lo], d = D[lo, e] = -D[hi, e], K_qq, M_qq,
 # 1/a, K_TT across the edge; of the point table: M's and K_TT's diagonals
 _G, _D, _K_QQ, _M_QQ, _INV_A, _K_LH, _K_HL = range(7)
 _M_D, _K_D = range(2)
+# With the CG the edge passes replace the CSR rows only where runs are long: on the bench's
+# 3D Cattaneo boxes (one thread) 20^3 points, runs of 11.5 edges on average: 0.357 against
+# 0.323 ms a step (slower); 40^3, 23.5 edges: 2.61 against 2.99 ms; 2D 316^2, 210: 4.62
+# against 5.14 ms. (The lattice solve's step takes the edges at any length.)
+MIN_CG_RUN = 16.0
 
 
 @dataclass(frozen=True)
 class LatticeFlux:
     """The runs of edges (rows: first edge, its lo, its hi, length, class) and of T points
     (first, length, class) of one class each, the classes' values (`lattice_edges.classes`:
-    columns _G .. _K_HL of te, _M_D, _K_D of tp), the solve's scaling of a line, K_TT
-    present, and the solve."""
+    columns _G .. _K_HL of te, _M_D, _K_D of tp), the solve's scaling of a line (1 for the
+    CG), K_TT present, and the lattice solve (None: the CG's)."""
 
     runs_e: np.ndarray
     te: np.ndarray
@@ -52,7 +58,7 @@ class LatticeFlux:
     tp: np.ndarray
     rest: np.ndarray
     stiff: bool
-    solve: LatticeSolve
+    solve: LatticeSolve | None  # None: the compiled Jacobi-CG (`cfcore.cg_step`) solves
 
 
 def of(stepper) -> LatticeFlux | None:
@@ -63,16 +69,32 @@ def of(stepper) -> LatticeFlux | None:
     return kept[1]
 
 
+def _lattice_shape(inner) -> tuple[tuple[int, ...], np.ndarray, LatticeSolve | None] | None:
+    """(lattice shape, the solve's scaling of a line, the lattice solve) when the inner
+    solve is the lattice's, or the compiled Jacobi-CG of a lattice's S (its shape from S's
+    Kronecker-sum form, `lattice_solve.lattice_form`; no scaling); else None."""
+    if isinstance(inner, LatticeSolve):
+        return inner.form.shape, np.ascontiguousarray(inner.inv_w_rest.reshape(-1)), inner
+    if isinstance(inner, JacobiCGSolve) and inner.compiled:
+        form = lattice_form(inner.A)
+        if form is not None:
+            return form.shape, np.ones(1), None
+    return None
+
+
 def prepare(stepper) -> LatticeFlux | None:
-    """The lattice flux step of a folded stepper whose solve is the lattice's, or None
-    (module doc); one pass over the flux blocks' entries, once per stepper."""
+    """The lattice flux step of a folded stepper whose solve is the lattice's or the
+    Jacobi-CG on a lattice, or None (module doc); one pass over the flux blocks' entries,
+    once per stepper."""
     if not AVAILABLE or not stepper.fused():
         return None
-    p, inner = stepper._packed, stepper.solve.inner
-    if not (p.folded and isinstance(inner, LatticeSolve) and p.scal[cs.NATURAL] > 0.0
-            and p.scal[5] > 0.0 and len(inner.form.shape) in (2, 3)):
+    p = stepper._packed
+    if not (p.folded and p.scal[cs.NATURAL] > 0.0 and p.scal[5] > 0.0):
         return None
-    shape = inner.form.shape
+    found = _lattice_shape(stepper.solve.inner)
+    if found is None or len(found[0]) not in (2, 3):
+        return None
+    shape, rest, solve = found
     n_T = int(np.prod(shape))
     K = stepper.K_ff
     n = K.shape[0]
@@ -102,9 +124,10 @@ def prepare(stepper) -> LatticeFlux | None:
     if edge is None or point is None:
         return None
     runs_e = le.runs_of(edge[0], lo, hi)
+    if solve is None and runs_e[:, 3].mean() < MIN_CG_RUN:
+        return None
     runs_p = le.runs_of(point[0], np.arange(n_T), np.arange(n_T))[:, [1, 3, 4]]
-    return LatticeFlux(runs_e, edge[1], runs_p, point[1],
-                       np.ascontiguousarray(inner.inv_w_rest.reshape(-1)), stiff, inner)
+    return LatticeFlux(runs_e, edge[1], runs_p, point[1], rest, stiff, solve)
 
 
 @njit(cache=True, nogil=True)
@@ -148,6 +171,12 @@ def _loads_q(z, rq, beta, base, base_q, E_idx, E_val, E_cnt, j, w_new, w_old,
 def _scaled(b, rest):  # pragma: no cover
     """b *= W_rest^-1 line by line (rest: one line's scaling), subnormals flushed."""
     nr = rest.shape[0]
+    if nr == 1:  # the CG's scaling 1: a flush (a view a point cost ~1 ns a point more)
+        c = rest[0]
+        for k in range(b.shape[0]):
+            x = b[k] * c
+            b[k] = x if abs(x) >= TINY else 0.0
+        return
     for line in range(b.shape[0] // nr):
         bl = b[line * nr:(line + 1) * nr]
         for k in range(nr):

@@ -140,14 +140,19 @@ class CompiledLoop:
                 return chunks.lattice_sparse_chunk(p, self.lattice, base, self.base_rate,
                                                    loads, u, v, G, w, state, rates, big, pp,
                                                    probes, j)
-            if self.flux is not None:
+            flux = self.flux
+            if flux is not None and flux.solve is None and self.cg is not None:
+                return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp,
+                                     probes, j, (base, self.base_q, self.base_rate,
+                                                 self.inv_perm, self.base_T), flux)
+            if flux is not None and flux.solve is not None:
                 return chunks.lattice_flux_chunk(p, self.flux, base, self.base_T,
                                                  self.base_q, self.base_rate, loads, u, v, G,
                                                  w, state, rates, big, pp, probes, j)
             if self.cg is not None:  # the CG compiled in too (`cfcore.cg_step`)
                 return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp,
                                      probes, j, (base, self.base_q, self.base_rate,
-                                                 self.inv_perm))
+                                                 self.inv_perm, self.base_T))
             return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
                                               self.inv_perm, loads, u, v, G, w, state, rates,
                                               big, pp, probes, j)

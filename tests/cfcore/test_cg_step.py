@@ -4,7 +4,7 @@ from Python and of the numpy step, the solve's convergence check, the hand-over 
 import numpy as np
 import pytest
 
-from cfcore import cg_step, condensed_step, step_kernels
+from cfcore import cg_step, condensed_step, lattice_flux, step_kernels
 from cfcore.linsolve import SolverError, clear_cache
 from cfcore.march import DivergenceError, GS4Stepper, integrate
 from cfcore.presets import first_order_scheme
@@ -17,6 +17,13 @@ STEPS = 40
 # CG stops at ||b - S y|| <= 1e-8 ||b|| a step: against the numpy step the states agreed to
 # <= 2.0e-16 of their size over CASES, solves to 1e-6 left 9e-10 .. 3.9e-9 (measured)
 TOL = 1e-10
+
+
+@pytest.fixture(autouse=True)
+def _csr_rows(monkeypatch):
+    """The CG chunks on CSR rows (`cg_chunk`, `cg_sparse_chunk`): the CG on a lattice's
+    edges (`cg_flux_chunk`) sums in another order and is tests/cfcore/test_lattice_flux.py's."""
+    monkeypatch.setattr(lattice_flux, "prepare", lambda stepper: None)
 
 
 def case(name: str):

@@ -1,6 +1,7 @@
-"""The lattice flux step (cfcore.lattice_flux) and the folded step's sparse loads against the
-general kernels (CSR rows, dense loads) and the numpy step; its fallbacks; the hand-over of
-the cached flux state between runs, chunks and Python's checks."""
+"""The lattice flux step (cfcore.lattice_flux, with the lattice solve and with the CG) and the
+folded step's sparse loads against the general kernels (CSR rows, dense loads) and the numpy
+step; its fallbacks; the hand-over of the cached flux state between runs, chunks and
+Python's checks."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from cfcore import condensed_fold, lattice_flux, sparse_loads, step_chunks
+from cfcore import cg_step, condensed_fold, lattice_flux, sparse_loads, step_chunks
 from cfcore import step_kernels as kern
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
@@ -261,3 +262,94 @@ def test_entries_in_the_permuted_order(monkeypatch):
     wrong, _ = _march(case, "superlu")
     d = _difference(wrong, ref, case[0].n_T)
     assert d > 1e3 * RTOL, f"entries at perm[p] instead of inv_perm[p] went unseen: {d:.2e}"
+
+
+# the lattice flux step with the compiled Jacobi-CG (`cfcore.cg_step.cg_flux_chunk`): the CG
+# stops at its tolerance, so the paths agree to a multiple of it, not to round-off
+CG_TOL = 1e-9  # 100 x the CG's AMG_RTOL (observed: below, in the assertion messages)
+
+
+def _spy_cg(monkeypatch) -> list:
+    calls: list = []
+    original = cg_step.cg_flux_chunk
+
+    def counted(*args):
+        calls.append(args[-1])
+        return original(*args)
+
+    monkeypatch.setattr(cg_step, "cg_flux_chunk", counted)
+    return calls
+
+
+@pytest.fixture
+def any_run(monkeypatch):
+    """The CG takes the edges at any run length (the small cases' runs are short)."""
+    monkeypatch.setattr(lattice_flux, "MIN_CG_RUN", 0.0)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_cg_flux_step_equals_the_general_step(name, monkeypatch, any_run):
+    case = _case(CASES[name]())
+    with monkeypatch.context() as m:
+        calls = _spy_cg(m)
+        fast, st = _march(case, solver="cg")
+    lf = lattice_flux.of(st)
+    assert st.solve.method == "cg" and lf is not None and lf.solve is None and calls, name
+    ref = _general(monkeypatch, case, solver="cg")
+    numpy_, _ = _march(case, solver="cg", kind="numpy")
+    n_T = case[0].n_T
+    assert np.abs(ref.states[-1, n_T:]).max() > 0.0
+    d_gen, d_np = _difference(fast, ref, n_T), _difference(fast, numpy_, n_T)
+    assert d_gen < CG_TOL and d_np < CG_TOL, f"{name}: vs general {d_gen:.2e}, vs numpy {d_np:.2e}"
+
+
+def test_a_wrong_edge_value_is_caught_on_the_cg(monkeypatch, any_run):
+    """One edge class's G scaled by 1.000001: the comparison above fails."""
+    case = _case(CASES["cattaneo 2D, source across a wall"]())
+    ref = _general(monkeypatch, case, solver="cg")
+    original = lattice_flux.prepare
+
+    def wrong(stepper):
+        lf = original(stepper)
+        te = lf.te.copy()
+        te[:, lattice_flux._G] *= 1.000001
+        return replace(lf, te=te)
+
+    monkeypatch.setattr(lattice_flux, "prepare", wrong)
+    fast, _ = _march(case, solver="cg")
+    d = _difference(fast, ref, case[0].n_T)
+    assert d > 10 * CG_TOL, f"a 1e-6 error in G went unseen: {d:.2e}"
+
+
+def test_a_cg_run_after_another_state_equals_a_fresh_run(monkeypatch, any_run):
+    """One stepper, a run from another state, then the case's run with chunk boundaries at
+    every third step: it equals the general kernels' run (the flux cache and the CG's warm
+    start handed over)."""
+    case = _case(CASES["jeffreys 2D, source across a wall"]())
+    system, u0, dt, scheme, probes = case
+    clear_cache()
+    st = GS4Stepper(system, scheme, dt, solver="cg", steps=STEPS)
+    first = integrate(system, scheme, dt, STEPS, 3.0 * u0 + 1.0, stepper=st,
+                      output_steps=[STEPS])
+    every = list(range(1, STEPS + 1, 3)) + [STEPS]
+    with monkeypatch.context() as m:
+        calls = _spy_cg(m)
+        again = integrate(system, scheme, dt, STEPS, u0, stepper=st, output_steps=every,
+                          probe_matrix=probes)
+    assert len(calls) > 1, f"chunks of the CG flux step: {calls}"
+    ref = _general(monkeypatch, case, solver="cg", outputs=every)
+    d = _difference(again, ref, system.n_T)
+    assert d < CG_TOL, f"second run of one CG stepper vs the general kernels: {d:.2e}"
+    assert np.abs(first.states[-1] - again.states[-1]).max() > 1e-3
+
+
+@pytest.mark.parametrize("make, taken", [
+    (lambda: scene_variant("square-path-cattaneo", 40, "pairwise"), True),  # 41^2: ~27 edges
+    (lambda: box_variant("square-path-cattaneo", 6), False),  # 7^3: runs of 3.7 edges
+])
+def test_the_cg_takes_the_edges_where_runs_are_long(make, taken):
+    case = _case(make())
+    clear_cache()
+    st = GS4Stepper(case[0], case[3], case[2], solver="cg", steps=10)
+    lf = lattice_flux.of(st)
+    assert (lf is not None) == taken, f"CG flux step taken: {lf is not None}, expected {taken}"
