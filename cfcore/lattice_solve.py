@@ -12,10 +12,12 @@ eigenvectors cos(pi j l / (m_k - 1)), eigenvalues lam_l = 2 - 2 cos(pi l / (m_k 
 
     y = IDCT-I( DCT-I(W^-1 b) / (c_0 + sum_k c_k lam_k) )
 
-with no factor and O(n log n) work a solve. `lattice_form` recognises S from its own entries
-(the strides of row 0 give the shape, an interior row the c_k) and accepts it only when the
-rebuilt Kronecker sum equals S to rounding; any other matrix (convection walls, fixed
-temperatures, clouds, advection) is left to the other solvers of `cfcore.solvers`.
+with no factor. Each axis's DCT-I runs by pocketfft (O(n log n)) or, where its length makes
+that slow (N = m - 1 prime: Bluestein), by the even/odd split of its matrix (m flops a point),
+whichever `cfcore.cosine_transform` predicts cheaper for that length. `lattice_form`
+recognises S from its own entries (the strides of row 0 give the shape, an interior row the
+c_k) and accepts it only when the rebuilt Kronecker sum equals S to rounding; any other
+matrix (convection walls, fixed temperatures, clouds, advection) is left to the other solvers of `cfcore.solvers`.
 """
 
 from __future__ import annotations
@@ -23,9 +25,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.fft as fft
 import scipy.sparse as sp
 
+from cfcore.cosine_transform import CosineAxes
 from cfcore.step_kernels import AVAILABLE, njit
 
 MATCH_RTOL = 1e-12  # entries of S and the rebuilt Kronecker sum agree to this (x max |S|)
@@ -196,24 +198,29 @@ class LatticeSolve:
     T_l = (c_0 + sum_{k>0} c_k lam_k) W_1 + c_1 K_1, symmetric positive definite and
     diagonally dominant, so the recursion without pivoting is stable. The transforms along
     contiguous axes only: DCT-I along all axes of a 1000^2 lattice took 0.32 s a solve,
-    this 2-4x less (measured, `verification.bench.scaling`)."""
+    this 2-4x less (measured, `verification.bench.scaling`). The modes of a split axis come
+    in its split order (even l, then odd), their eigenvalues in the same order."""
 
     kind = "lattice"
     perm = None
 
-    def __init__(self, form: LatticeForm):
-        """Prepare the eigenvalues and the Thomas coefficients of every mode."""
+    def __init__(self, form: LatticeForm, transform: str = "auto"):
+        """Prepare the transforms, the eigenvalues and the Thomas coefficients of every mode;
+        `transform`: "auto" (per axis the one predicted cheaper), "fft" (pocketfft) or
+        "split" (`cfcore.cosine_transform.CosineAxes`)."""
         self.form = form
         shape = form.shape
         m1, rest = shape[0], shape[1:]
         self.rest_axes = tuple(range(1, len(shape)))
+        self.cosines = CosineAxes(shape, self.rest_axes, transform)
         w_rest = np.ones(rest)
         a = np.full(rest, form.c0)
         for k, m in enumerate(rest):
             view = [1] * len(rest)
             view[k] = m
             w_rest = w_rest * _weights(m).reshape(view)
-            lam = 2.0 - 2.0 * np.cos(np.pi * np.arange(m) / (m - 1))
+            modes = self.cosines.order[k + 1]  # the transform's mode order
+            lam = 2.0 - 2.0 * np.cos(np.pi * modes / (m - 1))
             a = a + form.c[k + 1] * lam.reshape(view)
         self.inv_w_rest = 1.0 / w_rest
         # T_l: diagonal a_l w_i + c_1 k_ii, off-diagonals -c_1 (Thomas: off = -c_1)
@@ -255,17 +262,16 @@ class LatticeSolve:
         `form.shape`'s size; overwritten), unflushed: the lattice step of
         `cfcore.lattice_step` scales and flushes in its own passes."""
         shape = self.form.shape
-        f = f.reshape(shape)
-        if self.rest_axes:
-            f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-        g = f.reshape(shape[0], -1)
+        g, inputs = self.cosines.forward(f.reshape(shape))
+        self._recursion(g)
+        return self.cosines.inverse(g, inputs).ravel()
+
+    def _recursion(self, x: np.ndarray) -> None:
+        g = x.reshape(self.form.shape[0], -1)
         if AVAILABLE:
             _thomas_compiled(g, self.inv_den, self.cp, self.c1)
         else:
             _thomas(g, self.inv_den, self.cp, self.c1)
-        if self.rest_axes:
-            f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-        return f.ravel()
 
 
 def _thomas(g: np.ndarray, inv_den: np.ndarray, cp: np.ndarray, c1: float) -> None:
