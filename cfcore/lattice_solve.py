@@ -17,7 +17,8 @@ that slow (N = m - 1 prime: Bluestein), by the even/odd split of its matrix (m f
 whichever `cfcore.cosine_transform` predicts cheaper for that length. `lattice_form`
 recognises S from its own entries (the strides of row 0 give the shape, an interior row the
 c_k) and accepts it only when the rebuilt Kronecker sum equals S to rounding; any other
-matrix (convection walls, fixed temperatures, clouds, advection) is left to the other solvers of `cfcore.solvers`.
+matrix (convection walls, fixed temperatures, clouds, advection) is left to the other solvers
+of `cfcore.solvers`.
 """
 
 from __future__ import annotations
