@@ -1,22 +1,31 @@
-"""The type-I cosine transform along axes of an array: pocketfft, or the even/odd matrix split.
+"""Two computations of the type-I cosine transform along one axis besides pocketfft's.
 
 The DCT-I of m = N + 1 points (scipy's unnormalised type 1) and its inverse are
 
     X_k = sum_n C_kn x_n,  C_kn = c_n cos(pi k n / N),  c_0 = c_N = 1, else 2;  C C = 2N I.
 
-pocketfft computes it as a real FFT of 2N points; where 2N has a large prime factor (N prime:
-the 174^2 and 548^2 lattices) that FFT takes the Bluestein path at about 42 ns a point against
-7 for a smooth length. C_k,N-n = (-1)^k C_kn, so the even k see only u_n = x_n + x_N-n and the
-odd k only v_n = x_n - x_N-n (n < N/2; u_N/2 = x_N/2 for N even): two matrices of about
-(m/2)^2, m flops a point by BLAS, whatever the length's factors. `SplitCosine` keeps its
-output in split order (the even k, then the odd k): the lattice solve's recursion runs per
-mode, in any order, and its eigenvalues are taken in that order (`SplitCosine.order`).
+pocketfft computes it as a real FFT of 2N points on the mirrored row; where 2N has a large
+prime factor (N prime: the 174^2 and 548^2 lattices) that FFT takes the Bluestein path at
+about 40 ns a point against 5-9 for a smooth length.
+
+- `SplitCosine`: C_k,N-n = (-1)^k C_kn, so the even k see only u_n = x_n + x_N-n and the odd
+  k only v_n = x_n - x_N-n (n < N/2; u_N/2 = x_N/2 for N even): two matrices of about
+  (m/2)^2, m flops a point by BLAS, whatever the length's factors. Its output comes in split
+  order (the even k, then the odd k): the lattice solve's recursion runs per mode, in any
+  order, and takes its eigenvalues in that order (`SplitCosine.order`).
+- `HalfCosine`: a real FFT of N points instead of 2N, with one pass before and one after.
+
+`cfcore.cosine_axes` chooses among the three per length.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.fft as fft
+
+from cfcore.step_kernels import njit
+
+BLOCK = 65536  # points a block of `HalfCosine` (0.5 MB, in cache between its passes)
 
 
 def _cosines(rows: np.ndarray, cols: np.ndarray, n_half: int) -> np.ndarray:
@@ -94,99 +103,124 @@ class SplitCosine:
         return y.reshape(self.shape)
 
 
-# Per-point CPU cost of a forward + inverse pair, single thread, fitted to a sweep of every
-# m from 3 to 1300 on (128, m) arrays (ns a point a transform; the sweep's medians: split
-# 3.3 at m 50-100, 11.2 at 400-600, 22.9 at 1000-1300; pocketfft 7.1 .. 17.2, up to 60):
-# split 2.40 + 0.0179 m; pocketfft 1.64 + 0.243 p, p its planner's cost a point of the real
-# FFT of 2N points (`_fft_units`). Choosing by these costs 1.5 % more than the faster of
-# the two on average over the sweep, 1.65x at worst (a few lengths near the crossing).
-SPLIT_NS = (2.40, 0.0179)
-FFT_NS = (1.64, 0.243)
+class HalfCosine:
+    """The DCT-I along `axis` by a real FFT of N points (FFTPACK's `cost`): with
+    T1_n = x_n + x_N-n, T2_n = x_n - x_N-n and y_n = T1_n - 2 sin(pi n / N) T2_n (n < N),
+    Y = rfft(y) gives X_2k = Re Y_k and X_2k+1 = X_2k-1 - Im Y_k from X_1 = sum_n c_n T2_n
+    cos(pi n / N) (n < N/2). Half the FFT length of pocketfft's DCT-I (a real FFT of 2N on
+    the mirrored row); natural mode order; the inverse is the same map over 2N."""
+
+    def __init__(self, shape: tuple[int, ...], axis: int):
+        """Prepare the sines, the X_1 weights and the buffer of y."""
+        m = shape[axis]
+        N = m - 1
+        self.shape, self.axis, self.m = tuple(shape), axis, m
+        self.order = np.arange(m)
+        batch = int(np.prod(shape[:axis], dtype=np.int64))
+        inner = int(np.prod(shape[axis + 1:], dtype=np.int64))
+        self.view = (batch, m, inner)
+        n = np.arange((N + 1) // 2)
+        self.sines = 2.0 * np.sin(np.pi * np.arange(N) / N)
+        self.w1 = np.where(n == 0, 1.0, 2.0) * _cosines(n, np.ones(1, dtype=np.int64), N)[:, 0]
+        self.block = max(1, min(batch, BLOCK // (m * inner)))
+        self.y = np.empty((self.block, N, inner))
+        self.x1 = np.empty((self.block, inner))
+
+    def _apply(self, x: np.ndarray, out: np.ndarray, scale: float) -> np.ndarray:
+        """In blocks of `block` batch entries: pre-pass, FFT and post-pass on one block
+        while it is in cache (one pass over memory; unblocked, the three passes cost a
+        1000^2 solve 16.2 ms against pocketfft's 13.8)."""
+        xs, outs = x.reshape(self.view), out.reshape(self.view)
+        batch, m, inner = self.view
+        for lo in range(0, batch, self.block):
+            hi = min(lo + self.block, batch)
+            y, x1 = self.y[:hi - lo], self.x1[:hi - lo]
+            if inner == 1:  # rows: the kernels on 2D views
+                _half_pre_rows(xs[lo:hi, :, 0], self.sines, self.w1, y[:, :, 0], x1[:, 0])
+                Y = fft.rfft(y[:, :, 0], axis=1, workers=1)
+                _half_post_rows(Y.view(np.float64), x1[:, 0], scale, outs[lo:hi, :, 0])
+            else:
+                _half_pre(xs[lo:hi], self.sines, self.w1, y, x1)
+                _half_post(fft.rfft(y, axis=1, workers=1), x1, scale, outs[lo:hi])
+        return out.reshape(self.shape)
+
+    def forward(self, x: np.ndarray) -> np.ndarray:
+        """The modes of x (read only), natural order, written into x."""
+        return self._apply(x, x, 1.0)
+
+    def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """The points of the modes g (read only), written into `out` (may be g)."""
+        return self._apply(g, out, 0.5 / (self.m - 1))
 
 
-def _factors(n: int) -> list[int]:
-    out, p = [], 2
-    while p * p <= n:
-        while n % p == 0:
-            out.append(p)
-            n //= p
-        p += 1
-    return out + ([n] if n > 1 else [])
+@njit(cache=True, nogil=True)
+def _half_pre(x, sines, w1, y, x1):  # pragma: no cover
+    """y and X_1 of `HalfCosine` from x (batch, m, inner)."""
+    batch, m, inner = x.shape
+    N = m - 1
+    P = (N + 1) // 2
+    for b in range(batch):
+        for i in range(inner):
+            y[b, 0, i] = x[b, 0, i] + x[b, N, i]
+            x1[b, i] = w1[0] * (x[b, 0, i] - x[b, N, i])
+        for n in range(1, P):
+            for i in range(inner):
+                lo, hi = x[b, n, i], x[b, N - n, i]
+                t1, t2 = lo + hi, lo - hi
+                y[b, n, i] = t1 - sines[n] * t2
+                y[b, N - n, i] = t1 + sines[n] * t2
+                x1[b, i] += w1[n] * t2
+        if N % 2 == 0:
+            for i in range(inner):
+                y[b, P, i] = 2.0 * x[b, P, i]
 
 
-def _units(n: int) -> float:
-    """pocketfft's cost guess of a length-n FFT (its `cost_guess`): n sum of its prime
-    factors, those above 5 weighted 1.1."""
-    return n * sum(p if p <= 5 else 1.1 * p for p in _factors(n))
+@njit(cache=True, nogil=True)
+def _half_post(Y, x1, scale, out):  # pragma: no cover
+    """X of `HalfCosine` from Y = rfft(y) and X_1, times `scale`, into out (batch, m, inner)."""
+    batch, m, inner = out.shape
+    for b in range(batch):
+        for i in range(inner):
+            out[b, 0, i] = Y[b, 0, i].real * scale
+            out[b, 1, i] = x1[b, i] * scale
+        for k in range(1, (m + 1) // 2):
+            for i in range(inner):
+                out[b, 2 * k, i] = Y[b, k, i].real * scale
+        for k in range(1, m // 2):
+            for i in range(inner):
+                out[b, 2 * k + 1, i] = out[b, 2 * k - 1, i] - Y[b, k, i].imag * scale
 
 
-def _good_size(n: int) -> int:
-    """The smallest 2^a 3^b 5^c 7^d 11^e >= n (pocketfft's Bluestein length)."""
-    best = 2 ** int(np.ceil(np.log2(n)))
-    for f11 in (11 ** e for e in range(int(np.log(best) / np.log(11)) + 1)):
-        for f7 in (7 ** e for e in range(int(np.log(best) / np.log(7)) + 1)):
-            for f5 in (5 ** e for e in range(int(np.log(best) / np.log(5)) + 1)):
-                for f3 in (3 ** e for e in range(int(np.log(best) / np.log(3)) + 1)):
-                    x = f11 * f7 * f5 * f3
-                    while 0 < x < n:
-                        x *= 2
-                    if n <= x < best:
-                        best = x
-    return best
+@njit(cache=True, nogil=True)
+def _half_pre_rows(x, sines, w1, y, x1):  # pragma: no cover
+    """`_half_pre` on rows (batch, m): one row at a time, contiguous (1.8 -> 0.? ms at 1e6)."""
+    batch, m = x.shape
+    N = m - 1
+    P = (N + 1) // 2
+    for b in range(batch):
+        acc = w1[0] * (x[b, 0] - x[b, N])
+        y[b, 0] = x[b, 0] + x[b, N]
+        for n in range(1, P):
+            lo, hi = x[b, n], x[b, N - n]
+            t1, t2 = lo + hi, lo - hi
+            y[b, n] = t1 - sines[n] * t2
+            y[b, N - n] = t1 + sines[n] * t2
+            acc += w1[n] * t2
+        if N % 2 == 0:
+            y[b, P] = 2.0 * x[b, P]
+        x1[b] = acc
 
 
-def _fft_units(m: int) -> float:
-    """Planned cost a point of pocketfft's real FFT of L = 2(m - 1) points: its own factors,
-    or Bluestein (three FFTs of a smooth length >= 2L - 1) where its rule picks that."""
-    L = 2 * (m - 1)
-    if L < 50 or max(_factors(L)) ** 2 <= L:
-        return _units(L) / L
-    return min(0.5 * _units(L), 3.0 * _units(_good_size(2 * L - 1))) / L
-
-
-def split_is_faster(m: int) -> bool:
-    """Whether `SplitCosine` is predicted cheaper than pocketfft's DCT-I at m points."""
-    return SPLIT_NS[0] + SPLIT_NS[1] * m < FFT_NS[0] + FFT_NS[1] * _fft_units(m)
-
-
-class CosineAxes:
-    """The DCT-I along `axes` of arrays of `shape`, per axis by pocketfft or `SplitCosine`
-    ("auto": the one `split_is_faster` predicts; "fft", "split": that one on every axis),
-    applied from the last axis inwards; `order[axis]` is that axis's mode order."""
-
-    def __init__(self, shape: tuple[int, ...], axes: tuple[int, ...], transform: str = "auto"):
-        """Choose and prepare every axis's transform."""
-        if transform not in ("auto", "fft", "split"):
-            raise ValueError(f"transform {transform!r}: auto, fft or split")
-        self.axes = tuple(sorted(axes, reverse=True))
-        self.transforms: list[SplitCosine | None] = [
-            SplitCosine(shape, axis)
-            if transform == "split" or transform == "auto" and split_is_faster(shape[axis])
-            else None for axis in self.axes]
-        self.order = {axis: np.arange(shape[axis]) if t is None else t.order
-                      for axis, t in zip(self.axes, self.transforms)}
-        self.pocketfft_only = not any(t is not None for t in self.transforms)
-
-    def forward(self, x: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-        """(the modes of x, the inputs `inverse` writes back into); x is overwritten."""
-        if not self.axes:
-            return x, []
-        if self.pocketfft_only:  # one call
-            return fft.dctn(x, type=1, axes=self.axes, overwrite_x=True, workers=1), []
-        inputs = []
-        for axis, t in zip(self.axes, self.transforms):
-            inputs.append(x)
-            x = (fft.dct(x, type=1, axis=axis, overwrite_x=True, workers=1) if t is None
-                 else t.forward(x))
-        return x, inputs
-
-    def inverse(self, g: np.ndarray, inputs: list[np.ndarray]) -> np.ndarray:
-        """The points of the modes g (overwritten), `inputs` from `forward`."""
-        if not self.axes:
-            return g
-        if self.pocketfft_only:
-            return fft.idctn(g, type=1, axes=self.axes, overwrite_x=True, workers=1)
-        for axis, t, into in zip(self.axes[::-1], self.transforms[::-1], inputs[::-1]):
-            g = (fft.idct(g, type=1, axis=axis, overwrite_x=True, workers=1) if t is None
-                 else t.inverse(g, into))
-        return g
+@njit(cache=True, nogil=True)
+def _half_post_rows(Yr, x1, scale, out):  # pragma: no cover
+    """`_half_post` on rows, Yr the rfft as (batch, 2 (N // 2 + 1)) reals (re, im pairs)."""
+    batch, m = out.shape
+    for b in range(batch):
+        out[b, 0] = Yr[b, 0] * scale
+        odd = x1[b] * scale
+        out[b, 1] = odd
+        for k in range(1, (m + 1) // 2):
+            out[b, 2 * k] = Yr[b, 2 * k] * scale
+        for k in range(1, m // 2):
+            odd -= Yr[b, 2 * k + 1] * scale
+            out[b, 2 * k + 1] = odd

@@ -12,13 +12,13 @@ eigenvectors cos(pi j l / (m_k - 1)), eigenvalues lam_l = 2 - 2 cos(pi l / (m_k 
 
     y = IDCT-I( DCT-I(W^-1 b) / (c_0 + sum_k c_k lam_k) )
 
-with no factor. Each axis's DCT-I runs by pocketfft (O(n log n)) or, where its length makes
-that slow (N = m - 1 prime: Bluestein), by the even/odd split of its matrix (m flops a point),
-whichever `cfcore.cosine_transform` predicts cheaper for that length. `lattice_form`
-recognises S from its own entries (the strides of row 0 give the shape, an interior row the
-c_k) and accepts it only when the rebuilt Kronecker sum equals S to rounding; any other
-matrix (convection walls, fixed temperatures, clouds, advection) is left to the other solvers
-of `cfcore.solvers`.
+with no factor. Each axis's DCT-I runs by pocketfft (O(n log n)), by a real FFT of half its
+length, or, where the length makes FFTs slow (N = m - 1 prime: Bluestein), by the even/odd
+split of its matrix (m flops a point): whichever `cfcore.cosine_axes` predicts cheapest.
+`lattice_form` recognises S from its own entries (the strides of row 0 give the shape, an
+interior row the c_k) and accepts it only when the rebuilt Kronecker sum equals S to
+rounding; any other matrix (convection walls, fixed temperatures, clouds, advection) is left
+to the other solvers of `cfcore.solvers`.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from cfcore.cosine_transform import CosineAxes
+from cfcore.cosine_axes import CosineAxes
 from cfcore.step_kernels import AVAILABLE, njit
 
 MATCH_RTOL = 1e-12  # entries of S and the rebuilt Kronecker sum agree to this (x max |S|)
@@ -207,8 +207,8 @@ class LatticeSolve:
 
     def __init__(self, form: LatticeForm, transform: str = "auto"):
         """Prepare the transforms, the eigenvalues and the Thomas coefficients of every mode;
-        `transform`: "auto" (per axis the one predicted cheaper), "fft" (pocketfft) or
-        "split" (`cfcore.cosine_transform.CosineAxes`)."""
+        `transform`: "auto" (per axis the one predicted cheapest), "fft" (pocketfft),
+        "half" or "split" (`cfcore.cosine_axes.CosineAxes`)."""
         self.form = form
         shape = form.shape
         m1, rest = shape[0], shape[1:]

@@ -1,33 +1,39 @@
-"""The split DCT-I: pocketfft's transform to round-off at every length it is chosen for."""
+"""The split and half DCT-I: pocketfft's transform to round-off at every length they are
+chosen for; the choice at the lengths of the bench."""
 
 import numpy as np
 import pytest
 import scipy.fft as fft
 
-from cfcore.cosine_transform import SplitCosine, _fft_units, _good_size, split_is_faster
+from cfcore.cosine_axes import HALF_MAX, cheapest, fft_units, good_size
+from cfcore.cosine_transform import HalfCosine, SplitCosine
 
-CHOSEN = [m for m in range(3, 1101) if split_is_faster(m)]
+KINDS = {"split": SplitCosine, "half": HalfCosine}
+CHOSEN = {k: [m for m in range(3, 1101) if cheapest(m) == k] for k in KINDS}
 
 
-def _errors(shape: tuple[int, ...], axis: int, seed: int = 0) -> tuple[float, float]:
-    """(max |split - pocketfft| / max |pocketfft| on the modes, max |x - inverse| / max |x|)."""
+def _errors(kind: str, shape: tuple[int, ...], axis: int, seed: int = 0, spoil=None):
+    """(max |modes - pocketfft's| / max |pocketfft's|, max |x - inverse| / max |x|)."""
     x = np.random.default_rng(seed).standard_normal(shape)
-    t = SplitCosine(shape, axis)
+    t = KINDS[kind](shape, axis)
+    if spoil is not None:
+        spoil(t)
     ref = np.take(fft.dct(x, type=1, axis=axis, workers=1), t.order, axis=axis)
-    g = t.forward(x)
-    back = t.inverse(g, np.empty(shape))
+    g = t.forward(x.copy()).copy()
+    back = t.inverse(g.copy(), np.empty(shape))
     return (float(np.abs(g - ref).max() / np.abs(ref).max()),
             float(np.abs(back - x).max() / np.abs(x).max()))
 
 
-def test_the_dispatch_takes_the_split_at_slow_lengths():
-    """The lengths of the issue: N = m - 1 prime (173, 547: Bluestein) and 2 x 79 x 2 go to
-    the split, smooth 2N (316: 2 x 315 = 2 3^2 5 7; 1001: 2000) stay with pocketfft."""
-    picked = {m: split_is_faster(m) for m in (174, 317, 548, 1095, 316, 1000, 1001)}
-    assert picked == {174: True, 317: True, 548: True, 1095: True, 316: False, 1000: False,
-                      1001: False}, picked
-    assert 100 < len(CHOSEN) < 1098, len(CHOSEN)
-    assert _fft_units(548) > 4 * _fft_units(1001), (_fft_units(548), _fft_units(1001))
+def test_the_choice_at_the_lengths_of_the_bench():
+    """Measured in one sweep (ns a point, pocketfft / split / half): 174 78 / 7.0 / 59.5,
+    317 14.3 / 8.4 / 8.8, 548 39.8 / 12.1 / 19.4, 1000 8.8 / 19.1 / 6.3, 1001 4.9 / 19.3 /
+    3.9, 1095 43.4 / 21.7 / 22.5 (N = 173, 547 prime; 316 = 4 79; 999 = 27 37)."""
+    picked = {m: cheapest(m) for m in (174, 317, 548, 1000, 1001)}
+    assert picked == {174: "split", 317: "split", 548: "split", 1000: "half",
+                      1001: "half"}, picked
+    assert cheapest(1095) in ("split", "half")
+    assert fft_units(2 * 547) > 4 * fft_units(2 * 1000), (fft_units(1094), fft_units(2000))
 
 
 def _smooth(n: int) -> bool:
@@ -40,34 +46,43 @@ def _smooth(n: int) -> bool:
 @pytest.mark.parametrize("n", [13, 97, 1093, 2187, 2189, 4001])
 def test_bluestein_length_is_the_next_11_smooth(n):
     want = next(k for k in range(n, 2 * n + 1) if _smooth(k))  # by trial division
-    assert _good_size(n) == want, (n, _good_size(n), want)
+    assert good_size(n) == want, (n, good_size(n), want)
 
 
-@pytest.mark.parametrize("block", range(8))
-def test_every_chosen_length_agrees_with_pocketfft(block):
-    """Every m in 3..1100 the dispatch sends to the split (in eight blocks), on 3 rows."""
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("block", range(6))
+def test_every_chosen_length_agrees_with_pocketfft(kind, block):
+    """Every m in 3..1100 the dispatch sends to `kind` (in six blocks), on 3 rows."""
+    assert len(CHOSEN[kind]) > 100, {k: len(v) for k, v in CHOSEN.items()}
     worst = (0.0, 0.0, 0)
-    for m in CHOSEN[block::8]:
-        fwd, back = _errors((3, m), 1, seed=m)
+    for m in CHOSEN[kind][block::6]:
+        fwd, back = _errors(kind, (3, m), 1, seed=m)
         if max(fwd, back) > max(worst[:2]):
             worst = (fwd, back, m)
-    assert worst[0] < 1e-14 and worst[1] < 1e-14, f"worst m {worst[2]}: {worst[:2]}"
+    assert worst[0] < 2e-14 and worst[1] < 1e-13, f"{kind} worst m {worst[2]}: {worst[:2]}"
 
 
+@pytest.mark.parametrize("kind", sorted(KINDS))
 @pytest.mark.parametrize("shape,axis", [((7, 3), 1), ((4, 4), 1), ((5, 174), 1),
                                         ((6, 548, 3), 1), ((3, 11, 174), 2), ((2, 1095), 1),
-                                        ((3, 8, 1, 5), 1)])
-def test_middle_and_last_axes(shape, axis):
-    fwd, back = _errors(shape, axis)
-    assert fwd < 1e-14 and back < 1e-14, (shape, axis, fwd, back)
+                                        ((3, 8, 1, 5), 1), ((4, 1000), 1), ((3, 9, 1001), 1)])
+def test_middle_and_last_axes(kind, shape, axis):
+    fwd, back = _errors(kind, shape, axis)
+    assert fwd < 2e-14 and back < 1e-13, (kind, shape, axis, fwd, back)
 
 
-def test_a_wrong_cosine_row_is_seen():
-    """The check above fails on one sign: a flipped row of the odd-k matrix."""
-    shape = (3, 548)
-    x = np.random.default_rng(1).standard_normal(shape)
-    t = SplitCosine(shape, 1)
-    t.O[:, 5] *= -1.0  # x @ O.T on the last axis: column 5 is the sixth odd k
-    ref = np.take(fft.dct(x, type=1, axis=1, workers=1), t.order, axis=1)
-    err = float(np.abs(t.forward(x) - ref).max() / np.abs(ref).max())
-    assert err > 1e-3, err
+def test_half_round_off_up_to_its_limit():
+    """The half path's odd modes are a running sum (X_2k+1 = X_2k-1 - Im Y_k): its error
+    grows with N (round trip 2.2e-14 at m = 1001, 1.3e-13 at 4097), so it stops at HALF_MAX;
+    there, forward and back stay below 1e-13."""
+    fwd, back = _errors("half", (2, HALF_MAX), 1)
+    assert fwd < 1e-13 and back < 1e-13, (fwd, back)
+
+
+@pytest.mark.parametrize("kind,spoil", [
+    ("split", lambda t: t.O.__setitem__((slice(None), 5), -t.O[:, 5])),  # one odd-k row
+    ("half", lambda t: t.sines.__setitem__(7, -t.sines[7]))])  # one sine's sign
+def test_one_wrong_sign_is_seen(kind, spoil):
+    """The checks above fail on one sign of one cosine row (split) or sine (half)."""
+    fwd, back = _errors(kind, (3, 548), 1, spoil=spoil)
+    assert fwd > 1e-3, (kind, fwd, back)

@@ -138,50 +138,52 @@ def test_subnormal_far_field_is_flushed():
 
 
 SLOW_LENGTHS = [(174, 174), (548, 548), (9, 317), (30, 347), (12, 1095), (95, 8), (101, 101),
-                (5, 3), (5, 174, 7), (4, 9, 548), (6, 12, 12), (3, 95, 101), (10, 10, 10)]
+                (5, 3), (100, 1000), (1000, 40), (7, 1001), (5, 174, 7), (4, 9, 548),
+                (6, 12, 12), (3, 95, 101), (10, 10, 10), (3, 1000, 9)]
 
 
-def _split_against_pocketfft(shape, spoil=None):
-    """(relative difference of the chosen transforms' solve to pocketfft's, relative
-    residual max |S y - b| / max |b|, axes on the split) on a random b."""
+def _against_pocketfft(shape, transform="auto", spoil=None):
+    """(relative difference of the solve to pocketfft's, relative residual
+    max |S y - b| / max |b|, the kind of each transformed axis) on a random b."""
     form = LatticeForm(shape, 0.3, tuple(1.0 + 0.37 * k for k in range(len(shape))))
     S = kronecker_sum(form)
     b = np.random.default_rng(len(shape)).standard_normal(S.shape[0])
     ref = LatticeSolve(form, transform="fft")(b)
-    solve = LatticeSolve(form)
+    solve = LatticeSolve(form, transform=transform)
     if spoil is not None:
         spoil(solve)
     y = solve(b)
-    split = [t is not None for t in solve.cosines.transforms]
     return (float(np.abs(y - ref).max() / np.abs(ref).max()),
-            float(np.abs(S @ y - b).max() / np.abs(b).max()), split)
+            float(np.abs(S @ y - b).max() / np.abs(b).max()), solve.cosines.kinds)
 
 
 @pytest.mark.parametrize("shape", SLOW_LENGTHS, ids=lambda s: "x".join(map(str, s)))
-def test_split_transforms_solve_as_pocketfft_does(shape):
-    """N = m - 1 prime (173, 547, 7), 2 x prime (346, 1094), 4 x 79 and smooth (100, 9, 11),
-    2D and 3D, square and not: the dispatch's transforms give pocketfft's solve, S y = b."""
-    diff, res, split = _split_against_pocketfft(shape)
-    assert any(split), f"{shape}: no axis on the split transform"
-    assert diff < 1e-13 and res < 1e-13, f"{shape} split {split}: diff {diff:.2e} res {res:.2e}"
+def test_chosen_transforms_solve_as_pocketfft_does(shape):
+    """N = m - 1 prime (173, 547, 7), 2 x prime (346, 1094), 4 x 79, 27 x 37 and smooth (100,
+    9, 11, 1000), 2D and 3D, square and not: the dispatch's transforms give pocketfft's solve
+    and S y = b to round-off."""
+    diff, res, kinds = _against_pocketfft(shape)
+    assert set(kinds) - {"fft"}, f"{shape}: every axis on pocketfft"
+    assert diff < 1e-13 and res < 1e-13, f"{shape} {kinds}: diff {diff:.2e} res {res:.2e}"
 
 
-def test_a_wrong_inverse_cosine_is_seen_by_the_solve_check():
-    """The check above fails on one sign of one cosine row (the inverse's, even k)."""
-    def flip(solve):
-        solve.cosines.transforms[0].Ei[3] *= -1.0
+@pytest.mark.parametrize("transform", ["split", "half"])
+@pytest.mark.parametrize("shape", [(20, 1001), (6, 317, 9)], ids=lambda s: "x".join(map(str, s)))
+def test_every_forced_transform_solves_as_pocketfft_does(shape, transform):
+    diff, res, kinds = _against_pocketfft(shape, transform)
+    assert set(kinds) == {transform} and diff < 1e-13 and res < 1e-13, (kinds, diff, res)
 
-    diff, res, _ = _split_against_pocketfft((30, 548), spoil=flip)
+
+@pytest.mark.parametrize("transform,spoil", [
+    ("split", lambda s: s.cosines.transforms[0].Ei.__setitem__(3, -s.cosines.transforms[0].Ei[3])),
+    ("half", lambda s: s.cosines.transforms[0].w1.__setitem__(2, -s.cosines.transforms[0].w1[2]))])
+def test_a_wrong_sign_is_seen_by_the_solve_check(transform, spoil):
+    """The check above fails on one sign of one cosine row (the split inverse's, even k) or
+    of one weight of the half path's X_1."""
+    diff, res, _ = _against_pocketfft((30, 548), transform, spoil=spoil)
     assert diff > 1e-3 and res > 1e-3, (diff, res)
 
 
-def test_forced_split_on_a_smooth_length_and_an_unknown_choice():
-    diff, res, split = _split_against_pocketfft((20, 1001))
-    assert split == [False] and diff == 0.0 and res < 1e-13, (split, diff, res)
-    form = LatticeForm((20, 1001), 0.3, (1.0, 1.37))
-    b = np.ones(20 * 1001)
-    y = LatticeSolve(form, transform="split")(b)
-    ref = LatticeSolve(form, transform="fft")(b)
-    assert np.abs(y - ref).max() < 1e-13 * np.abs(ref).max()
-    with pytest.raises(ValueError, match="auto, fft or split"):
-        LatticeSolve(form, transform="dense")
+def test_an_unknown_transform_is_refused():
+    with pytest.raises(ValueError, match="auto, fft, half or split"):
+        LatticeSolve(LatticeForm((20, 11), 0.3, (1.0, 1.37)), transform="dense")
