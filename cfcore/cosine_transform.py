@@ -61,9 +61,10 @@ class SplitCosine:
             self.E, self.O, self.Ei, self.Oi = (np.ascontiguousarray(M.T) for M in (E, O, Ei, Oi))
         else:  # (batch, m, inner): M @ x per batch
             self.E, self.O, self.Ei, self.Oi = E, O, Ei, Oi
-        half = (batch, self.H, inner)
+        self.block = max(1, min(batch, BLOCK // (m * inner)))
+        half = (self.block, self.H, inner)
         self.u, self.a = np.empty(half), np.empty(half)
-        self.v, self.b = np.empty((batch, self.P, inner)), np.empty((batch, self.P, inner))
+        self.v, self.b = (np.empty((self.block, self.P, inner)) for _ in range(2))
         self.out = np.empty(self.view)
 
     def _mul(self, M: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
@@ -74,18 +75,20 @@ class SplitCosine:
 
     def forward(self, x: np.ndarray) -> np.ndarray:
         """The modes of x (any array of `shape`'s size; read only), split order, in the
-        transform's own buffer (of `shape`)."""
+        transform's own buffer (of `shape`); in blocks of `block` batch entries."""
         x = x.reshape(self.view)
         N, P, H = self.m - 1, self.P, self.H
-        lo, hi = x[:, :P], x[:, N:N - P:-1]
-        np.add(lo, hi, out=self.u[:, :P])
-        if H > P:
-            self.u[:, P] = x[:, P]
-        np.subtract(lo, hi, out=self.v)
-        g = self.out
-        self._mul(self.E, self.u, g[:, :H])
-        self._mul(self.O, self.v, g[:, H:])
-        return g.reshape(self.shape)
+        for b0 in range(0, self.view[0], self.block):
+            xb, g = x[b0:b0 + self.block], self.out[b0:b0 + self.block]
+            u, v = self.u[:len(xb)], self.v[:len(xb)]
+            lo, hi = xb[:, :P], xb[:, N:N - P:-1]
+            np.add(lo, hi, out=u[:, :P])
+            if H > P:
+                u[:, P] = xb[:, P]
+            np.subtract(lo, hi, out=v)
+            self._mul(self.E, u, g[:, :H])
+            self._mul(self.O, v, g[:, H:])
+        return self.out.reshape(self.shape)
 
     def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
         """The points of modes g (split order, of `shape`'s size; read only), written into
@@ -93,13 +96,15 @@ class SplitCosine:
         g = g.reshape(self.view)
         y = out.reshape(self.view)
         N, P, H = self.m - 1, self.P, self.H
-        self._mul(self.Ei, g[:, :H], self.a)
-        self._mul(self.Oi, g[:, H:], self.b)
-        a = self.a[:, :P]
-        np.add(a, self.b, out=y[:, :P])
-        np.subtract(a, self.b, out=y[:, N:N - P:-1])
-        if H > P:
-            y[:, P] = self.a[:, P]
+        for b0 in range(0, self.view[0], self.block):
+            gb, yb = g[b0:b0 + self.block], y[b0:b0 + self.block]
+            a, b = self.a[:len(gb)], self.b[:len(gb)]
+            self._mul(self.Ei, gb[:, :H], a)
+            self._mul(self.Oi, gb[:, H:], b)
+            np.add(a[:, :P], b, out=yb[:, :P])
+            np.subtract(a[:, :P], b, out=yb[:, N:N - P:-1])
+            if H > P:
+                yb[:, P] = a[:, P]
         return y.reshape(self.shape)
 
 
