@@ -228,16 +228,16 @@ class LatticeSolve:
         c1 = form.c[0]
         w1, k1 = _weights(m1), _stiffness(m1).diagonal()
         diag = w1[:, None] * a.ravel()[None, :] + c1 * k1[:, None]  # (m1, modes)
+        # the back substitution's c'_i = -c_1 / den_i is -c_1 inv_den_i, not stored: one
+        # array fewer to read (a 1000^2 recursion 1.63 -> 1.36 ms, 8 MB less)
         self.inv_den = np.empty_like(diag)
-        self.cp = np.empty_like(diag)
         den = diag[0]
         for i in range(m1):
             if i:
-                den = diag[i] + c1 * self.cp[i - 1]
+                den = diag[i] - c1 * c1 * self.inv_den[i - 1]
             self.inv_den[i] = 1.0 / den
-            self.cp[i] = -c1 / den
         self.c1 = c1
-        self.factor_nnz = 2 * diag.size
+        self.factor_nnz = diag.size
         self.solve_permuted = self.__call__
 
     def __call__(self, b: np.ndarray) -> np.ndarray:
@@ -270,24 +270,24 @@ class LatticeSolve:
     def _recursion(self, x: np.ndarray) -> None:
         g = x.reshape(self.form.shape[0], -1)
         if AVAILABLE:
-            _thomas_compiled(g, self.inv_den, self.cp, self.c1)
+            _thomas_compiled(g, self.inv_den, self.c1)
         else:
-            _thomas(g, self.inv_den, self.cp, self.c1)
+            _thomas(g, self.inv_den, self.c1)
 
 
-def _thomas(g: np.ndarray, inv_den: np.ndarray, cp: np.ndarray, c1: float) -> None:
+def _thomas(g: np.ndarray, inv_den: np.ndarray, c1: float) -> None:
     """The prepared Thomas recursion along axis 0 of g (every column a mode), in place."""
     g[0] *= inv_den[0]
     for i in range(1, g.shape[0]):
         g[i] += c1 * g[i - 1]
         g[i] *= inv_den[i]
     for i in range(g.shape[0] - 2, -1, -1):
-        g[i] -= cp[i] * g[i + 1]
+        g[i] += c1 * inv_den[i] * g[i + 1]
     g[np.abs(g) < TINY] = 0.0
 
 
 @njit(cache=True, nogil=True)
-def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
+def _thomas_compiled(g, inv_den, c1):  # pragma: no cover
     """`_thomas` compiled: the numpy loop cost ~3 us a row, most of a 1e4-1e5 solve.
     Subnormal results are flushed to zero (module doc)."""
     m, modes = g.shape
@@ -301,7 +301,7 @@ def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
             g[m - 1, j] = 0.0
     for i in range(m - 2, -1, -1):
         for j in range(modes):
-            v = g[i, j] - cp[i, j] * g[i + 1, j]
+            v = g[i, j] + c1 * inv_den[i, j] * g[i + 1, j]
             g[i, j] = v if abs(v) >= TINY else 0.0
 
 
