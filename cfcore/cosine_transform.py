@@ -21,7 +21,6 @@ about 40 ns a point against 5-9 for a smooth length.
 from __future__ import annotations
 
 import numpy as np
-import scipy.fft as fft
 
 from cfcore.step_kernels import njit
 
@@ -130,23 +129,28 @@ class HalfCosine:
         self.block = max(1, min(batch, BLOCK // (m * inner)))
         self.y = np.empty((self.block, N, inner))
         self.x1 = np.empty((self.block, inner))
+        self.Y = np.empty((self.block, N // 2 + 1, inner), dtype=complex)
 
     def _apply(self, x: np.ndarray, out: np.ndarray, scale: float) -> np.ndarray:
         """In blocks of `block` batch entries: pre-pass, FFT and post-pass on one block
         while it is in cache (one pass over memory; unblocked, the three passes cost a
-        1000^2 solve 16.2 ms against pocketfft's 13.8)."""
+        1000^2 solve 16.2 ms against pocketfft's 13.8). numpy's FFT (pocketfft too) writes
+        into a buffer of its own: scipy's allocated every block's result, 150 against 200 us
+        at 207 x 315."""
         xs, outs = x.reshape(self.view), out.reshape(self.view)
         batch, m, inner = self.view
         for lo in range(0, batch, self.block):
             hi = min(lo + self.block, batch)
-            y, x1 = self.y[:hi - lo], self.x1[:hi - lo]
+            y, x1, Y = self.y[:hi - lo], self.x1[:hi - lo], self.Y[:hi - lo]
             if inner == 1:  # rows: the kernels on 2D views
                 _half_pre_rows(xs[lo:hi, :, 0], self.sines, self.w1, y[:, :, 0], x1[:, 0])
-                Y = fft.rfft(y[:, :, 0], axis=1, workers=1)
-                _half_post_rows(Y.view(np.float64), x1[:, 0], scale, outs[lo:hi, :, 0])
+                np.fft.rfft(y[:, :, 0], axis=1, out=Y[:, :, 0])
+                _half_post_rows(Y[:, :, 0].view(np.float64), x1[:, 0], scale,
+                                outs[lo:hi, :, 0])
             else:
                 _half_pre(xs[lo:hi], self.sines, self.w1, y, x1)
-                _half_post(fft.rfft(y, axis=1, workers=1), x1, scale, outs[lo:hi])
+                np.fft.rfft(y, axis=1, out=Y)
+                _half_post(Y, x1, scale, outs[lo:hi])
         return out.reshape(self.shape)
 
     def forward(self, x: np.ndarray) -> np.ndarray:
