@@ -25,6 +25,17 @@ import numpy as np
 from cfcore.step_kernels import njit
 
 BLOCK = 65536  # points a block of `HalfCosine` (0.5 MB, in cache between its passes)
+RFFT_OUT = np.lib.NumpyVersion(np.__version__) >= "2.0.0"  # numpy.fft.rfft's `out`
+
+
+def _rfft_into(y: np.ndarray, Y: np.ndarray) -> None:
+    """Y = rfft(y) along axis 1, into Y (numpy >= 2; before it, scipy's result copied)."""
+    if RFFT_OUT:
+        np.fft.rfft(y, axis=1, out=Y)
+    else:
+        import scipy.fft
+
+        Y[...] = scipy.fft.rfft(y, axis=1, workers=1)
 
 
 def _cosines(rows: np.ndarray, cols: np.ndarray, n_half: int) -> np.ndarray:
@@ -144,12 +155,12 @@ class HalfCosine:
             y, x1, Y = self.y[:hi - lo], self.x1[:hi - lo], self.Y[:hi - lo]
             if inner == 1:  # rows: the kernels on 2D views
                 _half_pre_rows(xs[lo:hi, :, 0], self.sines, self.w1, y[:, :, 0], x1[:, 0])
-                np.fft.rfft(y[:, :, 0], axis=1, out=Y[:, :, 0])
+                _rfft_into(y[:, :, 0], Y[:, :, 0])
                 _half_post_rows(Y[:, :, 0].view(np.float64), x1[:, 0], scale,
                                 outs[lo:hi, :, 0])
             else:
                 _half_pre(xs[lo:hi], self.sines, self.w1, y, x1)
-                np.fft.rfft(y, axis=1, out=Y)
+                _rfft_into(y, Y)
                 _half_post(Y, x1, scale, outs[lo:hi])
         return out.reshape(self.shape)
 

@@ -86,3 +86,13 @@ def test_one_wrong_sign_is_seen(kind, spoil):
     """The checks above fail on one sign of one cosine row (split) or sine (half)."""
     fwd, back = _errors(kind, (3, 548), 1, spoil=spoil)
     assert fwd > 1e-3, (kind, fwd, back)
+
+
+def test_half_without_numpys_fft_out(monkeypatch):
+    """numpy < 2 has no `out` in rfft: scipy's result is copied in, the same transform."""
+    import cfcore.cosine_transform as ct
+
+    want = _errors("half", (4, 1000), 1)
+    monkeypatch.setattr(ct, "RFFT_OUT", False)
+    got = _errors("half", (4, 1000), 1)
+    assert got == want and got[0] < 2e-14, (got, want)
