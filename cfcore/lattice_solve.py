@@ -12,10 +12,13 @@ eigenvectors cos(pi j l / (m_k - 1)), eigenvalues lam_l = 2 - 2 cos(pi l / (m_k 
 
     y = IDCT-I( DCT-I(W^-1 b) / (c_0 + sum_k c_k lam_k) )
 
-with no factor and O(n log n) work a solve. `lattice_form` recognises S from its own entries
-(the strides of row 0 give the shape, an interior row the c_k) and accepts it only when the
-rebuilt Kronecker sum equals S to rounding; any other matrix (convection walls, fixed
-temperatures, clouds, advection) is left to the other solvers of `cfcore.solvers`.
+with no factor. Each axis's DCT-I runs by pocketfft (O(n log n)), by a real FFT of half its
+length, or, where the length makes FFTs slow (N = m - 1 prime: Bluestein), by the even/odd
+split of its matrix (m flops a point): whichever `cfcore.cosine_axes` predicts cheapest.
+`lattice_form` recognises S from its own entries (the strides of row 0 give the shape, an
+interior row the c_k) and accepts it only when the rebuilt Kronecker sum equals S to
+rounding; any other matrix (convection walls, fixed temperatures, clouds, advection) is left
+to the other solvers of `cfcore.solvers`.
 """
 
 from __future__ import annotations
@@ -23,9 +26,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.fft as fft
 import scipy.sparse as sp
 
+from cfcore.cosine_axes import CosineAxes
 from cfcore.step_kernels import AVAILABLE, njit
 
 MATCH_RTOL = 1e-12  # entries of S and the rebuilt Kronecker sum agree to this (x max |S|)
@@ -196,40 +199,45 @@ class LatticeSolve:
     T_l = (c_0 + sum_{k>0} c_k lam_k) W_1 + c_1 K_1, symmetric positive definite and
     diagonally dominant, so the recursion without pivoting is stable. The transforms along
     contiguous axes only: DCT-I along all axes of a 1000^2 lattice took 0.32 s a solve,
-    this 2-4x less (measured, `verification.bench.scaling`)."""
+    this 2-4x less (measured, `verification.bench.scaling`). The modes of a split axis come
+    in its split order (even l, then odd), their eigenvalues in the same order."""
 
     kind = "lattice"
     perm = None
 
-    def __init__(self, form: LatticeForm):
-        """Prepare the eigenvalues and the Thomas coefficients of every mode."""
+    def __init__(self, form: LatticeForm, transform: str = "auto"):
+        """Prepare the transforms, the eigenvalues and the Thomas coefficients of every mode;
+        `transform`: "auto" (per axis the one predicted cheapest), "fft" (pocketfft),
+        "half" or "split" (`cfcore.cosine_axes.CosineAxes`)."""
         self.form = form
         shape = form.shape
         m1, rest = shape[0], shape[1:]
         self.rest_axes = tuple(range(1, len(shape)))
+        self.cosines = CosineAxes(shape, self.rest_axes, transform)
         w_rest = np.ones(rest)
         a = np.full(rest, form.c0)
         for k, m in enumerate(rest):
             view = [1] * len(rest)
             view[k] = m
             w_rest = w_rest * _weights(m).reshape(view)
-            lam = 2.0 - 2.0 * np.cos(np.pi * np.arange(m) / (m - 1))
+            modes = self.cosines.order[k + 1]  # the transform's mode order
+            lam = 2.0 - 2.0 * np.cos(np.pi * modes / (m - 1))
             a = a + form.c[k + 1] * lam.reshape(view)
         self.inv_w_rest = 1.0 / w_rest
         # T_l: diagonal a_l w_i + c_1 k_ii, off-diagonals -c_1 (Thomas: off = -c_1)
         c1 = form.c[0]
         w1, k1 = _weights(m1), _stiffness(m1).diagonal()
         diag = w1[:, None] * a.ravel()[None, :] + c1 * k1[:, None]  # (m1, modes)
+        # the back substitution's c'_i = -c_1 / den_i is -c_1 inv_den_i, not stored: one
+        # array fewer to read (a 1000^2 recursion 1.63 -> 1.36 ms, 8 MB less)
         self.inv_den = np.empty_like(diag)
-        self.cp = np.empty_like(diag)
         den = diag[0]
         for i in range(m1):
             if i:
-                den = diag[i] + c1 * self.cp[i - 1]
+                den = diag[i] - c1 * c1 * self.inv_den[i - 1]
             self.inv_den[i] = 1.0 / den
-            self.cp[i] = -c1 / den
         self.c1 = c1
-        self.factor_nnz = 2 * diag.size
+        self.factor_nnz = diag.size
         self.solve_permuted = self.__call__
 
     def __call__(self, b: np.ndarray) -> np.ndarray:
@@ -255,32 +263,31 @@ class LatticeSolve:
         `form.shape`'s size; overwritten), unflushed: the lattice step of
         `cfcore.lattice_step` scales and flushes in its own passes."""
         shape = self.form.shape
-        f = f.reshape(shape)
-        if self.rest_axes:
-            f = fft.dctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-        g = f.reshape(shape[0], -1)
+        g, inputs = self.cosines.forward(f.reshape(shape))
+        self._recursion(g)
+        return self.cosines.inverse(g, inputs).ravel()
+
+    def _recursion(self, x: np.ndarray) -> None:
+        g = x.reshape(self.form.shape[0], -1)
         if AVAILABLE:
-            _thomas_compiled(g, self.inv_den, self.cp, self.c1)
+            _thomas_compiled(g, self.inv_den, self.c1)
         else:
-            _thomas(g, self.inv_den, self.cp, self.c1)
-        if self.rest_axes:
-            f = fft.idctn(f, type=1, axes=self.rest_axes, overwrite_x=True, workers=1)
-        return f.ravel()
+            _thomas(g, self.inv_den, self.c1)
 
 
-def _thomas(g: np.ndarray, inv_den: np.ndarray, cp: np.ndarray, c1: float) -> None:
+def _thomas(g: np.ndarray, inv_den: np.ndarray, c1: float) -> None:
     """The prepared Thomas recursion along axis 0 of g (every column a mode), in place."""
     g[0] *= inv_den[0]
     for i in range(1, g.shape[0]):
         g[i] += c1 * g[i - 1]
         g[i] *= inv_den[i]
     for i in range(g.shape[0] - 2, -1, -1):
-        g[i] -= cp[i] * g[i + 1]
+        g[i] += c1 * inv_den[i] * g[i + 1]
     g[np.abs(g) < TINY] = 0.0
 
 
 @njit(cache=True, nogil=True)
-def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
+def _thomas_compiled(g, inv_den, c1):  # pragma: no cover
     """`_thomas` compiled: the numpy loop cost ~3 us a row, most of a 1e4-1e5 solve.
     Subnormal results are flushed to zero (module doc)."""
     m, modes = g.shape
@@ -294,7 +301,7 @@ def _thomas_compiled(g, inv_den, cp, c1):  # pragma: no cover
             g[m - 1, j] = 0.0
     for i in range(m - 2, -1, -1):
         for j in range(modes):
-            v = g[i, j] - cp[i, j] * g[i + 1, j]
+            v = g[i, j] + c1 * inv_den[i, j] * g[i + 1, j]
             g[i, j] = v if abs(v) >= TINY else 0.0
 
 
