@@ -28,6 +28,7 @@ from verification.bench.common import fit_exponent, table
 from verification.bench.step import _scene
 
 WARM_STEPS = 10
+WARM_REPEATS = 5
 
 
 def peak_rss_gb() -> float:
@@ -48,7 +49,8 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     """Scene to last step of one 2D square / 3D box Fourier run, timed by phase: wall time
     (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it).
 
-    total: scene to last step; per_step: from two warm marches (WARM_STEPS, twice that)."""
+    total: scene to last step; per_step: from two warm marches (WARM_STEPS, twice that),
+    each the minimum of WARM_REPEATS."""
 
     clear_cache()
     wall, cpu = [time.perf_counter()], [time.process_time()]
@@ -72,11 +74,21 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     # per step = their difference / k. The cold march carries ~1 s of compiled-kernel
     # loading and each march its start-up (consistent rate, loads at t0), which 20 steps of
     # a small run do not amortise: per-step exponents 0.63 and 0.66 from those (measured)
+    # a pair is one sample: min over WARM_REPEATS pairs, short and long alternating, as the
+    # step-cost part takes its minima (one pair gave the 1e4 point 0.088-0.279 ms a step
+    # and once 4.1 ms at 1e6, below the solve alone, on shared cores: measured)
     warm = WARM_STEPS
-    for k in (warm, 2 * warm):
-        integrate(system, scheme, scene.time.dt, k, d.initial_T, output_steps=[k],
-                  stepper=stepper)
-        mark()
+    best = {k: [np.inf, np.inf] for k in (warm, 2 * warm)}
+    for _ in range(WARM_REPEATS):
+        for k in (warm, 2 * warm):
+            t0, c0 = time.perf_counter(), time.process_time()
+            integrate(system, scheme, scene.time.dt, k, d.initial_T, output_steps=[k],
+                      stepper=stepper)
+            best[k] = [min(best[k][0], time.perf_counter() - t0),
+                       min(best[k][1], time.process_time() - c0)]
+    for k in (warm, 2 * warm):  # the series as one march of each length
+        wall.append(wall[-1] + best[k][0])
+        cpu.append(cpu[-1] + best[k][1])
     its = getattr(stepper.solve.inner, "iterations", [])
     out = {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
            "factor_nnz": int(stepper.solve.factor_nnz),
