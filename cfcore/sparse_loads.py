@@ -3,15 +3,18 @@
 The dense loads of `cfcore.load_batch` cost four passes over every unknown a step besides the
 source itself: setting F_0, the power's row sum, and reading R_n and R_{n+1} in the
 right-hand side (and its guard rate), though a moving source touches a few hundred points
-(the 1e5 square path: ~700 of 99856). Where the load is `TimedLoad` with no timed terms,
-every unknown free and one volumetric source evaluated by `cfcore.source_kernels`, the
-chunk holds S_j as padded rows of (index, value) pairs instead, and
+(the 1e5 square path: ~700 of 99856). Where the load is `TimedLoad` with no timed terms
+(or the C/F systems' `JoinedLoad` of one and a fixed flux load), every unknown free and one
+volumetric source evaluated by `cfcore.source_kernels`, the chunk holds S_j as padded rows
+of (index, value) pairs instead, and
 
     P_j = P(F_0) + sum_{i in S_j, i < n_T} S_ji        (the power, linear in F)
 
-(`cfcore.lattice_step.rhs_sparse` adds the entries to the right-hand side). The entries are
-those the dense rows hold, summed in another order: round-off
-(tests/cfcore/test_sparse_loads.py).
+(`cfcore.lattice_step.rhs_sparse`, `cfcore.condensed_step.rhs_folded_sparse` and
+`cfcore.lattice_flux.rhs` add the entries to the right-hand side: the lattice Fourier step,
+the folded condensed step around any solve; at 3e4 Cattaneo unknowns the dense rows were
+~75 us a step, measured). The entries are those the dense rows hold, summed in another
+order: round-off (tests/cfcore/test_sparse_loads.py, test_lattice_flux.py).
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import numpy as np
 
 from cfcore import source_batch
 from cfcore.load_batch import TimedLoad
+from cfcore.system import JoinedLoad
 
 if TYPE_CHECKING:
     from cfcore.march import GS4Stepper
@@ -64,16 +68,37 @@ class SparseLoads:
 
 def prepare(stepper: GS4Stepper, system: FirstOrderSystem) -> SparseLoads | None:
     """The sparse loads of the system, or None where the dense ones serve (module doc)."""
-    load = system.load
-    if not stepper.all_free or type(load) is not TimedLoad or load.terms:
+    if not stepper.all_free:
+        return None
+    parts = _parts(system.load)
+    if parts is None:
         return None
     from cfcore.sources import SourceEvaluator
 
-    ev = load.source
+    ev, base = parts
     if not isinstance(ev, SourceEvaluator) or not source_batch.sparse_applies(ev):
         return None
     many = getattr(system, "power_of_loads", None)
     if many is None:
         return None
-    base = np.ascontiguousarray(load.base, dtype=float)
+    base = np.ascontiguousarray(base, dtype=float)
     return SparseLoads(base, float(np.asarray(many(base[None, :]))[0]), ev, int(system.n_T))
+
+
+def _parts(load) -> tuple[object, np.ndarray] | None:
+    """(the source, F_0) of a `TimedLoad` without timed terms, or of a `JoinedLoad` of one
+    and a fixed flux load (none, or a `TimedLoad` without source and terms: the C/F
+    systems), else None."""
+    if type(load) is TimedLoad:
+        return None if load.terms else (load.source, load.base)
+    if type(load) is not JoinedLoad or type(load.load_T) is not TimedLoad \
+            or load.load_T.terms:
+        return None
+    flux = load.load_q
+    if flux is None:
+        base_q = load.zeros_q
+    elif type(flux) is TimedLoad and flux.source is None and not flux.terms:
+        base_q = flux.base
+    else:
+        return None
+    return load.load_T.source, np.concatenate([load.load_T.base, base_q])
