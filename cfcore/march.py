@@ -259,7 +259,10 @@ class GS4Stepper:
         """v0 from M_ff v0 = R0 - K_ff u0 (differential rows), K_a v0 = R'_a (algebraic)."""
         # a state at rest (T0 = 0 everywhere) has K u0 = 0: the product was 10 of the
         # 46 ms a 1e6-particle march spends before its first step (measured)
-        rhs = R0 - self.K_ff @ u_f if np.any(u_f) else np.array(R0, dtype=float)
+        at_rest = not np.any(u_f)
+        if at_rest and len(self.alg) == 0 and self.M_diag is not None:
+            return R0 / self.M_diag  # a new array, no copy of R0 first
+        rhs = np.array(R0, dtype=float) if at_rest else R0 - self.K_ff @ u_f
         if len(self.alg) == 0:
             if self.M_diag is not None:
                 return rhs / self.M_diag
@@ -302,9 +305,8 @@ def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray
     free values u and rates v (M v0 = R0 - K u0 for start "consistent", v0 = 0 for "zero"),
     the reduced load R0 and the full load F0; `stepper.last_g` holds g(t0) on return."""
     n, c = stepper.n, stepper.c
-    u_full = np.array(u0, dtype=float, copy=True)
-    if u_full.shape != (n,):
-        u_full = np.concatenate([u_full, np.zeros(n - len(u_full))])
+    u0 = np.asarray(u0, dtype=float)
+    u_full = u0.copy() if u0.shape == (n,) else np.concatenate([u0, np.zeros(n - len(u0))])
     if len(c):
         u_full[c] = system.constraint.values(t0)
     R = stepper.reduced_load(t0)
@@ -318,8 +320,10 @@ def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray
         stepper.last_g, stepper.last_load = g0, F0
     else:
         v = np.zeros_like(u)
-    # owned copies: the steps update them in place
-    return u_full, np.array(u, dtype=float), np.array(v, dtype=float), R, F0
+    # u and v are new arrays (a copy or gather of u_full, the rate's solve), which the steps
+    # update in place: copying them again was 4 of ~30 vector passes a 10-step march makes
+    # outside its steps (3e5 unknowns, measured)
+    return u_full, u, v, R, F0
 
 
 def integrate(
