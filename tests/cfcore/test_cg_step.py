@@ -115,7 +115,7 @@ def chunk_without_reset(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, i
                         R, G, rate_w, scal, gp, rates, big, probe_parts, probes, j0):
     """`cg_chunk` from Python without clearing scal[CACHED] first (a deliberate error)."""
     from cfcore.cg_kernel import jacobi_cg
-    from cfcore.step_loop import after_solve
+    from cfcore.step_chunks import after_solve
 
     b = work[wo[2]:wo[3]]
     for j in range(j0, R.shape[0] - 1):
@@ -128,6 +128,25 @@ def chunk_without_reset(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, i
     return R.shape[0] - 1
 
 
+def sparse_chunk_without_reset(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, its, res,
+                               u, v, base, base_q, base_rate, inv_perm, E_idx, E_val, E_cnt, G,
+                               rate_w, scal, gp, rates, big, probe_parts, probes, j0):
+    """`cg_sparse_chunk` from Python without clearing scal[CACHED] first (the same error)."""
+    from cfcore.cg_kernel import jacobi_cg
+    from cfcore.step_chunks import after_solve
+
+    b = work[wo[2]:wo[3]]
+    for j in range(j0, E_cnt.shape[0] - 1):
+        rate = condensed_step.rhs_folded_sparse(I, io, F, fo, work, wo, u, v, base, base_q,
+                                                base_rate, rate_w, scal, E_idx, E_val, E_cnt,
+                                                j, inv_perm)
+        its[j], res[j] = jacobi_cg(*S, inv_diag, b, y, rtol, 300, cg_work, True)
+        if not after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big,
+                           probe_parts, probes, j, rate):
+            return j
+    return E_cnt.shape[0] - 1
+
+
 @needs_numba
 @pytest.mark.parametrize("reset", [True, False])
 def test_a_state_handed_over_is_not_taken_for_the_last_steps(reset, monkeypatch):
@@ -138,6 +157,7 @@ def test_a_state_handed_over_is_not_taken_for_the_last_steps(reset, monkeypatch)
     assert st._packed.scal[condensed_step.CACHED] == 1.0  # the last step left its q part
     if not reset:
         monkeypatch.setattr(cg_step, "cg_chunk", chunk_without_reset)
+        monkeypatch.setattr(cg_step, "cg_sparse_chunk", sparse_chunk_without_reset)
     again, _ = march(c, "compiled", stepper=st,
                      outputs=list(range(1, STEPS + 1, 3)) + [STEPS])
     fresh, _ = march(c, "numpy", outputs=list(range(1, STEPS + 1, 3)) + [STEPS])
@@ -200,13 +220,15 @@ def test_steps_handed_back_to_the_guard_resume(monkeypatch):
     limit[quiet] = 2.0 * np.abs(free.states[:, quiet]).max() + 1e-300
     assert np.abs(free.states).max() > 10 * limit[quiet], "the bound is below max |u|"
     starts = []
-    compiled = cg_step.cg_chunk
 
-    def counted(*args):
-        starts.append(args[-1])  # j0
-        return compiled(*args)
+    def counted(compiled):
+        def chunk(*args):
+            starts.append(args[-1])  # j0
+            return compiled(*args)
+        return chunk
 
-    monkeypatch.setattr(cg_step, "cg_chunk", counted)
+    for name in ("cg_chunk", "cg_sparse_chunk"):  # dense or sparse loads: the one serving
+        monkeypatch.setattr(cg_step, name, counted(getattr(cg_step, name)))
     bounded, st = march(c, "compiled", outputs=[STEPS], growth_limit=limit)  # long chunks
     assert sum(j0 > 0 for j0 in starts) > 0, f"no step was handed back: {starts}"
     assert len(st.solve.inner.iterations) == STEPS
