@@ -105,8 +105,8 @@ def chunk(cg: JacobiCGSolve, p, u, v, R, G, rate_w, gp, rates, big, probe_parts,
         E_idx, E_val, E_cnt = R
         j = cg_sparse_chunk(p.I, p.io, p.F, p.fo, p.work, p.wo, cg.parts, cg.inv_diag, cg.y,
                             cg.work, cg.rtol, its, res, u, v, base, base_q, base_rate,
-                            inv_perm, E_idx, E_val, E_cnt, G, rate_w, p.scal, gp, rates, big, probe_parts,
-                            probes, j0)
+                            inv_perm, E_idx, E_val, E_cnt, G, rate_w, p.scal, gp, rates, big,
+                            probe_parts, probes, j0)
     for k in range(j0, min(j + 1, m)):  # step j: done, or its solve missed (raises)
         cg.check(int(its[k]), float(res[k]))
     return j
