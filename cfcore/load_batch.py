@@ -112,6 +112,38 @@ def reduced_loads(stepper: GS4Stepper, times: np.ndarray, out_F: np.ndarray | No
     return R, G, F
 
 
+def constant(load) -> bool:
+    """True when the load does not depend on time: a `TimedLoad` without source and terms,
+    or a `JoinedLoad` of such parts (the C/F systems'; a missing flux load is zeros)."""
+    if type(load) is TimedLoad:
+        return load.source is None and not load.terms
+    from cfcore.system import JoinedLoad
+
+    return type(load) is JoinedLoad and constant(load.load_T) and (
+        load.load_q is None or constant(load.load_q))
+
+
+def constant_rows(stepper: GS4Stepper, times: np.ndarray):
+    """(R (1, n_f), G (m, n_c), P (m,), F (n,)) when the reduced load is the same at every time (a
+    `constant` load and essential values, and their rates, equal at all times), else None:
+    one row instead of m (at 1601 Cattaneo unknowns the m rows and their powers were ~1.4 us
+    of a ~10 us step, measured). R's row is `reduced_loads`' at times[0], bitwise."""
+    system = stepper.system
+    if not constant(system.load) or not batchable(system.load):
+        return None
+    con = system.constraint
+    G = constraint_rows(con, times) if len(con.dofs) else np.zeros((len(times), 0))
+    if not np.array_equal(G, np.broadcast_to(G[:1], G.shape)):
+        return None
+    if len(con.dofs) and stepper.needs_rate:
+        Gr = constraint_rows(con, times, rates=True)
+        if not np.array_equal(Gr, np.broadcast_to(Gr[:1], Gr.shape)):
+            return None
+    R, _, F = reduced_loads(stepper, times[:1])
+    P = np.full(len(times), powers(system, F, times[:1])[0])
+    return R, G, P, F[0]
+
+
 class TimedLoad:
     """F(t) = S(t) + F_0 + sum_j f_j(t) w_j: sources S (None: none), a fixed load F_0 and
     terms (f_j, w_j) of scalar time functions (`f.at`) times fixed vectors, per time or

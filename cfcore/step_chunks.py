@@ -61,13 +61,15 @@ def finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):  # prag
 @njit(cache=True, nogil=True)
 def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, scal, gp,
                 rates, big, probe_parts, probes, j0):  # pragma: no cover
-    """Steps j0.. of a chunk (R[j], R[j+1]: loads at t_n, t_{n+1}; G[j]: g at t_{n+1});
-    returns the first step to hand to Python's checks, or the chunk length."""
+    """Steps j0.. of a chunk (R[j], R[j+1]: loads at t_n, t_{n+1}, or R's one row for loads
+    constant over the chunk; G[j]: g at t_{n+1}); returns the first step to hand to Python's
+    checks, or the chunk length."""
     b = kern._seg(work, wo, 2)
-    m = R.shape[0] - 1
+    m, last = G.shape[0], R.shape[0] - 1
     scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
     for j in range(j0, m):
-        rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
+        rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[min(j, last)],
+                                R[min(j + 1, last)], rate_w, scal)
         band_solve(band, kl, ku, piv, b)
         if not after_solve(I, io, F, fo, work, wo, b, u, v, G, scal, gp, rates, big,
                            probe_parts, probes, j, rate):
@@ -78,11 +80,11 @@ def march_chunk(I, io, F, fo, work, wo, band, piv, kl, ku, u, v, R, G, rate_w, s
 def solve_chunk(p, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes, j0) -> int:
     """`march_chunk` around a solve called from Python (CHOLMOD, SuperLU, the lattice
     solve, AMG-CG): two compiled calls a step instead of the per-step Python checks."""
-    m = R.shape[0] - 1
+    m, last = G.shape[0], R.shape[0] - 1
     p.scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
     for j in range(j0, m):
-        rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R[j], R[j + 1],
-                                rate_w, p.scal)
+        rate = kern.rhs_reduced(p.I, p.io, p.F, p.fo, p.work, p.wo, u, v, R[min(j, last)],
+                                R[min(j + 1, last)], rate_w, p.scal)
         y = p.solve(p.b)
         if not after_solve(p.I, p.io, p.F, p.fo, p.work, p.wo, y, u, v, G, p.scal, gp, rates,
                            big, probe_parts, probes, j, rate):
@@ -94,9 +96,10 @@ def lattice_chunk(p, ls, u, v, R, G, rate_w, gp, rates, big, probe_parts, probes
                   j0) -> int:
     """`solve_chunk` by `cfcore.lattice_step.step`: the right-hand side from K's stencil,
     scaled for the solve, and dv the solve's result, in the passes of their neighbours."""
-    m = R.shape[0] - 1
+    m, last = G.shape[0], R.shape[0] - 1
     for j in range(j0, m):
-        biggest, rate = lattice_step.step(ls, u, v, R[j], R[j + 1], rate_w, p.scal, p.b)
+        biggest, rate = lattice_step.step(ls, u, v, R[min(j, last)], R[min(j + 1, last)],
+                                          rate_w, p.scal, p.b)
         if not finish(u, G, gp, rates, big, probe_parts, probes, j, rate, biggest):
             return j
     return m

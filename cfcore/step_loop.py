@@ -19,7 +19,9 @@ lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice
 folded condensed step around a lattice solve its passes from the lattice's edges
 (`cfcore.lattice_flux`); with one moving source these and the folded step around any other
 solve take their loads as entries (`cfcore.sparse_loads`). The kernels of a chunk are in
-`cfcore.step_chunks`.
+`cfcore.step_chunks`. Loads constant in time (no source, fixed essential values: the 1D
+bars) give one row for a chunk of any length (`load_batch.constant_rows`; the dense rows
+and their powers were ~1.4 of a ~10 us step at 1601 Cattaneo unknowns, measured).
 """
 
 from __future__ import annotations
@@ -92,6 +94,7 @@ class CompiledLoop:
             self.inv_perm = _inverse_perm(stepper._packed, parts.perm)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
+        self.one: tuple | None = None  # a chunk's constant loads (`run`)
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
@@ -113,15 +116,27 @@ class CompiledLoop:
         k = 1
         nf = len(u)
         cap = _cap(nf + 1, PY_CHUNK[0]) if self.sparse is None else SPARSE_CHUNK
+        # constant loads: one row for a chunk, which then holds only g's rows
+        wide = max(CHUNK_VALUES // max(len(self.st.c), 1), cap) if self.sparse is None \
+            and self.cg is None and load_batch.constant(self.system.load) else 0
         state = self.guard.packed(dt)
         while k <= steps:
-            end = min(self.rec.next_output(k, steps), k + cap - 1)
+            end = min(self.rec.next_output(k, steps), k + max(cap, wide) - 1)
+            self.one = load_batch.constant_rows(self.st, t0 + (k + np.arange(end - k + 1)) * dt
+                                                ) if wide else None
+            if self.one is None or not np.array_equal(self.one[0][0], R):
+                self.one, end = None, min(end, k + cap - 1)  # the dense rows of a chunk
             R, rate = self._chunk(u, v, R, rate, t0, dt, k, end, state, power)
             k = end + 1
         self.guard.unpack(state, rate)
 
     def _loads(self, t0: float, dt: float, k: int, end: int, R: np.ndarray, power: np.ndarray):
         m = end - k + 1
+        one = self.one  # constant loads (`run`): the chunks of `cfcore.step_chunks` take
+        if one is not None:  # one row for all
+            self.st.last_g, self.st.last_load = one[1][-1], one[3]
+            power[k:end + 1] = one[2]
+            return one[0], one[1]
         if self.Rs.shape[0] < m + 1:  # one buffer for all chunks (fresh pages cost faults)
             self.Rs = np.empty((m + 1, len(R)))
         Rs = self.Rs[:m + 1]
@@ -173,7 +188,9 @@ class CompiledLoop:
                 return sparse.dense(E[0], E[1], E[2], i)
         else:
             Rs, G = self._loads(t0, dt, k, end, R, power)
-            row = Rs.__getitem__
+
+            def row(i: int) -> np.ndarray:  # one row: constant loads (`_loads`)
+                return Rs[min(i, len(Rs) - 1)]
         rates = np.empty(m + 1)
         rates[0] = rate
         big = np.empty(m)
@@ -191,7 +208,7 @@ class CompiledLoop:
         self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
         if sparse is None:
-            return Rs[m].copy(), float(rates[m])
+            return row(m).copy(), float(rates[m])
         last = row(m)  # a new array
         self.st.last_g, self.st.last_load = G[m - 1], last
         return last, float(rates[m])
