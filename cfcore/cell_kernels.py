@@ -30,16 +30,28 @@ FINE = 0.5
 
 
 @njit(cache=True, nogil=True)
-def _chord(uniform, r, reach, cx, rho2, lo, hi):  # pragma: no cover
-    """int over x in [lo, hi] of g at transverse offset^2 rho2 (`cell_sampling._row`)."""
+def _chord_ends(uniform, r, reach, cx, rho2, lo, hi, e_lo, e_hi):  # pragma: no cover
+    """int over x in [lo, hi] of g at transverse offset^2 rho2 (`cell_sampling._row`), with
+    e_lo, e_hi = erf((lo - cx) / r), erf((hi - cx) / r) of `_side_erfs`: a chord ending
+    beyond a cell side takes that side's value, the same number bitwise, instead of an erf
+    per node and end."""
     s = math.sqrt(max(reach * reach - rho2, 0.0))
     a, b = max(lo, cx - s), min(hi, cx + s)
     if not (b > a and rho2 < reach * reach):
         return 0.0
     if uniform:
         return b - a
-    return (0.5 * _SQRT_PI * r * math.exp(-rho2 / (r * r))
-            * (math.erf((b - cx) / r) - math.erf((a - cx) / r)))
+    eb = e_hi if b == hi else math.erf((b - cx) / r)
+    ea = e_lo if a == lo else math.erf((a - cx) / r)
+    return 0.5 * _SQRT_PI * r * math.exp(-rho2 / (r * r)) * (eb - ea)
+
+
+@njit(cache=True, nogil=True)
+def _side_erfs(uniform, r, cx, lo, hi):  # pragma: no cover
+    """(erf((lo - cx) / r), erf((hi - cx) / r)), zeros for the uniform disc (unused)."""
+    if uniform:
+        return 0.0, 0.0
+    return math.erf((lo - cx) / r), math.erf((hi - cx) / r)
 
 
 @njit(cache=True, nogil=True)
@@ -90,6 +102,7 @@ def cell_2d(uniform, radius, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
         bp[k] = min(max(bp[k], ylo), yhi)
     bp.sort()
     total = 0.0
+    e_lo, e_hi = _side_erfs(uniform, radius, cx, lo[i, 0], hi[i, 0])
     for k in range(7):
         half = 0.5 * (bp[k + 1] - bp[k])
         if not half > 0.0:
@@ -98,8 +111,8 @@ def cell_2d(uniform, radius, cen, lo, hi, i, xi, wq, bp):  # pragma: no cover
         acc = 0.0
         for n in range(xi.shape[0]):
             y = mid + half * xi[n]
-            acc += _chord(uniform, radius, R, cx, (y - cy) ** 2, lo[i, 0], hi[i, 0]) \
-                * wq[n] * half
+            acc += _chord_ends(uniform, radius, R, cx, (y - cy) ** 2, lo[i, 0], hi[i, 0],
+                               e_lo, e_hi) * wq[n] * half
         total += acc
     return total
 
@@ -120,10 +133,11 @@ def cell_3d(uniform, radius, cen, lo, hi, i, xi, wq):  # pragma: no cover
     my, hy = 0.5 * (hi[i, 1] + lo[i, 1]), 0.5 * (hi[i, 1] - lo[i, 1])
     mz, hz = 0.5 * (hi[i, 2] + lo[i, 2]), 0.5 * (hi[i, 2] - lo[i, 2])
     total = 0.0
+    e_lo, e_hi = _side_erfs(uniform, radius, cen[0], lo[i, 0], hi[i, 0])
     for a in range(xi.shape[0]):
         dy = (my + hy * xi[a] - cen[1]) ** 2
         for b in range(xi.shape[0]):
             rho2 = dy + (mz + hz * xi[b] - cen[2]) ** 2
-            total += (_chord(uniform, radius, radius, cen[0], rho2, lo[i, 0], hi[i, 0])
-                      * (wq[a] * wq[b] * (hy * hz)))
+            total += (_chord_ends(uniform, radius, radius, cen[0], rho2, lo[i, 0], hi[i, 0],
+                                  e_lo, e_hi) * (wq[a] * wq[b] * (hy * hz)))
     return total

@@ -20,6 +20,32 @@ if TYPE_CHECKING:
     from cfcore.march import GS4Stepper
 
 
+def split_columns(P: sp.spmatrix, f: np.ndarray, c: np.ndarray
+                  ) -> tuple[kern.FastCSR, kern.FastCSR]:
+    """(P_f, P_c): P's columns at the free dofs inside P (f < P's width, in f's order) and
+    at the constrained ones, P_c's columns being positions in c (P_f u_f + P_c g = P u).
+    The entries keep P's order (canonical: summed duplicates, sorted columns); by numpy
+    rather than scipy's column indexing and COO round trip (~0.2 ms a run, 0.2 us a step
+    of a 1000-step 1D march, measured)."""
+    P = P if type(P) is sp.csr_matrix else sp.csr_matrix(P)  # no re-wrap: 8 us
+    if not P.has_canonical_format:
+        P = P.copy()
+        P.sum_duplicates()
+    n = P.shape[1]
+    f_in, c_in = f[f < n], np.flatnonzero(c < n)
+    parts = []
+    for cols, at, width in ((f_in, np.arange(len(f_in)), len(f_in)),
+                            (c[c_in], c_in, len(c))):
+        pos = np.full(n, -1, dtype=np.int64)
+        pos[cols] = at
+        col = pos[P.indices]
+        keep = col >= 0
+        ptr = np.concatenate(([0], np.cumsum(keep)))[P.indptr]
+        parts.append(kern.FastCSR(sp.csr_matrix((P.data[keep], col[keep], ptr),
+                                                shape=(P.shape[0], width))))
+    return parts[0], parts[1]
+
+
 def output_set(steps: int, output_steps: Sequence[int] | None) -> set[int]:
     """The steps whose state is kept (None: all), checked against the last step."""
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
@@ -47,25 +73,18 @@ class Recorder:
         self.out_u: list[np.ndarray] = []
         self.probe_c = False
         if self.n_probe:  # probes of the free dofs plus the constrained values
-            P = sp.csr_matrix(probe_matrix)
-            f, c = self.f, self.c
-            self.c_in = c < P.shape[1]
-            if len(c):
-                self.P_f = kern.FastCSR(P[:, f[f < P.shape[1]]])
-            else:  # f is every column in order: P itself (the column gather was 0.4 ms
-                P_f = P.copy()  # of a 1e5-unknown march's set-up, measured)
-                P_f.sum_duplicates()
-                self.P_f = kern.FastCSR(P_f)
-            self.P_c = kern.FastCSR(P[:, c[self.c_in]])
-            self.n_fp = int(np.count_nonzero(f < P.shape[1]))
+            self.P_f, self.P_c = split_columns(probe_matrix, self.f, self.c)
+            self.n_fp = self.P_f.shape[1]
             self.probe_c = self.P_c.A.nnz > 0
+        # the compiled loop's probe rows (`cfcore.step_chunks.finish`): P_f's, then P_c's
+        self.parts = self.P_f.parts + self.P_c.parts if self.n_probe else None
 
     def record(self, k: int, t: float, u_f: np.ndarray, g: np.ndarray) -> None:
         """Probe row k from (u_f, g); the full state kept / observed where asked."""
         if self.n_probe:
             self.P_f(u_f[: self.n_fp], out=self.probes[k])
             if self.probe_c:
-                self.probes[k] += self.P_c(g[self.c_in])
+                self.probes[k] += self.P_c(g)
         self.record_state(k, t, u_f, g)
 
     def record_state(self, k: int, t: float, u_f: np.ndarray, g: np.ndarray) -> None:

@@ -98,17 +98,7 @@ class CompiledLoop:
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
-        if not rec.n_probe:
-            return _NO_PROBES
-        if not rec.probe_c and not len(rec.c):  # no constrained columns: n_probe empty
-            # rows without the scipy constructions (0.1 ms a run)
-            return rec.P_f.parts + (kern.indices(np.zeros(rec.n_probe + 1, np.int64)),
-                                    _NO_PROBES[4], _NO_PROBES[5])
-        Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
-        # the constrained columns act on the g rows: only those inside the probe matrix
-        c_cols = np.flatnonzero(rec.c_in)
-        Pc_full = _widen(Pc, c_cols, len(rec.c))
-        return rec.P_f.parts + kern.csr_parts(Pc_full)
+        return _NO_PROBES if rec.parts is None else rec.parts
 
     def run(self, u: np.ndarray, v: np.ndarray, R: np.ndarray, rate: float, t0: float,
             dt: float, steps: int, power: np.ndarray) -> None:
@@ -295,20 +285,6 @@ def _cap(n: int, fewest: int) -> int:
     """Steps a chunk holds: CHUNK_VALUES loads, at least `fewest` steps, VALUES_MAX at most."""
     n = max(n, 1)
     return max(min(max(CHUNK_VALUES // n - 1, fewest), VALUES_MAX // n), 1)
-
-
-def _empty(rows: int, cols: int):
-    import scipy.sparse as sp
-
-    return sp.csr_matrix((rows, cols))
-
-
-def _widen(P, cols: np.ndarray, width: int):
-    """P with its columns placed at `cols` of a matrix `width` wide."""
-    import scipy.sparse as sp
-
-    P = sp.coo_matrix(P)
-    return sp.csr_matrix((P.data, (P.row, cols[P.col])), shape=(P.shape[0], width))
 
 
 _NO_PROBES = (kern.indices(np.zeros(1, np.int64)), kern.indices(np.zeros(0, np.int64)),
