@@ -19,7 +19,9 @@ lattice Fourier step takes its right-hand side from K's stencil (`cfcore.lattice
 folded condensed step around a lattice solve its passes from the lattice's edges
 (`cfcore.lattice_flux`); with one moving source these and the folded step around any other
 solve take their loads as entries (`cfcore.sparse_loads`). The kernels of a chunk are in
-`cfcore.step_chunks`.
+`cfcore.step_chunks`. Loads constant in time (no source, fixed essential values: the 1D
+bars) give one row for a chunk of any length (`load_batch.constant_rows`; the dense rows
+and their powers were ~1.4 of a ~10 us step at 1601 Cattaneo unknowns, measured).
 """
 
 from __future__ import annotations
@@ -92,20 +94,11 @@ class CompiledLoop:
             self.inv_perm = _inverse_perm(stepper._packed, parts.perm)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
+        self.one: tuple | None = None  # a chunk's constant loads (`run`)
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
-        if not rec.n_probe:
-            return _NO_PROBES
-        if not rec.probe_c and not len(rec.c):  # no constrained columns: n_probe empty
-            # rows without the scipy constructions (0.1 ms a run)
-            return rec.P_f.parts + (kern.indices(np.zeros(rec.n_probe + 1, np.int64)),
-                                    _NO_PROBES[4], _NO_PROBES[5])
-        Pc = rec.P_c.A if rec.probe_c else _empty(rec.n_probe, int(np.count_nonzero(rec.c_in)))
-        # the constrained columns act on the g rows: only those inside the probe matrix
-        c_cols = np.flatnonzero(rec.c_in)
-        Pc_full = _widen(Pc, c_cols, len(rec.c))
-        return rec.P_f.parts + kern.csr_parts(Pc_full)
+        return _NO_PROBES if rec.parts is None else rec.parts
 
     def run(self, u: np.ndarray, v: np.ndarray, R: np.ndarray, rate: float, t0: float,
             dt: float, steps: int, power: np.ndarray) -> None:
@@ -113,15 +106,27 @@ class CompiledLoop:
         k = 1
         nf = len(u)
         cap = _cap(nf + 1, PY_CHUNK[0]) if self.sparse is None else SPARSE_CHUNK
+        # constant loads: one row for a chunk, which then holds only g's rows
+        wide = max(CHUNK_VALUES // max(len(self.st.c), 1), cap) if self.sparse is None \
+            and self.cg is None and load_batch.constant(self.system.load) else 0
         state = self.guard.packed(dt)
         while k <= steps:
-            end = min(self.rec.next_output(k, steps), k + cap - 1)
+            end = min(self.rec.next_output(k, steps), k + max(cap, wide) - 1)
+            self.one = load_batch.constant_rows(self.st, t0 + (k + np.arange(end - k + 1)) * dt
+                                                ) if wide else None
+            if self.one is None or not np.array_equal(self.one[0][0], R):
+                self.one, end = None, min(end, k + cap - 1)  # the dense rows of a chunk
             R, rate = self._chunk(u, v, R, rate, t0, dt, k, end, state, power)
             k = end + 1
         self.guard.unpack(state, rate)
 
     def _loads(self, t0: float, dt: float, k: int, end: int, R: np.ndarray, power: np.ndarray):
         m = end - k + 1
+        one = self.one  # constant loads (`run`): the chunks of `cfcore.step_chunks` take
+        if one is not None:  # one row for all
+            self.st.last_g, self.st.last_load = one[1][-1], one[3]
+            power[k:end + 1] = one[2]
+            return one[0], one[1]
         if self.Rs.shape[0] < m + 1:  # one buffer for all chunks (fresh pages cost faults)
             self.Rs = np.empty((m + 1, len(R)))
         Rs = self.Rs[:m + 1]
@@ -178,7 +183,9 @@ class CompiledLoop:
                 return sparse.dense(E[0], E[1], E[2], i)
         else:
             Rs, G = self._loads(t0, dt, k, end, R, power)
-            row = Rs.__getitem__
+
+            def row(i: int) -> np.ndarray:  # one row: constant loads (`_loads`)
+                return Rs[min(i, len(Rs) - 1)]
         rates = np.empty(m + 1)
         rates[0] = rate
         big = np.empty(m)
@@ -196,7 +203,7 @@ class CompiledLoop:
         self.guard.recent = (hist + [float(x) for x in big[max(m - 3, 0):m]])[-3:]
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
         if sparse is None:
-            return Rs[m].copy(), float(rates[m])
+            return row(m).copy(), float(rates[m])
         last = row(m)  # a new array
         self.st.last_g, self.st.last_load = G[m - 1], last
         return last, float(rates[m])
@@ -283,20 +290,6 @@ def _cap(n: int, fewest: int) -> int:
     """Steps a chunk holds: CHUNK_VALUES loads, at least `fewest` steps, VALUES_MAX at most."""
     n = max(n, 1)
     return max(min(max(CHUNK_VALUES // n - 1, fewest), VALUES_MAX // n), 1)
-
-
-def _empty(rows: int, cols: int):
-    import scipy.sparse as sp
-
-    return sp.csr_matrix((rows, cols))
-
-
-def _widen(P, cols: np.ndarray, width: int):
-    """P with its columns placed at `cols` of a matrix `width` wide."""
-    import scipy.sparse as sp
-
-    P = sp.coo_matrix(P)
-    return sp.csr_matrix((P.data, (P.row, cols[P.col])), shape=(P.shape[0], width))
 
 
 _NO_PROBES = (kern.indices(np.zeros(1, np.int64)), kern.indices(np.zeros(0, np.int64)),
