@@ -77,7 +77,7 @@ class BlockAssembly:
 
     def __call__(self, blocks: Sequence[Sequence[sp.spmatrix | None]]) -> sp.csr_matrix:
         """The assembled CSR matrix of the block grid (None: a zero block)."""
-        flat = [csr.as_csr(b) for row in blocks for b in row if b is not None]
+        flat = [_canonical(b) for row in blocks for b in row if b is not None]
         if not self._same(flat):
             self._record(blocks, flat)
         data = np.concatenate([b.data for b in flat])[self._order]
@@ -99,6 +99,17 @@ class BlockAssembly:
         self._order = M.data.astype(np.int64) - 1  # exact: tags are integers below 2^53
         self._indices, self._indptr, self._shape = M.indices, M.indptr, M.shape
         self._patterns = [(b.shape, b.indices, b.indptr) for b in flat]
+
+
+def _canonical(A) -> sp.csr_matrix:
+    """A as canonical CSR (sorted, duplicates summed; a copy where A is not): the tags of
+    `_record` would be summed over a duplicate entry and point at another value (a block
+    with (0, 0) stored twice came out with a wrong entry, without an error)."""
+    A = csr.as_csr(A)
+    if not A.has_canonical_format:
+        A = sp.csr_matrix(A, copy=True)
+        A.sum_duplicates()
+    return A
 
 
 def _equal(a: np.ndarray, b: np.ndarray) -> bool:

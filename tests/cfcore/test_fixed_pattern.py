@@ -57,3 +57,22 @@ def test_block_assembly_is_bmat_and_records_a_new_pattern():
     other = _random(6, 6, 0.7, 7)  # another pattern in the first block: recorded again
     blocks = [[other, b], [None, c]]
     assert _diff(assemble(blocks), sp.bmat(blocks)) == 0.0
+
+
+def test_block_assembly_sums_a_blocks_duplicates():
+    """A block with (0, 0) stored twice (1 + 2) and unsorted rows: bmat's values, and the
+    caller's block is left as it was (before the fix: 5, the tag sum pointing elsewhere)."""
+    a = sp.csr_matrix((np.array([1.0, 2.0, 5.0, 4.0]), np.array([0, 0, 1, 0]),
+                       np.array([0, 2, 4])), shape=(2, 2))
+    assert not a.has_canonical_format
+    kept = (a.data.copy(), a.indices.copy(), a.indptr.copy())
+    c = sp.csr_matrix(np.array([[7.0, 0.0], [0.0, 11.0]]))
+    assemble = BlockAssembly()
+    for scale in (1.0, 3.0):
+        blocks = [[a * scale if scale != 1.0 else a, None], [None, c]]
+        got = assemble(blocks).toarray()
+        want = sp.bmat(blocks).toarray()
+        assert np.array_equal(got, want), (got, want)
+    assert got[0, 0] == 9.0 and got[1, 0] == 12.0, got
+    for x, y in zip((a.data, a.indices, a.indptr), kept):
+        assert np.array_equal(x, y), "the caller's block was changed"
