@@ -7,6 +7,7 @@ import scipy.fft as fft
 
 from cfcore.cosine_axes import HALF_MAX, cheapest, fft_units, good_size
 from cfcore.cosine_transform import HalfCosine, SplitCosine
+from cfcore.step_kernels import AVAILABLE
 
 KINDS = {"split": SplitCosine, "half": HalfCosine}
 CHOSEN = {k: [m for m in range(3, 1101) if cheapest(m) == k] for k in KINDS}
@@ -30,9 +31,10 @@ def test_the_choice_at_the_lengths_of_the_bench():
     317 14.3 / 8.4 / 8.8, 548 39.8 / 12.1 / 19.4, 1000 8.8 / 19.1 / 6.3, 1001 4.9 / 19.3 /
     3.9, 1095 43.4 / 21.7 / 22.5 (N = 173, 547 prime; 316 = 4 79; 999 = 27 37)."""
     picked = {m: cheapest(m) for m in (174, 317, 548, 1000, 1001)}
-    assert picked == {174: "split", 317: "split", 548: "split", 1000: "half",
-                      1001: "half"}, picked
-    assert cheapest(1095) in ("split", "half")
+    smooth = "half" if AVAILABLE else "fft"  # half only compiled (CFHEAT_NUMBA=0: pocketfft)
+    assert picked == {174: "split", 317: "split", 548: "split", 1000: smooth,
+                      1001: smooth}, picked
+    assert cheapest(1095) in (("split", "half") if AVAILABLE else ("split",))
     assert fft_units(2 * 547) > 4 * fft_units(2 * 1000), (fft_units(1094), fft_units(2000))
 
 
@@ -53,6 +55,9 @@ def test_bluestein_length_is_the_next_11_smooth(n):
 @pytest.mark.parametrize("block", range(6))
 def test_every_chosen_length_agrees_with_pocketfft(kind, block):
     """Every m in 3..1100 the dispatch sends to `kind` (in six blocks), on 3 rows."""
+    if kind == "half" and not AVAILABLE:
+        assert not CHOSEN[kind], CHOSEN[kind][:5]  # the pure-Python passes are never chosen
+        return
     assert len(CHOSEN[kind]) > 100, {k: len(v) for k, v in CHOSEN.items()}
     worst = (0.0, 0.0, 0)
     for m in CHOSEN[kind][block::6]:

@@ -12,6 +12,7 @@ from cfcore.lattice_solve import LatticeForm, LatticeSolve, kronecker_sum, latti
 from cfcore.linsolve import FactorisedSolve, clear_cache
 from cfcore.march import GS4Stepper, integrate
 from cfcore.scene import Boundary, DiscretizationChoice
+from cfcore.step_kernels import AVAILABLE
 from cfcore.system import build_cf_system
 from mps import discretise
 
@@ -163,7 +164,10 @@ def test_chosen_transforms_solve_as_pocketfft_does(shape):
     9, 11, 1000), 2D and 3D, square and not: the dispatch's transforms give pocketfft's solve
     and S y = b to round-off."""
     diff, res, kinds = _against_pocketfft(shape)
-    assert set(kinds) - {"fft"}, f"{shape}: every axis on pocketfft"
+    if AVAILABLE:
+        assert set(kinds) - {"fft"}, f"{shape}: every axis on pocketfft"
+    else:  # CFHEAT_NUMBA=0: the half path's passes are never chosen uncompiled
+        assert "half" not in kinds, f"{shape}: {kinds}"
     assert diff < 1e-13 and res < 1e-13, f"{shape} {kinds}: diff {diff:.2e} res {res:.2e}"
 
 
