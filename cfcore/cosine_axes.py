@@ -24,7 +24,10 @@ from cfcore.cosine_transform import HalfCosine, SplitCosine
 from cfcore.step_kernels import AVAILABLE
 
 NS_A_POINT = {"fft": (4.13, 0.261), "half": (4.66, 0.138), "split": (4.78, 0.0157)}
-HALF_MAX = 2049  # its round trip error grows ~ N: 2.2e-14 at 1001, 6.9e-14 here, 1.3e-13 at 4097
+# the half path's round trip error grows with N and with the FFT length's factors: on 3
+# rows, every length it is chosen for up to 1100 stays below 1e-13, but 122 of the 846 in
+# 1101..2049 did not (first 1177; 2.17e-13 at 2032, measured): it serves the tested range
+HALF_MAX = 1100
 
 
 def _factors(n: int) -> list[int]:

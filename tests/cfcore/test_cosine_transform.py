@@ -10,7 +10,9 @@ from cfcore.cosine_transform import HalfCosine, SplitCosine
 from cfcore.step_kernels import AVAILABLE
 
 KINDS = {"split": SplitCosine, "half": HalfCosine}
-CHOSEN = {k: [m for m in range(3, 1101) if cheapest(m) == k] for k in KINDS}
+# every length up to 1100, and every one the half path may take (up to HALF_MAX)
+CHOSEN = {k: [m for m in range(3, max(1100, HALF_MAX) + 1) if cheapest(m) == k]
+          for k in KINDS}
 
 
 def _errors(kind: str, shape: tuple[int, ...], axis: int, seed: int = 0, spoil=None):
@@ -54,7 +56,8 @@ def test_bluestein_length_is_the_next_11_smooth(n):
 @pytest.mark.parametrize("kind", sorted(KINDS))
 @pytest.mark.parametrize("block", range(6))
 def test_every_chosen_length_agrees_with_pocketfft(kind, block):
-    """Every m in 3..1100 the dispatch sends to `kind` (in six blocks), on 3 rows."""
+    """Every m in 3..1100 (and to HALF_MAX) the dispatch sends to `kind` (in six blocks),
+    on 3 rows (with HALF_MAX 2049, 122 half lengths in 1101..2049 failed the 1e-13)."""
     if kind == "half" and not AVAILABLE:
         assert not CHOSEN[kind], CHOSEN[kind][:5]  # the pure-Python passes are never chosen
         return
@@ -78,7 +81,7 @@ def test_middle_and_last_axes(kind, shape, axis):
 
 def test_half_round_off_up_to_its_limit():
     """The half path's odd modes are a running sum (X_2k+1 = X_2k-1 - Im Y_k): its error
-    grows with N (round trip 2.2e-14 at m = 1001, 1.3e-13 at 4097), so it stops at HALF_MAX;
+    grows with N (round trip 2.2e-14 at m = 1001, 2.17e-13 at 2032), so it stops at HALF_MAX;
     there, forward and back stay below 1e-13."""
     fwd, back = _errors("half", (2, HALF_MAX), 1)
     assert fwd < 1e-13 and back < 1e-13, (fwd, back)
