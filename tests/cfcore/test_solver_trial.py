@@ -6,6 +6,7 @@ import pytest
 from cfcore.lattice_solve import LatticeForm, kronecker_sum
 from cfcore.linsolve import FactorisedSolve, clear_cache
 from cfcore.solver_trial import TRIAL_MARGIN, close_calls
+from cfcore.step_kernels import AVAILABLE
 
 
 @pytest.mark.parametrize("totals,want", [
@@ -19,6 +20,8 @@ def test_close_calls(totals, want):
     assert close_calls(totals) == want, totals
 
 
+@pytest.mark.skipif(not AVAILABLE, reason="the predicted costs that make this a close call "
+                    "are the compiled kernels' (uncompiled, CG is priced out of the band)")
 def test_auto_settles_a_close_call_by_measurement():
     """A 3D lattice Kronecker sum with a heavy mass term: CG and the lattice solve are both
     candidates within the band; the pick is the cheaper measured one and solves S."""
