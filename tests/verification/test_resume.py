@@ -11,8 +11,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-STUDIES = "carey-tsai"  # 5 studies (with the CN run of Figs. 18 a, c, e), 14 runs of about
-# a second each: the test stays < 60 s
+STUDIES = "carey-tsai"  # 6 studies (with the CN runs: Figs. 18 a, c, e at the thesis's dt and
+# the space order at dt 1.25e-4), 17 runs of about a second each: the test stays < 60 s
+RUNS = 17
 PREVIOUS = "<!doctype html><html><body>previous report</body></html>\n"
 
 
@@ -67,7 +68,7 @@ def test_sigkill_then_resume(tmp_path):
     numbers = {f.name: json.loads(f.read_text()) for f in done}  # complete JSON, never torn
     for f in done:
         assert f.with_suffix(".npz").exists(), f  # fields are stored before the numbers
-    assert 3 <= len(done) < 14, len(done)
+    assert 3 <= len(done) < RUNS, len(done)
     assert index.read_text() == PREVIOUS
 
     # 2. restarted: only the missing runs are computed; killed once results.json appears
@@ -76,7 +77,7 @@ def test_sigkill_then_resume(tmp_path):
     assert _wait_for(lambda: results.exists() or p.poll() is not None, 55)
     _kill(p)
     cached, total, computed = _counts(p.stderr.read())
-    assert (cached, total) == (len(done), 14), (cached, total, len(done))
+    assert (cached, total) == (len(done), RUNS), (cached, total, len(done))
     assert computed == total - cached, (computed, total, cached)
     for name, value in numbers.items():  # cached runs were not recomputed
         assert json.loads((cache / name).read_text()) == value, name
@@ -88,7 +89,7 @@ def test_sigkill_then_resume(tmp_path):
     _, err = p.communicate(timeout=55)
     assert p.returncode == 0, err[-2000:]
     cached, total, computed = _counts(err)
-    assert (cached, computed) == (14, 0), (cached, computed)
+    assert (cached, computed) == (RUNS, 0), (cached, computed)
     new = index.read_text()
     assert new != PREVIOUS and new.rstrip().endswith("</html>") and "carey-tsai" in new
     assert not list(out.glob(".index.html*")), list(out.glob(".*"))
