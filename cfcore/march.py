@@ -134,6 +134,7 @@ class GS4Stepper:
         self.f = _free_dofs(self.n, con)
         f, c = self.f, self.c
         self.all_free = len(c) == 0
+        self._probe_split: tuple | None = None  # `cfcore.recorder.probe_split`'s, per P
         # the sub-matrices straight from the CSR arrays (`cfcore.csr`): the scipy row and
         # column selections and the sum below were ~1 ms of a 1.4 ms stepper set-up at 50
         # unknowns (measured); a slice where f is a contiguous range

@@ -46,6 +46,18 @@ def split_columns(P: sp.spmatrix, f: np.ndarray, c: np.ndarray
     return parts[0], parts[1]
 
 
+def probe_split(stepper: GS4Stepper, P: sp.spmatrix) -> tuple[kern.FastCSR, kern.FastCSR]:
+    """`split_columns` of P at the stepper's free and constrained dofs, kept on the stepper
+    while P holds the same entries: its index maps cost O(N) a run (0.5-0.6 ms at 1e5
+    unknowns, ~3 % of a 10-step march; measured), the key O(nnz of P)."""
+    P = P if type(P) is sp.csr_matrix else sp.csr_matrix(P)
+    key = (P.shape, P.indptr.tobytes(), P.indices.tobytes(), P.data.tobytes())
+    kept = stepper._probe_split
+    if kept is None or kept[0] != key:
+        kept = stepper._probe_split = (key, split_columns(P, stepper.f, stepper.c))
+    return kept[1]
+
+
 def output_set(steps: int, output_steps: Sequence[int] | None) -> set[int]:
     """The steps whose state is kept (None: all), checked against the last step."""
     keep = set(range(steps + 1)) if output_steps is None else {int(k) for k in output_steps}
@@ -73,7 +85,7 @@ class Recorder:
         self.out_u: list[np.ndarray] = []
         self.probe_c = False
         if self.n_probe:  # probes of the free dofs plus the constrained values
-            self.P_f, self.P_c = split_columns(probe_matrix, self.f, self.c)
+            self.P_f, self.P_c = probe_split(stepper, probe_matrix)
             self.n_fp = self.P_f.shape[1]
             self.probe_c = self.P_c.A.nnz > 0
         # the compiled loop's probe rows (`cfcore.step_chunks.finish`): P_f's, then P_c's
