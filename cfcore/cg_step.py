@@ -30,6 +30,15 @@ njit = kern.njit
 
 
 @njit(cache=True, nogil=True)
+def _solved(S, inv_diag, b, y, rtol, cg_work, its, res, j):  # pragma: no cover
+    """Step j's CG solve of S y = b from the last y (iterations, residual into its, res);
+    False when it missed the wrapper's check, true residual <= 10 rtol (Python raises)."""
+    ptr, idx, val = S
+    its[j], res[j] = jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, AMG_MAXITER, cg_work, True)
+    return res[j] <= 10.0 * rtol
+
+
+@njit(cache=True, nogil=True)
 def cg_chunk(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, its, res, u, v, R, G,
              rate_w, scal, gp, rates, big, probe_parts, probes, j0):  # pragma: no cover
     """Steps j0.. of a chunk (as `march_chunk`, S = (ptr, idx, val) solved by CG); returns
@@ -38,12 +47,9 @@ def cg_chunk(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, its, res, u,
     b = kern._seg(work, wo, 2)
     m = R.shape[0] - 1
     scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
-    ptr, idx, val = S
     for j in range(j0, m):
         rate = kern.rhs_reduced(I, io, F, fo, work, wo, u, v, R[j], R[j + 1], rate_w, scal)
-        its[j], res[j] = jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, AMG_MAXITER, cg_work,
-                                   True)
-        if not res[j] <= 10.0 * rtol:
+        if not _solved(S, inv_diag, b, y, rtol, cg_work, its, res, j):
             return j
         if not after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big,
                            probe_parts, probes, j, rate):
@@ -60,13 +66,10 @@ def cg_sparse_chunk(I, io, F, fo, work, wo, S, inv_diag, y, cg_work, rtol, its, 
     b = kern._seg(work, wo, 2)
     m = E_cnt.shape[0] - 1
     scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
-    ptr, idx, val = S
     for j in range(j0, m):
         rate = rhs_folded_sparse(I, io, F, fo, work, wo, u, v, base, base_q, base_rate, rate_w,
                                  scal, E_idx, E_val, E_cnt, j, inv_perm)
-        its[j], res[j] = jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, AMG_MAXITER, cg_work,
-                                   True)
-        if not res[j] <= 10.0 * rtol:
+        if not _solved(S, inv_diag, b, y, rtol, cg_work, its, res, j):
             return j
         if not after_solve(I, io, F, fo, work, wo, y, u, v, G, scal, gp, rates, big,
                            probe_parts, probes, j, rate):
@@ -84,13 +87,10 @@ def cg_flux_chunk(runs_e, te, runs_p, tp, rest, stiff, I, io, F, fo, work, wo, S
     b = kern._seg(work, wo, 2)
     m = E_cnt.shape[0] - 1
     scal[kern.folded.CACHED] = 0.0  # the state may not be the last step's (a new run)
-    ptr, idx, val = S
     for j in range(j0, m):
         rate = flux_rhs(runs_e, te, runs_p, tp, rest, stiff, I, io, F, fo, work, wo, u, v,
                         base, base_T, base_q, base_rate, rate_w, scal, E_idx, E_val, E_cnt, j)
-        its[j], res[j] = jacobi_cg(ptr, idx, val, inv_diag, b, y, rtol, AMG_MAXITER, cg_work,
-                                   True)
-        if not res[j] <= 10.0 * rtol:
+        if not _solved(S, inv_diag, b, y, rtol, cg_work, its, res, j):
             return j
         if not back_finish(runs_e, te, work, wo, y, u, v, scal, G, gp, rates, big,
                            probe_parts, probes, j, rate):
