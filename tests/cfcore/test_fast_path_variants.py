@@ -15,10 +15,8 @@ from cfcore import condensed_fold, lattice_step, sparse_loads
 from cfcore import step_kernels as kern
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
-from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, IntegratorChoice, Leg
-from cfcore.system import build_cf_system
-from mps import discretise
+from tests.cf_cases import march_inputs as _case
 from verification.bench.common import scene_variant
 
 pytestmark = pytest.mark.skipif(not kern.AVAILABLE, reason="the fast paths are compiled")
@@ -44,14 +42,6 @@ LATTICE = {
                                                       Leg(0.33, (0.0, 0.05)),
                                                       Leg(4.0, (0.05, 0.02)))),
 }
-
-
-def _case(sc):
-    d = discretise(sc)
-    system = build_cf_system(d.operators, sc.material)
-    n_q = system.M.shape[0] - len(d.initial_T)
-    return system, np.concatenate([d.initial_T, np.zeros(n_q)]), sc.time.dt, \
-        first_order_scheme(sc.integrator), d.probe_matrix
 
 
 def _march(case, solver, steps=150, outputs=OUTPUTS, with_dt=False, **kw):

@@ -14,10 +14,8 @@ from cfcore import cg_step, condensed_fold, lattice_flux, sparse_loads, step_chu
 from cfcore import step_kernels as kern
 from cfcore.linsolve import clear_cache
 from cfcore.march import GS4Stepper, integrate
-from cfcore.presets import first_order_scheme
 from cfcore.scene import Boundary, Leg
-from cfcore.system import build_cf_system
-from mps import discretise
+from tests.cf_cases import march_inputs as _case
 from verification.bench.common import box_variant, scene_variant
 
 pytestmark = pytest.mark.skipif(not kern.AVAILABLE, reason="the fast paths are compiled")
@@ -41,14 +39,6 @@ CASES = {
     "cattaneo 2D 21 x 21": lambda: scene_variant("square-path-cattaneo", 20, "pairwise"),
     "cattaneo 3D box": lambda: box_variant("square-path-cattaneo", 6),
 }
-
-
-def _case(sc):
-    d = discretise(sc)
-    system = build_cf_system(d.operators, sc.material)
-    n_q = system.M.shape[0] - len(d.initial_T)
-    return system, np.concatenate([d.initial_T, np.zeros(n_q)]), sc.time.dt, \
-        first_order_scheme(sc.integrator), d.probe_matrix
 
 
 def _march(case, solver="lattice", kind="fast", steps=STEPS, outputs=OUTPUTS, u0=None, **kw):
@@ -171,18 +161,25 @@ def test_non_diagonal_flux_block_is_refused():
     assert lattice_flux.prepare(st) is None
 
 
+def _after_another_run(solver: str):
+    """The Jeffreys crossing case, a stepper on `solver` that has marched it from another
+    state (3 u0 + 1), that run, and output steps at every third step (chunk boundaries)."""
+    case = _case(CASES["jeffreys 2D, source across a wall"]())
+    system, u0, dt, scheme, _ = case
+    clear_cache()
+    st = GS4Stepper(system, scheme, dt, solver=solver, steps=STEPS)
+    first = integrate(system, scheme, dt, STEPS, 3.0 * u0 + 1.0, stepper=st,
+                      output_steps=[STEPS])
+    return case, st, first, list(range(1, STEPS + 1, 3)) + [STEPS]
+
+
 def test_cached_flux_state_is_not_carried_between_runs(monkeypatch):
     """One stepper, a run from another state, then a run with output steps at every third
     step (chunk boundaries) and one handed back to Python's checks at every step: each
     equals the general kernels' run."""
-    case = _case(CASES["jeffreys 2D, source across a wall"]())
-    n_T = case[0].n_T
+    case, st, first, every = _after_another_run("lattice")
     system, u0, dt, scheme, probes = case
-    clear_cache()
-    st = GS4Stepper(system, scheme, dt, solver="lattice", steps=STEPS)
-    first = integrate(system, scheme, dt, STEPS, 3.0 * u0 + 1.0, stepper=st,
-                      output_steps=[STEPS])
-    every = list(range(1, STEPS + 1, 3)) + [STEPS]
+    n_T = system.n_T
     again = integrate(system, scheme, dt, STEPS, u0, stepper=st, output_steps=every,
                       probe_matrix=probes)
     ref = _general(monkeypatch, case, outputs=every)
@@ -325,13 +322,8 @@ def test_a_cg_run_after_another_state_equals_a_fresh_run(monkeypatch, any_run):
     """One stepper, a run from another state, then the case's run with chunk boundaries at
     every third step: it equals the general kernels' run (the flux cache and the CG's warm
     start handed over)."""
-    case = _case(CASES["jeffreys 2D, source across a wall"]())
+    case, st, first, every = _after_another_run("cg")
     system, u0, dt, scheme, probes = case
-    clear_cache()
-    st = GS4Stepper(system, scheme, dt, solver="cg", steps=STEPS)
-    first = integrate(system, scheme, dt, STEPS, 3.0 * u0 + 1.0, stepper=st,
-                      output_steps=[STEPS])
-    every = list(range(1, STEPS + 1, 3)) + [STEPS]
     with monkeypatch.context() as m:
         calls = _spy_cg(m)
         again = integrate(system, scheme, dt, STEPS, u0, stepper=st, output_steps=every,
