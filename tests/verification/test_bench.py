@@ -41,6 +41,19 @@ def test_step_cost_row(model, dim):
     assert row["strict_ratio"] >= row["ratio"] * 0.5, row
 
 
+def test_step_and_floor_sampled_alike(monkeypatch):
+    """The march and each part of the floor get the same number of samples a repeat (one
+    march against three floor samples let one slow spell decide a row)."""
+    import verification.bench.step as bench_step
+
+    counts, real = [], bench_step.cpu_best
+    monkeypatch.setattr(bench_step, "cpu_best",
+                        lambda fn, repeat=5: counts.append(repeat) or real(fn, repeat))
+    row = step_cost("fourier", 400, steps=5, dim=2, repeat=1)
+    assert counts and set(counts) == {bench_step.SAMPLES}, counts
+    assert row["first_run_s"] > 0.0, row
+
+
 def test_solver_candidates_agree():
     """Every inner solver marches the same 2D scene to the same state (AMG: to its tol)."""
     r = measure("fourier", 2, 2500, steps=3)

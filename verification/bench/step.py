@@ -13,7 +13,10 @@ would otherwise run it compiled, `cfcore.cg_step`). Times are process CPU times,
 repeats, step and floor (the solve inside the march too: as one sample against the step's
 three, six runs of the 3D 2.5e5 Cattaneo row gave 1.09-1.39, its samples spreading
 2.8-3.7 ms on the loaded cores) measured alternately, so other processes on shared cores
-change both alike.
+change both alike, and the march gets as many samples a repeat as each floor part
+(`SAMPLES`). `first_run_s` is the first march's CPU time on the new stepper, with what the
+stepper builds on first use (a lattice step's passes, the flux edges): set-up that
+`setup_s` (the stepper's construction) does not hold.
 """
 
 from __future__ import annotations
@@ -35,6 +38,10 @@ from verification.bench.common import box_variant, cpu_best, scene_variant, tabl
 SCENES = {"fourier": "square-path-fourier", "cattaneo": "square-path-cattaneo"}
 ONE_D = {"fourier": "erf-bar", "cattaneo": "carey-tsai"}
 TARGET = 1.5
+# samples a repeat, the march's and each floor part's alike: with one march against three
+# samples of each floor part, two full benches on a quiet host read 202 and 310 us a step
+# for the same 3D 8e3 row (a slow spell of memory bandwidth over one of three marches)
+SAMPLES = 3
 
 
 def resolution_for(n_particles: float) -> int:
@@ -67,7 +74,9 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
         return integrate(system, scheme, scene.time.dt, steps, d.initial_T,
                          output_steps=[steps], probe_matrix=d.probe_matrix, stepper=stepper)
 
-    tr = march()
+    t0 = time.process_time()
+    tr = march()  # the first run also prepares what the stepper builds lazily (its passes)
+    first_run = time.process_time() - t0
     in_march = _in_march_solve(stepper, march, steps)  # also compiles the timed path
     r = np.random.default_rng(0).standard_normal(len(stepper.f))
     u = tr.states[-1][stepper.f]
@@ -77,13 +86,14 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     Ku = np.empty(len(u))
     per_step, t_solve, t_bare, t_matvec, t_fast = (math.inf,) * 5
     for _ in range(repeat):  # alternate, so a busy spell hits both
-        per_step = min(per_step, cpu_best(march, 1) / steps)
+        # as many samples of the march as of each floor part (SAMPLES a repeat, minimum)
+        per_step = min(per_step, cpu_best(march, SAMPLES) / steps)
         if in_march is not None:  # the same rule as the step: minimum over the repeats
             in_march = min(in_march, _in_march_solve(stepper, march, steps) or math.inf)
         reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
 
         def rep(fn, reps=reps):
-            return cpu_best(lambda: [fn() for _ in range(reps)], 3) / reps
+            return cpu_best(lambda: [fn() for _ in range(reps)], SAMPLES) / reps
 
         t_solve = min(t_solve, rep(lambda: stepper.solve(r)))
         t_bare = min(t_bare, rep(lambda: inner.solve_permuted(b)))
@@ -98,6 +108,7 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
             "solver": stepper.solve.method, "fused": stepper.fused(),
             "compiled_loop": step_loop.applies(stepper, False) and step_loop.compiled_solve(
                 stepper), "chunked_loop": step_loop.applies(stepper, False), "setup_s": setup,
+            "first_run_s": first_run,
             "per_step_s": per_step, "solve_s": t_solve, "bare_solve_s": t_bare,
             "matvec_s": t_matvec, "fast_matvec_s": t_fast, "floor_s": floor,
             "ratio": per_step / floor, "solve_ratio": per_step / (t_solve + t_matvec),
