@@ -88,8 +88,9 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     for _ in range(repeat):  # alternate, so a busy spell hits both
         # as many samples of the march as of each floor part (SAMPLES a repeat, minimum)
         per_step = min(per_step, cpu_best(march, SAMPLES) / steps)
-        if in_march is not None:  # the same rule as the step: minimum over the repeats
-            in_march = min(in_march, _in_march_solve(stepper, march, steps) or math.inf)
+        if in_march is not None:  # the same rule as the step: minimum over SAMPLES a repeat
+            in_march = min([in_march] + [_in_march_solve(stepper, march, steps) or math.inf
+                                         for _ in range(SAMPLES)])
         reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
 
         def rep(fn, reps=reps):
