@@ -42,15 +42,15 @@ def test_step_cost_row(model, dim):
 
 
 def test_step_and_floor_sampled_alike(monkeypatch):
-    """The march and each part of the floor get the same number of samples a repeat (one
-    march against three floor samples let one slow spell decide a row)."""
+    """The march and each of the floor's four parts get one sample a round, SAMPLES rounds a
+    repeat (one march against three floor samples let one slow spell decide a row)."""
     import verification.bench.step as bench_step
 
     counts, real = [], bench_step.cpu_best
     monkeypatch.setattr(bench_step, "cpu_best",
                         lambda fn, repeat=5: counts.append(repeat) or real(fn, repeat))
     row = step_cost("fourier", 400, steps=5, dim=2, repeat=1)
-    assert counts and set(counts) == {bench_step.SAMPLES}, counts
+    assert set(counts) == {1} and len(counts) == 5 * bench_step.SAMPLES, counts
     assert row["first_run_s"] > 0.0, row
 
 

@@ -13,8 +13,8 @@ would otherwise run it compiled, `cfcore.cg_step`). Times are process CPU times,
 repeats, step and floor (the solve inside the march too: as one sample against the step's
 three, six runs of the 3D 2.5e5 Cattaneo row gave 1.09-1.39, its samples spreading
 2.8-3.7 ms on the loaded cores) measured alternately, so other processes on shared cores
-change both alike, and the march gets as many samples a repeat as each floor part
-(`SAMPLES`). `first_run_s` is the first march's CPU time on the new stepper, with what the
+change both alike: `SAMPLES` rounds a repeat, each one sample of the march and one of each
+floor part. `first_run_s` is the first march's CPU time on the new stepper, with what the
 stepper builds on first use (a lattice step's passes, the flux edges): set-up that
 `setup_s` (the stepper's construction) does not hold.
 """
@@ -38,9 +38,10 @@ from verification.bench.common import box_variant, cpu_best, scene_variant, tabl
 SCENES = {"fourier": "square-path-fourier", "cattaneo": "square-path-cattaneo"}
 ONE_D = {"fourier": "erf-bar", "cattaneo": "carey-tsai"}
 TARGET = 1.5
-# samples a repeat, the march's and each floor part's alike: with one march against three
-# samples of each floor part, two full benches on a quiet host read 202 and 310 us a step
-# for the same 3D 8e3 row (a slow spell of memory bandwidth over one of three marches)
+# rounds a repeat, each one sample of the march and of each floor part: with one march
+# against three samples of each floor part taken one after another, two full benches on a
+# quiet host read 202 and 310 us a step for the same 3D 8e3 row (a slow spell of memory
+# bandwidth over one of three marches)
 SAMPLES = 3
 
 
@@ -85,16 +86,15 @@ def step_cost(model: str, n_particles: float, steps: int = 20, dim: int = 2,
     K_fast = FastCSR(stepper.K_ff)
     Ku = np.empty(len(u))
     per_step, t_solve, t_bare, t_matvec, t_fast = (math.inf,) * 5
-    for _ in range(repeat):  # alternate, so a busy spell hits both
-        # as many samples of the march as of each floor part (SAMPLES a repeat, minimum)
-        per_step = min(per_step, cpu_best(march, SAMPLES) / steps)
-        if in_march is not None:  # the same rule as the step: minimum over SAMPLES a repeat
-            in_march = min([in_march] + [_in_march_solve(stepper, march, steps) or math.inf
-                                         for _ in range(SAMPLES)])
-        reps = max(int(0.02 / per_step), 1)  # ~20 ms a sample
+    reps = 0
+    for _ in range(repeat * SAMPLES):  # rounds of one sample each, so a busy spell hits all
+        per_step = min(per_step, cpu_best(march, 1) / steps)
+        if in_march is not None:  # the same rule as the step: minimum over the rounds
+            in_march = min(in_march, _in_march_solve(stepper, march, steps) or math.inf)
+        reps = reps or max(int(0.02 / per_step), 1)  # ~20 ms a floor sample
 
         def rep(fn, reps=reps):
-            return cpu_best(lambda: [fn() for _ in range(reps)], SAMPLES) / reps
+            return cpu_best(lambda: [fn() for _ in range(reps)], 1) / reps
 
         t_solve = min(t_solve, rep(lambda: stepper.solve(r)))
         t_bare = min(t_bare, rep(lambda: inner.solve_permuted(b)))
