@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from cfcore import banded
 from cfcore import step_error as se
 from cfcore.gs4 import GS4FirstOrder
 from cfcore.linsolve import FactorisedSolve, clear_cache
@@ -39,6 +40,8 @@ def system(dim: int, lumped: bool) -> LinearSystem:
 @pytest.mark.parametrize("dim, lumped, method", [(1, True, "banded"), (2, True, "superlu"),
                                                  (2, False, "superlu")])
 def test_with_dt_steps_like_a_fresh_stepper_and_reuses_the_ordering(dim, lumped, method):
+    if method == "banded" and not banded.AVAILABLE:
+        pytest.skip("the banded LU needs numba (without it the 1D system takes SuperLU)")
     sysm = system(dim, lumped)
     clear_cache()
     first = GS4Stepper(sysm, GEAR, 0.5)
