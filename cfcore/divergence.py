@@ -40,8 +40,10 @@ class GrowthBound:
 
     SAFETY = 1e3
 
-    def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray):
-        """Prepare from the arguments (see the class docstring); the weights, which depend
+    def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray,
+                 at_rest: bool | None = None):
+        """Prepare from the arguments (see the class docstring; at_rest: whether the free
+        values of u0 are zero, when known); the weights, which depend
         on the system and the stepper's mass only, are kept on the stepper (their dozen
         passes were 2.8 of the 9 ms a 10-step march of 3e5 unknowns spends outside its
         steps, measured)."""
@@ -54,7 +56,8 @@ class GrowthBound:
         _, self.s, self.e, self.w, self._sw, self._w_max = kept
         self.n_T, self.f = n_T, f
         u0 = u0_full if stepper.all_free else u0_full[f]
-        self.sqrt_E = float(np.sqrt(0.5 * np.sum(self.e * u0**2))) if np.any(u0) else 0.0
+        at_rest = not np.any(u0) if at_rest is None else at_rest
+        self.sqrt_E = 0.0 if at_rest else float(np.sqrt(0.5 * np.sum(self.e * u0**2)))
         self.rate: float | None = None
         c = stepper.c
         self.g = float(np.abs(u0_full[c]).max()) if len(c) else 0.0
@@ -128,14 +131,14 @@ class StepGuard:
     """
 
     def __init__(self, system: FirstOrderSystem, stepper: GS4Stepper, u0_full: np.ndarray,
-                 growth_limit: float | np.ndarray | str = "auto"):
-        """Prepare from the arguments (see the class docstring)."""
+                 growth_limit: float | np.ndarray | str = "auto", at_rest: bool | None = None):
+        """Prepare from the arguments (see the class docstring; at_rest: `GrowthBound`'s)."""
         auto = isinstance(growth_limit, str)
         if auto and growth_limit != "auto":
             raise ValueError(f"growth_limit must be 'auto', a number or an array, "
                              f"got {growth_limit!r}")
         self.f, self.n_T = stepper.f, system.n_T
-        self.bound = GrowthBound(system, stepper, u0_full) if auto else None
+        self.bound = GrowthBound(system, stepper, u0_full, at_rest) if auto else None
         self.fixed = None if auto else np.broadcast_to(
             np.asarray(growth_limit, dtype=float), (len(self.f),))
         self.rate_w = (self.bound.rate_weights() if self.bound is not None

@@ -19,64 +19,21 @@ from __future__ import annotations
 import copy
 import time as _time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from cfcore import csr, step_loop
+from cfcore import csr, march_start, step_loop
 from cfcore import step_kernels as kern
 from cfcore.divergence import DivergenceError, GrowthBound, StepGuard  # noqa: F401
 from cfcore.gs4 import GS4FirstOrder
+from cfcore.linear_system import LinearSystem  # noqa: F401  (its home before)
 from cfcore.linsolve import as_slice, factorise
-from cfcore.material import Material
 from cfcore.protocols import FirstOrderSystem
 from cfcore.recorder import Recorder, output_set
-from cfcore.system import Constraint, Load
-
-
-@dataclass(frozen=True)
-class LinearSystem:
-    """A plain first-order system M u' + K u = load(t) for the stepper (a `FirstOrderSystem`
-    whose every unknown counts as a temperature; energy 1^T M u, power 1^T F)."""
-
-    M: sp.spmatrix
-    K: sp.spmatrix
-    load: Load
-    constraint: Constraint = field(default_factory=Constraint.none)
-    flux_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    material: Material | None = None
-    notes: tuple[str, ...] = ()
-
-    @property
-    def n_T(self) -> int:
-        """Every unknown counts as a temperature."""
-        return int(self.M.shape[0])
-
-    def temperature(self, u: np.ndarray) -> np.ndarray:
-        """The state itself."""
-        return u
-
-    def total_flux(self, u: np.ndarray) -> np.ndarray:
-        """The entries at `flux_dofs`."""
-        return u[..., self.flux_dofs]
-
-    def stored_energy(self, u: np.ndarray) -> float:
-        """1^T M u."""
-        return float(np.sum(self.M @ u))
-
-    def power(self, t: float) -> float:
-        """1^T F(t)."""
-        return float(np.sum(self.load(t)))
-
-    def power_of_load(self, F: np.ndarray, t: float) -> float:
-        """1^T F of an evaluated load."""
-        return float(np.sum(F))
-
-    def power_of_loads(self, F: np.ndarray) -> np.ndarray:
-        """1^T F of each row of F."""
-        return np.sum(F, axis=1)
+from cfcore.system import Constraint
 
 
 @dataclass
@@ -188,6 +145,8 @@ class GS4Stepper:
         self.solve = factorise(A, self._local, method=self._solver, steps=self._steps,
                                like=like)
         self.last_g = np.zeros(0)
+        self._last_load: np.ndarray | None = None
+        self._load_of: Callable[[], np.ndarray] | None = None
         self._fused: bool | None = None
 
     def with_dt(self, dt: float) -> GS4Stepper:
@@ -203,6 +162,24 @@ class GS4Stepper:
         new._factorise(self.solve)
         new.setup_time = _time.perf_counter() - t0
         return new
+
+    @property
+    def last_load(self) -> np.ndarray:
+        """The full F of the last load evaluated (made on first read where a chunk of sparse
+        loads left it as entries, `pend_load`)."""
+        if self._load_of is not None:
+            self._last_load, self._load_of = self._load_of(), None
+        assert self._last_load is not None, "no load evaluated yet"
+        return self._last_load
+
+    @last_load.setter
+    def last_load(self, F: np.ndarray) -> None:
+        self._last_load, self._load_of = F, None
+
+    def pend_load(self, make: Callable[[], np.ndarray]) -> None:
+        """`last_load` to be made by make() when read (a dense row nobody may read: 0.1 ms
+        a run at 1e5 unknowns, measured)."""
+        self._load_of = make
 
     def reduced_load(self, t: float) -> np.ndarray:
         """R(t) = F_f - M_fc g'(t) - K_fc g(t); the full F(t) is kept as `last_load`."""
@@ -256,11 +233,13 @@ class GS4Stepper:
         u[cols] = spla.spsolve(K_a[:, cols].tocsc(), R0[self.alg] - K_a @ u)
         return u
 
-    def initial_rate(self, u_f: np.ndarray, R0: np.ndarray, R_dot: np.ndarray) -> np.ndarray:
-        """v0 from M_ff v0 = R0 - K_ff u0 (differential rows), K_a v0 = R'_a (algebraic)."""
+    def initial_rate(self, u_f: np.ndarray, R0: np.ndarray, R_dot: np.ndarray,
+                     at_rest: bool | None = None) -> np.ndarray:
+        """v0 from M_ff v0 = R0 - K_ff u0 (differential rows), K_a v0 = R'_a (algebraic);
+        at_rest: whether u_f is zero, when known."""
         # a state at rest (T0 = 0 everywhere) has K u0 = 0: the product was 10 of the
         # 46 ms a 1e6-particle march spends before its first step (measured)
-        at_rest = not np.any(u_f)
+        at_rest = not np.any(u_f) if at_rest is None else at_rest
         if at_rest and len(self.alg) == 0 and self.M_diag is not None:
             return R0 / self.M_diag  # a new array, no copy of R0 first
         rhs = np.array(R0, dtype=float) if at_rest else R0 - self.K_ff @ u_f
@@ -300,33 +279,6 @@ def injected_energy(power: np.ndarray, scheme: GS4FirstOrder, dt: float) -> np.n
     return E
 
 
-def _initial_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray, t0: float,
-                   dt: float, start: str):
-    """(u_full, u, v, R0, F0) at t0: the full state with the essential values imposed, the
-    free values u and rates v (M v0 = R0 - K u0 for start "consistent", v0 = 0 for "zero"),
-    the reduced load R0 and the full load F0; `stepper.last_g` holds g(t0) on return."""
-    n, c = stepper.n, stepper.c
-    u0 = np.asarray(u0, dtype=float)
-    u_full = u0.copy() if u0.shape == (n,) else np.concatenate([u0, np.zeros(n - len(u0))])
-    if len(c):
-        u_full[c] = system.constraint.values(t0)
-    R = stepper.reduced_load(t0)
-    F0, g0 = stepper.last_load, stepper.last_g
-    u = u_full.copy() if stepper.all_free else u_full[stepper.f]  # no gather of every dof
-    if start == "consistent":
-        u = stepper.consistent_algebraic(u, R)
-        h = 1e-7 * max(dt, 1e-300)
-        R_dot = (stepper.reduced_load(t0 + h) - R) / h if len(stepper.alg) else R
-        v = stepper.initial_rate(u, R, R_dot)
-        stepper.last_g, stepper.last_load = g0, F0
-    else:
-        v = np.zeros_like(u)
-    # u and v are new arrays (a copy or gather of u_full, the rate's solve), which the steps
-    # update in place: copying them again was 4 of ~30 vector passes a 10-step march makes
-    # outside its steps (3e5 unknowns, measured)
-    return u_full, u, v, R, F0
-
-
 def integrate(
     system: FirstOrderSystem,
     scheme: GS4FirstOrder,
@@ -354,17 +306,27 @@ def integrate(
     stepper = stepper or GS4Stepper(system, scheme, dt, steps=steps)
     wall0 = _time.perf_counter()
     keep = output_set(steps, output_steps)
-    u_full, u, v, R, F0 = _initial_state(stepper, system, u0, t0, dt, start)
+    hooks = observe is not None or on_step is not None
+    loop = step_loop.CompiledLoop(stepper, system) if step_loop.applies(stepper, hooks) \
+        else None
+    u_full, u, at_rest = march_start.free_state(stepper, system, u0, t0)
+    guard = StepGuard(system, stepper, u if u_full is None else u_full, growth_limit, at_rest)
     rec = Recorder(stepper, steps, keep, u_full, probe_matrix, observe)
     power = np.zeros(steps + 1)
-    power[0] = system.power_of_load(F0, t0)
-    rec.record(0, t0, u, stepper.last_g)
-    guard = StepGuard(system, stepper, u_full, growth_limit)
-    rate = kern.weighted_abs_sum(guard.rate_w, R)
-    if step_loop.applies(stepper, observe is not None or on_step is not None):
-        step_loop.CompiledLoop(stepper, system, rec, guard).run(u, v, R, rate, t0, dt, steps,
-                                                                power)
+    R: np.ndarray | None
+    if loop is not None and loop.sparse is not None:  # t0's load: the first chunk's row
+        E = loop.start(t0, dt, steps, rec, power)
+        v, rate = march_start.sparse_start(loop, u, at_rest, E, start, guard.rate_w)
+        R = None
     else:
+        u, v, R, F0 = march_start.dense_start(stepper, u, t0, dt, start, at_rest)
+        power[0] = system.power_of_load(F0, t0)
+        rate = kern.weighted_abs_sum(guard.rate_w, R)
+    rec.record(0, t0, u, stepper.last_g)
+    if loop is not None:
+        loop.run(rec, guard, u, v, R, rate, t0, dt, steps, power)
+    else:
+        assert R is not None
         step_loop.python_loop(stepper, system, rec, guard, (u, v, R, rate), t0, steps,
                               power, on_step)
     wall = _time.perf_counter() - wall0

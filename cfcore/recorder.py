@@ -67,13 +67,20 @@ def output_set(steps: int, output_steps: Sequence[int] | None) -> set[int]:
 
 
 class Recorder:
-    """The states at `keep`, the probe rows P u_k, and the `observe(k, t, u)` hook."""
+    """The states at `keep`, the probe rows P u_k, and the `observe(k, t, u)` hook.
 
-    def __init__(self, stepper: GS4Stepper, steps: int, keep: set[int], u_full: np.ndarray,
-                 probe_matrix: sp.spmatrix | None = None,
+    The states go straight into their rows (one pass each; the full-state buffer, its copy
+    and the list's stacking were three at 1e5 unknowns, measured); where every dof is free
+    the last step's state is the march's own array, handed over (nothing steps it after).
+    """
+
+    def __init__(self, stepper: GS4Stepper, steps: int, keep: set[int],
+                 u_full: np.ndarray | None = None, probe_matrix: sp.spmatrix | None = None,
                  observe: Callable[[int, float, np.ndarray], None] | None = None):
-        """Prepare from the arguments (see the class docstring)."""
+        """Prepare from the arguments (see the class docstring); u_full: a buffer for the
+        full state (made when needed where None)."""
         self.f, self.c = stepper.f, stepper.c
+        self.steps, self.n = steps, stepper.n
         # every dof free: a slice (the scatter by index was 0.45 of a 0.6 ms output step at
         # 3e5 unknowns, the slice copy 0.16, measured)
         self._f_at: slice | np.ndarray = slice(0, len(self.f)) if not len(self.c) else self.f
@@ -82,7 +89,8 @@ class Recorder:
         self.n_probe = 0 if probe_matrix is None else probe_matrix.shape[0]
         self.probes = np.zeros((steps + 1, self.n_probe))
         self.out_t: list[float] = []
-        self.out_u: list[np.ndarray] = []
+        self.out_u: list[np.ndarray] = []  # one state, or the rows of `_rows`
+        self._rows = np.empty((len(keep), self.n)) if len(keep) > 1 else None
         self.probe_c = False
         if self.n_probe:  # probes of the free dofs plus the constrained values
             self.P_f, self.P_c = probe_split(stepper, probe_matrix)
@@ -101,16 +109,38 @@ class Recorder:
 
     def record_state(self, k: int, t: float, u_f: np.ndarray, g: np.ndarray) -> None:
         """The full state at step k, kept if k is an output step and passed to `observe`."""
-        if k not in self.keep and self.observe is None:
+        kept = k in self.keep
+        if not kept and self.observe is None:
             return
-        self.u_full[self._f_at] = u_f
+        if self.observe is not None or not kept:
+            if self.u_full is None:
+                self.u_full = np.empty(self.n)
+            full = self._assemble(self.u_full, u_f, g)
+            if kept:
+                self._keep(t, full, copy=True)
+            self.observe(k, t, full)  # type: ignore[misc]
+            return
+        if self._rows is not None:  # several outputs: into the next row
+            self._keep(t, self._assemble(self._rows[len(self.out_u)], u_f, g), copy=False)
+        elif k == self.steps and not len(self.c):  # the last step: the march's own array
+            self._keep(t, u_f, copy=False)
+        else:
+            self._keep(t, self._assemble(np.empty(self.n), u_f, g), copy=False)
+
+    def _assemble(self, out: np.ndarray, u_f: np.ndarray, g: np.ndarray) -> np.ndarray:
+        out[self._f_at] = u_f
         if len(self.c):
-            self.u_full[self.c] = g
-        if k in self.keep:
-            self.out_t.append(t)
-            self.out_u.append(self.u_full.copy())
-        if self.observe is not None:
-            self.observe(k, t, self.u_full)
+            out[self.c] = g
+        return out
+
+    def _keep(self, t: float, full: np.ndarray, copy: bool) -> None:
+        if copy and self._rows is not None:
+            self._rows[len(self.out_u)] = full
+            full = self._rows[len(self.out_u)]
+        elif copy:
+            full = full.copy()
+        self.out_t.append(t)
+        self.out_u.append(full)
 
     def next_output(self, k: int, steps: int) -> int:
         """The first output step at or after k (steps if none)."""
@@ -122,5 +152,9 @@ class Recorder:
         return np.array(self.out_t)
 
     def states(self) -> np.ndarray:
-        """The kept states, one row per output time."""
-        return np.array(self.out_u).reshape(len(self.out_u), len(self.u_full))
+        """The kept states, one row per output time (no copy: the rows or the one state)."""
+        if self._rows is not None:
+            return self._rows[:len(self.out_u)]
+        if self.out_u:
+            return self.out_u[0].reshape(1, self.n)
+        return np.empty((0, self.n))

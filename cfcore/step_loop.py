@@ -27,6 +27,7 @@ and their powers were ~1.4 of a ~10 us step at 1601 Cattaneo unknowns, measured)
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -70,13 +71,13 @@ def compiled_solve(stepper: GS4Stepper) -> bool:
 class CompiledLoop:
     """Chunks of compiled steps between output steps (module docstring)."""
 
-    def __init__(self, stepper: GS4Stepper, system: FirstOrderSystem, recorder: Recorder,
-                 guard: StepGuard):
-        """Prepare from the arguments (see the class docstring)."""
-        self.st, self.system, self.rec, self.guard = stepper, system, recorder, guard
+    def __init__(self, stepper: GS4Stepper, system: FirstOrderSystem):
+        """Prepare from the arguments (see the class docstring); the parts are kept on the
+        stepper by the functions that make them (`lattice_step.of`, `sparse_loads.prepare`,
+        ...): an operator's and the loads' preparation, not a run's."""
+        self.st, self.system = stepper, system
         inner = stepper.solve.inner
         self.parts: BandedSolve | None = inner if isinstance(inner, BandedSolve) else None
-        self.probe_parts = self._probe_parts(recorder)
         self.lattice = lattice_step.of(stepper) if self.parts is None else None
         # loads as entries for the lattice step and the folded step around a solve
         folded = self.parts is None and stepper._packed.folded
@@ -85,24 +86,37 @@ class CompiledLoop:
         self.flux = lattice_flux.of(stepper) if self.sparse is not None and folded else None
         self.cg = cg_step.of(stepper) if self.parts is None and not self.lattice else None
         if self.sparse is not None:
-            base = self.sparse.base
-            self.base_rate = kern.weighted_abs_sum(guard.rate_w, base)
-            self.base_T = bool(np.any(base[:self.sparse.n_T] != 0.0))
-            self.base_q = bool(np.any(base[self.sparse.n_T:] != 0.0))
             parts = stepper.solve.kernel_parts()
             assert parts is not None  # a fused step has them
             self.inv_perm = _inverse_perm(stepper._packed, parts.perm)
         self.buf: list[np.ndarray] = []  # the full loads of a chunk, reused
         self.Rs = np.empty((0, len(stepper.f)))
         self.one: tuple | None = None  # a chunk's constant loads (`run`)
+        self.first: tuple | None = None  # (end, entries) of the first chunk (`start`)
+        self.rec: Recorder | None = None  # the run's (`run`)
+        self.guard: StepGuard | None = None
+
+    def start(self, t0: float, dt: float, steps: int, rec: Recorder, power: np.ndarray):
+        """The first chunk's entries, t0's row first, kept for `run` (one source evaluation
+        for the start and the chunk); P(t0) .. into power[0:]; `last_load` F(t0)."""
+        sparse = self.sparse
+        assert sparse is not None
+        end = min(rec.next_output(1, steps), SPARSE_CHUNK)
+        E = sparse.chunk(t0, dt, 1, end, power, first=True)
+        self.first = (end, E)
+        self.st.pend_load(partial(sparse.dense, E[0], E[1], E[2], 0))
+        return E
 
     @staticmethod
     def _probe_parts(rec: Recorder) -> tuple:
         return _NO_PROBES if rec.parts is None else rec.parts
 
-    def run(self, u: np.ndarray, v: np.ndarray, R: np.ndarray, rate: float, t0: float,
-            dt: float, steps: int, power: np.ndarray) -> None:
-        """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0)."""
+    def run(self, rec: Recorder, guard: StepGuard, u: np.ndarray, v: np.ndarray,
+            R: np.ndarray | None, rate: float, t0: float, dt: float, steps: int,
+            power: np.ndarray) -> None:
+        """March steps 1..steps in place on u, v (R, rate: the load and its rate at t0; R
+        None with sparse loads, whose first chunk `start` evaluated)."""
+        self.rec, self.guard, self.probe_parts = rec, guard, self._probe_parts(rec)
         k = 1
         nf = len(u)
         cap = _cap(nf + 1, PY_CHUNK[0]) if self.sparse is None else SPARSE_CHUNK
@@ -114,7 +128,7 @@ class CompiledLoop:
             end = min(self.rec.next_output(k, steps), k + max(cap, wide) - 1)
             self.one = load_batch.constant_rows(self.st, t0 + (k + np.arange(end - k + 1)) * dt
                                                 ) if wide else None
-            if self.one is None or not np.array_equal(self.one[0][0], R):
+            if self.one is None or R is None or not np.array_equal(self.one[0][0], R):
                 self.one, end = None, min(end, k + cap - 1)  # the dense rows of a chunk
             R, rate = self._chunk(u, v, R, rate, t0, dt, k, end, state, power)
             k = end + 1
@@ -127,6 +141,7 @@ class CompiledLoop:
             self.st.last_g, self.st.last_load = one[1][-1], one[3]
             power[k:end + 1] = one[2]
             return one[0], one[1]
+        assert R is not None
         if self.Rs.shape[0] < m + 1:  # one buffer for all chunks (fresh pages cost faults)
             self.Rs = np.empty((m + 1, len(R)))
         Rs = self.Rs[:m + 1]
@@ -138,27 +153,29 @@ class CompiledLoop:
     def _steps(self, j, u, v, loads, G, state, rates, big, probes) -> int:
         """The compiled steps j.. of a chunk (`cfcore.step_chunks`); loads: the dense rows
         Rs, or the entries E of the sparse loads."""
+        assert self.guard is not None
         p, b, w, pp = self.st._packed, self.parts, self.guard.rate_w, self.probe_parts
         if self.sparse is not None:
-            base = self.sparse.base
+            sl = self.sparse
+            base, base_rate, base_q, base_T = sl.base, sl.base_rate(w), sl.base_q, sl.base_T
             if self.lattice is not None:
-                return chunks.lattice_sparse_chunk(p, self.lattice, base, self.base_rate,
+                return chunks.lattice_sparse_chunk(p, self.lattice, base, base_rate,
                                                    loads, u, v, G, w, state, rates, big, pp,
                                                    probes, j)
             flux = self.flux
             if flux is not None and flux.solve is None and self.cg is not None:
                 return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp,
-                                     probes, j, (base, self.base_q, self.base_rate,
-                                                 self.inv_perm, self.base_T), flux)
+                                     probes, j, (base, base_q, base_rate,
+                                                 self.inv_perm, base_T), flux)
             if flux is not None and flux.solve is not None:
-                return chunks.lattice_flux_chunk(p, self.flux, base, self.base_T,
-                                                 self.base_q, self.base_rate, loads, u, v, G,
+                return chunks.lattice_flux_chunk(p, self.flux, base, base_T,
+                                                 base_q, base_rate, loads, u, v, G,
                                                  w, state, rates, big, pp, probes, j)
             if self.cg is not None:  # the CG compiled in too (`cfcore.cg_step`)
                 return cg_step.chunk(self.cg, p, u, v, loads, G, w, state, rates, big, pp,
-                                     probes, j, (base, self.base_q, self.base_rate,
-                                                 self.inv_perm, self.base_T))
-            return chunks.folded_sparse_chunk(p, base, self.base_q, self.base_rate,
+                                     probes, j, (base, base_q, base_rate,
+                                                 self.inv_perm, base_T))
+            return chunks.folded_sparse_chunk(p, base, base_q, base_rate,
                                               self.inv_perm, loads, u, v, G, w, state, rates,
                                               big, pp, probes, j)
         if self.lattice is not None:
@@ -173,10 +190,13 @@ class CompiledLoop:
                                   u, v, loads, G, w, p.scal, state, rates, big, pp, probes, j)
 
     def _chunk(self, u, v, R, rate, t0, dt, k, end, state, power):
+        assert self.rec is not None and self.guard is not None
         m = end - k + 1
         sparse = self.sparse
         if sparse is not None:
-            E = sparse.chunk(t0, dt, k, end, power)
+            first, self.first = self.first, None
+            E = first[1] if first is not None and k == 1 and first[0] == end \
+                else sparse.chunk(t0, dt, k, end, power)
             G = np.zeros((m, 0))
 
             def row(i: int) -> np.ndarray:
@@ -204,9 +224,9 @@ class CompiledLoop:
         self.rec.record_state(end, t0 + end * dt, u, G[m - 1])
         if sparse is None:
             return row(m).copy(), float(rates[m])
-        last = row(m)  # a new array
-        self.st.last_g, self.st.last_load = G[m - 1], last
-        return last, float(rates[m])
+        self.st.last_g = G[m - 1]  # F(t_end) made when read: nobody in the loop does
+        self.st.pend_load(partial(sparse.dense, E[0], E[1], E[2], m))
+        return R, float(rates[m])
 
 
 def chunk_loads(st: GS4Stepper, system: FirstOrderSystem, t0: float, dt: float, k: int,

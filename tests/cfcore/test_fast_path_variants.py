@@ -86,8 +86,8 @@ def test_a_sparse_load_one_step_late_is_seen(monkeypatch):
     ref, _ = _march(case, "lattice")
     chunk = sparse_loads.SparseLoads.chunk
 
-    def late(self, t0, dt, k, end, power):
-        return chunk(self, t0 - dt, dt, k, end, power)
+    def late(self, t0, dt, k, end, power, **kw):
+        return chunk(self, t0 - dt, dt, k, end, power, **kw)
 
     monkeypatch.setattr(sparse_loads.SparseLoads, "chunk", late)
     fast, _ = _march(case, "lattice")
