@@ -39,9 +39,11 @@ def free_state(stepper: GS4Stepper, system: FirstOrderSystem, u0: np.ndarray,
     separate test was 65 of a ~100 us copy at 1e5 unknowns, measured)."""
     n = stepper.n
     u0 = np.asarray(u0, dtype=float)
+    if u0.ndim != 1 or len(u0) > n:
+        raise ValueError(f"u0 must hold at most the {n} unknowns, got shape {u0.shape}")
     if stepper.all_free:
         u = np.empty(n) if u0.shape == (n,) else np.zeros(n)
-        if AVAILABLE and u0.ndim == 1:
+        if AVAILABLE:
             return None, u, not _copy_nonzero(u0, u[:len(u0)])
         u[:len(u0)] = u0
         return None, u, not np.any(u)

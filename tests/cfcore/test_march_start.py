@@ -208,3 +208,13 @@ def test_free_state_copies_and_tests_for_zero(compiled, monkeypatch):
         assert u_full is None and at_rest == rest and u.shape == (st.n,)
         assert u is not u0 and np.array_equal(u[:len(u0)], u0, equal_nan=True)
         assert not np.any(u[len(u0):])
+
+
+def test_free_state_refuses_too_many_values():
+    """u0 longer than the unknowns (or not a vector) is refused before the compiled copy."""
+    sc = SCENES["square path 2D"]()
+    d, system, scheme = _setup(sc)
+    st = _stepper(sc, system, scheme)
+    for bad in (np.zeros(st.n + 1), np.zeros((2, st.n))):
+        with pytest.raises(ValueError, match="u0 must hold"):
+            march_start.free_state(st, system, bad, 0.0)
