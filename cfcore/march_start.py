@@ -13,8 +13,8 @@ source at t0 (0.85 of the 3 ms a 10-step march of 1e5 unknowns spent outside its
 
     v0_i = F_0i / M_i  (F_0 / M kept with the loads),   v0_i = (F_0i + S_0i) / M_i on S_0,
 
-the entries of a row being distinct points (`cfcore.source_batch`): the values of the dense
-division, bitwise.
+the entries of a row being distinct points (`cfcore.source_batch`; tested): the dense
+division's values to round-off (the entries' own, tests/cfcore/test_march_start.py).
 """
 
 from __future__ import annotations
