@@ -53,7 +53,7 @@ def convergence_plot(study: dict, path: Path) -> Path:
         if p:
             ax.loglog(x, e[0] * (x / x[0]) ** p, "k--", lw=0.8, label=f"slope {p}")
     _ticks_at(ax, x)
-    ax.set_xlabel("dt" if x_key == "dt" else "h")
+    ax.set_xlabel("dt [s]" if x_key == "dt" else "h [m]")
     ax.set_ylabel(study.get("norm", "error"))
     ax.set_title(study["name"], fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
@@ -62,16 +62,20 @@ def convergence_plot(study: dict, path: Path) -> Path:
 
 
 def work_precision_plot(series: dict[str, Sequence[tuple[float, float]]], title: str,
-                        path: Path) -> Path:
-    """Error against wall time, one line per method: {label: [(wall_time, error), ...]}."""
+                        path: Path, ylabel: str = "error", ladder: bool = False) -> Path:
+    """Error against wall time, one line per method: {label: [(wall_time, error), ...]},
+    joined in wall-time order, or in the given (refinement) order when `ladder`: sorted by
+    time, a ladder whose times are not monotone (a few ms, noisy) drew its errors as a
+    zigzag, an error that seemed to rise with the refinement."""
     fig, ax = plt.subplots(figsize=(5.2, 4.0))
     for label, pts in series.items():
-        pts = sorted((w, e) for w, e in pts if e and e > 0 and w > 0)
+        pts = [(w, e) for w, e in pts if e and e > 0 and w > 0]
+        pts = pts if ladder else sorted(pts)
         if pts:
             w, e = zip(*pts)
             ax.loglog(w, e, "o-", label=label)
     ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("error")
+    ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)

@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import tempfile
+from collections import Counter
 from pathlib import Path
 
 from reports import pyvista_snapshots
@@ -159,20 +160,41 @@ def _studies(doc: _Doc, results: dict) -> None:
             doc.figure(path, s["name"])
 
 
-def _work_precision(doc: _Doc, results: dict) -> None:
+def work_precision_series(studies: list[dict]) -> dict[str, dict[str, list]]:
+    """{scene: {label: [(wall_time, error) per run, in the study's ladder order]}} of the
+    space and time studies; two studies with the same solver, formulation, integrator and
+    kind (carey-tsai's Crank-Nicolson at dt 1.25e-4 and 1e-3) are told apart by their
+    fixed dt (space) or resolution (time): one label had kept only the last of them."""
+    curves = [(s, " ".join(str(x) for x in (s["solver"], s.get("formulation") or "",
+                                            s.get("integrator") or "", s["kind"]) if x))
+              for s in studies if s["kind"] in ("space", "time")]
+    count = Counter((s["scene"], label) for s, label in curves)
     by_scene: dict[str, dict[str, list]] = {}
-    for s in results.get("studies", []):
-        if s["kind"] not in ("space", "time"):
-            continue
-        label = " ".join(str(x) for x in (s["solver"], s.get("formulation") or "",
-                                          s.get("integrator") or "", s["kind"]) if x)
-        pts = [(r["wall_time"], r["error"]) for r in s["runs"] if r["error"]]
-        by_scene.setdefault(s["scene"], {})[label] = pts
+    for s, label in curves:
+        if count[s["scene"], label] > 1:
+            label += _fixed(s)
+        by_scene.setdefault(s["scene"], {})[label] = [(r["wall_time"], r["error"])
+                                                       for r in s["runs"] if r["error"]]
+    return by_scene
+
+
+def _fixed(study: dict) -> str:
+    """What a space study holds fixed (its dt) or a time study (its resolution)."""
+    if study["kind"] == "time":
+        return f" at resolution {(study.get('resolutions') or ['-'])[0]}"
+    return f" at dt {fmt((study.get('dts') or [None])[0])}"
+
+
+def _work_precision(doc: _Doc, results: dict) -> None:
+    by_scene = work_precision_series(results.get("studies", []))
     if not by_scene:
         return
+    norms = {s["scene"]: s["norm"] for s in results.get("studies", [])
+             if s["kind"] in ("space", "time")}
     doc.section("Work-precision (error against wall time)")
     for scene, series in by_scene.items():
-        path = work_precision_plot(series, scene, doc.fig_dir / f"wp-{_slug(scene)}.png")
+        path = work_precision_plot(series, scene, doc.fig_dir / f"wp-{_slug(scene)}.png",
+                                   ylabel=f"{norms[scene]} error", ladder=True)
         doc.figure(path, f"work-precision {scene}")
 
 

@@ -162,3 +162,27 @@ def test_an_order_at_round_off_is_shown_not_applicable(tmp_path):
     assert f"Observed order {note}." in md
     assert "| demo space | erf-bar | mps | relative_l2 | 2 |" in md, md[:2000]
     assert (tmp_path / "figures" / "conv-flat-space.png").exists()
+
+
+def test_work_precision_keeps_two_studies_that_differ_only_in_dt():
+    """carey-tsai's Crank-Nicolson space studies at dt 1.25e-4 and 1e-3 share solver,
+    formulation, integrator and kind: both curves are drawn, each named by its dt, in the
+    ladder's order (one label had kept the second only)."""
+    from reports.report import work_precision_series
+
+    def study(dt, errors, walls):
+        runs = [{"resolution": r, "wall_time": w, "error": e}
+                for r, e, w in zip((100, 200, 400), errors, walls)]
+        return {"name": f"ct {dt}", "scene": "carey-tsai", "solver": "mps", "kind": "space",
+                "formulation": "collocated", "integrator": "crank-nicolson", "dts": [dt],
+                "runs": runs}
+
+    fine = study(1.25e-4, (3.5e-2, 2.5e-2, 1.87e-2), (0.07, 0.06, 0.11))
+    thesis = study(1e-3, (3.5e-2, 2.5e-2, 1.93e-2), (0.016, 0.018, 0.023))
+    gear = dict(fine, integrator="gear", name="gear")
+    series = work_precision_series([fine, thesis, gear])["carey-tsai"]
+    assert set(series) == {"mps collocated crank-nicolson space at dt 1.250e-04",
+                           "mps collocated crank-nicolson space at dt 0.001",
+                           "mps collocated gear space"}, series
+    ladder = series["mps collocated crank-nicolson space at dt 1.250e-04"]
+    assert [e for _, e in ladder] == [3.5e-2, 2.5e-2, 1.87e-2], ladder

@@ -30,6 +30,7 @@ from verification.studies.mms_regions_variable import (
 from verification.studies.mms_study import execute_mms
 from verification.studies.variable_cf_study import execute_variable_cf
 from verification.studies.variable_study import execute_variable
+from verification.studies.warm_timing import timed_warm
 
 PACKAGES = ("cfcore", "mps", "fem_reference", "verification")
 
@@ -136,8 +137,9 @@ def _simplex_cells(cells: list, dim: int) -> np.ndarray:
 
 
 def _cached_execute(spec: RunSpec, cache: str, key: str) -> dict:
-    """Worker: run, then store fields and numbers (numbers last: their presence = done)."""
-    numbers, fields = execute(spec)
+    """Worker: run (again when the first run paid numba's compilation, `timed_warm`), then
+    store fields and numbers (numbers last: their presence = done)."""
+    numbers, fields = timed_warm(lambda: execute(spec))
     cache_dir = Path(cache)
     atomic_write(cache_dir / f"{key}.npz", lambda p: np.savez_compressed(p, **fields))
     write_json_atomic(cache_dir / f"{key}.json", numbers, indent=None)
