@@ -62,7 +62,8 @@ def convergence_plot(study: dict, path: Path) -> Path:
 
 
 def work_precision_plot(series: dict[str, Sequence[tuple[float, float]]], title: str,
-                        path: Path, ylabel: str = "error", ladder: bool = False) -> Path:
+                        path: Path, ylabel: str = "error", ladder: bool = False,
+                        xlabel: str = "wall time [s]") -> Path:
     """Error against wall time, one line per method: {label: [(wall_time, error), ...]},
     joined in wall-time order, or in the given (refinement) order when `ladder`: sorted by
     time, a ladder whose times are not monotone (a few ms, noisy) drew its errors as a
@@ -74,7 +75,7 @@ def work_precision_plot(series: dict[str, Sequence[tuple[float, float]]], title:
         if pts:
             w, e = zip(*pts)
             ax.loglog(w, e, "o-", label=label)
-    ax.set_xlabel("wall time [s]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
@@ -84,16 +85,27 @@ def work_precision_plot(series: dict[str, Sequence[tuple[float, float]]], title:
 
 def spectral_radius_plot(curves: dict[str, tuple[Sequence[float], Sequence[float]]],
                          path: Path) -> Path:
-    """Spectral radius of the amplification matrix against Omega = lambda dt, per preset."""
+    """Spectral radius of the amplification matrix against Omega = lambda dt, per preset;
+    each preset its own colour and line style (`distinct_styles`)."""
+    styles = distinct_styles(list(curves))
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
     for label, (omega, rho) in curves.items():
-        ax.semilogx(omega, rho, label=label)
+        ax.semilogx(omega, rho, label=label, **styles[label])
     ax.set_xlabel("Ω = λ Δt")
     ax.set_ylabel("spectral radius")
     ax.set_ylim(-0.02, 1.05)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     return _save(fig, path)
+
+
+def distinct_styles(labels: Sequence[str]) -> dict[str, dict]:
+    """A different (colour, line style) pair per label: with the default ten-colour cycle
+    the report's 20 GS4 presets shared colours (gear and v0-da(0.8) both orange)."""
+    cmap = plt.get_cmap("tab10")
+    dashes = ("-", "--", ":", "-.")
+    return {label: {"color": cmap(i % 10), "linestyle": dashes[(i // 10) % len(dashes)]}
+            for i, label in enumerate(labels)}
 
 
 # line style per solver, colour per curve family (the label after the solver: "t=1",

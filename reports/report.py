@@ -303,9 +303,16 @@ def _bench(doc: _Doc, results: dict) -> None:
     doc.table(["measure", "value"], [[k, v] for k, v in bench["headline"].items()])
     doc.md.append("```\n" + bench["text"] + "\n```\n")
     doc.html[-1][1].append(f"<pre>{escape(bench['text'])}</pre>")
+    if bench.get("ivp_curves"):  # verification/bench/ivp.py: what the curves measure
+        doc.text("GS4 against scipy solve_ivp: error of T at the final time against the exact "
+                 "solution (relative L2; relative L1 for carey-tsai's front), so space and "
+                 "time error both count; integration CPU time on one thread; one curve per "
+                 "method and resolution, in its dt or tolerance order.")
     for scene, series in bench.get("ivp_curves", {}).items():
-        path = work_precision_plot(series, f"{scene}: GS4 vs scipy solve_ivp (time error)",
-                                   doc.fig_dir / f"ivp-{_slug(scene)}.png")
+        path = work_precision_plot(series, f"{scene}: GS4 vs scipy solve_ivp",
+                                   doc.fig_dir / f"ivp-{_slug(scene)}.png",
+                                   ylabel="error against the exact solution", ladder=True,
+                                   xlabel="CPU time, one thread [s]")
         doc.figure(path, f"GS4 vs solve_ivp {scene}")
     from reports.bench_figures import time_to_error_section
 

@@ -126,3 +126,13 @@ def test_convergence_axis_labelled_at_the_refinement(tmp_path):
     assert labels == ["0.00625", "0.0125", "0.025", "0.05"], labels
     real_close(captured["fig"])
 
+
+
+def test_every_gs4_preset_curve_has_its_own_style():
+    """The spectral-radius figure's 20 presets: 20 different (colour, line style) pairs."""
+    from reports.figures import distinct_styles
+
+    labels = [f"preset {i}" for i in range(20)]
+    styles = distinct_styles(labels)
+    pairs = {(s["color"], s["linestyle"]) for s in styles.values()}
+    assert len(pairs) == len(labels), f"{len(pairs)} styles for {len(labels)} curves"

@@ -51,3 +51,19 @@ def test_successive_differences_use_injection(tmp_path, dim):
     order = np.log(e[0] / e[1]) / np.log(2.0)
     assert runs[-1]["error"] is None
     assert abs(order - 2.0) < 0.05, f"order {order:.4f} from differences {e}"
+
+
+def test_ivp_curves_one_line_per_method_and_resolution():
+    """The bench's GS4 dt sweep at 200 and 400 divisions gives two curves, each in sweep
+    order; a case at one resolution keeps the plain label."""
+    from verification.studies.runner import ivp_curves
+
+    runs = [{"method": "GS4 gear", "res": res, "dt": dt, "wall_s": w, "error": e}
+            for res, (dt, w, e) in [(200, (2e-5, 4.5e-4, 2.8e-4)), (200, (1e-5, 4.6e-4, 6e-5)),
+                                    (400, (2e-5, 5.8e-4, 2.9e-4)), (400, (1e-5, 8e-4, 7e-5))]]
+    runs.append({"method": "BDF", "tol": 1e-3, "res": 200, "wall_s": 7e-3, "error": 3e-4})
+    curves = ivp_curves({"erf-bar": {"runs": runs}, "one": {"runs": runs[:2]}})
+    assert curves["erf-bar"] == {"GS4 gear (dt sweep, 200)": [(4.5e-4, 2.8e-4), (4.6e-4, 6e-5)],
+                                 "GS4 gear (dt sweep, 400)": [(5.8e-4, 2.9e-4), (8e-4, 7e-5)],
+                                 "BDF (tolerance sweep, 200)": [(7e-3, 3e-4)]}, curves
+    assert list(curves["one"]) == ["GS4 gear (dt sweep)"], curves["one"]

@@ -108,17 +108,27 @@ def analyse(study: Study, numbers: dict[RunSpec, dict], cache: Path) -> dict:
 def bench_summary(out: Path) -> dict:
     """Headline ratios, tables and the GS4-vs-solve_ivp work-precision curves."""
     summary = run_bench(quick=True, out=out)
-    curves = {}
-    for name, case in summary["benchmarks"].get("ivp", {}).get("cases", {}).items():
-        lines: dict[str, list] = {}
-        for r in case["runs"]:
-            label = r["method"] + (" (tolerance sweep)" if "tol" in r else " (dt sweep)")
-            lines.setdefault(label, []).append((r["wall_s"], r["error"]))
-        curves[name] = lines
+    curves = ivp_curves(summary["benchmarks"].get("ivp", {}).get("cases", {}))
     keys = ("step_cost_ratio", "speedup_vs_solve_ivp", "speedup_vs_thesis",
             "step_growth_exponent")
     return {"headline": {k: summary.get(k) for k in keys}, "text": summary["text"],
             "ivp_curves": curves}
+
+
+def ivp_curves(cases: dict) -> dict[str, dict[str, list]]:
+    """{case: {label: [(CPU s, error) in sweep order]}}: one curve per method and, when the
+    case has several, resolution (the quick bench's 200 and 400 erf bars had shared one
+    line, drawn as a zigzag)."""
+    curves = {}
+    for name, case in cases.items():
+        lines: dict[str, list] = {}
+        several = len({r.get("res") for r in case["runs"]}) > 1
+        for r in case["runs"]:
+            sweep = "tolerance sweep" if "tol" in r else "dt sweep"
+            label = f"{r['method']} ({sweep}" + (f", {r['res']}" if several else "") + ")"
+            lines.setdefault(label, []).append((r["wall_s"], r["error"]))
+        curves[name] = lines
+    return curves
 
 
 def _stderr_progress(done: int, total: int, label: str) -> None:
