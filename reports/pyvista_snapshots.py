@@ -50,6 +50,11 @@ def snapshots(panels: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path
     hi = max(float(np.max(v)) for _, v in panels.values())
     n = len(panels)
     plotter = pv.Plotter(off_screen=True, shape=(1, n), window_size=(360 * n, 380))
+    # a vertical bar right of the last panel: the horizontal one's title "T" sat on its
+    # middle label (0.5 of steady-square, full report 2026-12-16)
+    bar = {"fmt": "%.3g", "title": "T", "vertical": True, "position_x": 0.76,
+           "position_y": 0.15, "height": 0.6, "width": 0.06, "title_font_size": 14,
+           "label_font_size": 11}
     for col, (label, (pts, vals)) in enumerate(panels.items()):
         plotter.subplot(0, col)
         xyz = np.zeros((len(pts), 3))
@@ -58,10 +63,13 @@ def snapshots(panels: dict[str, tuple[np.ndarray, np.ndarray]], title: str, path
         cloud["T"] = np.asarray(vals, dtype=float)
         plotter.add_mesh(cloud, scalars="T", clim=(lo, hi), cmap="inferno",
                          style="points", point_size=max(2.0, 300.0 / np.sqrt(len(pts))),
-                         show_scalar_bar=col == n - 1,
-                         scalar_bar_args={"fmt": "%.3g", "title": "T"})
+                         show_scalar_bar=col == n - 1, scalar_bar_args=bar)
         plotter.add_text(label, font_size=9)
+        (x0, y0), (x1, y1) = pts[:, :2].min(axis=0), pts[:, :2].max(axis=0)
+        plotter.add_text(f"x {x0:.3g} .. {x1:.3g} m, y {y0:.3g} .. {y1:.3g} m",
+                         position="lower_right", font_size=7)  # no axes: the extent
         plotter.view_xy()
+        plotter.camera.zoom(0.7)  # room for the bar, every panel at one scale
     plotter.add_text(title, position="lower_left", font_size=8)
     plotter.screenshot(str(path))
     plotter.close()

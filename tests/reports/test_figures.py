@@ -136,3 +136,13 @@ def test_every_gs4_preset_curve_has_its_own_style():
     styles = distinct_styles(labels)
     pairs = {(s["color"], s["linestyle"]) for s in styles.values()}
     assert len(pairs) == len(labels), f"{len(pairs)} styles for {len(labels)} curves"
+
+
+@pytest.mark.parametrize("scene_id,label", [("carey-tsai", "mps at x = 0.1 m"),
+                                            ("square-path-fourier", "mps at (0.025, 0.025) m")])
+def test_probe_legends_name_the_point_with_its_unit(scene_id, label):
+    """1D probes read "x = 0.1 m" (the legend had shown the tuple "(0.1,)")."""
+    scene = SceneCatalogue().get(scene_id)
+    pts = np.random.default_rng(0).random((20, scene.dim))
+    hist = _probe_histories(scene, {"mps": _fields(scene, pts, [0.0, 1.0])}, FigureData())
+    assert label in hist[0]["lines"], list(hist[0]["lines"])

@@ -144,7 +144,9 @@ def _probe_histories(scene, fields: dict, data: FigureData) -> list[dict]:
         # a steady run has one sample: its "history" drew an empty figure (steady-square)
         if f["probes"].size and len(f["probe_times"]) >= 2:
             for j, p in enumerate(scene.time.probes[:3]):
-                hist[f"{solver} at {tuple(round(c, 4) for c in p)}"] = data.put(
+                where = ", ".join(f"{c:.4g}" for c in p)  # 1D: "x = 0.1 m", not "(0.1,)"
+                where = f"x = {where} m" if len(p) == 1 else f"({where}) m"
+                hist[f"{solver} at {where}"] = data.put(
                     f["probe_times"], f["probes"][:, j])
     if not hist:
         return []
