@@ -3,7 +3,7 @@
 import pytest
 
 from verification.studies.executor import RunSpec, execute
-from verification.studies.matrix_thesis import CN_DT, THESIS_DT, thesis_runs
+from verification.studies.matrix_thesis import CN_DT, THESIS_DT, THESIS_DT_BOUND, thesis_runs
 
 TIME_SHARE = 0.02  # the time error's share of the finest run's L1 that a space study allows
 
@@ -16,10 +16,13 @@ def _l1(resolution: int, dt: float) -> float:
 
 @pytest.mark.parametrize("quick", [True, False])
 def test_the_order_is_claimed_only_below_the_time_error(quick):
-    """The study holding an order runs at CN_DT; the thesis's dt holds an error bound only."""
+    """The study holding an order runs at CN_DT; the thesis's dt holds an error bound only,
+    on the same ladder (to 1600 in the full report, where its pairwise order is 0.19)."""
     by_dt = {s.dts[0]: s for s in thesis_runs(quick)}
     assert by_dt[CN_DT].min_order == 0.4 and by_dt[CN_DT].expected_order == 0.5, by_dt[CN_DT]
-    assert by_dt[THESIS_DT].min_order is None and by_dt[THESIS_DT].max_error == 2e-2
+    thesis = by_dt[THESIS_DT]
+    assert thesis.min_order is None and thesis.max_error == THESIS_DT_BOUND[quick], thesis
+    assert thesis.resolutions == by_dt[CN_DT].resolutions, thesis.resolutions
 
 
 @pytest.mark.parametrize("dt,below", [(CN_DT, True), (THESIS_DT, False)])

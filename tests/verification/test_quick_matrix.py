@@ -76,7 +76,7 @@ def test_erf_space_order_and_bound(quick_results, name):
     from verification.studies.matrix import ERF_BOUND
 
     s = by_name(quick_results[1], name)
-    assert s["min_order"] >= 1.9 and s["max_error"] in ERF_BOUND.values(), s["gate"]
+    assert s["min_order"] >= 1.9 and s["max_error"] in ERF_BOUND[True].values(), s["gate"]
     assert s["observed_order"] >= s["min_order"], f"observed order {s['observed_order']:.3f}"
     assert s["runs"][-1]["error"] <= s["max_error"], s["gate"]
 

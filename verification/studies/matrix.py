@@ -28,12 +28,25 @@ from verification.studies.study import space_study as _space
 GEAR = "gear"
 ROUND_OFF = 1e-12  # discrete conservation / exact source integral: measured 4e-16 - 6e-15
 
-# erf-bar relative L2 at 400 divisions, dt 1e-5: collocated 1.74e-5, pairwise 2.45e-6,
-# FEM 7.89e-6
-ERF_BOUND = {"collocated": 2.0e-5, "pairwise": 3.0e-6, "fem": 9.0e-6}
-# carey-tsai L1 at t = 0.5 on 400 divisions, dt 2.5e-4: pairwise-upwind 1.715e-2,
-# collocated 1.879e-2, FEM 9.03e-3
-FRONT_BOUND = {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2}
+# Each bound is held at the finest run of its mode: quick (True) / full (False). The full
+# report of 2026-12-16 (224c9c6) had met the quick bounds only, 2.2-131x above its finest
+# errors; the collocated quick bounds dated from before the SBP formulation (erf-bar
+# 1.74e-5, steady-square 9.30e-3), 8-9x above today's (equal to pairwise there).
+# erf-bar relative L2: quick 400 divisions, dt 1e-5: MPS (both) 2.447e-6, FEM 7.893e-6;
+# full 1600, dt 2.5e-6: MPS 1.530e-7, FEM 4.933e-7
+ERF_BOUND = {True: {"collocated": 3.0e-6, "pairwise": 3.0e-6, "fem": 9.0e-6},
+             False: {"collocated": 1.8e-7, "pairwise": 1.8e-7, "fem": 5.9e-7}}
+# steady-square relative L2: quick 64: MPS (both) 1.196e-3, FEM 1.635e-2; full 128: MPS
+# 5.993e-4, FEM 8.185e-3
+SQUARE_BOUND = {True: {"collocated": 1.4e-3, "pairwise": 1.4e-3, "fem": 1.9e-2},
+                False: {"collocated": 7.2e-4, "pairwise": 7.2e-4, "fem": 9.8e-3}}
+# carey-tsai L1 at t = 0.5, dt 2.5e-4: quick 400: pairwise-upwind 1.715e-2, collocated
+# 1.879e-2, FEM 9.03e-3; full 1600: 8.562e-3, 6.024e-3, 1.048e-3. glass-flux-bar pairwise
+# L1: quick 400 1.557e-2, full 1600 3.588e-3
+FRONT_BOUND = {True: {"pairwise-upwind": 1.9e-2, "collocated": 2.1e-2, "fem": 1.0e-2,
+                      "glass-flux-bar": 1.8e-2},
+               False: {"pairwise-upwind": 1.0e-2, "collocated": 7.2e-3, "fem": 1.3e-3,
+                       "glass-flux-bar": 4.3e-3}}
 
 # energy studies: (scene, solver, formulation, resolution) -> (conservation, source) bounds.
 # Collocated is not conservative (1^T V D != 0): conservation measured at 40 divisions
@@ -59,25 +72,27 @@ def study_matrix(quick: bool) -> list[Study]:
     ct_res = (100, 200, 400) if quick else (100, 200, 400, 800, 1600)
     erf_dt = 1e-5 if quick else 2.5e-6  # time error below the finest space error
     front_dt = 2.5e-4
+    erf, square, front = ERF_BOUND[quick], SQUARE_BOUND[quick], FRONT_BOUND[quick]
     studies = [
         _space("erf-bar MPS collocated, space", "erf-bar", "mps", erf_res,
                formulation="collocated", dt=erf_dt, min_order=1.9,
-               max_error=ERF_BOUND["collocated"],
+               max_error=erf["collocated"],
                note="dt small enough that the time error is below the space error"),
         _space("erf-bar MPS pairwise, space", "erf-bar", "mps", erf_res,
                formulation="pairwise", dt=erf_dt, min_order=1.9,
-               max_error=ERF_BOUND["pairwise"]),
+               max_error=erf["pairwise"]),
         _space("erf-bar FEM P1, space", "erf-bar", "fem", erf_res, dt=erf_dt, min_order=1.9,
-               max_error=ERF_BOUND["fem"]),
-        # steady-square relative L2 at 64: collocated 9.30e-3, pairwise 1.20e-3, FEM 1.64e-2
+               max_error=erf["fem"]),
         _space("steady-square MPS collocated", "steady-square", "mps", sq_res,
-               formulation="collocated", expected=1.0, min_order=0.9, max_error=1.1e-2,
+               formulation="collocated", expected=1.0, min_order=0.9,
+               max_error=square["collocated"],
                note="T jumps from 1 to 0 at the corner (1, 0): the L2 order is limited to 1 "
                     "there"),
         _space("steady-square MPS pairwise", "steady-square", "mps", sq_res,
-               formulation="pairwise", expected=1.0, min_order=0.9, max_error=1.4e-3),
+               formulation="pairwise", expected=1.0, min_order=0.9,
+               max_error=square["pairwise"]),
         _space("steady-square FEM P1", "steady-square", "fem", sq_res, expected=1.0,
-               min_order=0.9, max_error=1.9e-2),
+               min_order=0.9, max_error=square["fem"]),
         _space("steady-generation MPS pairwise (exactness)", "steady-generation", "mps",
                (10, 20, 40), formulation="pairwise", norm="max", expected=None,
                max_error=1e-10,
@@ -91,13 +106,13 @@ def study_matrix(quick: bool) -> list[Study]:
                note="P1 is nodally exact for 1D steady problems"),
         _space("carey-tsai MPS pairwise-upwind, L1", "carey-tsai", "mps", ct_res,
                formulation="pairwise-upwind", dt=front_dt, norm="l1", expected=0.5,
-               min_order=0.4, max_error=FRONT_BOUND["pairwise-upwind"],
+               min_order=0.4, max_error=front["pairwise-upwind"],
                note="discontinuous front: L1 order 1/2 expected for a captured jump"),
         _space("carey-tsai MPS collocated, L1", "carey-tsai", "mps", ct_res,
                formulation="collocated", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
-               max_error=FRONT_BOUND["collocated"]),
+               max_error=front["collocated"]),
         _space("carey-tsai FEM P1, L1", "carey-tsai", "fem", ct_res, dt=front_dt, norm="l1",
-               expected=0.5, min_order=0.4, max_error=FRONT_BOUND["fem"]),
+               expected=0.5, min_order=0.4, max_error=front["fem"]),
         # F_T = 0.2 damps the front into a smooth profile: second order (measured 1.935,
         # L1 2.10e-6 at 400). Not refined further at this dt: the time error floor is
         # ~1.1e-6 (800: 1.21e-6, 1600: 1.14e-6, order over 100-1600 1.2)
@@ -107,11 +122,11 @@ def study_matrix(quick: bool) -> list[Study]:
                note="F_T = 0.2: the Fourier part smooths the front, second order; 400 "
                     "divisions at most, beyond them the time error (~1.1e-6 at dt 2.5e-4) "
                     "dominates"),
-        # glass-flux-bar: a flux-driven front, L1 6.94e-1 order, 1.56e-2 at 400
+        # glass-flux-bar: a flux-driven front, L1 order 0.694 (quick), 0.916 (full)
         _space("glass-flux-bar MPS pairwise, L1", "glass-flux-bar", "mps", ct_res,
                formulation="pairwise", dt=front_dt, norm="l1", expected=0.5, min_order=0.4,
-               max_error=1.8e-2, note="a front driven by the wall flux: L1 order 1/2 "
-                                      "expected"),
+               max_error=front["glass-flux-bar"],
+               note="a front driven by the wall flux: L1 order 1/2 expected"),
     ]
     dts = (0.5, 0.25, 0.125, 0.0625, 0.03125)
     for preset in ("gear", "crank-nicolson", "generalized-alpha(0.5)"):
@@ -258,9 +273,11 @@ def collocated_cloud_mms() -> list[Study]:
 AGREEMENT_QUICK: dict[str, float] = {
     "steady-square": 6.9e-2, "steady-square-cattaneo": 6.9e-2,  # 5.74e-2 (corner jump)
     "erf-bar": 1.6e-4,  # 1.26e-4 (eq. (96)'s dt = 1e-4)
-    "carey-tsai": 0.14,  # 0.113 (a front)
-    "jeffreys-bar-ft0": 3.8e-2, "jeffreys-bar-ft02": 3.7e-4,  # 3.11e-2, 3.02e-4 (k = 0.5)
-    "jeffreys-bar-ft1": 1.0e-4,  # 8.31e-5
+    # the bars re-measured on the quick run of 2026-12-16 (224c9c6; the bounds were 0.14,
+    # 3.8e-2, 3.7e-4, 1.0e-4, set on 0.113, 3.11e-2, 3.02e-4, 8.31e-5: 1.55-2.73x today's)
+    "carey-tsai": 0.11,  # 9.009e-2 (a front)
+    "jeffreys-bar-ft0": 2.7e-2, "jeffreys-bar-ft02": 1.6e-4,  # 2.260e-2, 1.357e-4 (k = 0.5)
+    "jeffreys-bar-ft1": 7.3e-5,  # 6.073e-5
     "disc-fourier": 5.0e-3, "disc-cattaneo": 7.2e-3,  # 4.16e-3, 5.95e-3
     "disc-jeffreys": 5.0e-3,  # 4.16e-3
     "annulus-cattaneo": 4.3e-3, "annulus-jeffreys": 4.3e-3,  # 3.54e-3, 3.52e-3

@@ -18,6 +18,10 @@ from verification.studies.study import space_study as _space
 CN_DT = 1.25e-4
 CN_FRONT_BOUND = {True: 2.0e-2, False: 1.1e-2}  # finest 400 (quick) / 1600 (full)
 THESIS_DT = 1e-3  # eq. (103)
+# the run at THESIS_DT on the same ladder, to 1600 in the full report (the pairwise 0.19 of
+# 800-1600 is then the report's own figure, not only this comment): 1.934e-2 at 400 (quick),
+# 1.363e-2 at 1600 (full; the bound was 2e-2 at 800, 1.29x its 1.549e-2)
+THESIS_DT_BOUND = {True: 2.0e-2, False: 1.6e-2}
 
 
 def thesis_runs(quick: bool) -> list[Study]:
@@ -32,9 +36,10 @@ def thesis_runs(quick: bool) -> list[Study]:
                note="the thesis's undamped run, dt 1.25e-4: time error below the space "
                     "error at every rung; L1 of an undamped front converges at order ~1/2"),
         _space("carey-tsai Crank-Nicolson (Figs. 18 a, c, e), L1", "carey-tsai", "mps",
-               res[:4], formulation="collocated", dt=THESIS_DT, norm="l1", expected=None,
-               max_error=2e-2, integrator="crank-nicolson",
+               res, formulation="collocated", dt=THESIS_DT, norm="l1", expected=None,
+               max_error=THESIS_DT_BOUND[quick], integrator="crank-nicolson",
                note="the thesis's run at its dt = 1e-3: no space order is claimed, the "
                     "error tends to CN's time error at that dt (pairwise orders 0.47, 0.38, "
-                    "0.32 over 100-800, 0.19 to 1600; see 'carey-tsai Crank-Nicolson, L1')"),
+                    "0.32, 0.19 over 100-1600; at 1600 1.363e-2 against 1.018e-2 at dt "
+                    "1.25e-4: see 'carey-tsai Crank-Nicolson, L1')"),
     ]
