@@ -7,7 +7,9 @@ it: in a fresh clone's `make report` (2026-12-16, 224c9c6) erf-bar MPS collocate
 200, 350x its warm cost, which the tables and work-precision figures showed as the method's
 cost. The time spent holding that lock is measured over the run; when it is more than
 `JIT_SHARE` of the run's wall time, the run is made again (kernels now in memory) and the
-second run's numbers are kept, with the first one's wall time and lock time beside them.
+second run's numbers are kept, with the first one's wall time and lock time beside them
+(fresh clone, quick erf-bar studies: collocated 50 and 100 kept 0.038 s and 0.042 s, their
+first runs 59.5 s and 59.1 s, 59.4 s and 59.0 s of it compiling).
 """
 
 from __future__ import annotations
