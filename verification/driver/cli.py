@@ -195,6 +195,10 @@ def cmd_stability(args) -> int:
         [[r.preset, r.system_order, r.rho_inf, r.rho_s, r.spectral_radius_inf,
           r.observed_order] for r in rows],
     ))
+    if stress is not None:  # the battery's results were computed and never printed
+        from reports.stress_text import stress_text  # lazy: start-up time
+
+        print("\n" + stress_text(stress))
     return 0
 
 

@@ -255,10 +255,15 @@ def collocated_cloud_mms() -> list[Study]:
     out = []
     for shape in ("disc", "annulus"):
         for F_T in (0.0, 0.5, 1.0):
+            note = ("summation-by-parts pairs, SAT walls, compact-minus-wide damping: "
+                    "stable by construction")
+            if not F_T:  # the report's info line gives the reason, not only the construction
+                note += ("; F_T = 0 not held to 1.8: measured 1.80 (disc), 1.79 (annulus) at "
+                         "t = 2 tau, 1.95 at t = 10 tau (an initial layer decaying like "
+                         "exp(-t / tau))")
             study = _mms(f"MMS {shape} (gmsh cloud) F_T={F_T:g}, MPS collocated", shape,
                          F_T, "mps", "collocated", (20, 40, 80), 1.8 if F_T else None,
-                         note="summation-by-parts pairs, SAT walls, compact-minus-wide "
-                              "damping: stable by construction")
+                         note=note)
             out.append(replace(study, expected_order=2.0))
     return out
 
