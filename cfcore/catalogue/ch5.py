@@ -76,8 +76,8 @@ def _bars() -> list[Scene]:
         boundaries=[Boundary("left", "temperature", 100.0), Boundary("right", "insulated")],
         end=0.005, dt=1e-4, outputs=[0.0005, 0.001, 0.005],
         probes=[(0.2005,), (0.4010,), (0.6015,)], resolution=400, kernel_radius=1.05,
-        notes=["dt = 1e-4 as eq. (96); Figs. 12-13 put the outputs at steps n = 5, 10, 50, "
-               "which needs it " + reading_note("code-dt", "the chapter-5 code's 2.5e-4"),
+        notes=["dt = 1e-4 as eq. (96), which Figs. 12-13's outputs at steps n = 5, 10, 50 "
+               "also need; " + reading_note("code-dt", "the chapter-5 code's 2.5e-4"),
                "L = 1 m as the chapter-5 code: Table 5's 100 mm bar would not be semi-infinite "
                "(sqrt(alpha t) = 0.22 m at t = 0.005 s) and Fig. 11's probes at 0.2-0.6 m lie "
                f"beyond it ({E7}); " + reading_note("table-5-length", "L = 0.1 m"),
