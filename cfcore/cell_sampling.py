@@ -172,6 +172,23 @@ class LatticeCells:
         """Cells (N, d) each; pad = half the largest diagonal."""
         self.lo, self.hi = lo, hi
         self.pad = 0.5 * float(np.sqrt(np.max(np.sum((hi - lo) ** 2, axis=1))))
+        self._lines: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def lines(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lines (d, L), ilo (N, d), ihi (N, d)): each axis's distinct side coordinates
+        (padded with +inf to the longest axis's count) and each cell's sides as indices
+        into them, lines[a, ilo[i, a]] == lo[i, a] bitwise (`cfcore.cell_tables`)."""
+        if self._lines is None:
+            n, d = self.lo.shape
+            axes = [np.unique(np.concatenate([self.lo[:, a], self.hi[:, a]])) for a in range(d)]
+            lines = np.full((d, max(len(x) for x in axes)), np.inf)
+            ilo, ihi = np.empty((n, d), dtype=np.int64), np.empty((n, d), dtype=np.int64)
+            for a, x in enumerate(axes):
+                lines[a, :len(x)] = x
+                ilo[:, a] = np.searchsorted(x, self.lo[:, a])
+                ihi[:, a] = np.searchsorted(x, self.hi[:, a])
+            self._lines = (lines, ilo, ihi)
+        return self._lines
 
     def mean(self, shape: str, radius: float, centre: np.ndarray,
              idx: np.ndarray) -> np.ndarray:

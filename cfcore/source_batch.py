@@ -35,6 +35,9 @@ POINT_SAMPLED = ("gaussian", "truncated-gaussian", "uniform")
 # in ~4 ns (16 steps x 353 candidates in 23 us, point-sampled, measured), so one tree query
 # and one call serve a 16-step chunk of the 1e4 square path
 SPAN = 2.0
+# lattice cells by the per-step erf tables of `cfcore.cell_tables` (False: cell by cell,
+# `cfcore.source_kernels.group_rows`, the same numbers bitwise; tests/cfcore/test_cell_tables.py)
+TABLES = True
 _NO_CELLS = np.zeros((0, 2))
 _NO_SCALE = np.zeros(0)
 _NO_OUT = np.zeros((0, 0))
@@ -206,11 +209,21 @@ def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndar
         kind, lo, hi = (sk.POINT_ONE if s.shape == "uniform" else sk.POINT_EXP), _NO_CELLS, \
             _NO_CELLS
     empty = np.zeros(len(c), dtype=bool)
-    sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
-                  np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float), lo,
-                  hi, _XI, _WQ, ev.weights, target, ev.normalise,
-                  _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64), out,
-                  empty, *(entries or _NO_ENTRIES))
+    if hard and TABLES:
+        assert isinstance(ev.cells, LatticeCells)
+        from cfcore.cell_tables import lattice_rows
+
+        lattice_rows(s.shape == "uniform", float(s.radius), float(reach), ev.points,
+                     np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
+                     lo, hi, *ev.cells.lines(), _XI, _WQ, ev.weights, target, ev.normalise,
+                     _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64),
+                     out, empty, *(entries or _NO_ENTRIES))
+    else:
+            sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
+                      np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
+                      lo, hi, _XI, _WQ, ev.weights, target, ev.normalise,
+                      _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64),
+                      out, empty, *(entries or _NO_ENTRIES))
     if entries:
         for e in np.flatnonzero(empty):  # no point within reach: the nearest one's entry
             _, near = ev.tree.query(c[e])

@@ -1,0 +1,214 @@
+"""A moving source's lattice cell averages from per-step erf tables (`cfcore.source_batch`).
+
+The sides of a lattice's cells lie on a few grid lines l_{a,k} per axis (`LatticeCells.lines`),
+so per step one erf at each line near the centre c,
+
+    E_a[k] = erf((l_{a,k} - c_a) / r_s),
+
+serves every cell: a cell inside the support and at most FINE r_s wide takes the product
+
+    int_C g dx = prod_a sqrt(pi) r_s / 2 (E_a[hi_a] - E_a[lo_a])
+
+and a cut cell the Gauss-Legendre rule of `cfcore.cell_kernels` with its sides' erf read
+from the table. Both are the numbers of `cell_kernels.cell_2d` and `cell_3d` bitwise (the
+same arguments to the same libm calls); what goes is the work around them: 4 erf a cell
+inside the disc (449 of the 559 cells a step on the 2D 1e5 plate, measured), 2 a cut cell,
+numpy's sort of the 8 breakpoints (285 ns, measured; an insertion sort here) and the nodes
+of a cell whose nearest point lies beyond the support (the rule gives 0.0 there: every chord
+misses the cell by more than the round-off of its ends, which the margin OUT_MARGIN keeps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cfcore.cell_kernels import FINE, _chord_ends
+from cfcore.source_kernels import _emit
+from cfcore.step_kernels import njit
+
+_SQRT_PI = math.sqrt(math.pi)
+# a cell whose nearest point is beyond (1 + OUT_MARGIN) r_s^2 (squared) of the centre: every
+# chord misses it by ~1e-10 r_s, far above the ~1e-16 of the ends' round-off, so the rule's
+# 0.0 is exact there and the cell takes 0.0 without its nodes
+OUT_MARGIN = 1e-9
+
+
+@njit(cache=True, nogil=True)
+def _sort8(bp):  # pragma: no cover
+    """bp sorted in place (insertion: 8 floats, no NaN)."""
+    for k in range(1, bp.shape[0]):
+        v = bp[k]
+        m = k - 1
+        while m >= 0 and bp[m] > v:
+            bp[m + 1] = bp[m]
+            m -= 1
+        bp[m + 1] = v
+
+
+@njit(cache=True, nogil=True)
+def _cut_2d(uniform, R, cx, cy, x0, x1, ylo, yhi, xi, wq, bp, e_lo,
+            e_hi):  # pragma: no cover
+    """`cell_kernels.cell_2d` past its `_inside` test, the sides' erf given."""
+    bp[0], bp[1], bp[2], bp[3] = ylo, yhi, cy - R, cy + R
+    for e in range(2):
+        side = x0 if e == 0 else x1
+        dy = math.sqrt(max(R * R - (side - cx) ** 2, 0.0))
+        bp[4 + 2 * e], bp[5 + 2 * e] = cy - dy, cy + dy
+    for k in range(8):
+        bp[k] = min(max(bp[k], ylo), yhi)
+    _sort8(bp)
+    total = 0.0
+    for k in range(7):
+        half = 0.5 * (bp[k + 1] - bp[k])
+        if not half > 0.0:
+            continue
+        mid = 0.5 * (bp[k + 1] + bp[k])
+        acc = 0.0
+        for n in range(xi.shape[0]):
+            y = mid + half * xi[n]
+            acc += _chord_ends(uniform, R, R, cx, (y - cy) ** 2, x0, x1, e_lo, e_hi) \
+                * wq[n] * half
+        total += acc
+    return total
+
+
+@njit(cache=True, nogil=True)
+def _cut_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, xi, wq, dz, e_lo,
+            e_hi):  # pragma: no cover
+    """`cell_kernels.cell_3d` past its `_inside` test, the sides' erf given (dz: work)."""
+    my, hy = 0.5 * (y1 + y0), 0.5 * (y1 - y0)
+    mz, hz = 0.5 * (z1 + z0), 0.5 * (z1 - z0)
+    for b in range(xi.shape[0]):
+        dz[b] = (mz + hz * xi[b] - cz) ** 2
+    total = 0.0
+    for a in range(xi.shape[0]):
+        dy = (my + hy * xi[a] - cy) ** 2
+        for b in range(xi.shape[0]):
+            rho2 = dy + dz[b]
+            total += (_chord_ends(uniform, r, r, cx, rho2, x0, x1, e_lo, e_hi)
+                      * (wq[a] * wq[b] * (hy * hz)))
+    return total
+
+
+@njit(cache=True, nogil=True)
+def _fill(uniform, r, cen, lines, kmin, kmax, tab):  # pragma: no cover
+    """tab[a, k] = erf((lines[a, k] - cen[a]) / r) for k in kmin[a] .. kmax[a]."""
+    if uniform:
+        return
+    for a in range(lines.shape[0]):
+        for k in range(kmin[a], kmax[a] + 1):
+            tab[a, k] = math.erf((lines[a, k] - cen[a]) / r)
+
+
+@njit(cache=True, nogil=True)
+def _product(uniform, r, x0, x1, e0, e1):  # pragma: no cover
+    """One axis's factor of `cell_kernels._inside`: the width, or the erf difference."""
+    if uniform:
+        return x1 - x0
+    return 0.5 * _SQRT_PI * r * (e1 - e0)
+
+
+@njit(cache=True, nogil=True)
+def _far(x0, x1, c):  # pragma: no cover
+    """(farthest, nearest) squared distance from c to a point of [x0, x1]."""
+    near = min(max(c, x0), x1) - c
+    return max(abs(x0 - c), abs(x1 - c)) ** 2, near * near
+
+
+@njit(cache=True, nogil=True)
+def _mean_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1, f0, f1, xi, wq,
+             bp):  # pragma: no cover
+    """`source_kernels._cell` of the cell [x0, x1] x [y0, y1], its sides' erf e0, e1 (x)
+    and f0, f1 (y) from the tables (scalars: the cells' arrays passed to a helper per cell
+    cost ~80 ns a call, measured)."""
+    size = 1.0
+    size *= x1 - x0
+    size *= y1 - y0
+    fx, nx = _far(x0, x1, cx)
+    fy, ny = _far(y0, y1, cy)
+    if not y1 - y0 > FINE * r and 0.0 + fx + fy < r * r:  # `cell_kernels._inside`
+        total = 1.0
+        total *= _product(uniform, r, x0, x1, e0, e1)
+        total *= _product(uniform, r, y0, y1, f0, f1)
+        return total / size
+    if nx + ny > (1.0 + OUT_MARGIN) * r * r:
+        return 0.0
+    return _cut_2d(uniform, r, cx, cy, x0, x1, y0, y1, xi, wq, bp, e0, e1) / size
+
+
+@njit(cache=True, nogil=True)
+def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0, g1, xi,
+             wq, dz):  # pragma: no cover
+    """`_mean_2d` of the cell [x0, x1] x [y0, y1] x [z0, z1] (z's sides' erf g0, g1)."""
+    size = 1.0
+    size *= x1 - x0
+    size *= y1 - y0
+    size *= z1 - z0
+    fx, nx = _far(x0, x1, cx)
+    fy, ny = _far(y0, y1, cy)
+    fz, nz = _far(z0, z1, cz)
+    if not (y1 - y0 > FINE * r or z1 - z0 > FINE * r) and 0.0 + fx + fy + fz < r * r:
+        total = 1.0
+        total *= _product(uniform, r, x0, x1, e0, e1)
+        total *= _product(uniform, r, y0, y1, f0, f1)
+        total *= _product(uniform, r, z0, z1, g0, g1)
+        return total / size
+    if nx + ny + nz > (1.0 + OUT_MARGIN) * r * r:
+        return 0.0
+    return _cut_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, xi, wq, dz, e0,
+                   e1) / size
+
+
+@njit(cache=True, nogil=True)
+def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, xi, wq,
+                 weights, target, renormalise, scale, rows, out, empty, E_idx, E_val,
+                 E_cnt):  # pragma: no cover
+    """`source_kernels.group_rows` of kind CELL on a lattice (module doc): per step the
+    candidates within reach, the erf tables over the lines their cells span, the means."""
+    nc, d = cand.shape[0], c.shape[1]
+    gw = np.empty(nc)
+    sel = np.empty(nc, np.int64)
+    work = np.empty(max(8, xi.shape[0]))
+    tab = np.empty(lines.shape)
+    kmin = np.empty(d, np.int64)
+    kmax = np.empty(d, np.int64)
+    reach2 = reach * reach
+    for j in range(c.shape[0]):
+        cen = c[j]
+        count = 0
+        kmin[:] = lines.shape[1]
+        kmax[:] = -1
+        for t in range(nc):
+            i = cand[t]
+            r2 = 0.0
+            for a in range(d):
+                r2 += (pts[i, a] - cen[a]) ** 2
+            if not r2 <= reach2:
+                continue
+            sel[count] = i
+            count += 1
+            for a in range(d):
+                kmin[a] = min(kmin[a], ilo[i, a])
+                kmax[a] = max(kmax[a], ihi[i, a])
+        _fill(uniform, radius, cen, lines, kmin, kmax, tab)
+        total = 0.0
+        for t in range(count):
+            i = sel[t]
+            if d == 2:
+                g = _mean_2d(uniform, radius, cen[0], cen[1], lo[i, 0], hi[i, 0], lo[i, 1],
+                             hi[i, 1], tab[0, ilo[i, 0]], tab[0, ihi[i, 0]],
+                             tab[1, ilo[i, 1]], tab[1, ihi[i, 1]], xi, wq, work)
+            else:
+                g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lo[i, 0], hi[i, 0],
+                             lo[i, 1], hi[i, 1], lo[i, 2], hi[i, 2], tab[0, ilo[i, 0]],
+                             tab[0, ihi[i, 0]], tab[1, ilo[i, 1]], tab[1, ihi[i, 1]],
+                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], xi, wq, work)
+            val = g * weights[i]
+            gw[t] = val
+            total += val
+        empty[j] = renormalise and not total > 0.0
+        if not empty[j]:
+            _emit(j, rows[j], count, total, gw, sel, target, renormalise, scale, out, E_idx,
+                  E_val, E_cnt)
