@@ -45,7 +45,18 @@ _NO_ENTRIES = (np.zeros((0, 0), dtype=np.int64), np.zeros((0, 0)), np.zeros(0, d
 
 
 def positions(s: Source, times: np.ndarray) -> np.ndarray:
-    """(m, d) centres: `Source.position_at` at every time (the legs summed in its order)."""
+    """(m, d) centres: `Source.position_at` at every time (the legs summed in its order;
+    compiled, `source_kernels.centres`: ~6 numpy calls a leg were 18 us a chunk)."""
+    if COMPILED and s.path:
+        from cfcore.source_kernels import centres
+
+        d = len(s.position)
+        vel = np.array([np.broadcast_to(np.asarray(leg.velocity[:d], dtype=float), (d,))
+                        for leg in s.path])
+        out = np.empty((len(times), d))
+        centres(np.asarray(s.position, dtype=float), np.array([leg.until for leg in s.path],
+                dtype=float), vel, np.ascontiguousarray(times, dtype=float), out)
+        return out
     x = np.broadcast_to(np.asarray(s.position, dtype=float), (len(times), len(s.position)))
     t_prev = 0.0
     for leg in s.path:
@@ -92,10 +103,11 @@ def evaluate(ev: SourceEvaluator, times: np.ndarray, out: np.ndarray) -> None:
 
 def _moving(ev: SourceEvaluator, s: Source, times: np.ndarray, rows: np.ndarray,
             scale: np.ndarray | None, out: np.ndarray, entries: tuple = (),
-            groups: list | None = None) -> None:
+            groups: list | None = None, c: np.ndarray | None = None) -> None:
     """Add a moving point-sampled or lattice-cell-averaged source's rows to out[rows] (or
-    store them as `entries`, `sparse_rows`; `groups`: those of `_groups`, when known)."""
-    c = positions(s, times)[:, :ev.dim]
+    store them as `entries`, `sparse_rows`; `groups`: those of `_groups`, and c the
+    centres, when known)."""
+    c = positions(s, times)[:, :ev.dim] if c is None else c
     hard, reach = _reach(ev, s)
     for j, end, cand in (groups if groups is not None else _groups(ev, c, reach)):
         _group(ev, s, c[j:end], cand, reach, hard,
@@ -137,14 +149,29 @@ def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
     times = np.asarray(times, dtype=float)
     s, f = ev.sources[0], ev.histories[0]
     on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
-    groups = list(_groups(ev, positions(s, times[on])[:, :ev.dim], _reach(ev, s)[1]))
+    c = np.ascontiguousarray(positions(s, times[on])[:, :ev.dim])
+    groups = _lattice_groups(ev, c, _reach(ev, s)[1])
+    if groups is None:
+        groups = list(_groups(ev, c, _reach(ev, s)[1]))
     cap = max([len(g[2]) for g in groups] + [1])  # a row holds at most its candidates
     E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
          np.zeros(len(times), dtype=np.int64))
     if len(on):
         scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
-        _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups)
+        _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups, c)
     return E
+
+
+def _lattice_groups(ev: SourceEvaluator, c: np.ndarray, reach: float) -> list | None:
+    """`_groups` by the lattice's index boxes (`cfcore.lattice_reach`), None off a lattice."""
+    grid = ev.grid if COMPILED else None
+    if grid is None:
+        return None
+    from cfcore.lattice_reach import groups
+
+    bounds, cand, starts = groups(c, float(reach), SPAN * reach, ev.points, *grid)
+    return [(int(bounds[k]), int(bounds[k + 1]), cand[starts[k]:starts[k + 1]])
+            for k in range(len(bounds) - 1)]
 
 
 def _reach(ev: SourceEvaluator, s: Source) -> tuple[bool, float]:

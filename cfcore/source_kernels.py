@@ -91,3 +91,19 @@ def _emit(j, row, count, total, gw, sel, target, renormalise, scale, out, E_idx,
             out[row, sel[t]] += q
     if entries:
         E_cnt[row] = count
+
+
+@njit(cache=True, nogil=True)
+def centres(start, until, vel, times, out):  # pragma: no cover
+    """out[j] = the centre at times[j] (`source_batch.positions`: the same operations in the
+    same order, leg by leg)."""
+    for j in range(times.shape[0]):
+        t = times[j]
+        for a in range(out.shape[1]):
+            out[j, a] = start[a]
+        t_prev = 0.0
+        for k in range(until.shape[0]):
+            span = max(min(t, until[k]) - t_prev, 0.0)
+            for a in range(out.shape[1]):
+                out[j, a] = out[j, a] + span * vel[k, a]
+            t_prev = until[k]

@@ -136,6 +136,16 @@ class SourceEvaluator:
         never queries it: 1 s of a 1e6-particle set-up)."""
         return cKDTree(self.points)
 
+    @cached_property
+    def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The points as a 2D or 3D lattice (`cfcore.lattice_reach.grid`), else None; built
+        on first use, as the tree."""
+        if self.dim not in (2, 3):
+            return None
+        from cfcore import lattice_reach
+
+        return lattice_reach.grid(self.points)
+
     def __call__(self, t: float) -> np.ndarray:
         """Heat input per point [W] at time t (the active sources summed)."""
         out = np.zeros(self.points.shape[0])
