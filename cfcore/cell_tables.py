@@ -75,20 +75,47 @@ def _cut_2d(uniform, R, cx, cy, x0, x1, ylo, yhi, xi, wq, bp, e_lo,
 
 
 @njit(cache=True, nogil=True)
-def _cut_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, xi, wq, dz, e_lo,
-            e_hi):  # pragma: no cover
-    """`cell_kernels.cell_3d` past its `_inside` test, the sides' erf given (dz: work)."""
+def _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, xi, half, ex, slot):  # pragma: no cover
+    """At each node (a, b) of the (y, z) rule of a row of cells along x: half[slot, k] the
+    chord's half length sqrt(r^2 - rho^2) (-1.0 beyond the support) and ex[slot, k] its
+    exp(-rho^2 / r^2), k = a n + b (`_cut_3d`'s numbers)."""
     my, hy = 0.5 * (y1 + y0), 0.5 * (y1 - y0)
     mz, hz = 0.5 * (z1 + z0), 0.5 * (z1 - z0)
-    for b in range(xi.shape[0]):
-        dz[b] = (mz + hz * xi[b] - cz) ** 2
-    total = 0.0
-    for a in range(xi.shape[0]):
+    n = xi.shape[0]
+    for a in range(n):
         dy = (my + hy * xi[a] - cy) ** 2
-        for b in range(xi.shape[0]):
-            rho2 = dy + dz[b]
-            total += (_chord_ends(uniform, r, r, cx, rho2, x0, x1, e_lo, e_hi)
-                      * (wq[a] * wq[b] * (hy * hz)))
+        for b in range(n):
+            rho2 = dy + (mz + hz * xi[b] - cz) ** 2
+            k = a * n + b
+            if rho2 < r * r:
+                half[slot, k] = math.sqrt(max(r * r - rho2, 0.0))
+                ex[slot, k] = 1.0 if uniform else math.exp(-rho2 / (r * r))
+            else:
+                half[slot, k] = -1.0
+
+
+@njit(cache=True, nogil=True)
+def _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, wq, half, ex, slot, e_lo,
+             e_hi):  # pragma: no cover
+    """`_cut_3d` from its row's nodes (`_row_nodes`): the same chord ends, erf and sums."""
+    hy, hz = 0.5 * (y1 - y0), 0.5 * (z1 - z0)
+    n = wq.shape[0]
+    total = 0.0
+    for a in range(n):
+        for b in range(n):
+            s = half[slot, a * n + b]
+            if not s >= 0.0:
+                continue
+            lo, hi = max(x0, cx - s), min(x1, cx + s)
+            if not hi > lo:
+                continue
+            if uniform:
+                chord = hi - lo
+            else:
+                eb = e_hi if hi == x1 else math.erf((hi - cx) / r)
+                ea = e_lo if lo == x0 else math.erf((lo - cx) / r)
+                chord = 0.5 * _SQRT_PI * r * ex[slot, a * n + b] * (eb - ea)
+            total += chord * (wq[a] * wq[b] * (hy * hz))
     return total
 
 
@@ -140,8 +167,10 @@ def _mean_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1, f0, f1, xi, wq,
 
 @njit(cache=True, nogil=True)
 def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0, g1, xi,
-             wq, dz):  # pragma: no cover
-    """`_mean_2d` of the cell [x0, x1] x [y0, y1] x [z0, z1] (z's sides' erf g0, g1)."""
+             wq, rows3, slot):  # pragma: no cover
+    """`_mean_2d` of the cell [x0, x1] x [y0, y1] x [z0, z1] (z's sides' erf g0, g1); a cut
+    cell's nodes from its row's slot of rows3 = (half, ex, key), filled at the row's first
+    cut cell of the step (key: the centre's y, z and the row's sides)."""
     size = 1.0
     size *= x1 - x0
     size *= y1 - y0
@@ -157,8 +186,14 @@ def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0,
         return total / size
     if nx + ny + nz > (1.0 + OUT_MARGIN) * r * r:
         return 0.0
-    return _cut_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, xi, wq, dz, e0,
-                   e1) / size
+    half, ex, key = rows3
+    if not (key[slot, 0] == cy and key[slot, 1] == cz and key[slot, 2] == y0
+            and key[slot, 3] == y1 and key[slot, 4] == z0 and key[slot, 5] == z1):
+        _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, xi, half, ex, slot)
+        key[slot, 0], key[slot, 1], key[slot, 2] = cy, cz, y0
+        key[slot, 3], key[slot, 4], key[slot, 5] = y1, z0, z1
+    return _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, wq, half, ex, slot, e0,
+                    e1) / size
 
 
 @njit(cache=True, nogil=True)
@@ -175,6 +210,17 @@ def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, 
     kmin = np.empty(d, np.int64)
     kmax = np.empty(d, np.int64)
     reach2 = reach * reach
+    # 3D: one slot of nodes per row of cells along x (y and z lines) the candidates span
+    k0 = np.zeros(d, np.int64)
+    k1 = np.zeros(d, np.int64)
+    for t in range(nc):
+        for a in range(d):
+            k0[a] = ilo[cand[t], a] if t == 0 else min(k0[a], ilo[cand[t], a])
+            k1[a] = max(k1[a], ilo[cand[t], a])
+    nz = k1[d - 1] - k0[d - 1] + 1
+    slots = (k1[1] - k0[1] + 1) * nz if d == 3 else 0
+    rows3 = (np.empty((slots, xi.shape[0] ** 2)), np.empty((slots, xi.shape[0] ** 2)),
+             np.full((slots, 6), np.nan))
     for j in range(c.shape[0]):
         cen = c[j]
         count = 0
@@ -204,7 +250,8 @@ def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, 
                 g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lo[i, 0], hi[i, 0],
                              lo[i, 1], hi[i, 1], lo[i, 2], hi[i, 2], tab[0, ilo[i, 0]],
                              tab[0, ihi[i, 0]], tab[1, ilo[i, 1]], tab[1, ihi[i, 1]],
-                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], xi, wq, work)
+                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], xi, wq, rows3,
+                             (ilo[i, 1] - k0[1]) * nz + ilo[i, 2] - k0[2])
             val = g * weights[i]
             gw[t] = val
             total += val
