@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from cfcore.cell_kernels import FINE, _chord_ends
+from cfcore.cell_sampling import _WQ, _XI, NODES
 from cfcore.source_kernels import _emit
 from cfcore.step_kernels import njit
 
@@ -36,57 +37,77 @@ OUT_MARGIN = 1e-9
 
 
 @njit(cache=True, nogil=True)
-def _sort8(bp):  # pragma: no cover
-    """bp sorted in place (insertion: 8 floats, no NaN)."""
-    for k in range(1, bp.shape[0]):
-        v = bp[k]
-        m = k - 1
-        while m >= 0 and bp[m] > v:
-            bp[m + 1] = bp[m]
-            m -= 1
-        bp[m + 1] = v
+def _sorted8(b0, b1, b2, b3, b4, b5, b6, b7):  # pragma: no cover
+    """The 8 values sorted: an optimal network of 19 compare-exchanges (checked on every
+    0-1 input, tests/cfcore/test_cell_tables.py), on scalars, not an array."""
+    b0, b2 = (b2, b0) if b2 < b0 else (b0, b2)
+    b1, b3 = (b3, b1) if b3 < b1 else (b1, b3)
+    b4, b6 = (b6, b4) if b6 < b4 else (b4, b6)
+    b5, b7 = (b7, b5) if b7 < b5 else (b5, b7)
+    b0, b4 = (b4, b0) if b4 < b0 else (b0, b4)
+    b1, b5 = (b5, b1) if b5 < b1 else (b1, b5)
+    b2, b6 = (b6, b2) if b6 < b2 else (b2, b6)
+    b3, b7 = (b7, b3) if b7 < b3 else (b3, b7)
+    b0, b1 = (b1, b0) if b1 < b0 else (b0, b1)
+    b2, b3 = (b3, b2) if b3 < b2 else (b2, b3)
+    b4, b5 = (b5, b4) if b5 < b4 else (b4, b5)
+    b6, b7 = (b7, b6) if b7 < b6 else (b6, b7)
+    b2, b4 = (b4, b2) if b4 < b2 else (b2, b4)
+    b3, b5 = (b5, b3) if b5 < b3 else (b3, b5)
+    b1, b4 = (b4, b1) if b4 < b1 else (b1, b4)
+    b3, b6 = (b6, b3) if b6 < b3 else (b3, b6)
+    b1, b2 = (b2, b1) if b2 < b1 else (b1, b2)
+    b3, b4 = (b4, b3) if b4 < b3 else (b3, b4)
+    b5, b6 = (b6, b5) if b6 < b5 else (b5, b6)
+    return b0, b1, b2, b3, b4, b5, b6, b7
 
 
 @njit(cache=True, nogil=True)
-def _cut_2d(uniform, R, cx, cy, x0, x1, ylo, yhi, xi, wq, bp, e_lo,
-            e_hi):  # pragma: no cover
+def _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, p, q):  # pragma: no cover
+    """The rule's NODES points on the piece [p, q] of a cut cell (0.0 for an empty one)."""
+    half = 0.5 * (q - p)
+    if not half > 0.0:
+        return 0.0
+    mid = 0.5 * (q + p)
+    acc = 0.0
+    for n in range(NODES):
+        y = mid + half * _XI[n]
+        acc += _chord_ends(uniform, R, R, cx, (y - cy) ** 2, x0, x1, e_lo, e_hi) \
+            * _WQ[n] * half
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def _cut_2d(uniform, R, cx, cy, x0, x1, ylo, yhi, e_lo, e_hi):  # pragma: no cover
     """`cell_kernels.cell_2d` past its `_inside` test, the sides' erf given."""
-    bp[0], bp[1], bp[2], bp[3] = ylo, yhi, cy - R, cy + R
-    for e in range(2):
-        side = x0 if e == 0 else x1
-        dy = math.sqrt(max(R * R - (side - cx) ** 2, 0.0))
-        bp[4 + 2 * e], bp[5 + 2 * e] = cy - dy, cy + dy
-    for k in range(8):
-        bp[k] = min(max(bp[k], ylo), yhi)
-    _sort8(bp)
+    d0 = math.sqrt(max(R * R - (x0 - cx) ** 2, 0.0))
+    d1 = math.sqrt(max(R * R - (x1 - cx) ** 2, 0.0))
+    b = _sorted8(ylo, yhi, min(max(cy - R, ylo), yhi), min(max(cy + R, ylo), yhi),
+                 min(max(cy - d0, ylo), yhi), min(max(cy + d0, ylo), yhi),
+                 min(max(cy - d1, ylo), yhi), min(max(cy + d1, ylo), yhi))
     total = 0.0
-    for k in range(7):
-        half = 0.5 * (bp[k + 1] - bp[k])
-        if not half > 0.0:
-            continue
-        mid = 0.5 * (bp[k + 1] + bp[k])
-        acc = 0.0
-        for n in range(xi.shape[0]):
-            y = mid + half * xi[n]
-            acc += _chord_ends(uniform, R, R, cx, (y - cy) ** 2, x0, x1, e_lo, e_hi) \
-                * wq[n] * half
-        total += acc
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[0], b[1])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[1], b[2])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[2], b[3])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[3], b[4])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[4], b[5])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[5], b[6])
+    total += _piece(uniform, R, cx, cy, x0, x1, e_lo, e_hi, b[6], b[7])
     return total
 
 
-@njit(cache=True, nogil=True)
-def _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, xi, half, ex, slot):  # pragma: no cover
+@njit(cache=True, nogil=True, inline="always")
+def _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, half, ex, slot):  # pragma: no cover
     """At each node (a, b) of the (y, z) rule of a row of cells along x: half[slot, k] the
     chord's half length sqrt(r^2 - rho^2) (-1.0 beyond the support) and ex[slot, k] its
-    exp(-rho^2 / r^2), k = a n + b (`_cut_3d`'s numbers)."""
+    exp(-rho^2 / r^2), k = a NODES + b (`cell_kernels.cell_3d`'s numbers)."""
     my, hy = 0.5 * (y1 + y0), 0.5 * (y1 - y0)
     mz, hz = 0.5 * (z1 + z0), 0.5 * (z1 - z0)
-    n = xi.shape[0]
-    for a in range(n):
-        dy = (my + hy * xi[a] - cy) ** 2
-        for b in range(n):
-            rho2 = dy + (mz + hz * xi[b] - cz) ** 2
-            k = a * n + b
+    for a in range(NODES):
+        dy = (my + hy * _XI[a] - cy) ** 2
+        for b in range(NODES):
+            rho2 = dy + (mz + hz * _XI[b] - cz) ** 2
+            k = a * NODES + b
             if rho2 < r * r:
                 half[slot, k] = math.sqrt(max(r * r - rho2, 0.0))
                 ex[slot, k] = 1.0 if uniform else math.exp(-rho2 / (r * r))
@@ -94,16 +115,16 @@ def _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, xi, half, ex, slot):  # pragm
                 half[slot, k] = -1.0
 
 
-@njit(cache=True, nogil=True)
-def _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, wq, half, ex, slot, e_lo,
+@njit(cache=True, nogil=True, inline="always")
+def _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, half, ex, slot, e_lo,
              e_hi):  # pragma: no cover
-    """`_cut_3d` from its row's nodes (`_row_nodes`): the same chord ends, erf and sums."""
+    """`cell_kernels.cell_3d` past its `_inside` test from its row's nodes (`_row_nodes`):
+    the same chord ends, erf and sums in the same order."""
     hy, hz = 0.5 * (y1 - y0), 0.5 * (z1 - z0)
-    n = wq.shape[0]
     total = 0.0
-    for a in range(n):
-        for b in range(n):
-            s = half[slot, a * n + b]
+    for a in range(NODES):
+        for b in range(NODES):
+            s = half[slot, a * NODES + b]
             if not s >= 0.0:
                 continue
             lo, hi = max(x0, cx - s), min(x1, cx + s)
@@ -114,8 +135,8 @@ def _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, wq, half, ex, slot, e_lo,
             else:
                 eb = e_hi if hi == x1 else math.erf((hi - cx) / r)
                 ea = e_lo if lo == x0 else math.erf((lo - cx) / r)
-                chord = 0.5 * _SQRT_PI * r * ex[slot, a * n + b] * (eb - ea)
-            total += chord * (wq[a] * wq[b] * (hy * hz))
+                chord = 0.5 * _SQRT_PI * r * ex[slot, a * NODES + b] * (eb - ea)
+            total += chord * (_WQ[a] * _WQ[b] * (hy * hz))
     return total
 
 
@@ -145,11 +166,9 @@ def _far(x0, x1, c):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _mean_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1, f0, f1, xi, wq,
-             bp):  # pragma: no cover
+def _mean_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1, f0, f1):  # pragma: no cover
     """`source_kernels._cell` of the cell [x0, x1] x [y0, y1], its sides' erf e0, e1 (x)
-    and f0, f1 (y) from the tables (scalars: the cells' arrays passed to a helper per cell
-    cost ~80 ns a call, measured)."""
+    and f0, f1 (y) from the tables."""
     size = 1.0
     size *= x1 - x0
     size *= y1 - y0
@@ -162,15 +181,15 @@ def _mean_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1, f0, f1, xi, wq,
         return total / size
     if nx + ny > (1.0 + OUT_MARGIN) * r * r:
         return 0.0
-    return _cut_2d(uniform, r, cx, cy, x0, x1, y0, y1, xi, wq, bp, e0, e1) / size
+    return _cut_2d(uniform, r, cx, cy, x0, x1, y0, y1, e0, e1) / size
 
 
-@njit(cache=True, nogil=True)
-def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0, g1, xi,
-             wq, rows3, slot):  # pragma: no cover
+@njit(cache=True, nogil=True, inline="always")
+def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0, g1, half,
+             ex, key, slot):  # pragma: no cover
     """`_mean_2d` of the cell [x0, x1] x [y0, y1] x [z0, z1] (z's sides' erf g0, g1); a cut
-    cell's nodes from its row's slot of rows3 = (half, ex, key), filled at the row's first
-    cut cell of the step (key: the centre's y, z and the row's sides)."""
+    cell's nodes from its row's slot of (half, ex), filled by the row's first cut cell
+    (key[slot]: the centre's y, z and the row's sides they were filled for)."""
     size = 1.0
     size *= x1 - x0
     size *= y1 - y0
@@ -186,26 +205,23 @@ def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0,
         return total / size
     if nx + ny + nz > (1.0 + OUT_MARGIN) * r * r:
         return 0.0
-    half, ex, key = rows3
     if not (key[slot, 0] == cy and key[slot, 1] == cz and key[slot, 2] == y0
             and key[slot, 3] == y1 and key[slot, 4] == z0 and key[slot, 5] == z1):
-        _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, xi, half, ex, slot)
+        _row_nodes(uniform, r, cy, cz, y0, y1, z0, z1, half, ex, slot)
         key[slot, 0], key[slot, 1], key[slot, 2] = cy, cz, y0
         key[slot, 3], key[slot, 4], key[slot, 5] = y1, z0, z1
-    return _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, wq, half, ex, slot, e0,
-                    e1) / size
+    return _cut_row(uniform, r, cx, x0, x1, y0, y1, z0, z1, half, ex, slot, e0, e1) / size
 
 
 @njit(cache=True, nogil=True)
-def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, xi, wq,
-                 weights, target, renormalise, scale, rows, out, empty, E_idx, E_val,
+def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, weights,
+                 target, renormalise, scale, rows, out, empty, E_idx, E_val,
                  E_cnt):  # pragma: no cover
     """`source_kernels.group_rows` of kind CELL on a lattice (module doc): per step the
     candidates within reach, the erf tables over the lines their cells span, the means."""
     nc, d = cand.shape[0], c.shape[1]
     gw = np.empty(nc)
     sel = np.empty(nc, np.int64)
-    work = np.empty(max(8, xi.shape[0]))
     tab = np.empty(lines.shape)
     kmin = np.empty(d, np.int64)
     kmax = np.empty(d, np.int64)
@@ -219,8 +235,8 @@ def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, 
             k1[a] = max(k1[a], ilo[cand[t], a])
     nz = k1[d - 1] - k0[d - 1] + 1
     slots = (k1[1] - k0[1] + 1) * nz if d == 3 else 0
-    rows3 = (np.empty((slots, xi.shape[0] ** 2)), np.empty((slots, xi.shape[0] ** 2)),
-             np.full((slots, 6), np.nan))
+    half, ex = np.empty((slots, NODES * NODES)), np.empty((slots, NODES * NODES))
+    key = np.full((slots, 6), np.nan)
     for j in range(c.shape[0]):
         cen = c[j]
         count = 0
@@ -245,12 +261,12 @@ def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, 
             if d == 2:
                 g = _mean_2d(uniform, radius, cen[0], cen[1], lo[i, 0], hi[i, 0], lo[i, 1],
                              hi[i, 1], tab[0, ilo[i, 0]], tab[0, ihi[i, 0]],
-                             tab[1, ilo[i, 1]], tab[1, ihi[i, 1]], xi, wq, work)
+                             tab[1, ilo[i, 1]], tab[1, ihi[i, 1]])
             else:
                 g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lo[i, 0], hi[i, 0],
                              lo[i, 1], hi[i, 1], lo[i, 2], hi[i, 2], tab[0, ilo[i, 0]],
                              tab[0, ihi[i, 0]], tab[1, ilo[i, 1]], tab[1, ihi[i, 1]],
-                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], xi, wq, rows3,
+                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], half, ex, key,
                              (ilo[i, 1] - k0[1]) * nz + ilo[i, 2] - k0[2])
             val = g * weights[i]
             gw[t] = val

@@ -242,7 +242,7 @@ def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndar
 
         lattice_rows(s.shape == "uniform", float(s.radius), float(reach), ev.points,
                      np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
-                     lo, hi, *ev.cells.lines(), _XI, _WQ, ev.weights, target, ev.normalise,
+                     lo, hi, *ev.cells.lines(), ev.weights, target, ev.normalise,
                      _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64),
                      out, empty, *(entries or _NO_ENTRIES))
     else:

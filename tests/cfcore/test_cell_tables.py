@@ -141,3 +141,31 @@ def test_a_table_shifted_by_one_line_is_seen(dim, monkeypatch):
     monkeypatch.setattr(cells, "lines", lambda: (shifted, ilo, ihi))
     err = _worst(_rows(ev, True, monkeypatch), R)
     assert err > 1e-3, f"{dim}D: a shifted table gave {err:.3g} per entry"
+
+
+def _sorts_every_01_input(sort) -> bool:
+    import itertools
+
+    return all(list(sort(*x)) == sorted(x) for x in itertools.product((0.0, 1.0), repeat=8))
+
+
+def _without_last_exchange(*x):
+    """`_sorted8`'s network without its last compare-exchange (5, 6): not a sort."""
+    b = list(x)
+    for a, c in [(0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1),
+                 (2, 3), (4, 5), (6, 7), (2, 4), (3, 5), (1, 4), (3, 6), (1, 2), (3, 4)]:
+        b[a], b[c] = min(b[a], b[c]), max(b[a], b[c])
+    return b
+
+
+def test_the_network_sorts_every_input():
+    """`_sorted8` on every 0-1 input (a network sorting those sorts every input) and on
+    values with ties and signed zeros; the check fails on a network one exchange short."""
+    from cfcore import cell_tables
+
+    assert _sorts_every_01_input(cell_tables._sorted8)
+    assert not _sorts_every_01_input(_without_last_exchange)
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        v = rng.choice([-0.0, 0.0, 0.25, 0.5, 1.0, -1.0], 8)
+        assert list(cell_tables._sorted8(*v)) == sorted(v), v
