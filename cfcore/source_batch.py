@@ -145,21 +145,26 @@ def sparse_applies(ev: SourceEvaluator) -> bool:
 
 def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
     """(E_idx (m, cap), E_val (m, cap), E_cnt (m,)): the one source's heat input at each
-    time as entries (`sparse_applies`; `evaluate` would add the same into dense rows)."""
+    time as entries (`sparse_applies`; `evaluate` would add the same into dense rows), cap
+    the most entries a row holds (at least 1), zeros beyond each row's E_cnt."""
     times = np.asarray(times, dtype=float)
     s, f = ev.sources[0], ev.histories[0]
     on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
+    reach = _reach(ev, s)[1]
     c = np.ascontiguousarray(positions(s, times[on])[:, :ev.dim])
-    groups = _lattice_groups(ev, c, _reach(ev, s)[1])
+    groups = _lattice_groups(ev, c, reach)
     if groups is None:
-        groups = list(_groups(ev, c, _reach(ev, s)[1]))
+        groups = list(_groups(ev, c, reach))
     cap = max([len(g[2]) for g in groups] + [1])  # a row holds at most its candidates
     E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
          np.zeros(len(times), dtype=np.int64))
     if len(on):
         scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
         _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups, c)
-    return E
+    # the candidates of a group were 604 a row against the 69 entries of the 2D 1e4 plate
+    # (measured): narrowed to the entries, the consumers' passes over (m, cap) shrink alike
+    width = max(int(E[2].max(initial=0)), 1)
+    return E if width == cap else (E[0][:, :width].copy(), E[1][:, :width].copy(), E[2])
 
 
 def _lattice_groups(ev: SourceEvaluator, c: np.ndarray, reach: float) -> list | None:
