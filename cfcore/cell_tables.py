@@ -26,6 +26,7 @@ import numpy as np
 
 from cfcore.cell_kernels import FINE, _chord_ends
 from cfcore.cell_sampling import _WQ, _XI, NODES
+from cfcore.lattice_reach import SLACK, _box
 from cfcore.source_kernels import _emit
 from cfcore.step_kernels import njit
 
@@ -214,46 +215,73 @@ def _mean_3d(uniform, r, cx, cy, cz, x0, x1, y0, y1, z0, z1, e0, e1, f0, f1, g0,
 
 
 @njit(cache=True, nogil=True)
-def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, weights,
-                 target, renormalise, scale, rows, out, empty, E_idx, E_val,
+def _boxes(c, reach, axes, counts):  # pragma: no cover
+    """Each centre's index box (blo, bhi (m, d)), their union g0 .. g1 and the largest."""
+    m, d = c.shape
+    blo, bhi = np.empty((m, d), np.int64), np.empty((m, d), np.int64)
+    g0, g1 = np.full(d, counts.max()), np.zeros(d, np.int64)
+    size = 1
+    for j in range(m):
+        _box(c[j], reach * (1.0 + SLACK), axes, counts, blo[j], bhi[j])  # a superset
+        box = 1
+        for a in range(d):
+            box *= max(bhi[j, a] - blo[j, a], 0)
+            g0[a], g1[a] = min(g0[a], blo[j, a]), max(g1[a], bhi[j, a])
+        size = max(size, box)
+    return blo, bhi, g0, g1, size
+
+
+@njit(cache=True, nogil=True)
+def _select(cen, reach2, pts, counts, index, ilo, ihi, blo, bhi, g0, nz, sel, slot, kmin,
+            kmax):  # pragma: no cover
+    """The points of the box blo .. bhi within reach of cen into sel (in C order), their 3D
+    slots, the lines kmin .. kmax their cells span; their count."""
+    d = cen.shape[0]
+    count = 0
+    kmin[:] = 1 << 62  # above any line index: an empty range when no point is within
+    kmax[:] = -1
+    depth = bhi[2] - blo[2] if d == 3 else 1
+    for ix in range(blo[0], bhi[0]):
+        for iy in range(blo[1], bhi[1]):
+            row = ix * counts[1] + iy
+            for iz in range(depth):
+                i = index[row * counts[2] + blo[2] + iz] if d == 3 else index[row]
+                r2 = 0.0
+                for a in range(d):
+                    r2 += (pts[i, a] - cen[a]) ** 2
+                if not r2 <= reach2:
+                    continue
+                sel[count] = i
+                if d == 3:
+                    slot[count] = (iy - g0[1]) * nz + blo[2] + iz - g0[2]
+                count += 1
+                for a in range(d):
+                    kmin[a] = min(kmin[a], ilo[i, a])
+                    kmax[a] = max(kmax[a], ihi[i, a])
+    return count
+
+
+@njit(cache=True, nogil=True)
+def lattice_rows(uniform, radius, reach, pts, axes, counts, index, c, lo, hi, lines, ilo, ihi,
+                 weights, target, renormalise, scale, rows, out, empty, E_idx, E_val,
                  E_cnt):  # pragma: no cover
     """`source_kernels.group_rows` of kind CELL on a lattice (module doc): per step the
-    candidates within reach, the erf tables over the lines their cells span, the means."""
-    nc, d = cand.shape[0], c.shape[1]
-    gw = np.empty(nc)
-    sel = np.empty(nc, np.int64)
+    points within reach from the grid's index box around the centre (`lattice_reach`, in C
+    order: the points' order), the erf tables over the lines their cells span, the means."""
+    m, d = c.shape
+    blo, bhi, g0, g1, size = _boxes(c, reach, axes, counts)
+    gw, sel, slot = np.empty(size), np.empty(size, np.int64), np.zeros(size, np.int64)
     tab = np.empty(lines.shape)
-    kmin = np.empty(d, np.int64)
-    kmax = np.empty(d, np.int64)
-    reach2 = reach * reach
-    # 3D: one slot of nodes per row of cells along x (y and z lines) the candidates span
-    k0 = np.zeros(d, np.int64)
-    k1 = np.zeros(d, np.int64)
-    for t in range(nc):
-        for a in range(d):
-            k0[a] = ilo[cand[t], a] if t == 0 else min(k0[a], ilo[cand[t], a])
-            k1[a] = max(k1[a], ilo[cand[t], a])
-    nz = k1[d - 1] - k0[d - 1] + 1
-    slots = (k1[1] - k0[1] + 1) * nz if d == 3 else 0
+    kmin, kmax = np.empty(d, np.int64), np.empty(d, np.int64)
+    # 3D: one slot of nodes per row of cells along x (a grid line in y and in z)
+    nz = max(g1[d - 1] - g0[d - 1], 0)
+    slots = max(g1[1] - g0[1], 0) * nz if d == 3 else 0
     half, ex = np.empty((slots, NODES * NODES)), np.empty((slots, NODES * NODES))
     key = np.full((slots, 6), np.nan)
-    for j in range(c.shape[0]):
+    for j in range(m):
         cen = c[j]
-        count = 0
-        kmin[:] = lines.shape[1]
-        kmax[:] = -1
-        for t in range(nc):
-            i = cand[t]
-            r2 = 0.0
-            for a in range(d):
-                r2 += (pts[i, a] - cen[a]) ** 2
-            if not r2 <= reach2:
-                continue
-            sel[count] = i
-            count += 1
-            for a in range(d):
-                kmin[a] = min(kmin[a], ilo[i, a])
-                kmax[a] = max(kmax[a], ihi[i, a])
+        count = _select(cen, reach * reach, pts, counts, index, ilo, ihi, blo[j], bhi[j], g0,
+                        nz, sel, slot, kmin, kmax)
         _fill(uniform, radius, cen, lines, kmin, kmax, tab)
         total = 0.0
         for t in range(count):
@@ -266,8 +294,7 @@ def lattice_rows(uniform, radius, reach, pts, cand, c, lo, hi, lines, ilo, ihi, 
                 g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lo[i, 0], hi[i, 0],
                              lo[i, 1], hi[i, 1], lo[i, 2], hi[i, 2], tab[0, ilo[i, 0]],
                              tab[0, ihi[i, 0]], tab[1, ilo[i, 1]], tab[1, ihi[i, 1]],
-                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], half, ex, key,
-                             (ilo[i, 1] - k0[1]) * nz + ilo[i, 2] - k0[2])
+                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], half, ex, key, slot[t])
             val = g * weights[i]
             gw[t] = val
             total += val

@@ -121,3 +121,19 @@ def _ball(anchor, r2, pts, counts, index, lo, hi, cand, count):  # pragma: no co
                     cand[count] = i
                     count += 1
     return count
+
+
+@njit(cache=True, nogil=True)
+def box_cap(c, r, axes, counts):  # pragma: no cover
+    """The most grid nodes in the index box of radius r around one of the centres c (at
+    least 1): a bound on the points within r of a centre."""
+    d = c.shape[1]
+    lo, hi = np.empty(d, np.int64), np.empty(d, np.int64)
+    size = 1
+    for j in range(c.shape[0]):
+        _box(c[j], r, axes, counts, lo, hi)
+        box = 1
+        for a in range(d):
+            box *= max(hi[a] - lo[a], 0)
+        size = max(size, box)
+    return size

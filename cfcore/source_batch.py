@@ -39,6 +39,7 @@ SPAN = 2.0
 # `cfcore.source_kernels.group_rows`, the same numbers bitwise; tests/cfcore/test_cell_tables.py)
 TABLES = True
 _NO_CELLS = np.zeros((0, 2))
+_NO_CAND = np.zeros(0, dtype=np.int64)
 _NO_SCALE = np.zeros(0)
 _NO_OUT = np.zeros((0, 0))
 _NO_ENTRIES = (np.zeros((0, 0), dtype=np.int64), np.zeros((0, 0)), np.zeros(0, dtype=np.int64))
@@ -51,8 +52,9 @@ def positions(s: Source, times: np.ndarray) -> np.ndarray:
         from cfcore.source_kernels import centres
 
         d = len(s.position)
-        vel = np.array([np.broadcast_to(np.asarray(leg.velocity[:d], dtype=float), (d,))
-                        for leg in s.path])
+        vel = np.empty((len(s.path), d))
+        for k, leg in enumerate(s.path):
+            vel[k] = leg.velocity[:d]  # one value or d, broadcast as in the numpy sum
         out = np.empty((len(times), d))
         centres(np.asarray(s.position, dtype=float), np.array([leg.until for leg in s.path],
                 dtype=float), vel, np.ascontiguousarray(times, dtype=float), out)
@@ -150,21 +152,35 @@ def sparse_rows(ev: SourceEvaluator, times: np.ndarray):
     times = np.asarray(times, dtype=float)
     s, f = ev.sources[0], ev.histories[0]
     on = np.flatnonzero((times >= s.on[0]) & (times <= s.on[1]))
-    reach = _reach(ev, s)[1]
+    hard, reach = _reach(ev, s)
     c = np.ascontiguousarray(positions(s, times[on])[:, :ev.dim])
-    groups = _lattice_groups(ev, c, reach)
-    if groups is None:
-        groups = list(_groups(ev, c, reach))
-    cap = max([len(g[2]) for g in groups] + [1])  # a row holds at most its candidates
-    E = (np.zeros((len(times), cap), dtype=np.int64), np.zeros((len(times), cap)),
-         np.zeros(len(times), dtype=np.int64))
-    if len(on):
-        scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
-        _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups, c)
+    scale = None if f is None else np.array([f.at(float(t)) for t in times[on]])
+    if hard and _tables(ev):  # one call for every step, no candidate sets
+        from cfcore.lattice_reach import SLACK, box_cap
+
+        cap = box_cap(c, reach * (1.0 + SLACK), *ev.grid[:2])  # type: ignore[index]
+        E = _no_entries(len(times), cap)
+        if len(on):
+            _group_compiled(ev, s, c, _NO_CAND, reach, True, on, scale, _NO_OUT,
+                            _target(ev, s, c), E)
+    else:
+        groups = _lattice_groups(ev, c, reach)
+        if groups is None:
+            groups = list(_groups(ev, c, reach))
+        E = _no_entries(len(times), max([len(g[2]) for g in groups] + [1]))  # candidates
+        if len(on):
+            _moving(ev, s, times[on], on, scale, _NO_OUT, E, groups, c)
     # the candidates of a group were 604 a row against the 69 entries of the 2D 1e4 plate
     # (measured): narrowed to the entries, the consumers' passes over (m, cap) shrink alike
     width = max(int(E[2].max(initial=0)), 1)
-    return E if width == cap else (E[0][:, :width].copy(), E[1][:, :width].copy(), E[2])
+    return E if width == E[0].shape[1] else (E[0][:, :width].copy(), E[1][:, :width].copy(),
+                                             E[2])
+
+
+def _no_entries(m: int, cap: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(E_idx, E_val, E_cnt) of m rows of cap entries, all zero."""
+    return (np.zeros((m, cap), dtype=np.int64), np.zeros((m, cap)),
+            np.zeros(m, dtype=np.int64))
 
 
 def _lattice_groups(ev: SourceEvaluator, c: np.ndarray, reach: float) -> list | None:
@@ -191,14 +207,7 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
            entries: tuple = ()) -> None:
     """One candidate set's steps: every (step, point) within reach at once (compiled,
     `cfcore.source_kernels`, where numba is present and the cells are 2D or 3D)."""
-    from cfcore.sources import power_to_peak
-
-    if ev.normalise:
-        target = _targets(ev, s, c)
-    else:
-        q_max = power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
-                              thickness=ev.thickness)
-        target = np.full(len(c), q_max)
+    target = _target(ev, s, c)
     if COMPILED and (not hard or ev.cells.lo.shape[1] in (2, 3)):  # type: ignore[union-attr]
         _group_compiled(ev, s, c, cand, reach, hard, rows, scale, out, target, entries)
         return
@@ -227,6 +236,21 @@ def _group(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray, reac
     out[rows[step], idx] += q  # each (step, point) pair once
 
 
+def _target(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:
+    """T_j of `source_kernels`: the body's power at each centre, or the thesis's q_max."""
+    if ev.normalise:
+        return _targets(ev, s, c)
+    from cfcore.sources import power_to_peak
+
+    return np.full(len(c), power_to_peak(float(s.power), s.shape, s.radius, dim=ev.dim,
+                                         thickness=ev.thickness))
+
+
+def _tables(ev: SourceEvaluator) -> bool:
+    """True when the cell averages come from `cfcore.cell_tables` (a sorted full lattice)."""
+    return COMPILED and TABLES and isinstance(ev.cells, LatticeCells) and ev.grid is not None
+
+
 def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray,
                     reach: float, hard: bool, rows: np.ndarray, scale: np.ndarray | None,
                     out: np.ndarray, target: np.ndarray, entries: tuple = ()) -> None:
@@ -241,17 +265,16 @@ def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndar
         kind, lo, hi = (sk.POINT_ONE if s.shape == "uniform" else sk.POINT_EXP), _NO_CELLS, \
             _NO_CELLS
     empty = np.zeros(len(c), dtype=bool)
-    if hard and TABLES:
-        assert isinstance(ev.cells, LatticeCells)
+    if hard and _tables(ev):  # cand unused: each step's own box of the grid
+        assert isinstance(ev.cells, LatticeCells) and ev.grid is not None
         from cfcore.cell_tables import lattice_rows
 
-        lattice_rows(s.shape == "uniform", float(s.radius), float(reach), ev.points,
-                     np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
-                     lo, hi, *ev.cells.lines(), ev.weights, target, ev.normalise,
-                     _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64),
-                     out, empty, *(entries or _NO_ENTRIES))
+        lattice_rows(s.shape == "uniform", float(s.radius), float(reach), ev.points, *ev.grid,
+                     np.ascontiguousarray(c, dtype=float), lo, hi, *ev.cells.lines(),
+                     ev.weights, target, ev.normalise, _NO_SCALE if scale is None else scale,
+                     np.asarray(rows, dtype=np.int64), out, empty, *(entries or _NO_ENTRIES))
     else:
-            sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
+        sk.group_rows(kind, s.shape == "uniform", float(s.radius), float(reach), ev.points,
                       np.asarray(cand, dtype=np.int64), np.ascontiguousarray(c, dtype=float),
                       lo, hi, _XI, _WQ, ev.weights, target, ev.normalise,
                       _NO_SCALE if scale is None else scale, np.asarray(rows, dtype=np.int64),
@@ -285,8 +308,14 @@ def _targets(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:
         rho = 9.0 * s.radius if s.shape == "gaussian" else s.radius
         size = np.asarray(dom.size, dtype=float)[: c.shape[1]]
         if len(size) == c.shape[1]:
-            inside = np.all(c - rho >= 0.0, axis=1) & np.all(c + rho <= size, axis=1)
+            if COMPILED:  # ~6 numpy calls were 8 us a chunk (measured)
+                from cfcore.source_kernels import inside_box
+
+                inside_box(np.ascontiguousarray(c, dtype=float), float(rho), size, inside)
+            else:
+                inside = np.all(c - rho >= 0.0, axis=1) & np.all(c + rho <= size, axis=1)
     out[inside] = float(s.power) * 1.0  # body_power: P times the share 1
-    for j in np.flatnonzero(~inside):
-        out[j] = ev.body_power(s, c[j])
+    if not inside.all():
+        for j in np.flatnonzero(~inside):
+            out[j] = ev.body_power(s, c[j])
     return out

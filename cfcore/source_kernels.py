@@ -107,3 +107,13 @@ def centres(start, until, vel, times, out):  # pragma: no cover
             for a in range(out.shape[1]):
                 out[j, a] = out[j, a] + span * vel[k, a]
             t_prev = until[k]
+
+
+@njit(cache=True, nogil=True)
+def inside_box(c, rho, size, inside):  # pragma: no cover
+    """inside[j] = every c[j, a] - rho >= 0 and c[j, a] + rho <= size[a] (`source_batch`)."""
+    for j in range(c.shape[0]):
+        ok = True
+        for a in range(c.shape[1]):
+            ok = ok and c[j, a] - rho >= 0.0 and c[j, a] + rho <= size[a]
+        inside[j] = ok
