@@ -232,45 +232,46 @@ def _boxes(c, reach, axes, counts):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def _select(cen, reach2, pts, counts, index, ilo, ihi, blo, bhi, g0, nz, sel, slot, kmin,
-            kmax):  # pragma: no cover
-    """The points of the box blo .. bhi within reach of cen into sel (in C order), their 3D
-    slots, the lines kmin .. kmax their cells span; their count."""
+def _select(cen, reach2, axes, counts, index, blo, bhi, g0, nz, sel, at,
+            slot):  # pragma: no cover
+    """The points of the box blo .. bhi within reach of cen (their coordinates read from the
+    grid's axes, the same numbers) into sel in C order, their grid indices into at, their
+    3D slots; their count."""
     d = cen.shape[0]
     count = 0
-    kmin[:] = 1 << 62  # above any line index: an empty range when no point is within
-    kmax[:] = -1
     depth = bhi[2] - blo[2] if d == 3 else 1
     for ix in range(blo[0], bhi[0]):
+        dx = (axes[0, ix] - cen[0]) ** 2
         for iy in range(blo[1], bhi[1]):
+            dxy = 0.0 + dx + (axes[1, iy] - cen[1]) ** 2
             row = ix * counts[1] + iy
-            for iz in range(depth):
-                i = index[row * counts[2] + blo[2] + iz] if d == 3 else index[row]
-                r2 = 0.0
-                for a in range(d):
-                    r2 += (pts[i, a] - cen[a]) ** 2
+            for k in range(depth):
+                iz = blo[2] + k if d == 3 else 0
+                r2 = dxy + (axes[2, iz] - cen[2]) ** 2 if d == 3 else dxy
                 if not r2 <= reach2:
                     continue
-                sel[count] = i
+                sel[count] = index[row * counts[2] + iz] if d == 3 else index[row]
+                at[count, 0], at[count, 1], at[count, 2] = ix, iy, iz
                 if d == 3:
-                    slot[count] = (iy - g0[1]) * nz + blo[2] + iz - g0[2]
+                    slot[count] = (iy - g0[1]) * nz + iz - g0[2]
                 count += 1
-                for a in range(d):
-                    kmin[a] = min(kmin[a], ilo[i, a])
-                    kmax[a] = max(kmax[a], ihi[i, a])
     return count
 
 
 @njit(cache=True, nogil=True)
-def lattice_rows(uniform, radius, reach, pts, axes, counts, index, c, lo, hi, lines, ilo, ihi,
-                 weights, target, renormalise, scale, rows, out, empty, E_idx, E_val,
+def lattice_rows(uniform, radius, reach, axes, counts, index, tlo, thi, lines, c, weights,
+                 target, renormalise, scale, rows, out, empty, E_idx, E_val,
                  E_cnt):  # pragma: no cover
     """`source_kernels.group_rows` of kind CELL on a lattice (module doc): per step the
     points within reach from the grid's index box around the centre (`lattice_reach`, in C
-    order: the points' order), the erf tables over the lines their cells span, the means."""
+    order: the points' order), the erf tables over the lines the box's cells span, the
+    means; a cell's sides are lines[a, tlo[a, k]] and lines[a, thi[a, k]] at its grid index
+    k along axis a (`lattice_reach.cell_axes`: per-axis tables, cache-resident, instead of
+    four (N, d) arrays read per cell)."""
     m, d = c.shape
     blo, bhi, g0, g1, size = _boxes(c, reach, axes, counts)
     gw, sel, slot = np.empty(size), np.empty(size, np.int64), np.zeros(size, np.int64)
+    at = np.zeros((size, 3), np.int64)
     tab = np.empty(lines.shape)
     kmin, kmax = np.empty(d, np.int64), np.empty(d, np.int64)
     # 3D: one slot of nodes per row of cells along x (a grid line in y and in z)
@@ -280,22 +281,27 @@ def lattice_rows(uniform, radius, reach, pts, axes, counts, index, c, lo, hi, li
     key = np.full((slots, 6), np.nan)
     for j in range(m):
         cen = c[j]
-        count = _select(cen, reach * reach, pts, counts, index, ilo, ihi, blo[j], bhi[j], g0,
-                        nz, sel, slot, kmin, kmax)
+        count = _select(cen, reach * reach, axes, counts, index, blo[j],
+                        bhi[j], g0, nz, sel, at, slot)
+        for a in range(d):  # the lines of the box's cells (sides grow with the index)
+            kmin[a] = tlo[a, blo[j, a]] if bhi[j, a] > blo[j, a] else 1
+            kmax[a] = thi[a, bhi[j, a] - 1] if bhi[j, a] > blo[j, a] else 0
         _fill(uniform, radius, cen, lines, kmin, kmax, tab)
         total = 0.0
         for t in range(count):
-            i = sel[t]
+            p, q, w = at[t, 0], at[t, 1], at[t, 2]
+            a0, a1, b0, b1 = tlo[0, p], thi[0, p], tlo[1, q], thi[1, q]
             if d == 2:
-                g = _mean_2d(uniform, radius, cen[0], cen[1], lo[i, 0], hi[i, 0], lo[i, 1],
-                             hi[i, 1], tab[0, ilo[i, 0]], tab[0, ihi[i, 0]],
-                             tab[1, ilo[i, 1]], tab[1, ihi[i, 1]])
+                g = _mean_2d(uniform, radius, cen[0], cen[1], lines[0, a0], lines[0, a1],
+                             lines[1, b0], lines[1, b1], tab[0, a0], tab[0, a1], tab[1, b0],
+                             tab[1, b1])
             else:
-                g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lo[i, 0], hi[i, 0],
-                             lo[i, 1], hi[i, 1], lo[i, 2], hi[i, 2], tab[0, ilo[i, 0]],
-                             tab[0, ihi[i, 0]], tab[1, ilo[i, 1]], tab[1, ihi[i, 1]],
-                             tab[2, ilo[i, 2]], tab[2, ihi[i, 2]], half, ex, key, slot[t])
-            val = g * weights[i]
+                c0, c1 = tlo[2, w], thi[2, w]
+                g = _mean_3d(uniform, radius, cen[0], cen[1], cen[2], lines[0, a0],
+                             lines[0, a1], lines[1, b0], lines[1, b1], lines[2, c0],
+                             lines[2, c1], tab[0, a0], tab[0, a1], tab[1, b0], tab[1, b1],
+                             tab[2, c0], tab[2, c1], half, ex, key, slot[t])
+            val = g * weights[sel[t]]
             gw[t] = val
             total += val
         empty[j] = renormalise and not total > 0.0

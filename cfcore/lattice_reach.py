@@ -49,6 +49,23 @@ def grid(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None
     return padded, counts, index
 
 
+def cell_axes(grid: tuple[np.ndarray, np.ndarray, np.ndarray], ilo: np.ndarray,
+              ihi: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(tlo, thi), each (d, n_max): the line indices (`LatticeCells.lines`) of the sides of
+    the cells at grid index k along axis a, shared by all of them, else None."""
+    _, counts, index = grid
+    d = len(counts)
+    pos = np.unravel_index(np.arange(len(index)), tuple(int(n) for n in counts))
+    tlo, thi = np.zeros((d, int(counts.max())), np.int64), np.zeros((d, int(counts.max())),
+                                                                    np.int64)
+    for a in range(d):
+        for t, side in ((tlo, ilo), (thi, ihi)):
+            t[a, pos[a]] = side[index, a]
+            if not np.array_equal(t[a, pos[a]], side[index, a]):
+                return None
+    return tlo, thi
+
+
 @njit(cache=True, nogil=True)
 def groups(c, reach, span, pts, axes, counts, index):  # pragma: no cover
     """(bounds (g + 1,), cand (total,), starts (g + 1,)): group k holds the centres

@@ -248,7 +248,8 @@ def _target(ev: SourceEvaluator, s: Source, c: np.ndarray) -> np.ndarray:
 
 def _tables(ev: SourceEvaluator) -> bool:
     """True when the cell averages come from `cfcore.cell_tables` (a sorted full lattice)."""
-    return COMPILED and TABLES and isinstance(ev.cells, LatticeCells) and ev.grid is not None
+    return COMPILED and TABLES and isinstance(ev.cells, LatticeCells) \
+        and ev.cell_axes is not None
 
 
 def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndarray,
@@ -266,11 +267,11 @@ def _group_compiled(ev: SourceEvaluator, s: Source, c: np.ndarray, cand: np.ndar
             _NO_CELLS
     empty = np.zeros(len(c), dtype=bool)
     if hard and _tables(ev):  # cand unused: each step's own box of the grid
-        assert isinstance(ev.cells, LatticeCells) and ev.grid is not None
+        assert isinstance(ev.cells, LatticeCells) and ev.grid and ev.cell_axes
         from cfcore.cell_tables import lattice_rows
 
-        lattice_rows(s.shape == "uniform", float(s.radius), float(reach), ev.points, *ev.grid,
-                     np.ascontiguousarray(c, dtype=float), lo, hi, *ev.cells.lines(),
+        lattice_rows(s.shape == "uniform", float(s.radius), float(reach), *ev.grid,
+                     *ev.cell_axes, ev.cells.lines()[0], np.ascontiguousarray(c, dtype=float),
                      ev.weights, target, ev.normalise, _NO_SCALE if scale is None else scale,
                      np.asarray(rows, dtype=np.int64), out, empty, *(entries or _NO_ENTRIES))
     else:

@@ -146,6 +146,16 @@ class SourceEvaluator:
 
         return lattice_reach.grid(self.points)
 
+    @cached_property
+    def cell_axes(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The lattice cells' sides per axis (`cfcore.lattice_reach.cell_axes`), None unless
+        the cells are a lattice's over `grid`."""
+        if self.grid is None or not isinstance(self.cells, LatticeCells):
+            return None
+        from cfcore import lattice_reach
+
+        return lattice_reach.cell_axes(self.grid, *self.cells.lines()[1:])
+
     def __call__(self, t: float) -> np.ndarray:
         """Heat input per point [W] at time t (the active sources summed)."""
         out = np.zeros(self.points.shape[0])

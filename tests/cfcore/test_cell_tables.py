@@ -125,6 +125,18 @@ def test_lines_index_the_sides_bitwise():
         assert np.array_equal(lines[a, ilo[:, a]], cells.lo[:, a])
         assert np.array_equal(lines[a, ihi[:, a]], cells.hi[:, a])
     assert lines.shape[1] < 3 * 15, lines.shape  # a few lines per axis, not one per cell
+    from cfcore import lattice_reach
+
+    assert ev.grid is not None and ev.cell_axes is not None
+    tlo, thi = ev.cell_axes
+    _, counts, index = ev.grid
+    pos = np.unravel_index(np.arange(len(index)), tuple(counts))
+    for a in range(3):
+        assert np.array_equal(lines[a, tlo[a, pos[a]]], cells.lo[index, a])
+        assert np.array_equal(lines[a, thi[a, pos[a]]], cells.hi[index, a])
+    odd = ihi.copy()
+    odd[7, 1] += 1  # one cell's side off its row's line: no per-axis tables
+    assert lattice_reach.cell_axes(ev.grid, ilo, odd) is None
 
 
 @pytest.mark.parametrize("dim", [2, 3])
