@@ -11,11 +11,15 @@ serves every cell: a cell inside the support and at most FINE r_s wide takes the
 
 and a cut cell the Gauss-Legendre rule of `cfcore.cell_kernels` with its sides' erf read
 from the table. Both are the numbers of `cell_kernels.cell_2d` and `cell_3d` bitwise (the
-same arguments to the same libm calls); what goes is the work around them: 4 erf a cell
-inside the disc (449 of the 559 cells a step on the 2D 1e5 plate, measured), 2 a cut cell,
-numpy's sort of the 8 breakpoints (285 ns, measured; an insertion sort here) and the nodes
-of a cell whose nearest point lies beyond the support (the rule gives 0.0 there: every chord
-misses the cell by more than the round-off of its ends, which the margin OUT_MARGIN keeps).
+same arguments to the same libm calls in the same order); what goes is the work around
+them: 4 erf a cell inside the disc (449 of the 559 cells a step on the 2D 1e5 plate,
+measured), 2 a cut cell, the nodes of a cell whose nearest point lies beyond the support
+(the rule gives 0.0 there: every chord misses the cell by more than the round-off of its
+ends, which the margin OUT_MARGIN keeps), in 3D a cut cell's half chords and exp, computed
+once per row of cells along x, and the arrays passed to per-cell helpers: numba counted
+references on each (~250 ns a cut cell, measured), so the 2D pieces run on scalars with an
+unrolled sorting network and the 3D helpers are inlined. Each step's points come from its
+own index box of the grid (`cfcore.lattice_reach`), the cells' sides from per-axis tables.
 """
 
 from __future__ import annotations
