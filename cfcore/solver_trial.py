@@ -2,9 +2,11 @@
 
 `cfcore.solvers.predicted_totals` ranks the candidates from (unknowns, dimension, stencil
 width, steps). Where the cheapest and another candidate within TRIAL_BAND of it can both be
-prepared in a moment (Jacobi-CG and the lattice solve: no factor), each is prepared and
-solves TRIAL_SOLVES random right-hand sides, the first not counted (it loads the compiled
-kernel); the cheapest predicted stays the pick unless another's
+prepared in a moment (Jacobi-CG and the lattice solve: no factor), each is prepared (twice
+when that takes under REBUILD_BELOW, the faster set-up counted: the first build in a process
+loads compiled kernels) and solves random right-hand sides, the first not counted (it loads
+the compiled kernel), then TRIAL_SOLVES of them and more up to TRIAL_SECONDS; the cheapest
+predicted stays the pick unless another's
 
     measured set-up + steps x min(solve times)       (process CPU time)
 
@@ -25,6 +27,7 @@ built with a named inner solver (`cfcore.march.GS4Stepper(solver="lattice")`) ta
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
@@ -33,6 +36,15 @@ import numpy as np
 TRIALLED = ("cg", "lattice")
 TRIAL_BAND = 2.0
 TRIAL_SOLVES = 3
+# counted solves go on to TRIAL_SECONDS of CPU (at most TRIAL_MAX), and a set-up under
+# REBUILD_BELOW is built twice, its minimum taken: on the 3D 8e3 Fourier box the first
+# build in a process and two single solves of ~0.14 ms measured the lattice at 5.2-6.7 ms
+# against 3.9-4.1 in later builds, and once let the model's CG pick (7.6 ms) stand against
+# it (a 1.9x slower step in the march)
+TRIAL_SECONDS = 5e-3
+TRIAL_MAX = 40
+REBUILD_BELOW = 0.05
+REBUILT = TRIALLED
 # the model's pick stands unless the trial measures another faster by this factor: on the
 # 173^2 Cattaneo plate the lattice's solves were 1.2x faster than CG's on random data, its
 # steps 1.6x slower in the march (subnormal numbers in the state; measured)
@@ -48,17 +60,24 @@ def close_calls(totals: dict[str, float], band: float = TRIAL_BAND) -> list[str]
 
 
 def _timed(build: Callable[[str], object], method: str, n: int, steps: int):
-    t0 = time.process_time()
-    inner = build(method)
-    setup = time.process_time() - t0
+    """(prepared inner solver, measured set-up + steps x solve) of one candidate."""
+    setup, inner = math.inf, None
+    for _ in range(2 if method in REBUILT else 1):
+        t0 = time.process_time()
+        inner = build(method)
+        setup = min(setup, time.process_time() - t0)
+        if setup > REBUILD_BELOW:
+            break
     rng = np.random.default_rng(0)
-    solve = np.inf
-    for k in range(TRIAL_SOLVES):
+    solve, spent, k = np.inf, 0.0, 0
+    while k <= TRIAL_SOLVES or (spent < TRIAL_SECONDS and k <= TRIAL_MAX):
         r = rng.standard_normal(n)
         t1 = time.process_time()
         inner(r)  # type: ignore[operator]
         if k:
-            solve = min(solve, time.process_time() - t1)
+            took = time.process_time() - t1
+            solve, spent = min(solve, took), spent + took
+        k += 1
     for name, fresh in (("last", None), ("iterations", [])):  # forget the trial's solves
         if hasattr(inner, name):
             setattr(inner, name, fresh)

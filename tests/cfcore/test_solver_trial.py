@@ -1,8 +1,11 @@
 """cfcore.solver_trial: close calls of the cost model settled by timing the candidates."""
 
+import time
+
 import numpy as np
 import pytest
 
+from cfcore import solver_trial
 from cfcore.lattice_solve import LatticeForm, kronecker_sum
 from cfcore.linsolve import FactorisedSolve, clear_cache
 from cfcore.solver_trial import TRIAL_MARGIN, close_calls
@@ -38,3 +41,38 @@ def test_auto_settles_a_close_call_by_measurement():
     assert res < 1e-7, f"{solve.method}: residual {res:.2e}"
     if solve.method == "cg":
         assert solve.inner.last is not None and len(solve.inner.iterations) == 1, "trial kept"
+
+
+def _burn(seconds: float) -> None:
+    t0 = time.process_time()
+    while time.process_time() - t0 < seconds:
+        pass
+
+
+def test_trial_discounts_a_first_build_and_samples_cheap_solves_enough():
+    """A first build that pays a one-off 30 ms (kernels loading) is built again and the
+    faster set-up counted; a solve far below TRIAL_SECONDS is sampled more than
+    TRIAL_SOLVES + 1 times (the old trial: one build, three solves)."""
+    builds, solves = [], []
+
+    def build(method):
+        _burn(0.03 if not builds else 0.0)
+        builds.append(method)
+        return lambda r: solves.append(len(r))
+
+    inner, total = solver_trial._timed(build, "lattice", 8, steps=10)
+    assert len(builds) == 2 and total < 0.01, (builds, total)
+    assert len(solves) > solver_trial.TRIAL_SOLVES + 1, len(solves)
+    assert len(solves) <= solver_trial.TRIAL_MAX + 1, len(solves)
+
+
+def test_trial_builds_a_slow_set_up_once():
+    builds = []
+
+    def build(method):
+        _burn(1.5 * solver_trial.REBUILD_BELOW)
+        builds.append(method)
+        return lambda r: _burn(0.004)
+
+    inner, total = solver_trial._timed(build, "cg", 8, steps=10)
+    assert len(builds) == 1 and total >= 1.5 * solver_trial.REBUILD_BELOW, (builds, total)
