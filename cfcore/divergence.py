@@ -28,6 +28,11 @@ class DivergenceError(RuntimeError):
         self.step, self.t, self.field_name, self.cause = step, t, field_name, cause
         super().__init__(f"run diverged at step {step} (t = {t:.6g}): {field_name} {cause}")
 
+    def __reduce__(self):
+        """Pickle by the four arguments: a study worker's divergence crossed the process pool
+        as `BrokenProcessPool` (unpickling called __init__ with the message alone)."""
+        return (type(self), (self.step, self.t, self.field_name, self.cause))
+
 
 class NewtonError(ValueError):
     """A nonlinear step did not converge, or its properties could not be evaluated (one

@@ -1,5 +1,7 @@
 """Divergence: every step is checked (NaN/Inf, growth bound); the CLI reports one line."""
 
+import pickle
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -40,6 +42,15 @@ def test_nan_load_is_named():
     with pytest.raises(DivergenceError) as info:
         integrate(system, GS4FirstOrder.from_spectral_radii(0, 0), 0.01, 10, np.ones(n))
     assert (info.value.step, info.value.field_name) == (3, "load")
+
+
+def test_divergence_error_survives_pickling():
+    """A study worker's DivergenceError reaches the parent process whole (it broke the pool
+    as BrokenProcessPool before `__reduce__`: unpickling called __init__ with one argument)."""
+    e = DivergenceError(7, 0.07, "T", "is not finite")
+    back = pickle.loads(pickle.dumps(e))
+    got = (type(back), back.step, back.t, back.field_name, back.cause, str(back))
+    assert got == (DivergenceError, 7, 0.07, "T", "is not finite", str(e)), got
 
 
 @pytest.mark.parametrize("dim,F_T,solver", [(1, 0.0, "mps"), (2, 0.0, "mps"), (2, 0.5, "fem"),
