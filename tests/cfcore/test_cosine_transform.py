@@ -1,15 +1,17 @@
-"""The split and half DCT-I: pocketfft's transform to round-off at every length they are
-chosen for; the choice at the lengths of the bench."""
+"""The split, half and Rader DCT-I: pocketfft's transform to round-off at every length they
+are chosen for; the choice at the lengths of the bench."""
 
 import numpy as np
 import pytest
 import scipy.fft as fft
 
-from cfcore.cosine_axes import HALF_MAX, cheapest, fft_units, good_size
+from cfcore.cosine_axes import HALF_MAX, bluestein, cheapest, fft_units, good_size
 from cfcore.cosine_transform import HalfCosine, SplitCosine
+from cfcore.rader_cosine import RaderCosine, generator, is_odd_prime
 from cfcore.step_kernels import AVAILABLE
 
-KINDS = {"split": SplitCosine, "half": HalfCosine}
+KINDS = {"split": SplitCosine, "half": HalfCosine, "rader": RaderCosine}
+COMPILED_ONLY = ("half", "rader")  # chosen only with numba (their passes are compiled)
 # every length up to 1100, and every one the half path may take (up to HALF_MAX)
 CHOSEN = {k: [m for m in range(3, max(1100, HALF_MAX) + 1) if cheapest(m) == k]
           for k in KINDS}
@@ -29,14 +31,18 @@ def _errors(kind: str, shape: tuple[int, ...], axis: int, seed: int = 0, spoil=N
 
 
 def test_the_choice_at_the_lengths_of_the_bench():
-    """Measured in one sweep (ns a point, pocketfft / split / half): 174 78 / 7.0 / 59.5,
-    317 14.3 / 8.4 / 8.8, 548 39.8 / 12.1 / 19.4, 1000 8.8 / 19.1 / 6.3, 1001 4.9 / 19.3 /
-    3.9, 1095 43.4 / 21.7 / 22.5 (N = 173, 547 prime; 316 = 4 79; 999 = 27 37)."""
-    picked = {m: cheapest(m) for m in (174, 317, 548, 1000, 1001)}
-    smooth = "half" if AVAILABLE else "fft"  # half only compiled (CFHEAT_NUMBA=0: pocketfft)
-    assert picked == {174: "split", 317: "split", 548: "split", 1000: smooth,
-                      1001: smooth}, picked
-    assert cheapest(1095) in (("split", "half") if AVAILABLE else ("split",))
+    """Measured in two sweeps (ns a point, forward and inverse, pocketfft / split / half /
+    Rader): 174 124, 76 / 10.3, 7.3 / 87, 55 / 40, 24; 317 28, 34 / 16, 20 / 17, 19; 548 86, 78
+    / 23, 25 / 35, 38 / 13.5, 15.1; 1000 17, 17 / 41, 42 / 11.0, 10.9; 1001 9.4, 9.4 / 43, 42 /
+    6.6, 6.8; 1095 80, 81 / 50, 50 / 41, 41 (N = 173, 547 prime; 316 = 4 79; 999 = 27 37;
+    1094 = 2 547, where the half path is left out for its round-off: `cheapest`)."""
+    picked = {m: cheapest(m) for m in (174, 317, 548, 1000, 1001, 1095)}
+    if AVAILABLE:
+        assert picked == {174: "split", 317: "split", 548: "rader", 1000: "half", 1001: "half",
+                          1095: "split"}, picked  # 1094 = 2 547: the half's FFT is Bluestein
+    else:  # CFHEAT_NUMBA=0: the compiled half and Rader passes are never chosen
+        assert picked == {174: "split", 317: "split", 548: "split", 1000: "fft", 1001: "fft",
+                          1095: "split"}, picked
     assert fft_units(2 * 547) > 4 * fft_units(2 * 1000), (fft_units(1094), fft_units(2000))
 
 
@@ -58,10 +64,11 @@ def test_bluestein_length_is_the_next_11_smooth(n):
 def test_every_chosen_length_agrees_with_pocketfft(kind, block):
     """Every m in 3..1100 (and to HALF_MAX) the dispatch sends to `kind` (in six blocks),
     on 3 rows (with HALF_MAX 2049, 122 half lengths in 1101..2049 failed the 1e-13)."""
-    if kind == "half" and not AVAILABLE:
+    if kind in COMPILED_ONLY and not AVAILABLE:
         assert not CHOSEN[kind], CHOSEN[kind][:5]  # the pure-Python passes are never chosen
         return
-    assert len(CHOSEN[kind]) > 100, {k: len(v) for k, v in CHOSEN.items()}
+    assert len(CHOSEN[kind]) > (50 if kind == "rader" else 100), {
+        k: len(v) for k, v in CHOSEN.items()}
     worst = (0.0, 0.0, 0)
     for m in CHOSEN[kind][block::6]:
         fwd, back = _errors(kind, (3, m), 1, seed=m)
@@ -73,8 +80,13 @@ def test_every_chosen_length_agrees_with_pocketfft(kind, block):
 @pytest.mark.parametrize("kind", sorted(KINDS))
 @pytest.mark.parametrize("shape,axis", [((7, 3), 1), ((4, 4), 1), ((5, 174), 1),
                                         ((6, 548, 3), 1), ((3, 11, 174), 2), ((2, 1095), 1),
-                                        ((3, 8, 1, 5), 1), ((4, 1000), 1), ((3, 9, 1001), 1)])
+                                        ((3, 8, 1, 5), 1), ((4, 1000), 1), ((3, 9, 1001), 1),
+                                        ((4, 4, 4), 1), ((2, 6, 7), 1), ((1010, 2), 0)])
 def test_middle_and_last_axes(kind, shape, axis):
+    if kind == "rader" and not is_odd_prime(shape[axis] - 1):
+        with pytest.raises(ValueError, match="odd prime"):
+            KINDS[kind](shape, axis)
+        return
     fwd, back = _errors(kind, shape, axis)
     assert fwd < 2e-14 and back < 1e-13, (kind, shape, axis, fwd, back)
 
@@ -89,9 +101,12 @@ def test_half_round_off_up_to_its_limit():
 
 @pytest.mark.parametrize("kind,spoil", [
     ("split", lambda t: t.O.__setitem__((slice(None), 5), -t.O[:, 5])),  # one odd-k row
-    ("half", lambda t: t.sines.__setitem__(7, -t.sines[7]))])  # one sine's sign
+    ("half", lambda t: t.sines.__setitem__(7, -t.sines[7])),  # one sine's sign
+    ("rader", lambda t: t.h_hat.__setitem__(9, t.h_hat[9].conjugate())),  # one spectral line
+    ("rader", lambda t: t.gather.__setitem__(slice(3, 5), t.gather[4:2:-1].copy()))])
 def test_one_wrong_sign_is_seen(kind, spoil):
-    """The checks above fail on one sign of one cosine row (split) or sine (half)."""
+    """The checks above fail on one sign of one cosine row (split), sine (half), one line of
+    h's spectrum conjugated or two gathered points exchanged (Rader)."""
     fwd, back = _errors(kind, (3, 548), 1, spoil=spoil)
     assert fwd > 1e-3, (kind, fwd, back)
 
@@ -104,3 +119,42 @@ def test_half_without_numpys_fft_out(monkeypatch):
     monkeypatch.setattr(ct, "RFFT_OUT", False)
     got = _errors("half", (4, 1000), 1)
     assert got == want and got[0] < 2e-14, (got, want)
+
+
+@pytest.mark.parametrize("N", [p for p in range(3, 2000) if is_odd_prime(p)][::7])
+def test_generator_runs_over_the_group(N):
+    """g^q (q < N - 1) is every residue 1 .. N-1 once, and its half-period representatives
+    r(q) = min(g^q, N - g^q) every n in 1 .. (N-1)/2 once (the Rader index maps)."""
+    g = generator(N)
+    powers = [pow(g, q, N) for q in range(N - 1)]
+    assert sorted(powers) == list(range(1, N)), (N, g)
+    reps = sorted(min(p, N - p) for p in powers[:(N - 1) // 2])
+    assert reps == list(range(1, (N + 1) // 2)), (N, g)
+
+
+def test_primality_by_trial_division():
+    """Against a sieve up to 5000 (2 is not an odd prime)."""
+    sieve = np.ones(5001, dtype=bool)
+    sieve[:2] = False
+    for p in range(2, 71):
+        sieve[p * p::p] = False
+    want = [n for n in range(5001) if sieve[n] and n != 2]
+    assert [n for n in range(5001) if is_odd_prime(n)] == want
+
+
+def test_rader_without_numpys_fft_out(monkeypatch):
+    """numpy < 2 has no `out` in fft: the product is formed in a new array, same values."""
+    import cfcore.rader_cosine as rc
+
+    want = _errors("rader", (4, 548), 1)
+    monkeypatch.setattr(rc, "RFFT_OUT", False)
+    got = _errors("rader", (4, 548), 1)
+    assert max(got) < 2e-14 and np.allclose(got, want, rtol=0, atol=1e-15), (got, want)
+
+
+def test_half_is_left_out_where_its_fft_is_bluestein():
+    """Where pocketfft's FFT of N points goes the Bluestein way the half path's round trip
+    reached 1.2e-13 (m = 934, N = 3 311; the sweep of chosen lengths above failed there)."""
+    blue = [m for m in range(3, HALF_MAX + 1) if bluestein(m - 1)]
+    assert 934 in blue and 548 in blue and 1000 not in blue, blue[:5]
+    assert not [m for m in blue if cheapest(m) == "half"]

@@ -166,13 +166,15 @@ def test_chosen_transforms_solve_as_pocketfft_does(shape):
     diff, res, kinds = _against_pocketfft(shape)
     if AVAILABLE:
         assert set(kinds) - {"fft"}, f"{shape}: every axis on pocketfft"
-    else:  # CFHEAT_NUMBA=0: the half path's passes are never chosen uncompiled
-        assert "half" not in kinds, f"{shape}: {kinds}"
+    else:  # CFHEAT_NUMBA=0: the half and Rader passes are never chosen uncompiled
+        assert not {"half", "rader"} & set(kinds), f"{shape}: {kinds}"
     assert diff < 1e-13 and res < 1e-13, f"{shape} {kinds}: diff {diff:.2e} res {res:.2e}"
 
 
-@pytest.mark.parametrize("transform", ["split", "half"])
-@pytest.mark.parametrize("shape", [(20, 1001), (6, 317, 9)], ids=lambda s: "x".join(map(str, s)))
+@pytest.mark.parametrize("transform,shape", [
+    (t, s) for t in ("split", "half") for s in ((20, 1001), (6, 317, 9))] + [
+    ("rader", s) for s in ((20, 548), (6, 174, 12), (5, 12, 14), (3, 1010))],
+    ids=lambda v: v if isinstance(v, str) else "x".join(map(str, v)))
 def test_every_forced_transform_solves_as_pocketfft_does(shape, transform):
     diff, res, kinds = _against_pocketfft(shape, transform)
     assert set(kinds) == {transform} and diff < 1e-13 and res < 1e-13, (kinds, diff, res)
@@ -180,14 +182,15 @@ def test_every_forced_transform_solves_as_pocketfft_does(shape, transform):
 
 @pytest.mark.parametrize("transform,spoil", [
     ("split", lambda s: s.cosines.transforms[0].Ei.__setitem__(3, -s.cosines.transforms[0].Ei[3])),
-    ("half", lambda s: s.cosines.transforms[0].w1.__setitem__(2, -s.cosines.transforms[0].w1[2]))])
+    ("half", lambda s: s.cosines.transforms[0].w1.__setitem__(2, -s.cosines.transforms[0].w1[2])),
+    ("rader", lambda s: s.cosines.transforms[0].r.__setitem__(0, s.cosines.transforms[0].r[1]))])
 def test_a_wrong_sign_is_seen_by_the_solve_check(transform, spoil):
-    """The check above fails on one sign of one cosine row (the split inverse's, even k) or
-    of one weight of the half path's X_1."""
+    """The check above fails on one sign of one cosine row (the split inverse's, even k), of
+    one weight of the half path's X_1, or one output index of the Rader map."""
     diff, res, _ = _against_pocketfft((30, 548), transform, spoil=spoil)
     assert diff > 1e-3 and res > 1e-3, (diff, res)
 
 
 def test_an_unknown_transform_is_refused():
-    with pytest.raises(ValueError, match="auto, fft, half or split"):
+    with pytest.raises(ValueError, match="auto, fft, half, split or rader"):
         LatticeSolve(LatticeForm((20, 11), 0.3, (1.0, 1.37)), transform="dense")

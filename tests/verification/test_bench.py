@@ -98,3 +98,17 @@ def test_regret_gate_can_fail(totals, pick, expected):
     """The bench's gate on synthetic timings: the pick's total over the best, <= WITHIN."""
     got = verdict([regret(totals, pick)])
     assert got == expected, (totals, pick, regret(totals, pick), got)
+
+
+@pytest.mark.parametrize("cpu_s,most,want", [(0.0, 60, "min"), (1e9, 12, 12)])
+def test_scaling_point_samples_enough_pairs(monkeypatch, cpu_s, most, want):
+    """A scaling point's warm pairs: at least WARM_PAIRS_MIN, on until WARM_CPU_S of CPU,
+    at most WARM_PAIRS_MAX (five fixed pairs read one 1e6 step at 20.4 and 25.2 ms)."""
+    import verification.bench.scaling as scaling
+
+    monkeypatch.setattr(scaling, "WARM_CPU_S", cpu_s)
+    monkeypatch.setattr(scaling, "WARM_PAIRS_MAX", most)
+    row = scaling.size_point(2, 400, 5)
+    expected = scaling.WARM_PAIRS_MIN if want == "min" else want
+    assert row["warm_pairs"] == expected and expected > 5, (row["warm_pairs"], expected)
+    assert 0.0 < row["per_step_cpu_s"] < 0.05, row["per_step_cpu_s"]

@@ -28,7 +28,13 @@ from verification.bench.common import fit_exponent, table
 from verification.bench.step import _scene
 
 WARM_STEPS = 10
-WARM_REPEATS = 5
+# a warm sample is a pair of marches (WARM_STEPS, twice that), alternating: at least
+# WARM_PAIRS_MIN pairs and WARM_CPU_S of CPU in them, at most WARM_PAIRS_MAX. With a fixed 5
+# pairs two quiet full benches read the same 1e6 step at 20.4 and 25.2 ms (the step-cost
+# part measured it at 20.3 and 20.0 in those runs; three later processes 18.9-20.0 ms)
+WARM_PAIRS_MIN = 9
+WARM_PAIRS_MAX = 60
+WARM_CPU_S = 1.0
 
 
 def peak_rss_gb() -> float:
@@ -50,7 +56,7 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     (`*_s`) and this process's CPU time (`*_cpu_s`, what the shared cores gave it).
 
     total: scene to last step; per_step: from two warm marches (WARM_STEPS, twice that),
-    each the minimum of WARM_REPEATS."""
+    each the minimum over the warm pairs (WARM_PAIRS_MIN .. WARM_PAIRS_MAX, WARM_CPU_S)."""
 
     clear_cache()
     wall, cpu = [time.perf_counter()], [time.process_time()]
@@ -74,18 +80,21 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     # per step = their difference / k. The cold march carries ~1 s of compiled-kernel
     # loading and each march its start-up (consistent rate, loads at t0), which 20 steps of
     # a small run do not amortise: per-step exponents 0.63 and 0.66 from those (measured)
-    # a pair is one sample: min over WARM_REPEATS pairs, short and long alternating, as the
-    # step-cost part takes its minima (one pair gave the 1e4 point 0.088-0.279 ms a step
-    # and once 4.1 ms at 1e6, below the solve alone, on shared cores: measured)
+    # a pair is one sample: min over the pairs, short and long alternating, as the step-cost
+    # part takes its minima (one pair gave the 1e4 point 0.088-0.279 ms a step and once
+    # 4.1 ms at 1e6, below the solve alone, on shared cores: measured)
     warm = WARM_STEPS
     best = {k: [np.inf, np.inf] for k in (warm, 2 * warm)}
-    for _ in range(WARM_REPEATS):
+    pairs, spent = 0, 0.0
+    while pairs < WARM_PAIRS_MAX and (pairs < WARM_PAIRS_MIN or spent < WARM_CPU_S):
         for k in (warm, 2 * warm):
             t0, c0 = time.perf_counter(), time.process_time()
             integrate(system, scheme, scene.time.dt, k, d.initial_T, output_steps=[k],
                       stepper=stepper)
-            best[k] = [min(best[k][0], time.perf_counter() - t0),
-                       min(best[k][1], time.process_time() - c0)]
+            cpu_k = time.process_time() - c0
+            best[k] = [min(best[k][0], time.perf_counter() - t0), min(best[k][1], cpu_k)]
+            spent += cpu_k
+        pairs += 1
     for k in (warm, 2 * warm):  # the series as one march of each length
         wall.append(wall[-1] + best[k][0])
         cpu.append(cpu[-1] + best[k][1])
@@ -93,7 +102,7 @@ def size_point(dim: int, n_particles: float, steps: int, solver: str = "auto") -
     out = {"dim": dim, "n": int(system.n), "steps": steps, "solver": stepper.solve.method,
            "factor_nnz": int(stepper.solve.factor_nnz),
            "iterations_mean": float(np.mean(its)) if its else None,
-           "peak_rss_gb": peak_rss_gb()}
+           "warm_pairs": pairs, "peak_rss_gb": peak_rss_gb()}
     for key, series in (("s", wall), ("cpu_s", cpu)):
         dis, build, factor, march, short, long = np.diff(series)
         out.update({f"discretise_{key}": dis, f"build_{key}": build, f"factor_{key}": factor,
