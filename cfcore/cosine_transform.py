@@ -38,6 +38,18 @@ def _rfft_into(y: np.ndarray, Y: np.ndarray) -> None:
         Y[...] = scipy.fft.rfft(y, axis=1, workers=1)
 
 
+def lines_of(a: np.ndarray, view: tuple[int, int, int]) -> np.ndarray:
+    """a as (batch, m, inner), a view of it: where that reshape would copy (a non-C-order
+    array whose leading axes cannot merge) the writes would go into the copy and the caller
+    would read its array unchanged (a Fortran-order (5, 6, 548) along axis 2: error 1.0
+    of max |X|, measured), so it is refused."""
+    out = a.reshape(view)
+    if not a.flags.c_contiguous and not np.may_share_memory(out, a):  # C order: 0.2 us a call
+        raise ValueError(f"an array of shape {a.shape} and strides {a.strides} cannot be "
+                         f"written as {view} in place: pass a C-order array")
+    return out
+
+
 def _cosines(rows: np.ndarray, cols: np.ndarray, n_half: int) -> np.ndarray:
     """cos(pi r c / N), N = n_half, with r c reduced modulo 2N in integers (exact argument)."""
     prod = np.outer(rows, cols) % (2 * n_half)
@@ -104,7 +116,7 @@ class SplitCosine:
         """The points of modes g (split order, of `shape`'s size; read only), written into
         `out` (of `shape`'s size, not g) and returned in `shape`."""
         g = g.reshape(self.view)
-        y = out.reshape(self.view)
+        y = lines_of(out, self.view)
         N, P, H = self.m - 1, self.P, self.H
         for b0 in range(0, self.view[0], self.block):
             gb, yb = g[b0:b0 + self.block], y[b0:b0 + self.block]
@@ -148,7 +160,7 @@ class HalfCosine:
         1000^2 solve 16.2 ms against pocketfft's 13.8). numpy's FFT (pocketfft too) writes
         into a buffer of its own: scipy's allocated every block's result, 150 against 200 us
         at 207 x 315."""
-        xs, outs = x.reshape(self.view), out.reshape(self.view)
+        xs, outs = x.reshape(self.view), lines_of(out, self.view)
         batch, m, inner = self.view
         for lo in range(0, batch, self.block):
             hi = min(lo + self.block, batch)

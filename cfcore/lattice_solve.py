@@ -13,8 +13,10 @@ eigenvectors cos(pi j l / (m_k - 1)), eigenvalues lam_l = 2 - 2 cos(pi l / (m_k 
     y = IDCT-I( DCT-I(W^-1 b) / (c_0 + sum_k c_k lam_k) )
 
 with no factor. Each axis's DCT-I runs by pocketfft (O(n log n)), by a real FFT of half its
-length, or, where the length makes FFTs slow (N = m - 1 prime: Bluestein), by the even/odd
-split of its matrix (m flops a point): whichever `cfcore.cosine_axes` predicts cheapest.
+length, by the even/odd split of its matrix (m flops a point, whatever the length's factors)
+or, where N = m - 1 is an odd prime (pocketfft's FFT then goes the slow Bluestein way), by
+Rader's cyclic correlation of (N - 1)/2 points: whichever `cfcore.cosine_axes` predicts
+cheapest.
 `lattice_form` recognises S from its own entries (the strides of row 0 give the shape, an
 interior row the c_k) and accepts it only when the rebuilt Kronecker sum equals S to
 rounding; any other matrix (convection walls, fixed temperatures, clouds, advection) is left
@@ -208,7 +210,7 @@ class LatticeSolve:
     def __init__(self, form: LatticeForm, transform: str = "auto"):
         """Prepare the transforms, the eigenvalues and the Thomas coefficients of every mode;
         `transform`: "auto" (per axis the one predicted cheapest), "fft" (pocketfft),
-        "half" or "split" (`cfcore.cosine_axes.CosineAxes`)."""
+        "half", "split" or "rader" (`cfcore.cosine_axes.CosineAxes`)."""
         self.form = form
         shape = form.shape
         m1, rest = shape[0], shape[1:]

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cfcore.cosine_transform import BLOCK, RFFT_OUT
+from cfcore.cosine_transform import BLOCK, RFFT_OUT, lines_of
 from cfcore.step_kernels import njit
 
 
@@ -91,7 +91,7 @@ class RaderCosine:
         self.ends = np.empty((2, 2, lines))  # (even, odd) x (w_0, sum of w) per line
 
     def _apply(self, x: np.ndarray, out: np.ndarray, scale: float) -> np.ndarray:
-        xs, outs = x.reshape(self.view), out.reshape(self.view)
+        xs, outs = x.reshape(self.view), lines_of(out, self.view)
         batch, m, inner = self.view
         for lo in range(0, batch, self.block):
             hi = min(lo + self.block, batch)

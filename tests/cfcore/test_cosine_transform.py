@@ -12,9 +12,10 @@ from cfcore.step_kernels import AVAILABLE
 
 KINDS = {"split": SplitCosine, "half": HalfCosine, "rader": RaderCosine}
 COMPILED_ONLY = ("half", "rader")  # chosen only with numba (their passes are compiled)
+# the pick at every length to 2101 (one call each: 0.6 ms, its Bluestein sizes)
+PICKS = {m: cheapest(m) for m in range(3, max(2101, HALF_MAX) + 1)}
 # every length up to 1100, and every one the half path may take (up to HALF_MAX)
-CHOSEN = {k: [m for m in range(3, max(1100, HALF_MAX) + 1) if cheapest(m) == k]
-          for k in KINDS}
+CHOSEN = {k: [m for m in range(3, max(1100, HALF_MAX) + 1) if PICKS[m] == k] for k in KINDS}
 
 
 def _errors(kind: str, shape: tuple[int, ...], axis: int, seed: int = 0, spoil=None):
@@ -158,3 +159,64 @@ def test_half_is_left_out_where_its_fft_is_bluestein():
     blue = [m for m in range(3, HALF_MAX + 1) if bluestein(m - 1)]
     assert 934 in blue and 548 in blue and 1000 not in blue, blue[:5]
     assert not [m for m in blue if cheapest(m) == "half"]
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("shape,axis", [((7, 548), 1), ((8, 44, 5), 1)])
+def test_blocks_with_a_remainder(monkeypatch, kind, shape, axis):
+    """Blocks of 3 batch entries over 7 or 8 (the last block short), rows and a middle axis:
+    the other checks run one block only (3 rows), the 548^2 lattice five (119 rows, 72 last)."""
+    import cfcore.cosine_transform as ct
+    import cfcore.rader_cosine as rc
+
+    size = 3 * shape[axis] * int(np.prod(shape[axis + 1:]))
+    monkeypatch.setattr(ct, "BLOCK", size)
+    monkeypatch.setattr(rc, "BLOCK", size)
+    assert KINDS[kind](shape, axis).block == 3
+    fwd, back = _errors(kind, shape, axis, seed=3)
+    assert fwd < 2e-14 and back < 1e-13, (kind, shape, fwd, back)
+
+
+# the Rader lengths above the 3..1100 of CHOSEN (cheapest sends 133 of 1101..2101 there);
+# uncompiled (CFHEAT_NUMBA=0, never chosen) every tenth: the same code, interpreted
+PRIMES = [p for p in range(3, 2101) if is_odd_prime(p)]
+
+
+def test_rader_at_every_prime_to_2100():
+    """Every odd prime N <= 2100 (316, 0.45 s compiled): within 2e-14 of pocketfft's modes
+    and 1e-13 of the round trip (worst measured 2.2e-15 and 2.8e-15)."""
+    worst = (0.0, 0.0, 0)
+    for N in PRIMES if AVAILABLE else PRIMES[::10]:
+        fwd, back = _errors("rader", (2, N + 1), 1, seed=N)
+        worst = max(worst, (fwd, back, N))
+        assert fwd < 2e-14 and back < 1e-13, (N, fwd, back)
+    assert worst[0] > 0.0, worst  # a comparison was made
+
+
+def test_split_above_1100():
+    """Every 40th length in 1101..2101 that `cheapest` sends to the split, and the last (211
+    of them compiled, all within 1.8e-15 measured; each builds four cosine matrices of up to
+    1051^2, 0.1 s at 2000)."""
+    chosen = [m for m in range(1101, 2102) if PICKS[m] == "split"]
+    assert len(chosen) > 100 and chosen[-1] > 2000, (len(chosen), chosen[-3:])
+    for m in chosen[::40] + chosen[-1:]:
+        fwd, back = _errors("split", (2, m), 1, seed=m)
+        assert fwd < 2e-14 and back < 1e-13, (m, fwd, back)
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_a_reshape_that_copies_is_refused(kind):
+    """A Fortran-order (5, 6, 548) along axis 2 cannot be seen as (30, 548, 1) without a copy:
+    the writes went into it and the array came back untouched (error 1.0), now refused;
+    a Fortran-order (30, 548), seen as (30, 548, 1) in place, is transformed as before."""
+    x = np.asfortranarray(np.random.default_rng(5).standard_normal((5, 6, 548)))
+    t = KINDS[kind](x.shape, 2)
+    with pytest.raises(ValueError, match="C-order"):
+        t.inverse(fft.dct(x, type=1, axis=2), np.asfortranarray(np.empty(x.shape)))
+    if kind != "split":  # the split's forward writes into a buffer of its own
+        with pytest.raises(ValueError, match="C-order"):
+            t.forward(x)
+    y = np.asfortranarray(x[0])
+    s = KINDS[kind](y.shape, 1)
+    back = s.inverse(s.forward(y.copy(order="F")).copy(), np.asfortranarray(np.empty(y.shape)))
+    assert np.abs(back - y).max() < 1e-13 * np.abs(y).max(), np.abs(back - y).max()
