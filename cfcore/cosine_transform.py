@@ -15,7 +15,8 @@ about 40 ns a point against 5-9 for a smooth length.
   order, and takes its eigenvalues in that order (`SplitCosine.order`).
 - `HalfCosine`: a real FFT of N points instead of 2N, with one pass before and one after.
 
-`cfcore.cosine_axes` chooses among the three per length.
+`cfcore.cosine_axes` chooses per length among these, pocketfft's and, where N is an odd
+prime, `cfcore.rader_cosine.RaderCosine`.
 """
 
 from __future__ import annotations

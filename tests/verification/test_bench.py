@@ -112,3 +112,16 @@ def test_scaling_point_samples_enough_pairs(monkeypatch, cpu_s, most, want):
     expected = scaling.WARM_PAIRS_MIN if want == "min" else want
     assert row["warm_pairs"] == expected and expected > 5, (row["warm_pairs"], expected)
     assert 0.0 < row["per_step_cpu_s"] < 0.05, row["per_step_cpu_s"]
+
+
+def test_scaling_point_stops_at_its_cpu_budget(monkeypatch):
+    """Between the least and the most pairs the CPU budget ends the sampling: with one pair
+    at least and 1 ns of CPU, one pair (a march costs far more). The cases above pass with
+    the budget never counted (every point would then run WARM_PAIRS_MAX pairs: 60 of
+    ~0.6 s at the 1e6 point against 9)."""
+    import verification.bench.scaling as scaling
+
+    monkeypatch.setattr(scaling, "WARM_CPU_S", 1e-9)
+    monkeypatch.setattr(scaling, "WARM_PAIRS_MIN", 1)
+    row = scaling.size_point(2, 400, 5)
+    assert row["warm_pairs"] == 1 < scaling.WARM_PAIRS_MAX, row["warm_pairs"]
