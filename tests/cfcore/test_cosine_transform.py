@@ -220,3 +220,16 @@ def test_a_reshape_that_copies_is_refused(kind):
     s = KINDS[kind](y.shape, 1)
     back = s.inverse(s.forward(y.copy(order="F")).copy(), np.asfortranarray(np.empty(y.shape)))
     assert np.abs(back - y).max() < 1e-13 * np.abs(y).max(), np.abs(back - y).max()
+
+
+@pytest.mark.parametrize("kind", ["half", "rader"])
+@pytest.mark.parametrize("shape,axis", [((7, 548), 1), ((3, 44, 5), 1)])
+def test_inverse_in_place(kind, shape, axis):
+    """`inverse(g, g)` (the lattice solve's use: the modes written back as points into the
+    same array) equals the inverse into a fresh array, bit for bit."""
+    g = np.random.default_rng(7).standard_normal(shape)
+    t = KINDS[kind](shape, axis)
+    want = t.inverse(g, np.empty(shape)).copy()
+    got = t.inverse(g, g)
+    assert got is not want and np.shares_memory(got, g) and np.array_equal(got, want), (
+        np.abs(got - want).max())
