@@ -3,12 +3,15 @@
     python tools/cosine_fit.py sweep A.json      # every m in 3..1300, (128, m) arrays, ~3 min
     python tools/cosine_fit.py sweep B.json      # a second sweep
     python tools/cosine_fit.py fit A.json B.json
+    python tools/cosine_fit.py solves            # the lattice solve per transform, ~1 min
 
 `sweep` times a forward and an inverse DCT-I of each candidate (pocketfft, half, split and,
 where m - 1 is an odd prime, Rader), CPU ns a point, the minimum of 7; run it on a quiet
 machine with OMP_NUM_THREADS=1. `fit` prints the least-squares coefficients of each
 candidate's form on the two sweeps' minima, and the pick's cost over the fastest candidate
 when fitted on one sweep and judged on the other (and for the coefficients in use).
+`solves` prints, as a Markdown table, the lattice solve S^-1 b on a few 2D and 3D lattices
+with each transform forced and the default, alternating in SOLVE_ROUNDS rounds (minima).
 """
 
 from __future__ import annotations
@@ -22,9 +25,13 @@ import scipy.fft as sf
 
 from cfcore.cosine_axes import HALF_MAX, NS_A_POINT, bluestein, fft_units
 from cfcore.cosine_transform import HalfCosine, SplitCosine
+from cfcore.lattice_solve import LatticeForm, LatticeSolve
 from cfcore.rader_cosine import RaderCosine, is_odd_prime
 
 ROWS, REPEATS, LENGTHS = 128, 7, range(3, 1301)
+SOLVE_ROUNDS = 25
+LATTICES = [(100, 100), (173, 173), (174, 174), (316, 316), (317, 317), (548, 548),
+            (1000, 1000), (1001, 1001), (40, 40, 40), (100, 100, 100)]
 
 
 def _best(fn, *args) -> float:
@@ -118,10 +125,39 @@ def report(path_a: str, path_b: str) -> None:
         print(f"fitted {label}: mean {mean:.4f}, max {worst:.2f} at m = {at}")
 
 
+def solves() -> None:
+    """Print the lattice solve's CPU time per transform (module doc)."""
+    print("| lattice | N = m - 1 | chosen | pocketfft | split | half | Rader "
+          "| chosen / pocketfft |")
+    print("|---|---|---|---|---|---|---|---|")
+    for shape in LATTICES:
+        form = LatticeForm(shape, 1.0, (1.0,) * len(shape))
+        b = np.random.default_rng(0).random(int(np.prod(shape)))
+        kinds = ["fft", "split", "half"]
+        if all(is_odd_prime(m - 1) for m in shape[1:]):
+            kinds.append("rader")
+        solve = {k: LatticeSolve(form, k) for k in kinds + ["auto"]}
+        best = dict.fromkeys(solve, np.inf)
+        for fn in solve.values():
+            fn(b)  # prepared and compiled before timing
+        for _ in range(SOLVE_ROUNDS):
+            for k, fn in solve.items():
+                t0 = time.process_time()
+                fn(b)
+                best[k] = min(best[k], time.process_time() - t0)
+        cells = [f"{best[k] * 1e3:.3g} ms" if k in best else "-"
+                 for k in ("fft", "split", "half", "rader")]
+        print(f"| {shape[0]}^{len(shape)} | {shape[0] - 1} | "
+              f"{', '.join(solve['auto'].cosines.kinds)} | {' | '.join(cells)} | "
+              f"{best['auto'] / best['fft']:.2f} |")
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 3 and sys.argv[1] == "sweep":
         sweep(sys.argv[2])
     elif len(sys.argv) == 4 and sys.argv[1] == "fit":
         report(sys.argv[2], sys.argv[3])
+    elif sys.argv[1:] == ["solves"]:
+        solves()
     else:
         sys.exit(__doc__)
