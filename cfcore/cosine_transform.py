@@ -26,6 +26,9 @@ import numpy as np
 from cfcore.step_kernels import njit
 
 BLOCK = 65536  # points a block of `HalfCosine` (0.5 MB, in cache between its passes)
+# SplitCosine's forward into x, not into a buffer of the array's size: on the rows axis of a
+# 109^3 box (11881 x 109, out of cache) 8.5 against 11.0 ns a point (t18review, measured)
+IN_PLACE = True
 RFFT_OUT = np.lib.NumpyVersion(np.__version__) >= "2.0.0"  # numpy.fft.rfft's `out`
 
 
@@ -59,8 +62,10 @@ def _cosines(rows: np.ndarray, cols: np.ndarray, n_half: int) -> np.ndarray:
 
 class SplitCosine:
     """The DCT-I along `axis` of arrays of `shape` (C order), by the even/odd split (module
-    doc): `forward` writes the modes in split order into a buffer of its own, `inverse`
-    takes them in that order and writes the points into a given array."""
+    doc): `forward` writes the modes in split order into x itself (IN_PLACE), `inverse`
+    takes them in that order and writes the points into a given array (may be the modes').
+    A block's sums and differences (u, v) and products (a, b) are in buffers of their own,
+    formed before the block is written."""
 
     def __init__(self, shape: tuple[int, ...], axis: int):
         """Prepare the four half matrices (forward and inverse, even and odd k) and buffers."""
@@ -88,7 +93,7 @@ class SplitCosine:
         half = (self.block, self.H, inner)
         self.u, self.a = np.empty(half), np.empty(half)
         self.v, self.b = (np.empty((self.block, self.P, inner)) for _ in range(2))
-        self.out = np.empty(self.view)
+        self.out = None if IN_PLACE else np.empty(self.view)
 
     def _mul(self, M: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
         if self.view[2] == 1:
@@ -97,12 +102,13 @@ class SplitCosine:
             np.matmul(M, x, out=out)
 
     def forward(self, x: np.ndarray) -> np.ndarray:
-        """The modes of x (any array of `shape`'s size; read only), split order, in the
-        transform's own buffer (of `shape`); in blocks of `block` batch entries."""
-        x = x.reshape(self.view)
+        """The modes of x (of `shape`'s size), split order, written into x (IN_PLACE; else
+        into the transform's own buffer, x read only); in blocks of `block` batch entries."""
+        x = lines_of(x, self.view) if IN_PLACE else x.reshape(self.view)
+        modes = x if self.out is None else self.out
         N, P, H = self.m - 1, self.P, self.H
         for b0 in range(0, self.view[0], self.block):
-            xb, g = x[b0:b0 + self.block], self.out[b0:b0 + self.block]
+            xb, g = x[b0:b0 + self.block], modes[b0:b0 + self.block]
             u, v = self.u[:len(xb)], self.v[:len(xb)]
             lo, hi = xb[:, :P], xb[:, N:N - P:-1]
             np.add(lo, hi, out=u[:, :P])
@@ -111,11 +117,11 @@ class SplitCosine:
             np.subtract(lo, hi, out=v)
             self._mul(self.E, u, g[:, :H])
             self._mul(self.O, v, g[:, H:])
-        return self.out.reshape(self.shape)
+        return modes.reshape(self.shape)
 
     def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """The points of modes g (split order, of `shape`'s size; read only), written into
-        `out` (of `shape`'s size, not g) and returned in `shape`."""
+        """The points of modes g (split order, of `shape`'s size; read only unless it is
+        `out`), written into `out` (of `shape`'s size, may be g) and returned in `shape`."""
         g = g.reshape(self.view)
         y = lines_of(out, self.view)
         N, P, H = self.m - 1, self.P, self.H

@@ -222,7 +222,7 @@ def test_a_reshape_that_copies_is_refused(kind):
     assert np.abs(back - y).max() < 1e-13 * np.abs(y).max(), np.abs(back - y).max()
 
 
-@pytest.mark.parametrize("kind", ["half", "rader"])
+@pytest.mark.parametrize("kind", ["half", "rader", "split"])
 @pytest.mark.parametrize("shape,axis", [((7, 548), 1), ((3, 44, 5), 1)])
 def test_inverse_in_place(kind, shape, axis):
     """`inverse(g, g)` (the lattice solve's use: the modes written back as points into the
@@ -233,3 +233,20 @@ def test_inverse_in_place(kind, shape, axis):
     got = t.inverse(g, g)
     assert got is not want and np.shares_memory(got, g) and np.array_equal(got, want), (
         np.abs(got - want).max())
+
+
+@pytest.mark.parametrize("shape,axis", [((7, 109), 1), ((3, 44, 5), 1), ((9, 8, 12), 2)])
+def test_split_forward_in_place_equals_its_buffered_forward(monkeypatch, shape, axis):
+    """The split's forward writes the modes into x (IN_PLACE: 8.5 against 11.0 ns a point on
+    a 109^3 box's rows), the same values bit for bit as into a buffer of its own."""
+    import cfcore.cosine_transform as ct
+
+    x = np.random.default_rng(3).standard_normal(shape)
+    monkeypatch.setattr(ct, "IN_PLACE", False)
+    buffered = SplitCosine(shape, axis)
+    want = buffered.forward(x).copy()
+    assert not np.shares_memory(want, x)
+    monkeypatch.setattr(ct, "IN_PLACE", True)
+    y = x.copy()
+    got = SplitCosine(shape, axis).forward(y)
+    assert np.shares_memory(got, y) and np.array_equal(got, want), np.abs(got - want).max()
