@@ -85,16 +85,24 @@ def fft_units(L: int, real: bool = True) -> float:
     return min((0.5 if real else 1.0) * _units(L), 3.0 * _units(good_size(2 * L - 1))) / L
 
 
+def features(kind: str, m: int) -> tuple[float, ...]:
+    """The terms of `kind`'s fitted cost form at m points (module doc; "rader": m - 1 an odd
+    prime >= 5), each weighted by NS_A_POINT[kind]."""
+    if kind == "fft":
+        return (1.0, fft_units(2 * (m - 1)))
+    if kind == "half":
+        return (1.0, fft_units(m - 1))
+    if kind == "split":
+        return (1.0, float(m))
+    R = (m - 2) // 2
+    return (1.0, fft_units(R, real=False), 1.0 / R)
+
+
 def predicted_ns(m: int) -> dict[str, float]:
     """Predicted CPU ns a point of each candidate's DCT-I at m points (module doc); "rader"
     only where m - 1 is an odd prime >= 5."""
-    features: dict[str, tuple[float, ...]] = {
-        "fft": (1.0, fft_units(2 * (m - 1))), "half": (1.0, fft_units(m - 1)),
-        "split": (1.0, float(m))}
-    if m >= 6 and is_odd_prime(m - 1):
-        R = (m - 2) // 2
-        features["rader"] = (1.0, fft_units(R, real=False), 1.0 / R)
-    return {k: float(np.dot(NS_A_POINT[k], f)) for k, f in features.items()}
+    kinds = ["fft", "half", "split"] + (["rader"] if m >= 6 and is_odd_prime(m - 1) else [])
+    return {k: float(np.dot(NS_A_POINT[k], features(k, m))) for k in kinds}
 
 
 def cheapest(m: int) -> str:

@@ -137,7 +137,25 @@ class SplitCosine:
         return y.reshape(self.shape)
 
 
-class HalfCosine:
+class NaturalOrderCosine:
+    """A DCT-I in natural mode order by one map `_apply(x, out, scale)` run both ways: the
+    inverse is the forward over 2N (C C = 2N I)."""
+
+    m: int
+
+    def _apply(self, x: np.ndarray, out: np.ndarray, scale: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def forward(self, x: np.ndarray) -> np.ndarray:
+        """The modes of x (read only), natural order, written into x."""
+        return self._apply(x, x, 1.0)
+
+    def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """The points of the modes g (read only), written into `out` (may be g)."""
+        return self._apply(g, out, 0.5 / (self.m - 1))
+
+
+class HalfCosine(NaturalOrderCosine):
     """The DCT-I along `axis` by a real FFT of N points (FFTPACK's `cost`): with
     T1_n = x_n + x_N-n, T2_n = x_n - x_N-n and y_n = T1_n - 2 sin(pi n / N) T2_n (n < N),
     Y = rfft(y) gives X_2k = Re Y_k and X_2k+1 = X_2k-1 - Im Y_k from X_1 = sum_n c_n T2_n
@@ -182,14 +200,6 @@ class HalfCosine:
                 _rfft_into(y, Y)
                 _half_post(Y, x1, scale, outs[lo:hi])
         return out.reshape(self.shape)
-
-    def forward(self, x: np.ndarray) -> np.ndarray:
-        """The modes of x (read only), natural order, written into x."""
-        return self._apply(x, x, 1.0)
-
-    def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """The points of the modes g (read only), written into `out` (may be g)."""
-        return self._apply(g, out, 0.5 / (self.m - 1))
 
 
 @njit(cache=True, nogil=True)

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cfcore.cosine_transform import BLOCK, RFFT_OUT, lines_of
+from cfcore.cosine_transform import BLOCK, RFFT_OUT, NaturalOrderCosine, lines_of
 from cfcore.step_kernels import njit
 
 
@@ -62,7 +62,7 @@ def generator(N: int) -> int:
     return next(g for g in range(2, N) if all(pow(g, order // q, N) != 1 for q in primes))
 
 
-class RaderCosine:
+class RaderCosine(NaturalOrderCosine):
     """The DCT-I along `axis` of arrays of `shape` (C order), m - 1 an odd prime (module
     doc): `forward` writes the modes into x, `inverse` the points into a given array; in
     blocks of about BLOCK points kept in cache between the gather, the FFTs and the scatter."""
@@ -106,14 +106,6 @@ class RaderCosine:
                 w[...] = np.fft.ifft(np.fft.fft(w, axis=1) * self.h_hat, axis=1)
             _rader_scatter(w, ends, self.r, scale, outs[lo:hi])
         return out.reshape(self.shape)
-
-    def forward(self, x: np.ndarray) -> np.ndarray:
-        """The modes of x (read only), natural order, written into x."""
-        return self._apply(x, x, 1.0)
-
-    def inverse(self, g: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """The points of the modes g (read only), written into `out` (may be g)."""
-        return self._apply(g, out, 0.5 / (self.m - 1))
 
 
 @njit(cache=True, nogil=True)

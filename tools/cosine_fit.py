@@ -23,7 +23,7 @@ import time
 import numpy as np
 import scipy.fft as sf
 
-from cfcore.cosine_axes import HALF_MAX, NS_A_POINT, bluestein, fft_units
+from cfcore.cosine_axes import HALF_MAX, NS_A_POINT, bluestein, features
 from cfcore.cosine_transform import HalfCosine, SplitCosine
 from cfcore.lattice_solve import LatticeForm, LatticeSolve
 from cfcore.rader_cosine import RaderCosine, is_odd_prime
@@ -69,18 +69,6 @@ def sweep(path: str) -> None:
         rows.append(row)
     with open(path, "w") as fh:
         json.dump(rows, fh)
-
-
-def features(kind: str, m: int) -> list[float]:
-    """The fitted form's terms (`cfcore.cosine_axes.predicted_ns`)."""
-    if kind == "fft":
-        return [1.0, fft_units(2 * (m - 1))]
-    if kind == "half":
-        return [1.0, fft_units(m - 1)]
-    if kind == "split":
-        return [1.0, float(m)]
-    R = (m - 2) // 2
-    return [1.0, fft_units(R, real=False), 1.0 / R]
 
 
 def fit(rows: list[dict]) -> dict[str, np.ndarray]:
